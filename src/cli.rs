@@ -1,0 +1,117 @@
+//! The command line: clap derive. Each subcommand's arguments live in its own
+//! `cmd/<name>.rs` beside its `run`; this file only lists them and dispatches.
+
+use std::ffi::OsString;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use crate::cmd;
+
+/// Wheel-loader field-test logs to calibrations, validated force models and report pages.
+///
+/// Units: SI inside (m, kg, N, Pa, rad). On the command line and in outputs:
+/// extensions in m, angles in deg, forces in N, pressures in bar, masses in kg.
+/// Frames: side view, x forward (towards the bucket), z up, angles counter-clockwise
+/// positive. Cylinder forces are positive when the cylinder pushes.
+///
+/// Exit status: 0 ok, 1 ran but a requested check failed, 2 error (bad input,
+/// unreachable pose).
+#[derive(Debug, Parser)]
+#[command(name = "loadercal", version, max_term_width = 100)]
+pub struct Cli {
+    #[command(flatten)]
+    pub global: Global,
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Options every command takes.
+#[derive(Debug, Clone, clap::Args)]
+pub struct Global {
+    /// Machine description (TOML, schema 1). Default: the bundled reference machine
+    /// (a copy of calibrations/reference-16t.toml).
+    #[arg(long, global = true, value_name = "PATH")]
+    pub machine: Option<PathBuf>,
+    /// No progress bars or informational messages on stderr (warnings still show).
+    #[arg(long, short, global = true)]
+    pub quiet: bool,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Pose of the implement from cylinder extensions, or extensions from the two angle sensors.
+    Pose(cmd::pose::Args),
+    /// Static cylinder forces, hinge reactions and holding pressures at a pose.
+    Forces(cmd::forces::Args),
+    /// External force (Fx, Fz) on the bucket and payload from cylinder forces or pressures.
+    Estimate(cmd::estimate::Args),
+    /// What a log holds: channels, units, samples, rate, blanks, gaps, flags.
+    Inspect(cmd::inspect::Args),
+    /// Convert a log to CSV or Parquet with one column per mapped role in loadercal's units.
+    Convert(cmd::convert::Args),
+    /// Analytical vs numerical model: comparison figures, their data and a summary.
+    CompareModels(cmd::compare_models::Args),
+    /// Evaluate the whole N x N grid of extensions (a check and the benchmark entry point).
+    Sweep(cmd::sweep::Args),
+    /// Generate a SYNTHETIC field campaign (logs, maps, scale table) from a known truth.
+    Synth(cmd::synth::Args),
+    /// Fit angle-sensor curves (and pressure-sensor maps) from a calibration session.
+    FitSensors(cmd::fit_sensors::Args),
+    /// Compare steady-state lift/tilt cylinder forces of a log with both models.
+    Validate(cmd::validate::Args),
+    /// Correct model masses and centres of gravity by (constrained) least squares.
+    FitMasses(cmd::fit_masses::Args),
+    /// Four-point truck-scale test: payload error tables and figure.
+    ScaleTest(cmd::scale_test::Args),
+    /// Per-sample external force and payload of a log; cycles and push-test peaks.
+    Payload(cmd::payload::Args),
+    /// Work-pile digging-force simulation (MODEL.md 15).
+    Pile(cmd::pile::Args),
+    /// Run a whole field campaign and write its report pages.
+    Report(cmd::report::Args),
+}
+
+/// Parses `args` and runs the command. `Ok` carries the exit status (0 or 1).
+pub fn run<I, T>(args: I) -> anyhow::Result<ExitCode>
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
+    let cli = match Cli::try_parse_from(args) {
+        Ok(cli) => cli,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            e.print()?;
+            return Ok(ExitCode::from(code));
+        }
+    };
+    let g = &cli.global;
+    match &cli.command {
+        Command::Pose(a) => cmd::pose::run(a, g),
+        Command::Forces(a) => cmd::forces::run(a, g),
+        Command::Estimate(a) => cmd::estimate::run(a, g),
+        Command::Inspect(a) => cmd::inspect::run(a, g),
+        Command::Convert(a) => cmd::convert::run(a, g),
+        Command::CompareModels(a) => cmd::compare_models::run(a, g),
+        Command::Sweep(a) => cmd::sweep::run(a, g),
+        Command::Synth(a) => cmd::synth::run(a, g),
+        Command::FitSensors(a) => cmd::fit_sensors::run(a, g),
+        Command::Validate(a) => cmd::validate::run(a, g),
+        Command::FitMasses(a) => cmd::fit_masses::run(a, g),
+        Command::ScaleTest(a) => cmd::scale_test::run(a, g),
+        Command::Payload(a) => cmd::payload::run(a, g),
+        Command::Pile(a) => cmd::pile::run(a, g),
+        Command::Report(a) => cmd::report::run(a, g),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn clap_definition_is_consistent() {
+        use clap::CommandFactory;
+        super::Cli::command().debug_assert();
+    }
+}

@@ -1,0 +1,11 @@
+//! Being built (foundation issue).
+use std::process::ExitCode;
+
+use crate::cli::Global;
+
+#[derive(Debug, clap::Args)]
+pub struct Args {}
+
+pub fn run(_args: &Args, _g: &Global) -> anyhow::Result<ExitCode> {
+    anyhow::bail!("this command is not built yet")
+}

@@ -1,0 +1,21 @@
+//! loadercal: wheel-loader field-test logs to calibrations, validated force models
+//! and report pages.
+//!
+//! The data's path, one module per stage:
+//! `log` (ingest: xlsx/csv/lvm/tdms -> one columnar [`log::Log`], channel map)
+//! -> `calibrate` (sensor curves, mass/CoG corrections)
+//! -> `model` (poses and forces: analytical and numerical)
+//! -> `analysis` (steady-state windows, validation, scale test, payload, pile)
+//! -> `plot` / `report` (figures and pages). `cmd` holds one file per subcommand
+//! and is the only place that touches both files and models.
+
+pub mod cli;
+pub mod cmd;
+pub mod log;
+pub mod machine;
+pub mod math;
+pub mod model;
+pub mod output;
+pub mod units;
+
+pub use cli::run;

@@ -1,0 +1,1 @@
+//! LabVIEW .lvm text reader.

@@ -1,0 +1,1 @@
+//! LabVIEW .tdms binary reader.

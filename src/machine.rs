@@ -1,0 +1,498 @@
+//! The machine description (schema 1): the implement's geometry, masses, cylinders
+//! and stops, read from TOML into raw serde types (unknown keys rejected) and then
+//! converted into a [`Machine`] that is valid by construction.
+//!
+//! Every point is given in its own body's frame (metres); masses in kg; angles in
+//! the file are degrees and are converted to radians here. See `MODEL.md` 3.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::math::{Real, Vec2, rad, v2};
+
+/// The reference machine bundled into the binary (a copy of
+/// `calibrations/reference-16t.toml`), used when no `--machine` is given.
+pub const REFERENCE_TOML: &str = include_str!("../calibrations/reference-16t.toml");
+/// The name the bundled reference machine is reported under.
+pub const REFERENCE_PATH: &str = "calibrations/reference-16t.toml (built in)";
+
+/// An error in a machine file: the file, the key and the value.
+#[derive(Debug, thiserror::Error)]
+pub enum MachineError {
+    #[error("{file}: {message}")]
+    Parse { file: String, message: String },
+    #[error("{file}: key `{key}` = {value}: {expected}")]
+    Invalid {
+        file: String,
+        key: String,
+        value: String,
+        expected: String,
+    },
+    #[error("{file}: cannot read the machine file: {source}")]
+    Io {
+        file: String,
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+// ---------------------------------------------------------------------------
+// Raw file types (serde)
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawMachine {
+    pub schema: u32,
+    pub name: String,
+    pub gravity: Real,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pitch_deg: Option<Real>,
+    pub chassis: RawChassis,
+    pub boom: RawBoom,
+    pub bellcrank: RawBellcrank,
+    pub bucket: RawBucket,
+    pub link: RawLink,
+    pub lift_cylinder: RawCylinder,
+    pub tilt_cylinder: RawCylinder,
+    pub stops: RawStops,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensors: Option<RawSensors>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(non_snake_case)]
+pub struct RawChassis {
+    pub O: [Real; 2],
+    pub A: [Real; 2],
+    pub C: [Real; 2],
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(non_snake_case)]
+pub struct RawBoom {
+    pub mass: Real,
+    pub B: [Real; 2],
+    pub E: [Real; 2],
+    pub H: [Real; 2],
+    pub cog: [Real; 2],
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(non_snake_case)]
+pub struct RawBellcrank {
+    pub mass: Real,
+    pub D: [Real; 2],
+    pub F: [Real; 2],
+    pub cog: [Real; 2],
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(non_snake_case)]
+pub struct RawBucket {
+    pub mass: Real,
+    pub G: [Real; 2],
+    pub edge: [Real; 2],
+    pub cog: [Real; 2],
+    pub width: Real,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawLink {
+    pub length: Real,
+    pub mass: Real,
+    pub cog_fraction: Real,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawCylinder {
+    pub count: u32,
+    pub closed_length: Real,
+    pub stroke: Real,
+    pub bore: Real,
+    pub rod: Real,
+    pub case_mass: Real,
+    pub rod_mass: Real,
+    pub case_cog: Real,
+    pub rod_cog: Real,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawStops {
+    pub bucket_dump_deg: Real,
+    pub bucket_rollback_deg: Real,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSensors {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub boom_angle: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bellcrank_angle: Option<String>,
+}
+
+// ---------------------------------------------------------------------------
+// Domain types
+
+/// A rigid body: mass (kg) and centre of gravity in the body frame (m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mass {
+    pub mass: Real,
+    pub cog: Vec2,
+}
+
+/// A hydraulic cylinder (or `count` identical ones side by side).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cylinder {
+    pub count: u32,
+    pub closed_length: Real,
+    pub stroke: Real,
+    /// Piston diameter (m).
+    pub bore: Real,
+    /// Rod diameter (m).
+    pub rod: Real,
+    /// Per cylinder (kg).
+    pub case_mass: Real,
+    /// Per cylinder (kg).
+    pub rod_mass: Real,
+    /// CoG of the case from the base pin towards the rod end (m).
+    pub case_cog: Real,
+    /// CoG of the rod from the rod-end pin towards the base (m).
+    pub rod_cog: Real,
+}
+
+impl Cylinder {
+    /// Piston area (m^2).
+    pub fn piston_area(&self) -> Real {
+        std::f64::consts::PI * self.bore * self.bore / 4.0
+    }
+    /// Annulus (rod-side) area (m^2).
+    pub fn annulus_area(&self) -> Real {
+        self.piston_area() - std::f64::consts::PI * self.rod * self.rod / 4.0
+    }
+    /// The force of one cylinder (N, positive = push) from its pressures (Pa).
+    pub fn force_from_pressures(&self, p_piston: Real, p_rod: Real) -> Real {
+        p_piston * self.piston_area() - p_rod * self.annulus_area()
+    }
+    /// Pin-to-pin length (m) at extension `ex` (m).
+    pub fn length(&self, ex: Real) -> Real {
+        self.closed_length + ex
+    }
+}
+
+/// The validated machine. Points are in their body's frame.
+#[derive(Debug, Clone)]
+pub struct Machine {
+    pub name: String,
+    pub gravity: Real,
+    /// Chassis nose-up pitch (rad); gravity in the chassis frame is g(-sin, -cos).
+    pub pitch: Real,
+    pub o: Vec2,
+    pub a: Vec2,
+    pub c: Vec2,
+    /// Boom frame: origin O, x along O->H.
+    pub boom_b: Vec2,
+    pub boom_e: Vec2,
+    pub boom_h: Vec2,
+    pub boom: Mass,
+    /// Bellcrank frame: origin E.
+    pub bc_d: Vec2,
+    pub bc_f: Vec2,
+    pub bellcrank: Mass,
+    /// Bucket frame: origin H, parallel to the chassis in the flat pose.
+    pub bkt_g: Vec2,
+    pub bkt_edge: Vec2,
+    pub bucket: Mass,
+    pub bucket_width: Real,
+    pub link_length: Real,
+    pub link_mass: Real,
+    pub link_cog_fraction: Real,
+    pub lift: Cylinder,
+    pub tilt: Cylinder,
+    /// Minimum bucket angle relative to the boom (rad).
+    pub dump_stop: Real,
+    /// Maximum bucket angle relative to the boom (rad).
+    pub rollback_stop: Real,
+    /// The file as read, kept so a corrected copy can be written in the same schema.
+    pub raw: RawMachine,
+}
+
+impl Machine {
+    /// The bundled reference machine.
+    pub fn reference() -> Machine {
+        Machine::from_toml_str(REFERENCE_TOML, REFERENCE_PATH).expect("the bundled reference machine is valid")
+    }
+
+    /// Reads and validates a machine file.
+    pub fn load(path: &Path) -> Result<Machine, MachineError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| MachineError::Io {
+            file: file.clone(),
+            source,
+        })?;
+        Machine::from_toml_str(&text, &file)
+    }
+
+    /// Loads `path`, or the bundled reference machine when `None`.
+    pub fn load_or_reference(path: Option<&Path>) -> Result<Machine, MachineError> {
+        match path {
+            Some(p) => Machine::load(p),
+            None => Ok(Machine::reference()),
+        }
+    }
+
+    /// Parses and validates machine TOML; `file` names it in errors.
+    pub fn from_toml_str(text: &str, file: &str) -> Result<Machine, MachineError> {
+        let raw: RawMachine = toml::from_str(text).map_err(|e| MachineError::Parse {
+            file: file.to_string(),
+            message: e.to_string().trim_end().to_string(),
+        })?;
+        Machine::from_raw(raw, file)
+    }
+
+    /// Validates a raw machine.
+    pub fn from_raw(raw: RawMachine, file: &str) -> Result<Machine, MachineError> {
+        let bad = |key: &str, value: String, expected: &str| MachineError::Invalid {
+            file: file.to_string(),
+            key: key.to_string(),
+            value,
+            expected: expected.to_string(),
+        };
+        if raw.schema != 1 {
+            return Err(bad("schema", raw.schema.to_string(), "expected 1 (the only schema this version reads)"));
+        }
+        if !(raw.gravity.is_finite() && raw.gravity > 0.0) {
+            return Err(bad("gravity", raw.gravity.to_string(), "expected a positive acceleration in m/s^2"));
+        }
+        let pitch_deg = raw.pitch_deg.unwrap_or(0.0);
+        if !(pitch_deg.is_finite() && pitch_deg.abs() < 45.0) {
+            return Err(bad("pitch_deg", pitch_deg.to_string(), "expected a chassis pitch within +-45 deg"));
+        }
+        let points: [(&str, [Real; 2]); 13] = [
+            ("chassis.O", raw.chassis.O),
+            ("chassis.A", raw.chassis.A),
+            ("chassis.C", raw.chassis.C),
+            ("boom.B", raw.boom.B),
+            ("boom.E", raw.boom.E),
+            ("boom.H", raw.boom.H),
+            ("boom.cog", raw.boom.cog),
+            ("bellcrank.D", raw.bellcrank.D),
+            ("bellcrank.F", raw.bellcrank.F),
+            ("bellcrank.cog", raw.bellcrank.cog),
+            ("bucket.G", raw.bucket.G),
+            ("bucket.edge", raw.bucket.edge),
+            ("bucket.cog", raw.bucket.cog),
+        ];
+        for (key, p) in points {
+            if !(p[0].is_finite() && p[1].is_finite()) {
+                return Err(bad(key, format!("{p:?}"), "expected two finite coordinates in m"));
+            }
+        }
+        let positive = [
+            ("boom.mass", raw.boom.mass),
+            ("bellcrank.mass", raw.bellcrank.mass),
+            ("bucket.mass", raw.bucket.mass),
+            ("bucket.width", raw.bucket.width),
+            ("link.length", raw.link.length),
+        ];
+        for (key, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(bad(key, v.to_string(), "expected a positive number"));
+            }
+        }
+        if !(raw.link.mass.is_finite() && raw.link.mass >= 0.0) {
+            return Err(bad("link.mass", raw.link.mass.to_string(), "expected a mass >= 0 kg"));
+        }
+        if !(0.0..=1.0).contains(&raw.link.cog_fraction) {
+            return Err(bad(
+                "link.cog_fraction",
+                raw.link.cog_fraction.to_string(),
+                "expected a fraction of the way from F to G in [0, 1]",
+            ));
+        }
+        let lift = cylinder(&raw.lift_cylinder, "lift_cylinder", &bad)?;
+        let tilt = cylinder(&raw.tilt_cylinder, "tilt_cylinder", &bad)?;
+        if norm(raw.boom.H) == 0.0 {
+            return Err(bad("boom.H", format!("{:?}", raw.boom.H), "expected H away from O"));
+        }
+        if norm(raw.bellcrank.D) == 0.0 {
+            return Err(bad("bellcrank.D", format!("{:?}", raw.bellcrank.D), "expected D away from E"));
+        }
+        if norm(raw.bucket.G) == 0.0 {
+            return Err(bad("bucket.G", format!("{:?}", raw.bucket.G), "expected G away from H"));
+        }
+        let stops = &raw.stops;
+        if !(stops.bucket_dump_deg.is_finite()
+            && stops.bucket_rollback_deg.is_finite()
+            && stops.bucket_dump_deg < stops.bucket_rollback_deg
+            && stops.bucket_dump_deg > -180.0
+            && stops.bucket_rollback_deg <= 180.0)
+        {
+            return Err(bad(
+                "stops",
+                format!(
+                    "bucket_dump_deg = {}, bucket_rollback_deg = {}",
+                    stops.bucket_dump_deg, stops.bucket_rollback_deg
+                ),
+                "expected -180 < bucket_dump_deg < bucket_rollback_deg <= 180",
+            ));
+        }
+        let p = |a: [Real; 2]| v2(a[0], a[1]);
+        let machine = Machine {
+            name: raw.name.clone(),
+            gravity: raw.gravity,
+            pitch: rad(pitch_deg),
+            o: p(raw.chassis.O),
+            a: p(raw.chassis.A),
+            c: p(raw.chassis.C),
+            boom_b: p(raw.boom.B),
+            boom_e: p(raw.boom.E),
+            boom_h: p(raw.boom.H),
+            boom: Mass {
+                mass: raw.boom.mass,
+                cog: p(raw.boom.cog),
+            },
+            bc_d: p(raw.bellcrank.D),
+            bc_f: p(raw.bellcrank.F),
+            bellcrank: Mass {
+                mass: raw.bellcrank.mass,
+                cog: p(raw.bellcrank.cog),
+            },
+            bkt_g: p(raw.bucket.G),
+            bkt_edge: p(raw.bucket.edge),
+            bucket: Mass {
+                mass: raw.bucket.mass,
+                cog: p(raw.bucket.cog),
+            },
+            bucket_width: raw.bucket.width,
+            link_length: raw.link.length,
+            link_mass: raw.link.mass,
+            link_cog_fraction: raw.link.cog_fraction,
+            lift,
+            tilt,
+            dump_stop: rad(stops.bucket_dump_deg),
+            rollback_stop: rad(stops.bucket_rollback_deg),
+            raw,
+        };
+        if !crate::model::kinematics::link_assembles_somewhere(&machine) {
+            return Err(bad(
+                "link.length",
+                machine.link_length.to_string(),
+                "the link cannot close the H-F-G triangle anywhere in the stroke range (check link.length, bucket.G and bellcrank.F)",
+            ));
+        }
+        Ok(machine)
+    }
+
+    /// Gravity in the chassis frame (m/s^2): g (-sin pitch, -cos pitch).
+    pub fn gravity_vector(&self) -> Vec2 {
+        v2(-self.pitch.sin(), -self.pitch.cos()) * self.gravity
+    }
+
+    /// Serialises the machine in schema 1 (as read, with masses and CoGs as now).
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(&self.raw).expect("a machine serialises")
+    }
+}
+
+fn norm(p: [Real; 2]) -> Real {
+    p[0].hypot(p[1])
+}
+
+fn cylinder(
+    raw: &RawCylinder,
+    table: &str,
+    bad: &dyn Fn(&str, String, &str) -> MachineError,
+) -> Result<Cylinder, MachineError> {
+    let key = |k: &str| format!("{table}.{k}");
+    if raw.count == 0 {
+        return Err(bad(&key("count"), "0".into(), "expected at least one cylinder"));
+    }
+    for (k, v) in [
+        ("closed_length", raw.closed_length),
+        ("stroke", raw.stroke),
+        ("bore", raw.bore),
+        ("rod", raw.rod),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(bad(&key(k), v.to_string(), "expected a positive length in m"));
+        }
+    }
+    if raw.rod >= raw.bore {
+        return Err(bad(
+            &key("rod"),
+            raw.rod.to_string(),
+            &format!("expected a rod diameter smaller than the bore {} m", raw.bore),
+        ));
+    }
+    for (k, v) in [
+        ("case_mass", raw.case_mass),
+        ("rod_mass", raw.rod_mass),
+        ("case_cog", raw.case_cog),
+        ("rod_cog", raw.rod_cog),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(bad(&key(k), v.to_string(), "expected a number >= 0"));
+        }
+    }
+    Ok(Cylinder {
+        count: raw.count,
+        closed_length: raw.closed_length,
+        stroke: raw.stroke,
+        bore: raw.bore,
+        rod: raw.rod,
+        case_mass: raw.case_mass,
+        rod_mass: raw.rod_mass,
+        case_cog: raw.case_cog,
+        rod_cog: raw.rod_cog,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reference_machine_loads() {
+        let m = Machine::reference();
+        assert_eq!(m.lift.count, 2);
+        // The file says stroke 0.828 m for the lift cylinder.
+        assert_eq!(m.lift.stroke, 0.828);
+    }
+
+    #[test]
+    fn unknown_key_is_named() {
+        let text = REFERENCE_TOML.replace("[bellcrank]", "[bellcrank]\nbellcrank_pivto = 1.0");
+        let err = Machine::from_toml_str(&text, "m.toml").unwrap_err().to_string();
+        assert!(err.contains("m.toml") && err.contains("bellcrank_pivto"), "{err}");
+    }
+
+    #[test]
+    fn negative_mass_names_key_and_value() {
+        let text = REFERENCE_TOML.replace("mass = 1420.0", "mass = -5.0");
+        let err = Machine::from_toml_str(&text, "m.toml").unwrap_err().to_string();
+        assert!(err.contains("boom.mass") && err.contains("-5"), "{err}");
+    }
+
+    #[test]
+    fn stops_out_of_order_are_refused() {
+        let text = REFERENCE_TOML.replace("bucket_dump_deg = -84.64", "bucket_dump_deg = 80.0");
+        let err = Machine::from_toml_str(&text, "m.toml").unwrap_err().to_string();
+        assert!(err.contains("stops"), "{err}");
+    }
+
+    #[test]
+    fn a_link_that_never_closes_is_refused() {
+        let text = REFERENCE_TOML.replace("length = 1.3868", "length = 9.0");
+        let err = Machine::from_toml_str(&text, "m.toml").unwrap_err().to_string();
+        assert!(err.contains("link.length") && err.contains('9'), "{err}");
+    }
+}

@@ -1,0 +1,114 @@
+//! Planar maths shared by every model: the scalar and vector aliases, rotations,
+//! the 2-D cross product and angle helpers.
+//!
+//! Frames: x forward, z up; a 2-D vector stores (x, z). Angles are radians inside
+//! the program and counter-clockwise positive (a positive angle lifts the front).
+
+use nalgebra::Vector2;
+
+/// The scalar type of every model.
+pub type Real = f64;
+/// A point or a vector in the side view, stored as (x, z).
+pub type Vec2 = Vector2<Real>;
+
+/// Builds a vector from its x and z components.
+#[inline]
+pub fn v2(x: Real, z: Real) -> Vec2 {
+    Vec2::new(x, z)
+}
+
+/// Rotates `v` counter-clockwise by `angle` (rad).
+#[inline]
+pub fn rotate(v: Vec2, angle: Real) -> Vec2 {
+    let (s, c) = angle.sin_cos();
+    v2(c * v.x - s * v.y, s * v.x + c * v.y)
+}
+
+/// The 2-D cross product a_x b_z - a_z b_x (the moment of force `b` at arm `a`).
+#[inline]
+pub fn cross(a: Vec2, b: Vec2) -> Real {
+    a.x * b.y - a.y * b.x
+}
+
+/// The direction angle of `v`, atan2(v_z, v_x), in (-pi, pi].
+#[inline]
+pub fn angle_of(v: Vec2) -> Real {
+    v.y.atan2(v.x)
+}
+
+/// Wraps an angle (rad) into (-pi, pi].
+pub fn wrap(angle: Real) -> Real {
+    let two_pi = std::f64::consts::TAU;
+    let mut a = angle % two_pi;
+    if a <= -std::f64::consts::PI {
+        a += two_pi;
+    } else if a > std::f64::consts::PI {
+        a -= two_pi;
+    }
+    a
+}
+
+/// Degrees to radians.
+#[inline]
+pub fn rad(deg: Real) -> Real {
+    deg.to_radians()
+}
+
+/// Radians to degrees.
+#[inline]
+pub fn deg(rad: Real) -> Real {
+    rad.to_degrees()
+}
+
+/// Intersection of the circle of radius `r1` about `c1` with the circle of radius
+/// `r2` about `c2`, on the side chosen by `ccw`: the point X with
+/// cross(c2 - c1, X - c1) > 0 when `ccw` is true, < 0 otherwise.
+///
+/// Returns `None` when the triangle cannot close (the cosine of the angle at `c1`
+/// lies outside [-1, 1]).
+pub fn circle_intersection(c1: Vec2, r1: Real, c2: Vec2, r2: Real, ccw: bool) -> Option<Vec2> {
+    let base = c2 - c1;
+    let d = base.norm();
+    if d == 0.0 {
+        return None;
+    }
+    let cos_a = (r1 * r1 + d * d - r2 * r2) / (2.0 * r1 * d);
+    if !(-1.0..=1.0).contains(&cos_a) {
+        return None;
+    }
+    let a = cos_a.acos();
+    let dir = angle_of(base) + if ccw { a } else { -a };
+    Some(c1 + r1 * v2(dir.cos(), dir.sin()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn rotation_by_a_quarter_turn_maps_x_to_z() {
+        let r = rotate(v2(1.0, 0.0), std::f64::consts::FRAC_PI_2);
+        assert_relative_eq!(r.x, 0.0, epsilon = 1e-15);
+        assert_relative_eq!(r.y, 1.0, epsilon = 1e-15);
+    }
+
+    #[test]
+    fn wrap_keeps_pi_and_maps_minus_pi_to_pi() {
+        assert_relative_eq!(wrap(std::f64::consts::PI), std::f64::consts::PI);
+        assert_relative_eq!(wrap(-std::f64::consts::PI), std::f64::consts::PI);
+        assert_relative_eq!(wrap(3.0 * std::f64::consts::PI / 2.0), -std::f64::consts::FRAC_PI_2);
+    }
+
+    #[test]
+    fn three_four_five_triangle_closes_on_the_chosen_side() {
+        // Circle r=3 about the origin and r=4 about (5, 0): the 3-4-5 triangle,
+        // apex at (9/5, +-12/5).
+        let up = circle_intersection(v2(0.0, 0.0), 3.0, v2(5.0, 0.0), 4.0, true).unwrap();
+        assert_relative_eq!(up.x, 1.8, epsilon = 1e-12);
+        assert_relative_eq!(up.y, 2.4, epsilon = 1e-12);
+        let down = circle_intersection(v2(0.0, 0.0), 3.0, v2(5.0, 0.0), 4.0, false).unwrap();
+        assert_relative_eq!(down.y, -2.4, epsilon = 1e-12);
+        assert!(circle_intersection(v2(0.0, 0.0), 1.0, v2(5.0, 0.0), 1.0, true).is_none());
+    }
+}

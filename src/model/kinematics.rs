@@ -1,0 +1,307 @@
+//! Analytical forward and inverse kinematics (MODEL.md 4 and 5).
+//!
+//! Forward: every step is a triangle solved as a circle-circle intersection on the
+//! branch the mechanism assembles in (B counter-clockwise of O->A, D clockwise of
+//! E->C, G clockwise of H->F). Inverse: from the two angle sensors (boom angle and
+//! bellcrank angle relative to the boom) to the cylinder extensions.
+//!
+//! Inputs are extensions in m; angles are radians; points are in the chassis frame.
+
+use std::fmt;
+
+use crate::machine::Machine;
+use crate::math::{Real, Vec2, angle_of, circle_intersection, deg, rotate, wrap};
+
+/// A solved pose of the implement, every point in the chassis frame (m), angles in rad.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pose {
+    pub l1ex: Real,
+    pub l2ex: Real,
+    pub o: Vec2,
+    pub a: Vec2,
+    pub b: Vec2,
+    pub c: Vec2,
+    pub d: Vec2,
+    pub e: Vec2,
+    pub f: Vec2,
+    pub g: Vec2,
+    pub h: Vec2,
+    /// Boom centre of gravity.
+    pub t: Vec2,
+    /// Bucket centre of gravity (the external force acts here too).
+    pub p: Vec2,
+    pub edge: Vec2,
+    /// Bellcrank centre of gravity.
+    pub k: Vec2,
+    /// Boom angle, atan2(H - O).
+    pub theta_boom: Real,
+    /// Bellcrank frame rotation in the chassis frame.
+    pub phi: Real,
+    /// Bucket rotation from its flat pose (positive = curl).
+    pub theta_bkt: Real,
+}
+
+/// The names of the twelve reported points, in report order.
+pub const POINT_NAMES: [&str; 12] = ["O", "A", "B", "C", "D", "E", "F", "G", "H", "T", "P", "edge"];
+
+impl Pose {
+    /// Bellcrank angle relative to the boom (rad): 0 = bellcrank frame parallel to the boom frame.
+    pub fn bellcrank_rel(&self) -> Real {
+        wrap(self.phi - self.theta_boom)
+    }
+    /// Bucket angle relative to the boom (rad): theta_bkt - theta_boom.
+    pub fn bucket_rel(&self) -> Real {
+        wrap(self.theta_bkt - self.theta_boom)
+    }
+    /// The twelve points in [`POINT_NAMES`] order.
+    pub fn points(&self) -> [(&'static str, Vec2); 12] {
+        let v = [
+            self.o, self.a, self.b, self.c, self.d, self.e, self.f, self.g, self.h, self.t, self.p, self.edge,
+        ];
+        let mut out = [("", Vec2::zeros()); 12];
+        for (i, name) in POINT_NAMES.iter().enumerate() {
+            out[i] = (name, v[i]);
+        }
+        out
+    }
+}
+
+/// The boom part of a pose: depends on L1ex only (reused across a sweep's L2ex).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BoomPose {
+    pub l1ex: Real,
+    pub theta_boom: Real,
+    pub b: Vec2,
+    pub e: Vec2,
+    pub h: Vec2,
+    pub t: Vec2,
+}
+
+/// One condition that makes a pose unreachable, with its numbers.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Condition {
+    /// An extension outside [0, stroke] (m).
+    Stroke {
+        cylinder: &'static str,
+        value: Real,
+        stroke: Real,
+    },
+    /// A triangle that cannot close.
+    Triangle { name: &'static str },
+    /// The bucket angle relative to the boom beyond a stop (rad).
+    Stop { value: Real, limit: Real, dump: bool },
+}
+
+impl fmt::Display for Condition {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Condition::Stroke { cylinder, value, stroke } => {
+                write!(f, "{cylinder} extension {value:.4} m outside [0, {stroke}]")
+            }
+            Condition::Triangle { name } => write!(f, "triangle {name} cannot close"),
+            Condition::Stop { value, limit, dump: true } => write!(
+                f,
+                "bucket angle relative to the boom {:.3} deg is below the dump stop {} deg",
+                deg(*value),
+                round_deg(*limit)
+            ),
+            Condition::Stop { value, limit, dump: false } => write!(
+                f,
+                "bucket angle relative to the boom {:.3} deg is above the rollback stop {} deg",
+                deg(*value),
+                round_deg(*limit)
+            ),
+        }
+    }
+}
+
+/// A stop as the machine file wrote it (deg), without the round-off of deg(rad(x)).
+fn round_deg(limit: Real) -> Real {
+    (deg(limit) * 1e9).round() / 1e9
+}
+
+/// Every condition that failed, in the order stroke, triangle, stop.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub struct Unreachable {
+    pub conditions: Vec<Condition>,
+    /// The bucket angle relative to the boom where the triangles closed (rad).
+    pub bucket_rel: Option<Real>,
+}
+
+impl fmt::Display for Unreachable {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let parts: Vec<String> = self.conditions.iter().map(|c| c.to_string()).collect();
+        write!(f, "pose unreachable: {}", parts.join("; "))
+    }
+}
+
+/// Solves the boom triangle O-A-B for extension `l1ex` (no stroke check).
+pub fn solve_boom(m: &Machine, l1ex: Real) -> Option<BoomPose> {
+    let l1 = m.lift.length(l1ex);
+    // B counter-clockwise of the ray O->A: cross(A - O, B - O) > 0.
+    let b = circle_intersection(m.o, m.boom_b.norm(), m.a, l1, true)?;
+    let theta_boom = angle_of(b - m.o) - angle_of(m.boom_b);
+    Some(BoomPose {
+        l1ex,
+        theta_boom: wrap(theta_boom),
+        b,
+        e: m.o + rotate(m.boom_e, theta_boom),
+        h: m.o + rotate(m.boom_h, theta_boom),
+        t: m.o + rotate(m.boom.cog, theta_boom),
+    })
+}
+
+/// Completes a pose from a solved boom and the tilt extension (no stroke or stop check).
+/// `Err` names the triangle that cannot close.
+pub fn solve_linkage(m: &Machine, boom: &BoomPose, l2ex: Real) -> Result<Pose, &'static str> {
+    let l2 = m.tilt.length(l2ex);
+    // D clockwise of the ray E->C: cross(C - E, D - E) < 0.
+    let d = circle_intersection(boom.e, m.bc_d.norm(), m.c, l2, false).ok_or("C-E-D")?;
+    let phi = angle_of(d - boom.e) - angle_of(m.bc_d);
+    let f = boom.e + rotate(m.bc_f, phi);
+    let k = boom.e + rotate(m.bellcrank.cog, phi);
+    // G clockwise of the ray H->F: cross(F - H, G - H) < 0.
+    let g = circle_intersection(boom.h, m.bkt_g.norm(), f, m.link_length, false).ok_or("H-F-G")?;
+    let theta_bkt = angle_of(g - boom.h) - angle_of(m.bkt_g);
+    Ok(Pose {
+        l1ex: boom.l1ex,
+        l2ex,
+        o: m.o,
+        a: m.a,
+        b: boom.b,
+        c: m.c,
+        d,
+        e: boom.e,
+        f,
+        g,
+        h: boom.h,
+        t: boom.t,
+        p: boom.h + rotate(m.bucket.cog, theta_bkt),
+        edge: boom.h + rotate(m.bkt_edge, theta_bkt),
+        k,
+        theta_boom: boom.theta_boom,
+        phi: wrap(phi),
+        theta_bkt: wrap(theta_bkt),
+    })
+}
+
+/// Forward kinematics with every reachability check (MODEL.md 4).
+///
+/// ```
+/// use loadercal::{machine::Machine, model::kinematics};
+/// let m = Machine::reference();
+/// let pose = kinematics::forward(&m, 0.3, 0.32).unwrap();
+/// // theta_boom = atan2(H - O): the boom pin H lies on the boom frame's x axis.
+/// let h = pose.h - pose.o;
+/// approx::assert_relative_eq!(pose.theta_boom, h.y.atan2(h.x), epsilon = 1e-12);
+/// ```
+pub fn forward(m: &Machine, l1ex: Real, l2ex: Real) -> Result<Pose, Unreachable> {
+    let mut conditions = Vec::new();
+    if !(0.0..=m.lift.stroke).contains(&l1ex) || !l1ex.is_finite() {
+        conditions.push(Condition::Stroke {
+            cylinder: "lift",
+            value: l1ex,
+            stroke: m.lift.stroke,
+        });
+    }
+    if !(0.0..=m.tilt.stroke).contains(&l2ex) || !l2ex.is_finite() {
+        conditions.push(Condition::Stroke {
+            cylinder: "tilt",
+            value: l2ex,
+            stroke: m.tilt.stroke,
+        });
+    }
+    let pose = match solve_boom(m, l1ex) {
+        None => {
+            conditions.push(Condition::Triangle { name: "O-A-B" });
+            None
+        }
+        Some(boom) => match solve_linkage(m, &boom, l2ex) {
+            Ok(p) => Some(p),
+            Err(name) => {
+                conditions.push(Condition::Triangle { name });
+                None
+            }
+        },
+    };
+    let bucket_rel = pose.map(|p| p.bucket_rel());
+    if let Some(rel) = bucket_rel {
+        if rel < m.dump_stop {
+            conditions.push(Condition::Stop {
+                value: rel,
+                limit: m.dump_stop,
+                dump: true,
+            });
+        } else if rel > m.rollback_stop {
+            conditions.push(Condition::Stop {
+                value: rel,
+                limit: m.rollback_stop,
+                dump: false,
+            });
+        }
+    }
+    match pose {
+        Some(p) if conditions.is_empty() => Ok(p),
+        _ => Err(Unreachable { conditions, bucket_rel }),
+    }
+}
+
+/// Whether the pose solved from a boom pose passes the stops (used by sweeps).
+pub fn within_stops(m: &Machine, pose: &Pose) -> bool {
+    let rel = pose.bucket_rel();
+    rel >= m.dump_stop && rel <= m.rollback_stop
+}
+
+/// Cylinder extensions (m) from the two angle sensors (MODEL.md 5).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Extensions {
+    pub l1ex: Real,
+    pub l2ex: Real,
+}
+
+/// Inverse kinematics: boom angle (chassis-boom, rad) and bellcrank angle relative to
+/// the boom (rad) to the cylinder extensions. No reachability check: feed the result
+/// to [`forward`] for that.
+pub fn inverse(m: &Machine, theta_boom: Real, bellcrank_rel: Real) -> Extensions {
+    let b = m.o + rotate(m.boom_b, theta_boom);
+    let e = m.o + rotate(m.boom_e, theta_boom);
+    let d = e + rotate(m.bc_d, theta_boom + bellcrank_rel);
+    Extensions {
+        l1ex: (b - m.a).norm() - m.lift.closed_length,
+        l2ex: (d - m.c).norm() - m.tilt.closed_length,
+    }
+}
+
+/// Whether the link can assemble at some pose of a grid over the stroke rectangle
+/// (a machine-file validity check; poses where it cannot are merely unreachable).
+pub fn link_assembles_somewhere(m: &Machine) -> bool {
+    let n = 32;
+    (0..=n).any(|i| {
+        let l1ex = m.lift.stroke * i as Real / n as Real;
+        solve_boom(m, l1ex).is_some_and(|boom| {
+            (0..=n).any(|j| solve_linkage(m, &boom, m.tilt.stroke * j as Real / n as Real).is_ok())
+        })
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn inverse_of_forward_is_identity_at_one_pose() {
+        let m = Machine::reference();
+        let p = forward(&m, 0.41, 0.27).unwrap();
+        let ex = inverse(&m, p.theta_boom, p.bellcrank_rel());
+        assert_relative_eq!(ex.l1ex, 0.41, epsilon = 1e-12);
+        assert_relative_eq!(ex.l2ex, 0.27, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn stroke_error_reads_like_the_model_text() {
+        let m = Machine::reference();
+        let err = forward(&m, 0.9, 0.3).unwrap_err();
+        assert_eq!(err.to_string(), "pose unreachable: lift extension 0.9000 m outside [0, 0.828]");
+    }
+}
