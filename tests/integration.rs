@@ -1,3 +1,6 @@
 //! The one integration-test binary; each module below is one area.
 
+mod cli;
+mod properties;
 mod util;
+mod vectors;

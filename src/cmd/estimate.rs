@@ -1,11 +1,98 @@
-//! Being built (foundation issue).
+//! `loadercal estimate`: the inverse problem, the external force (Fx, Fz) at the
+//! bucket CoG P from the pose and the measured cylinder forces or pressures.
+
 use std::process::ExitCode;
 
+use anyhow::bail;
+
 use crate::cli::Global;
+use crate::cmd::{EstimateOut, ModelArgs, OBS_WARN, load_machine, reactions_text};
+use crate::model;
+use crate::output::{Format, print_stdout, to_json};
 
+/// External force on the bucket from cylinder forces or pressures.
+///
+/// Give either both cylinder forces (N, + = push; the lift force is the TOTAL of all
+/// lift cylinders) or the four pressures in bar (the lift pressures are those of ONE
+/// lift cylinder, where the sensors sit; force = p_piston * A_piston - p_rod * A_annulus,
+/// times the lift-cylinder count). Prints Fx, Fz at P (N, + = forward/up), the payload
+/// they stand for (kg, + = load in the bucket), every hinge reaction and `obs`, the sine
+/// of the angle between O->H and H->P: the estimate is singular where obs = 0 and a
+/// warning is printed when |obs| < 0.05.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+#[command(group(clap::ArgGroup::new("input").required(true).args(["lift_force", "p_lift_piston"])))]
+pub struct Args {
+    /// Lift-cylinder extension L1ex in m.
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub l1ex: f64,
+    /// Tilt-cylinder extension L2ex in m.
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub l2ex: f64,
+    /// Total lift force of all lift cylinders in N (+ = push).
+    #[arg(long, value_name = "N", requires = "tilt_force", conflicts_with = "p_lift_piston", allow_negative_numbers = true)]
+    pub lift_force: Option<f64>,
+    /// Tilt-cylinder force in N (+ = push).
+    #[arg(long, value_name = "N", requires = "lift_force", allow_negative_numbers = true)]
+    pub tilt_force: Option<f64>,
+    /// Piston-side pressure of one lift cylinder in bar.
+    #[arg(long, value_name = "BAR", requires_all = ["p_lift_rod", "p_tilt_piston", "p_tilt_rod"], allow_negative_numbers = true)]
+    pub p_lift_piston: Option<f64>,
+    /// Rod-side pressure of one lift cylinder in bar.
+    #[arg(long, value_name = "BAR", allow_negative_numbers = true)]
+    pub p_lift_rod: Option<f64>,
+    /// Piston-side pressure of the tilt cylinder in bar.
+    #[arg(long, value_name = "BAR", allow_negative_numbers = true)]
+    pub p_tilt_piston: Option<f64>,
+    /// Rod-side pressure of the tilt cylinder in bar.
+    #[arg(long, value_name = "BAR", allow_negative_numbers = true)]
+    pub p_tilt_rod: Option<f64>,
+    #[command(flatten)]
+    pub model: ModelArgs,
+}
 
-pub fn run(_args: &Args, _g: &Global) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("this command is not built yet")
+pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
+    let m = load_machine(g)?;
+    let kind = args.model.model;
+    let opts = args.model.options();
+    let (lift_total, tilt) = match (args.lift_force, args.tilt_force, args.p_lift_piston) {
+        (Some(l), Some(t), _) => (l, t),
+        (_, _, Some(plp)) => {
+            let bar = 1e5;
+            let (plr, ptp, ptr) = (
+                args.p_lift_rod.unwrap_or_default(),
+                args.p_tilt_piston.unwrap_or_default(),
+                args.p_tilt_rod.unwrap_or_default(),
+            );
+            let lift = m.lift.force_from_pressures(plp * bar, plr * bar) * m.lift.count as f64;
+            let tilt = m.tilt.force_from_pressures(ptp * bar, ptr * bar) * m.tilt.count as f64;
+            (lift, tilt)
+        }
+        _ => bail!("give --lift-force and --tilt-force, or the four pressures --p-lift-piston, --p-lift-rod, --p-tilt-piston, --p-tilt-rod"),
+    };
+    let pose = model::pose(&m, kind, args.l1ex, args.l2ex)?;
+    let e = model::estimate(&m, kind, opts, &pose, lift_total, tilt)?;
+    if e.obs.abs() < OBS_WARN {
+        eprintln!(
+            "loadercal: warning: ill-conditioned estimate: obs = {:.4} (|obs| < {OBS_WARN}): P lies nearly on the line O-H, where a force along that line loads only pin O; the error grows as about 1e-16 |F| / |obs|",
+            e.obs
+        );
+    }
+    let out = EstimateOut::new(&m, kind, opts, &pose, lift_total, tilt, &e);
+    match args.model.format {
+        Format::Json => print_stdout(&to_json(&out))?,
+        Format::Text => {
+            let mut s = format!(
+                "machine: {}\npose: L1ex {:.4} m, L2ex {:.4} m; lift force (total) {:.1} N, tilt force {:.1} N\n\n",
+                m.name, args.l1ex, args.l2ex, lift_total, tilt
+            );
+            s += &format!("external force at P, Fx   {:>12.1} N (+ = forward)\n", out.fx_n);
+            s += &format!("external force at P, Fz   {:>12.1} N (+ = up)\n", out.fz_n);
+            s += &format!("payload                   {:>12.1} kg\n", out.payload_kg);
+            s += &format!("obs (conditioning)        {:>12.4} (sin of angle O->H to H->P; singular at 0)\n", out.obs);
+            s += &format!("link force (+ = tension)  {:>12.1} N\n\n", out.link_tension_n);
+            s += &reactions_text(&e.reactions);
+            print_stdout(&s)?;
+        }
+    }
+    Ok(ExitCode::SUCCESS)
 }

@@ -1,11 +1,71 @@
-//! Being built (foundation issue).
+//! `loadercal forces`: static cylinder forces, every hinge reaction and the holding
+//! pressures at a pose, with an optional external force at the bucket CoG P.
+
 use std::process::ExitCode;
 
 use crate::cli::Global;
+use crate::cmd::{ForcesOut, ModelArgs, load_machine, reactions_text};
+use crate::math::v2;
+use crate::model;
+use crate::output::{Format, print_stdout, to_json};
 
+/// Static (quasi-static, no friction) forces at a pose.
+///
+/// Cylinder forces are hydraulic and positive when the cylinder pushes; the lift
+/// force is given in total (all lift cylinders) and per cylinder. Reactions are the
+/// force (x, z) in N that the body on the chassis side of each pin applies to the
+/// body on the bucket side. Holding pressures are piston-side pressures per cylinder
+/// with the rod side at zero (negative = the cylinder must pull).
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Lift-cylinder extension L1ex in m (0 .. stroke).
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub l1ex: f64,
+    /// Tilt-cylinder extension L2ex in m (0 .. stroke).
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub l2ex: f64,
+    /// External force on the bucket at P, x component in N (+ = forward), in addition
+    /// to the bucket's weight.
+    #[arg(long, value_name = "N", default_value_t = 0.0, allow_negative_numbers = true)]
+    pub fx: f64,
+    /// External force on the bucket at P, z component in N (+ = up; a payload of M kg
+    /// is about -M * 9.81).
+    #[arg(long, value_name = "N", default_value_t = 0.0, allow_negative_numbers = true)]
+    pub fz: f64,
+    #[command(flatten)]
+    pub model: ModelArgs,
+}
 
-pub fn run(_args: &Args, _g: &Global) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("this command is not built yet")
+pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
+    let m = load_machine(g)?;
+    let kind = args.model.model;
+    let opts = args.model.options();
+    let pose = model::pose(&m, kind, args.l1ex, args.l2ex)?;
+    let ext = v2(args.fx, args.fz);
+    let f = model::forces(&m, kind, opts, &pose, ext)?;
+    let out = ForcesOut::new(&m, kind, opts, &pose, &f, ext);
+    match args.model.format {
+        Format::Json => print_stdout(&to_json(&out))?,
+        Format::Text => {
+            let mut s = format!(
+                "machine: {}\nmodel: {:?}{}\npose: L1ex {:.4} m, L2ex {:.4} m; external force at P ({:.1}, {:.1}) N\n\n",
+                m.name,
+                kind,
+                if opts.minor_masses { " with link and cylinder masses" } else { "" },
+                args.l1ex,
+                args.l2ex,
+                ext.x,
+                ext.y
+            );
+            s += &format!("lift force, total ({} cyl.)   {:>12.1} N\n", m.lift.count, out.lift_total_n);
+            s += &format!("lift force, per cylinder      {:>12.1} N\n", out.lift_per_cylinder_n);
+            s += &format!("tilt force                    {:>12.1} N\n", out.tilt_n);
+            s += &format!("link force (+ = tension)      {:>12.1} N\n", out.link_tension_n);
+            s += &format!("lift holding pressure         {:>12.2} bar (piston side, rod side at 0)\n", out.pressures_bar["lift_piston"]);
+            s += &format!("tilt holding pressure         {:>12.2} bar (piston side, rod side at 0)\n\n", out.pressures_bar["tilt_piston"]);
+            s += &reactions_text(&f.reactions);
+            print_stdout(&s)?;
+        }
+    }
+    Ok(ExitCode::SUCCESS)
 }
