@@ -12,8 +12,7 @@ pub fn bin() -> assert_cmd::Command {
 
 /// Runs loadercal with `args` in `dir`, returning the output (never panics on status).
 pub fn run_in(dir: &Path, args: &[&str]) -> Output {
-    let out = bin().current_dir(dir).args(args).output().expect("loadercal runs");
-    out
+    bin().current_dir(dir).args(args).output().expect("loadercal runs")
 }
 
 /// Runs and checks the exit status, printing everything when it differs.
