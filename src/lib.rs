@@ -16,6 +16,7 @@ pub mod machine;
 pub mod math;
 pub mod model;
 pub mod output;
+pub mod plot;
 pub mod units;
 
 pub use cli::run;

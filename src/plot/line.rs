@@ -1,0 +1,464 @@
+//! Line and point charts: one or more panels stacked vertically under one title,
+//! each with its own axes, series (line, points, dashed, with optional vertical
+//! error bars) and legend. Non-finite values break a line into segments.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::{
+    FONT, Figure, LABEL_PX, LINE_PX, POINT_PX, Raster, SIZE, TICK_PX, TITLE_PX, color, drawing,
+    padded_range, tick,
+};
+
+/// How a series is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SeriesStyle {
+    #[default]
+    Line,
+    Points,
+    LineWithPoints,
+    /// A dashed line (reference lines such as 1:1 or a limit).
+    Dashed,
+}
+
+/// One named series of (x, y) points.
+#[derive(Debug, Clone, Default)]
+pub struct Series {
+    /// Legend entry; empty = no entry.
+    pub name: String,
+    pub points: Vec<(f64, f64)>,
+    pub style: SeriesStyle,
+    /// Half-heights of vertical error bars, one per point (same unit as y).
+    pub error_bars: Option<Vec<f64>>,
+    /// Colour; `None` = the palette colour of the series' position in its panel.
+    pub color: Option<RGBColor>,
+}
+
+impl Series {
+    /// A solid line.
+    pub fn line(name: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
+        Series {
+            name: name.into(),
+            points,
+            ..Default::default()
+        }
+    }
+
+    /// Markers only.
+    pub fn points(name: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
+        Series {
+            name: name.into(),
+            points,
+            style: SeriesStyle::Points,
+            ..Default::default()
+        }
+    }
+
+    /// The same series drawn in `style`.
+    pub fn with_style(mut self, style: SeriesStyle) -> Self {
+        self.style = style;
+        self
+    }
+
+    /// The same series with vertical error bars (half-heights, one per point).
+    pub fn with_error_bars(mut self, half_heights: Vec<f64>) -> Self {
+        self.error_bars = Some(half_heights);
+        self
+    }
+
+    /// The same series in a fixed colour.
+    pub fn with_color(mut self, c: RGBColor) -> Self {
+        self.color = Some(c);
+        self
+    }
+}
+
+/// Where a panel's legend goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Legend {
+    UpperLeft,
+    #[default]
+    UpperRight,
+    LowerLeft,
+    LowerRight,
+    MiddleRight,
+    None,
+}
+
+/// One set of axes.
+#[derive(Debug, Clone, Default)]
+pub struct Panel {
+    /// Small title above the panel (optional).
+    pub title: Option<String>,
+    /// Axis descriptions with units, e.g. `"time t [s]"`.
+    pub x_label: String,
+    pub y_label: String,
+    pub series: Vec<Series>,
+    /// Fixed axis ranges; `None` = from the data (padded).
+    pub x_range: Option<(f64, f64)>,
+    pub y_range: Option<(f64, f64)>,
+    pub legend: Legend,
+    /// Relative height among the stacked panels (0 counts as 1).
+    pub weight: u32,
+    /// Same scale on both axes (geometry plots); widens one range to fit.
+    pub equal_aspect: bool,
+}
+
+impl Panel {
+    pub fn new(
+        x_label: impl Into<String>,
+        y_label: impl Into<String>,
+        series: Vec<Series>,
+    ) -> Self {
+        Panel {
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            series,
+            weight: 1,
+            ..Default::default()
+        }
+    }
+
+    /// The x range the panel will use (fixed, or from its data).
+    pub fn x_extent(&self) -> (f64, f64) {
+        self.x_range.unwrap_or_else(|| {
+            padded_range(
+                self.series
+                    .iter()
+                    .flat_map(|s| s.points.iter().map(|p| p.0)),
+                0.0,
+            )
+        })
+    }
+
+    fn y_extent(&self) -> (f64, f64) {
+        self.y_range.unwrap_or_else(|| {
+            let vals = self.series.iter().flat_map(|s| {
+                s.points.iter().enumerate().flat_map(move |(i, p)| {
+                    let e = s
+                        .error_bars
+                        .as_ref()
+                        .and_then(|e| e.get(i))
+                        .copied()
+                        .filter(|e| e.is_finite())
+                        .unwrap_or(0.0)
+                        .abs();
+                    [p.1 - e, p.1 + e]
+                })
+            });
+            padded_range(vals, 0.05)
+        })
+    }
+}
+
+/// A figure: a title over one or more panels stacked vertically.
+#[derive(Debug, Clone)]
+pub struct LineChart {
+    pub title: String,
+    pub panels: Vec<Panel>,
+    /// Pixels (width, height).
+    pub size: (u32, u32),
+}
+
+impl LineChart {
+    /// One panel.
+    pub fn new(
+        title: impl Into<String>,
+        x_label: impl Into<String>,
+        y_label: impl Into<String>,
+        series: Vec<Series>,
+    ) -> Self {
+        LineChart {
+            title: title.into(),
+            panels: vec![Panel::new(x_label, y_label, series)],
+            size: SIZE,
+        }
+    }
+
+    /// Panels stacked top to bottom.
+    pub fn stacked(title: impl Into<String>, panels: Vec<Panel>) -> Self {
+        LineChart {
+            title: title.into(),
+            panels,
+            size: SIZE,
+        }
+    }
+
+    /// A main panel (two thirds of the height) over a panel of differences (one
+    /// third), sharing the main panel's x range.
+    pub fn with_differences(title: impl Into<String>, mut main: Panel, mut diff: Panel) -> Self {
+        main.weight = 2;
+        diff.weight = 1;
+        let x = main.x_range.or(diff.x_range).unwrap_or_else(|| {
+            let (a, b) = main.x_extent();
+            let (c, d) = diff.x_extent();
+            (a.min(c), b.max(d))
+        });
+        main.x_range = Some(x);
+        diff.x_range = Some(x);
+        LineChart {
+            title: title.into(),
+            panels: vec![main, diff],
+            size: (SIZE.0, SIZE.1 + SIZE.1 / 3),
+        }
+    }
+
+    /// The same chart at another size in pixels.
+    pub fn with_size(mut self, size: (u32, u32)) -> Self {
+        self.size = size;
+        self
+    }
+}
+
+impl Figure for LineChart {
+    fn size(&self) -> (u32, u32) {
+        self.size
+    }
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+    ) -> anyhow::Result<Vec<Raster>> {
+        let body = root
+            .titled(&self.title, (FONT, TITLE_PX))
+            .map_err(drawing)?;
+        let weights: Vec<u32> = self.panels.iter().map(|p| p.weight.max(1)).collect();
+        let total: u32 = weights.iter().sum();
+        let (_, h) = body.dim_in_pixel();
+        let mut breaks = Vec::new();
+        let mut acc = 0;
+        for w in weights.iter().take(weights.len().saturating_sub(1)) {
+            acc += w;
+            breaks.push((f64::from(h) * f64::from(acc) / f64::from(total.max(1))).round() as i32);
+        }
+        let areas = body.split_by_breakpoints(Vec::<i32>::new(), breaks);
+        for (area, panel) in areas.iter().zip(&self.panels) {
+            draw_panel(area, panel)?;
+        }
+        Ok(Vec::new())
+    }
+}
+
+const MARGIN: u32 = 14;
+const X_AREA: u32 = 56;
+const Y_AREA: u32 = 92;
+
+fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> anyhow::Result<()> {
+    let (mut x0, mut x1) = p.x_extent();
+    let (mut y0, mut y1) = p.y_extent();
+    if p.equal_aspect {
+        let (w, h) = area.dim_in_pixel();
+        let caption = if p.title.is_some() {
+            LABEL_PX as u32 + 10
+        } else {
+            0
+        };
+        let wp = f64::from(w.saturating_sub(Y_AREA + 2 * MARGIN).max(1));
+        let hp = f64::from(h.saturating_sub(X_AREA + 2 * MARGIN + caption).max(1));
+        let s = ((x1 - x0) / wp).max((y1 - y0) / hp);
+        let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+        (x0, x1) = (cx - 0.5 * s * wp, cx + 0.5 * s * wp);
+        (y0, y1) = (cy - 0.5 * s * hp, cy + 0.5 * s * hp);
+    }
+    let mut builder = ChartBuilder::on(area);
+    builder
+        .margin(MARGIN)
+        .x_label_area_size(X_AREA)
+        .y_label_area_size(Y_AREA);
+    if let Some(t) = &p.title {
+        builder.caption(t, (FONT, LABEL_PX));
+    }
+    let mut chart = builder
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(drawing)?;
+    chart
+        .configure_mesh()
+        .x_desc(p.x_label.as_str())
+        .y_desc(p.y_label.as_str())
+        .x_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| tick(*v))
+        .label_style((FONT, TICK_PX))
+        .axis_desc_style((FONT, LABEL_PX))
+        .bold_line_style(super::GRID)
+        .light_line_style(TRANSPARENT)
+        .draw()
+        .map_err(drawing)?;
+
+    let cap = 0.006 * (x1 - x0);
+    let mut labelled = false;
+    for (i, s) in p.series.iter().enumerate() {
+        let c = s.color.unwrap_or_else(|| color(i));
+        let line = c.stroke_width(LINE_PX);
+        let mut legend_done = s.name.is_empty();
+        let mut label = |anno: &mut plotters::chart::SeriesAnno<'_, DB>, marker: bool| {
+            if !legend_done {
+                legend_done = true;
+                labelled = true;
+                if marker {
+                    anno.label(s.name.as_str())
+                        .legend(move |(x, y)| Circle::new((x + 10, y), POINT_PX + 1, c.filled()));
+                } else {
+                    anno.label(s.name.as_str()).legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(LINE_PX))
+                    });
+                }
+            }
+        };
+        let segments = segments(&s.points);
+        if matches!(s.style, SeriesStyle::Line | SeriesStyle::LineWithPoints) {
+            for seg in &segments {
+                let anno = chart
+                    .draw_series(LineSeries::new(seg.iter().copied(), line))
+                    .map_err(drawing)?;
+                label(anno, false);
+            }
+        }
+        if s.style == SeriesStyle::Dashed {
+            for seg in &segments {
+                let anno = chart
+                    .draw_series(DashedLineSeries::new(seg.iter().copied(), 9, 6, line))
+                    .map_err(drawing)?;
+                label(anno, false);
+            }
+        }
+        if matches!(s.style, SeriesStyle::Points | SeriesStyle::LineWithPoints) {
+            let pts = s
+                .points
+                .iter()
+                .filter(|p| p.0.is_finite() && p.1.is_finite());
+            let anno = chart
+                .draw_series(pts.map(|&p| Circle::new(p, POINT_PX, c.filled())))
+                .map_err(drawing)?;
+            label(anno, s.style == SeriesStyle::Points);
+        }
+        if let Some(err) = &s.error_bars {
+            let bars =
+                s.points.iter().zip(err).filter(|(p, e)| {
+                    p.0.is_finite() && p.1.is_finite() && e.is_finite() && **e != 0.0
+                });
+            let elems = bars.flat_map(|(&(x, y), e)| {
+                let e = e.abs();
+                [
+                    PathElement::new(vec![(x, y - e), (x, y + e)], c.stroke_width(1)),
+                    PathElement::new(vec![(x - cap, y - e), (x + cap, y - e)], c.stroke_width(1)),
+                    PathElement::new(vec![(x - cap, y + e), (x + cap, y + e)], c.stroke_width(1)),
+                ]
+            });
+            chart.draw_series(elems).map_err(drawing)?;
+        }
+    }
+    if labelled && p.legend != Legend::None {
+        let pos = match p.legend {
+            Legend::UpperLeft => SeriesLabelPosition::UpperLeft,
+            Legend::LowerLeft => SeriesLabelPosition::LowerLeft,
+            Legend::LowerRight => SeriesLabelPosition::LowerRight,
+            Legend::MiddleRight => SeriesLabelPosition::MiddleRight,
+            _ => SeriesLabelPosition::UpperRight,
+        };
+        chart
+            .configure_series_labels()
+            .position(pos)
+            .label_font((FONT, TICK_PX))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK.mix(0.4))
+            .draw()
+            .map_err(drawing)?;
+    }
+    Ok(())
+}
+
+/// Splits points into runs of finite values.
+fn segments(points: &[(f64, f64)]) -> Vec<Vec<(f64, f64)>> {
+    let mut out = Vec::new();
+    let mut cur = Vec::new();
+    for &p in points {
+        if p.0.is_finite() && p.1.is_finite() {
+            cur.push(p);
+        } else if !cur.is_empty() {
+            out.push(std::mem::take(&mut cur));
+        }
+    }
+    if !cur.is_empty() {
+        out.push(cur);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plot::render;
+
+    fn png_size(bytes: &[u8]) -> (u32, u32) {
+        let dec = png::Decoder::new(bytes);
+        let reader = dec.read_info().expect("a PNG");
+        let info = reader.info();
+        (info.width, info.height)
+    }
+
+    #[test]
+    fn a_chart_renders_to_png_and_svg_with_its_size_and_title() {
+        let dir = tempfile::tempdir().unwrap();
+        let s = vec![
+            Series::line(
+                "sine",
+                (0..50)
+                    .map(|i| (f64::from(i) * 0.1, (f64::from(i) * 0.1).sin()))
+                    .collect(),
+            ),
+            Series::points("marks", vec![(0.0, 0.0), (1.0, 0.5), (f64::NAN, 1.0)])
+                .with_error_bars(vec![0.1, 0.2, 0.3]),
+            Series::line(
+                "gap",
+                vec![(0.0, 1.0), (1.0, f64::NAN), (2.0, 1.0), (3.0, 0.5)],
+            )
+            .with_style(SeriesStyle::Dashed),
+        ];
+        let chart = LineChart::new("Test chart <&> one", "time t [s]", "value y [m]", s)
+            .with_size((640, 400));
+        let files = render(&chart, &dir.path().join("sub/chart")).unwrap();
+        assert_eq!(files.len(), 2);
+        let png = std::fs::read(&files[0]).unwrap();
+        assert_eq!(png_size(&png), (640, 400));
+        let svg = std::fs::read_to_string(&files[1]).unwrap();
+        assert!(
+            svg.contains("Test chart &lt;&amp;&gt; one"),
+            "the SVG carries the escaped title"
+        );
+        assert!(svg.contains("time t [s]"));
+    }
+
+    #[test]
+    fn two_panels_render_and_share_the_x_range() {
+        let main = Panel::new(
+            "x [m]",
+            "y [N]",
+            vec![Series::line("a", vec![(0.0, 1.0), (2.0, 3.0)])],
+        );
+        let diff = Panel::new(
+            "x [m]",
+            "difference [N]",
+            vec![Series::line("a - b", vec![(0.5, 1e-7), (1.0, -1e-7)])],
+        );
+        let chart = LineChart::with_differences("Two panels", main, diff);
+        assert_eq!(chart.panels[0].x_range, Some((0.0, 2.0)));
+        assert_eq!(chart.panels[1].x_range, Some((0.0, 2.0)));
+        let (png, svg) = crate::plot::render_bytes(&chart).unwrap();
+        assert_eq!(png_size(&png), chart.size);
+        assert!(svg.contains("Two panels") && svg.contains("difference [N]"));
+        let (png2, svg2) = crate::plot::render_bytes(&chart).unwrap();
+        assert!(png == png2 && svg == svg2, "same input, same bytes");
+    }
+
+    #[test]
+    fn segments_break_at_non_finite_values() {
+        let s = segments(&[
+            (0.0, 1.0),
+            (1.0, f64::NAN),
+            (2.0, 1.0),
+            (3.0, 2.0),
+            (f64::INFINITY, 0.0),
+        ]);
+        assert_eq!(s, vec![vec![(0.0, 1.0)], vec![(2.0, 1.0), (3.0, 2.0)]]);
+    }
+}
