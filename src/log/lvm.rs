@@ -1,1 +1,885 @@
-//! LabVIEW .lvm text reader.
+//! LabVIEW .lvm text reader (Writer_Version 2 "LabVIEW Measurement" files).
+//!
+//! An LVM file is a file header (`LabVIEW Measurement` ... `***End_of_Header***`),
+//! then one or more segments: a segment header (`Channels`, `Samples`, `Date`, `Time`,
+//! `Y_Unit_Label`, `X_Dimension`, `X0`, `Delta_X`, ... `***End_of_Header***`), a name
+//! row and data rows. Cell `j` of a segment-header line belongs to data column `j`
+//! (column 0 holds the tag, and the X column below it).
+//!
+//! What the reader does with that:
+//! - `X_Columns One`: one X channel (`X_Value`), every Y channel has
+//!   `XAxis::Channel(x)`; `Multi`: an X column before each Y column, each Y channel
+//!   points at its own X channel (`X_Value`, `X_Value 1`, ...); `No`: no X column,
+//!   `XAxis::Uniform { x0: X0, dx: Delta_X }`. Where there is an X column it is trusted
+//!   over `X0`/`Delta_X` and `Samples`.
+//! - Segments with the same channel names are concatenated (also data blocks that
+//!   follow one header, `Multi_Headings No`); segments with other names add channels.
+//! - Blanks are NaN; a short row pads with NaN. The `Comment` column is text: it goes
+//!   into `Log.properties["Comment"]` as `text: rows a-b, c` (0-based sample indices).
+//! - Tab or comma separators (`Separator`), decimal comma (`Decimal_Separator ,`, in
+//!   header values too), UTF-8 or else Windows-1252, CRLF or LF, a file without any
+//!   header (data rows, perhaps after a name row).
+//! - Units: `Y_Unit_Label` becomes `Channel.unit` as written (no conversion here); X
+//!   channels of `X_Dimension Time` get the unit `s` (LabVIEW writes time in seconds).
+//!   The file header's `Date`/`Time` (local time, no zone) become `Log.start_time`.
+
+use super::{Channel, Log, LogFormat, XAxis};
+use std::borrow::Cow;
+use std::collections::BTreeMap;
+
+/// A reason an .lvm file cannot be read; every message names the file and line.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LvmError {
+    #[error("{file}: the file is empty, expected an LVM header or data rows")]
+    Empty { file: String },
+    #[error(
+        "{file}: line {line}, column {column} (channel \"{channel}\"): expected a number, found \"{value}\""
+    )]
+    NotANumber {
+        file: String,
+        line: usize,
+        column: usize,
+        channel: String,
+        value: String,
+    },
+    #[error("{file}: line {line}: {what}")]
+    Format {
+        file: String,
+        line: usize,
+        what: String,
+    },
+}
+
+/// Reads a whole .lvm file held in `bytes`; `source` names it in messages.
+pub fn read_lvm(bytes: &[u8], source: &str) -> Result<Log, LvmError> {
+    let text = decode(bytes);
+    let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
+    if text.trim().is_empty() {
+        return Err(LvmError::Empty {
+            file: source.to_string(),
+        });
+    }
+    Reader::new(source, text).run()
+}
+
+/// UTF-8 when valid, otherwise Windows-1252 (LabVIEW writes the system code page).
+fn decode(bytes: &[u8]) -> Cow<'_, str> {
+    match std::str::from_utf8(bytes) {
+        Ok(s) => Cow::Borrowed(s),
+        Err(_) => {
+            let (text, _, _) = encoding_rs::WINDOWS_1252.decode(bytes);
+            text
+        }
+    }
+}
+
+fn new_channel(name: String, unit: Option<String>, x: XAxis) -> Channel {
+    Channel {
+        name,
+        group: None,
+        unit,
+        values: Vec::new(),
+        x,
+        properties: BTreeMap::new(),
+    }
+}
+
+fn new_log(
+    source: &str,
+    channels: Vec<Channel>,
+    start_time: Option<String>,
+    properties: BTreeMap<String, String>,
+    warnings: Vec<String>,
+) -> Log {
+    Log {
+        source: source.to_string(),
+        format: LogFormat::Lvm,
+        channels,
+        start_time,
+        properties,
+        warnings,
+    }
+}
+
+const END_OF_HEADER: &str = "***End_of_Header***";
+/// Segment-header tags whose cells belong to single channels.
+const PER_CHANNEL_TAGS: &[&str] = &[
+    "Samples",
+    "Date",
+    "Time",
+    "Y_Unit_Label",
+    "X_Dimension",
+    "X0",
+    "Delta_X",
+];
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum XMode {
+    /// `X_Columns No` (column 0 is present but empty).
+    No,
+    /// `X_Columns One`.
+    One,
+    /// `X_Columns Multi`.
+    Multi,
+    /// A file without header and without an `X_Value` column.
+    Absent,
+}
+
+/// What one data column holds (indices into `Reader::channels`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Col {
+    Value(usize),
+    Comment,
+    Ignore,
+}
+
+/// Channels filled by one or more segments with the same names.
+#[derive(Debug)]
+struct Block {
+    /// Y channel names as the name row gives them (the key for concatenation).
+    key: Vec<String>,
+    mode: XMode,
+    cols: Vec<Col>,
+    /// Log channel indices of this block, X channels first as they appear.
+    members: Vec<usize>,
+    rows: usize,
+    /// Comment text -> runs of rows (start, end inclusive).
+    comments: BTreeMap<String, Vec<(usize, usize)>>,
+    /// Where the block was announced (for the comment property's key).
+    ordinal: usize,
+    /// Data rows whose extra cells beyond the layout were ignored.
+    extra_cells_line: Option<usize>,
+}
+
+/// A segment header as read, before its name row.
+#[derive(Debug, Default)]
+struct SegHeader {
+    line: usize,
+    channels: Option<usize>,
+    /// tag -> cells (cell 0 is the tag itself).
+    tags: Vec<(String, Vec<String>)>,
+}
+
+struct Reader<'a> {
+    source: &'a str,
+    lines: Vec<&'a str>,
+    pos: usize,
+    sep: char,
+    decimal_comma: bool,
+    mode: XMode,
+    channels: Vec<Channel>,
+    blocks: Vec<Block>,
+    current: Option<usize>,
+    properties: BTreeMap<String, String>,
+    warnings: Vec<String>,
+    start_time: Option<String>,
+    /// Samples announced by the current segment header and rows read since it.
+    samples_expected: Option<(usize, usize, usize)>, // (samples, header line, segment number)
+    rows_since_header: usize,
+    segments: usize,
+}
+
+impl<'a> Reader<'a> {
+    fn new(source: &'a str, text: &'a str) -> Self {
+        let lines = text
+            .split('\n')
+            .map(|l| l.strip_suffix('\r').unwrap_or(l))
+            .collect();
+        Reader {
+            source,
+            lines,
+            pos: 0,
+            sep: '\t',
+            decimal_comma: false,
+            mode: XMode::One,
+            channels: Vec::new(),
+            blocks: Vec::new(),
+            current: None,
+            properties: BTreeMap::new(),
+            warnings: Vec::new(),
+            start_time: None,
+            samples_expected: None,
+            rows_since_header: 0,
+            segments: 0,
+        }
+    }
+
+    fn format_err(&self, line: usize, what: impl Into<String>) -> LvmError {
+        LvmError::Format {
+            file: self.source.to_string(),
+            line,
+            what: what.into(),
+        }
+    }
+
+    fn run(mut self) -> Result<Log, LvmError> {
+        let first = self.lines[0].trim_start_matches('\u{feff}');
+        if first.trim_end_matches(['\t', ',', ' ']).trim() == "LabVIEW Measurement" {
+            self.read_file_header()?;
+            self.read_body()?;
+        } else {
+            self.read_headerless()?;
+        }
+        self.finish_segment();
+        self.finish_comments();
+        Ok(new_log(
+            self.source,
+            self.channels,
+            self.start_time,
+            self.properties,
+            self.warnings,
+        ))
+    }
+
+    fn cells(&self, line: &'a str) -> std::str::Split<'a, char> {
+        line.split(self.sep)
+    }
+
+    /// The file header, up to and including its `***End_of_Header***`.
+    fn read_file_header(&mut self) -> Result<(), LvmError> {
+        // The separator first: it is the character after the word `Separator`.
+        let end = self.lines.iter().position(|l| l.starts_with(END_OF_HEADER));
+        let Some(end) = end else {
+            return Err(self.format_err(
+                1,
+                format!("the file header has no \"{END_OF_HEADER}\" line"),
+            ));
+        };
+        self.sep = if self.lines[0].contains(',') && !self.lines[0].contains('\t') {
+            ','
+        } else {
+            '\t'
+        };
+        for (i, l) in self.lines[..end].iter().enumerate() {
+            if let Some(rest) = l.strip_prefix("Separator") {
+                let value = rest.get(1..).unwrap_or("").trim_end_matches(['\t', ',']);
+                self.sep = match value.trim() {
+                    "Tab" => '\t',
+                    "Comma" => ',',
+                    other => {
+                        return Err(self.format_err(
+                            i + 1,
+                            format!("Separator is \"{other}\", expected Tab or Comma"),
+                        ));
+                    }
+                };
+            }
+        }
+        let mut date = None;
+        let mut time = None;
+        for i in 1..end {
+            let line = self.lines[i];
+            let mut cells = self.cells(line);
+            let tag = cells.next().unwrap_or("").trim();
+            let value = cells.next().unwrap_or("").trim();
+            if tag.is_empty() {
+                continue;
+            }
+            match tag {
+                "Decimal_Separator" => {
+                    self.decimal_comma = match value {
+                        "." => false,
+                        "," => true,
+                        other => {
+                            return Err(self.format_err(
+                                i + 1,
+                                format!("Decimal_Separator is \"{other}\", expected . or ,"),
+                            ));
+                        }
+                    }
+                }
+                "X_Columns" => {
+                    self.mode = match value {
+                        "No" => XMode::No,
+                        "One" => XMode::One,
+                        "Multi" => XMode::Multi,
+                        other => {
+                            return Err(self.format_err(
+                                i + 1,
+                                format!("X_Columns is \"{other}\", expected No, One or Multi"),
+                            ));
+                        }
+                    }
+                }
+                "Date" => date = Some(value.to_string()),
+                "Time" => time = Some(value.to_string()),
+                _ => {}
+            }
+            self.properties.insert(tag.to_string(), value.to_string());
+        }
+        if let (Some(d), Some(t)) = (&date, &time) {
+            self.start_time = iso_time(d, t);
+        }
+        self.pos = end + 1;
+        Ok(())
+    }
+
+    /// Segments after the file header.
+    fn read_body(&mut self) -> Result<(), LvmError> {
+        while self.pos < self.lines.len() {
+            let line = self.lines[self.pos];
+            if self.is_blank(line) {
+                self.pos += 1;
+                continue;
+            }
+            if self.looks_like_header(line) {
+                self.finish_segment();
+                let header = self.read_segment_header()?;
+                self.start_segment(header)?;
+            } else {
+                if self.current.is_none() {
+                    // Data without a segment header: lay it out from the first row.
+                    self.start_segment(SegHeader {
+                        line: self.pos + 1,
+                        ..SegHeader::default()
+                    })?;
+                    continue;
+                }
+                if self.repeated_name_row(line) {
+                    self.finish_segment();
+                    self.start_segment(SegHeader {
+                        line: self.pos + 1,
+                        ..SegHeader::default()
+                    })?;
+                    continue;
+                }
+                self.data_row(self.pos)?;
+                self.pos += 1;
+            }
+        }
+        Ok(())
+    }
+
+    /// A name row without a segment header before it (a data block of a
+    /// `Multi_Headings No` file that repeats the names).
+    fn repeated_name_row(&self, line: &str) -> bool {
+        let first = self.cells(line).next().unwrap_or("").trim();
+        first == "X_Value"
+            || self.blocks.iter().any(|b| {
+                !b.key.is_empty()
+                    && self.cells(line).map(str::trim).any(|c| b.key.iter().any(|k| k == c))
+                    && self.parse_number(first).is_none()
+                    && !first.is_empty()
+            })
+    }
+
+    fn is_blank(&self, line: &str) -> bool {
+        line.split(self.sep).all(|c| c.trim().is_empty())
+    }
+
+    /// A line that starts a segment header: a non-numeric first cell that is not
+    /// data (data rows start with a number, or with an empty cell for `X_Columns No`).
+    fn looks_like_header(&self, line: &str) -> bool {
+        let first = self.cells(line).next().unwrap_or("").trim();
+        if first.is_empty() || first == END_OF_HEADER {
+            return first == END_OF_HEADER;
+        }
+        if self.parse_number(first).is_some() {
+            return false;
+        }
+        // A tag line followed (within the header) by an End_of_Header line.
+        self.lines[self.pos..]
+            .iter()
+            .take(200)
+            .any(|l| l.starts_with(END_OF_HEADER))
+    }
+
+    fn read_segment_header(&mut self) -> Result<SegHeader, LvmError> {
+        let mut header = SegHeader {
+            line: self.pos + 1,
+            ..SegHeader::default()
+        };
+        while self.pos < self.lines.len() {
+            let line = self.lines[self.pos];
+            self.pos += 1;
+            if line.starts_with(END_OF_HEADER) {
+                return Ok(header);
+            }
+            let cells: Vec<String> = self.cells(line).map(|c| c.trim().to_string()).collect();
+            let tag = cells[0].clone();
+            if tag.is_empty() {
+                continue;
+            }
+            if tag == "Channels" {
+                let value = cells.get(1).map(String::as_str).unwrap_or("");
+                let n = value.parse::<usize>().map_err(|_| {
+                    self.format_err(
+                        self.pos,
+                        format!("Channels is \"{value}\", expected a whole number of channels"),
+                    )
+                })?;
+                header.channels = Some(n);
+            }
+            header.tags.push((tag, cells));
+        }
+        Err(self.format_err(
+            header.line,
+            format!("the segment header has no \"{END_OF_HEADER}\" line"),
+        ))
+    }
+
+    /// Reads the name row (if any) after a segment header and sets up or reuses a block.
+    fn start_segment(&mut self, header: SegHeader) -> Result<(), LvmError> {
+        self.segments += 1;
+        // Name row: the next non-blank line if its cells are not all numbers.
+        while self.pos < self.lines.len() && self.is_blank(self.lines[self.pos]) {
+            self.pos += 1;
+        }
+        let mut names: Vec<String> = Vec::new();
+        if self.pos < self.lines.len() {
+            let line = self.lines[self.pos];
+            let has_text = self
+                .cells(line)
+                .map(str::trim)
+                .any(|c| !c.is_empty() && self.parse_number(c).is_none());
+            if has_text {
+                names = self.cells(line).map(|c| c.trim().to_string()).collect();
+                self.pos += 1;
+            }
+        }
+        while names.last().is_some_and(|n| n.is_empty()) {
+            names.pop();
+        }
+        let first_data = self.lines.get(self.pos).copied().unwrap_or("");
+        let data_width = self.cells(first_data).count();
+        let mode = self.mode;
+        let comment_at = names.iter().rposition(|n| n == "Comment");
+        // Columns of Y channels and their X columns.
+        let width = comment_at.unwrap_or(names.len().max(data_width));
+        let widest = header
+            .tags
+            .iter()
+            .map(|(_, c)| c.len())
+            .chain([names.len(), data_width])
+            .max()
+            .unwrap_or(0);
+        let n = match (header.channels, mode) {
+            (Some(n), _) if n > widest => {
+                return Err(self.format_err(
+                    header.line,
+                    format!("Channels is {n}, but no line of the segment has more than {widest} cells"),
+                ));
+            }
+            (Some(n), _) => n,
+            (None, XMode::Multi) => width / 2,
+            (None, XMode::One | XMode::No) => width.saturating_sub(1),
+            (None, XMode::Absent) => width,
+        };
+        let (y_cols, x_cols): (Vec<usize>, Vec<Option<usize>>) = match mode {
+            XMode::One => ((1..=n).collect(), vec![Some(0); n]),
+            XMode::No => ((1..=n).collect(), vec![None; n]),
+            XMode::Multi => ((0..n).map(|k| 2 * k + 1).collect(), (0..n).map(|k| Some(2 * k)).collect()),
+            XMode::Absent => ((0..n).collect(), vec![None; n]),
+        };
+        let key: Vec<String> = y_cols
+            .iter()
+            .map(|&c| names.get(c).cloned().unwrap_or_default())
+            .collect();
+        let header_line = header.line;
+        let reuse = self
+            .blocks
+            .iter()
+            .position(|b| b.key == key && b.mode == mode && !key.is_empty());
+        let block = match reuse {
+            Some(b) => b,
+            None => self.new_block(&header, &names, key, &y_cols, &x_cols, comment_at)?,
+        };
+        self.current = Some(block);
+        // Samples announced by this header, to notice a truncated file.
+        let samples = header
+            .tags
+            .iter()
+            .find(|(t, _)| t == "Samples")
+            .and_then(|(_, cells)| {
+                y_cols
+                    .iter()
+                    .filter_map(|&c| cells.get(c).and_then(|v| v.parse::<usize>().ok()))
+                    .max()
+            });
+        self.samples_expected = samples.map(|s| (s, header_line, self.segments));
+        self.rows_since_header = 0;
+        Ok(())
+    }
+
+    fn new_block(
+        &mut self,
+        header: &SegHeader,
+        names: &[String],
+        key: Vec<String>,
+        y_cols: &[usize],
+        x_cols: &[Option<usize>],
+        comment_at: Option<usize>,
+    ) -> Result<usize, LvmError> {
+        let mode = self.mode;
+        let width = y_cols
+            .iter()
+            .copied()
+            .chain(x_cols.iter().flatten().copied())
+            .chain(comment_at)
+            .max()
+            .map_or(0, |m| m + 1);
+        let mut cols = vec![Col::Ignore; width];
+        if let Some(c) = comment_at {
+            cols[c] = Col::Comment;
+        }
+        let tag_cell = |tag: &str, col: usize| -> Option<&str> {
+            header
+                .tags
+                .iter()
+                .find(|(t, _)| t == tag)
+                .and_then(|(_, cells)| cells.get(col))
+                .map(String::as_str)
+                .filter(|v| !v.is_empty())
+        };
+        let mut members = Vec::new();
+        // In column order: an X channel (One: one shared; Multi: one before each
+        // Y channel), then its Y channel.
+        let mut x_index_of_col: BTreeMap<usize, usize> = BTreeMap::new();
+        for (k, &yc) in y_cols.iter().enumerate() {
+            if let Some(xc) = x_cols[k]
+                && !x_index_of_col.contains_key(&xc)
+            {
+                let name = names
+                    .get(xc)
+                    .filter(|n| !n.is_empty())
+                    .cloned()
+                    .unwrap_or_else(|| "X_Value".to_string());
+                let name = self.unique_name(&name);
+                let dim = tag_cell("X_Dimension", yc);
+                let unit = (dim == Some("Time")).then(|| "s".to_string());
+                let mut ch = new_channel(name, unit, XAxis::None);
+                if let Some(d) = dim {
+                    ch.properties.insert("X_Dimension".into(), d.to_string());
+                }
+                let idx = self.channels.len();
+                self.channels.push(ch);
+                x_index_of_col.insert(xc, idx);
+                cols[xc] = Col::Value(idx);
+                members.push(idx);
+            }
+            let name = names
+                .get(yc)
+                .filter(|n| !n.is_empty())
+                .cloned()
+                .unwrap_or_else(|| "Untitled".to_string());
+            let name = self.unique_name(&name);
+            let unit = tag_cell("Y_Unit_Label", yc).map(str::to_string);
+            let x = match x_cols[k] {
+                Some(xc) => XAxis::Channel(x_index_of_col[&xc]),
+                None => match (tag_cell("X0", yc), tag_cell("Delta_X", yc)) {
+                    (Some(x0), Some(dx)) => {
+                        match (self.parse_number(x0), self.parse_number(dx)) {
+                            (Some(x0), Some(dx)) => XAxis::Uniform { x0, dx },
+                            _ => XAxis::None,
+                        }
+                    }
+                    _ => XAxis::None,
+                },
+            };
+            let mut ch = new_channel(name, unit, x);
+            for (tag, cells) in &header.tags {
+                let per_channel = PER_CHANNEL_TAGS.contains(&tag.as_str());
+                let single = cells.iter().skip(2).all(|c| c.is_empty());
+                if tag == "Channels" || (!per_channel && single && y_cols.len() > 1) {
+                    continue;
+                }
+                if let Some(v) = cells.get(yc).filter(|v| !v.is_empty()) {
+                    ch.properties.insert(tag.clone(), v.clone());
+                }
+            }
+            let idx = self.channels.len();
+            self.channels.push(ch);
+            cols[yc] = Col::Value(idx);
+            members.push(idx);
+        }
+        // Segment-level entries (Notes, ...): one value for the whole segment.
+        for (tag, cells) in &header.tags {
+            let per_channel = PER_CHANNEL_TAGS.contains(&tag.as_str());
+            let single = cells.iter().skip(2).all(|c| c.is_empty());
+            if tag != "Channels" && !per_channel && single && y_cols.len() > 1 {
+                let value = cells.get(1).cloned().unwrap_or_default();
+                let key = if self.properties.contains_key(tag) {
+                    format!("{tag} (segment {})", self.segments)
+                } else {
+                    tag.clone()
+                };
+                self.properties.insert(key, value);
+            }
+        }
+        let _ = mode;
+        self.blocks.push(Block {
+            key,
+            mode,
+            cols,
+            members,
+            rows: 0,
+            comments: BTreeMap::new(),
+            ordinal: self.blocks.len(),
+            extra_cells_line: None,
+        });
+        Ok(self.blocks.len() - 1)
+    }
+
+    /// LabVIEW's suffixes for a name already taken: `name 1`, `name 2`, ...
+    fn unique_name(&self, name: &str) -> String {
+        let taken = |n: &str| self.channels.iter().any(|c| c.name == n);
+        if !taken(name) {
+            return name.to_string();
+        }
+        (1..)
+            .map(|i| format!("{name} {i}"))
+            .find(|n| !taken(n))
+            .unwrap_or_else(|| name.to_string())
+    }
+
+    fn data_row(&mut self, at: usize) -> Result<(), LvmError> {
+        let line = self.lines[at];
+        let b = self.current.expect("a block is set before data rows");
+        let block = &self.blocks[b];
+        let row = block.rows;
+        let mut extra = false;
+        let mut comment: Option<&str> = None;
+        for (j, cell) in line.split(self.sep).enumerate() {
+            let Some(&col) = block.cols.get(j) else {
+                if !cell.trim().is_empty() {
+                    extra = true;
+                }
+                continue;
+            };
+            match col {
+                Col::Ignore => {}
+                Col::Comment => {
+                    let c = cell.trim();
+                    if !c.is_empty() {
+                        comment = Some(c);
+                    }
+                }
+                Col::Value(idx) => {
+                    let c = cell.trim();
+                    let v = if c.is_empty() {
+                        f64::NAN
+                    } else {
+                        match self.parse_number(c) {
+                            Some(v) => v,
+                            None => {
+                                return Err(LvmError::NotANumber {
+                                    file: self.source.to_string(),
+                                    line: at + 1,
+                                    column: j + 1,
+                                    channel: self.channels[idx].name.clone(),
+                                    value: shorten(c),
+                                });
+                            }
+                        }
+                    };
+                    let ch = &mut self.channels[idx];
+                    // A cell for a channel that already has this row (a repeated
+                    // column index cannot happen; guard anyway).
+                    if ch.values.len() == row {
+                        ch.values.push(v);
+                    }
+                }
+            }
+        }
+        let block = &mut self.blocks[b];
+        for &m in &block.members {
+            let ch = &mut self.channels[m];
+            if ch.values.len() == row {
+                ch.values.push(f64::NAN);
+            }
+        }
+        if let Some(text) = comment {
+            let runs = block.comments.entry(text.to_string()).or_default();
+            match runs.last_mut() {
+                Some(last) if last.1 + 1 == row => last.1 = row,
+                _ => runs.push((row, row)),
+            }
+        }
+        if extra && block.extra_cells_line.is_none() {
+            block.extra_cells_line = Some(at + 1);
+            self.warnings.push(format!(
+                "line {}: cells beyond the {} columns of the name row were ignored",
+                at + 1,
+                block.cols.len()
+            ));
+        }
+        block.rows += 1;
+        self.rows_since_header += 1;
+        Ok(())
+    }
+
+    /// Checks the rows read against the segment header's `Samples`.
+    fn finish_segment(&mut self) {
+        if let Some((samples, line, segment)) = self.samples_expected.take()
+            && samples > self.rows_since_header
+        {
+            self.warnings.push(format!(
+                "segment {segment} (header at line {line}): Samples says {samples} but {} rows follow; the file looks truncated",
+                self.rows_since_header
+            ));
+        }
+        self.rows_since_header = 0;
+    }
+
+    fn finish_comments(&mut self) {
+        let several = self.blocks.iter().filter(|b| !b.comments.is_empty()).count() > 1;
+        for b in &self.blocks {
+            if b.comments.is_empty() {
+                continue;
+            }
+            let mut text = String::new();
+            for (comment, runs) in &b.comments {
+                if !text.is_empty() {
+                    text.push_str("; ");
+                }
+                text.push_str(comment);
+                text.push_str(": rows ");
+                for (i, (a, z)) in runs.iter().enumerate() {
+                    if i > 0 {
+                        text.push_str(", ");
+                    }
+                    if a == z {
+                        text.push_str(&a.to_string());
+                    } else {
+                        text.push_str(&format!("{a}-{z}"));
+                    }
+                }
+            }
+            let key = if several {
+                format!("Comment (block {})", b.ordinal + 1)
+            } else {
+                "Comment".to_string()
+            };
+            self.properties.insert(key, text);
+        }
+    }
+
+    /// A file of data rows only, perhaps after a name row.
+    fn read_headerless(&mut self) -> Result<(), LvmError> {
+        let first = self.lines[0];
+        self.sep = if first.contains('\t') {
+            '\t'
+        } else if first.contains(',') {
+            ','
+        } else {
+            '\t'
+        };
+        // Decimal comma: tab-separated numbers holding ',' but no '.'.
+        if self.sep == '\t' {
+            let sample: Vec<&str> = self.lines.iter().take(50).copied().collect();
+            let commas = sample.iter().any(|l| l.contains(','));
+            let dots = sample.iter().any(|l| l.contains('.'));
+            self.decimal_comma = commas && !dots;
+        }
+        let names_first = first
+            .split(self.sep)
+            .next()
+            .is_some_and(|c| c.trim() == "X_Value");
+        self.mode = if names_first {
+            XMode::One
+        } else {
+            XMode::Absent
+        };
+        self.read_body_from_start()
+    }
+
+    fn read_body_from_start(&mut self) -> Result<(), LvmError> {
+        self.pos = 0;
+        while self.pos < self.lines.len() && self.is_blank(self.lines[self.pos]) {
+            self.pos += 1;
+        }
+        self.start_segment(SegHeader {
+            line: self.pos + 1,
+            ..SegHeader::default()
+        })?;
+        while self.pos < self.lines.len() {
+            if !self.is_blank(self.lines[self.pos]) {
+                self.data_row(self.pos)?;
+            }
+            self.pos += 1;
+        }
+        Ok(())
+    }
+
+    /// A number in the file's decimal convention (`Inf`, `-Inf`, `NaN` too).
+    fn parse_number(&self, cell: &str) -> Option<f64> {
+        parse_number(cell, self.decimal_comma)
+    }
+}
+
+/// Parses a trimmed cell; with a decimal comma, `,` stands for `.` (no allocation).
+fn parse_number(cell: &str, decimal_comma: bool) -> Option<f64> {
+    if decimal_comma && cell.contains(',') {
+        let mut buf = [0u8; 64];
+        let bytes = cell.as_bytes();
+        if bytes.len() > buf.len() {
+            return None;
+        }
+        for (d, &s) in buf.iter_mut().zip(bytes) {
+            *d = if s == b',' { b'.' } else { s };
+        }
+        std::str::from_utf8(&buf[..bytes.len()]).ok()?.parse().ok()
+    } else {
+        cell.parse().ok()
+    }
+}
+
+/// At most 40 characters of a bad cell for a message.
+fn shorten(cell: &str) -> String {
+    if cell.chars().count() > 40 {
+        let s: String = cell.chars().take(40).collect();
+        format!("{s}...")
+    } else {
+        cell.to_string()
+    }
+}
+
+/// `2013/02/19` + `09:51:39,197051` -> `2013-02-19T09:51:39.197051` (at most 9
+/// fraction digits); None unless the date is `yyyy/mm/dd` and the time `hh:mm:ss`.
+fn iso_time(date: &str, time: &str) -> Option<String> {
+    let d: Vec<&str> = date.split('/').collect();
+    let ok_num = |s: &str, n: usize| s.len() == n && s.bytes().all(|b| b.is_ascii_digit());
+    if d.len() != 3 || !ok_num(d[0], 4) || !ok_num(d[1], 2) || !ok_num(d[2], 2) {
+        return None;
+    }
+    let (hms, frac) = match time.find(['.', ',']) {
+        Some(i) => (&time[..i], &time[i + 1..]),
+        None => (time, ""),
+    };
+    let t: Vec<&str> = hms.split(':').collect();
+    if t.len() != 3 || !t.iter().all(|p| ok_num(p, 2)) {
+        return None;
+    }
+    if !frac.bytes().all(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    let frac = &frac[..frac.len().min(9)];
+    let mut s = format!("{}-{}-{}T{}:{}:{}", d[0], d[1], d[2], t[0], t[1], t[2]);
+    if !frac.is_empty() {
+        s.push('.');
+        s.push_str(frac);
+    }
+    Some(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn iso_time_takes_decimal_comma_and_cuts_to_nanoseconds() {
+        // short.lvm's header: Date 2013/02/19, Time 09:51:39,1970510124996275989
+        assert_eq!(
+            iso_time("2013/02/19", "09:51:39,1970510124996275989").as_deref(),
+            Some("2013-02-19T09:51:39.197051012")
+        );
+        assert_eq!(iso_time("19.02.2013", "09:51:39"), None);
+    }
+
+    #[test]
+    fn decimal_comma_numbers() {
+        assert_eq!(parse_number("3,906250E-5", true), Some(3.90625e-5));
+        assert_eq!(parse_number("-Inf", false), Some(f64::NEG_INFINITY));
+        assert_eq!(parse_number("1,5", false), None);
+    }
+}
