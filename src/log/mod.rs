@@ -5,10 +5,19 @@
 //! Readers: [`xlsx`] (calamine: .xlsx/.xlsm/.xls/.ods), [`csv`] (.csv/.tsv/.txt),
 //! [`lvm`] (LabVIEW text), [`tdms`] (LabVIEW binary).
 
+pub mod checks;
+pub mod csv;
 pub mod lvm;
+pub mod map;
 pub mod tdms;
+pub mod xlsx;
 
 use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, bail};
+
+pub use map::{ChannelMap, Column, Frame, Role};
 
 /// Which reader a log came through.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -63,4 +72,203 @@ pub struct Log {
     pub properties: BTreeMap<String, String>,
     /// Things the reader noticed but could read past (truncated segment, Samples mismatch...).
     pub warnings: Vec<String>,
+}
+
+/// How to read a log. Construct with `ReadOptions { sheet, ..Default::default() }`.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ReadOptions {
+    /// Only this sheet (spreadsheets) or group (TDMS); None: every one.
+    pub sheet: Option<String>,
+    /// CSV: the field delimiter; None: detected.
+    pub delimiter: Option<u8>,
+    /// CSV: whether the file has a header row; None: detected.
+    pub header: Option<bool>,
+}
+
+/// The extensions `read` knows, for messages.
+pub const EXTENSIONS: &str = ".xlsx, .xlsm, .xls, .ods, .csv, .tsv, .txt, .lvm or .tdms";
+
+/// Reads a log, choosing the reader by the file's extension.
+pub fn read(path: &Path, opts: &ReadOptions) -> anyhow::Result<Log> {
+    let source = path.display().to_string();
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    let format = match ext.as_str() {
+        "xlsx" | "xlsm" => LogFormat::Xlsx,
+        "xls" => LogFormat::Xls,
+        "ods" => LogFormat::Ods,
+        "csv" | "tsv" | "txt" => LogFormat::Csv,
+        "lvm" => LogFormat::Lvm,
+        "tdms" => LogFormat::Tdms,
+        "" => bail!("{source}: no file extension, so the log format is unknown (expected {EXTENSIONS})"),
+        other => bail!("{source}: unknown log format `.{other}` (expected {EXTENSIONS})"),
+    };
+    let bytes = std::fs::read(path).with_context(|| format!("cannot read the log '{source}'"))?;
+    let mut log = read_bytes(&bytes, &source, format, opts)?;
+    if let Some(sheet) = &opts.sheet
+        && matches!(format, LogFormat::Lvm | LogFormat::Tdms)
+    {
+        select_group(&mut log, sheet)?;
+    }
+    Ok(log)
+}
+
+/// Reads a log held in memory (`source` names it in messages).
+pub fn read_bytes(bytes: &[u8], source: &str, format: LogFormat, opts: &ReadOptions) -> anyhow::Result<Log> {
+    if bytes.is_empty() {
+        bail!("{source}: the file is empty");
+    }
+    let zip = bytes.starts_with(b"PK\x03\x04");
+    let ole = bytes.starts_with(&[0xD0, 0xCF, 0x11, 0xE0]);
+    let tdms = bytes.starts_with(b"TDSm");
+    let looks = if zip {
+        Some("a zip container (xlsx/ods)")
+    } else if ole {
+        Some("an old Excel (.xls) file")
+    } else if tdms {
+        Some("a TDMS file")
+    } else {
+        None
+    };
+    match format {
+        LogFormat::Csv | LogFormat::Lvm if looks.is_some() => {
+            bail!("{source}: this is {}, not a text log; check the file extension", looks.unwrap_or_default())
+        }
+        LogFormat::Tdms if !tdms && (zip || ole) => {
+            bail!("{source}: this is {}, not a TDMS file; check the file extension", looks.unwrap_or_default())
+        }
+        _ => {}
+    }
+    match format {
+        LogFormat::Xlsx | LogFormat::Xls | LogFormat::Ods => xlsx::read(bytes, source, format, opts),
+        LogFormat::Csv => csv::read(bytes, source, opts),
+        LogFormat::Lvm => read_lvm(bytes, source),
+        LogFormat::Tdms => read_tdms(bytes, source),
+    }
+}
+
+fn read_lvm(_bytes: &[u8], source: &str) -> anyhow::Result<Log> {
+    bail!("{source}: LabVIEW .lvm files are not supported yet")
+}
+
+fn read_tdms(_bytes: &[u8], source: &str) -> anyhow::Result<Log> {
+    bail!("{source}: LabVIEW .tdms files are not supported yet")
+}
+
+/// Prefixes a reader's error with the file unless it names it already.
+#[allow(dead_code)]
+fn with_source(source: &str, err: impl std::fmt::Display) -> anyhow::Error {
+    let msg = err.to_string();
+    if msg.starts_with(source) {
+        anyhow::anyhow!(msg)
+    } else {
+        anyhow::anyhow!("{source}: {msg}")
+    }
+}
+
+/// Keeps only the channels of one group (TDMS group, sheet).
+fn select_group(log: &mut Log, group: &str) -> anyhow::Result<()> {
+    let groups: Vec<String> = log
+        .channels
+        .iter()
+        .filter_map(|c| c.group.clone())
+        .fold(Vec::new(), |mut v, g| {
+            if !v.contains(&g) {
+                v.push(g);
+            }
+            v
+        });
+    if !groups.iter().any(|g| g == group) {
+        bail!(
+            "{}: no group \"{group}\" (the log has: {})",
+            log.source,
+            if groups.is_empty() { "no groups".to_string() } else { groups.iter().map(|g| format!("\"{g}\"")).collect::<Vec<_>>().join(", ") }
+        );
+    }
+    log.channels.retain(|c| c.group.as_deref() == Some(group));
+    Ok(())
+}
+
+/// Splits a header into its name and bracketed unit: `Lift Piston [bar]` and
+/// `Lift Piston (bar)` give (`Lift Piston`, Some(`bar`)). Parentheses count as a
+/// unit only when short (at most 10 characters), so `Pressure (absolute sensor)` stays whole.
+pub fn split_unit(header: &str) -> (&str, Option<&str>) {
+    let h = header.trim();
+    for (open, close, max) in [('[', ']', usize::MAX), ('(', ')', 10)] {
+        if h.ends_with(close)
+            && let Some(i) = h.rfind(open)
+        {
+            let unit = h[i + 1..h.len() - 1].trim();
+            let name = h[..i].trim_end();
+            if !name.is_empty() && unit.chars().count() <= max {
+                return (name, Some(unit));
+            }
+        }
+    }
+    (h, None)
+}
+
+/// A log seen through a channel map, with the notes (which map, warnings) for stderr.
+///
+/// The map is `map` if given, else `<log stem>.map.toml` beside the log, else
+/// `channels.toml` beside the log, else header names matching role names.
+pub fn load_frame(log: &Path, map: Option<&Path>, opts: &ReadOptions) -> anyhow::Result<(Frame, Vec<String>)> {
+    let data = read(log, opts)?;
+    let mut notes: Vec<String> = data.warnings.iter().map(|w| format!("warning: {w}")).collect();
+    let (frame, more) = frame_of(&data, log, map)?;
+    notes.extend(more);
+    Ok((frame, notes))
+}
+
+/// The map file that applies to a log (see [`load_frame`]); None: header names.
+pub fn find_map(log: &Path, map: Option<&Path>) -> Option<PathBuf> {
+    if let Some(m) = map {
+        return Some(m.to_path_buf());
+    }
+    let dir = log.parent().unwrap_or(Path::new(""));
+    let stem = log.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    [dir.join(format!("{stem}.map.toml")), dir.join("channels.toml")]
+        .into_iter()
+        .find(|p| p.is_file())
+}
+
+/// Applies the map that applies to `path` (see [`load_frame`]) to an already read log.
+pub fn frame_of(data: &Log, path: &Path, map: Option<&Path>) -> anyhow::Result<(Frame, Vec<String>)> {
+    let mut notes = Vec::new();
+    let (map, used) = match find_map(path, map) {
+        Some(p) => {
+            let m = ChannelMap::load(&p)?;
+            notes.push(format!("using the channel map {}", p.display()));
+            (m, p.display().to_string())
+        }
+        None => {
+            let (m, n) = ChannelMap::from_headers(data);
+            notes.push(format!(
+                "no channel map for {} (no --map, {}.map.toml or channels.toml beside it): matching header names to roles",
+                data.source,
+                path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
+            ));
+            notes.extend(n);
+            (m, "header names".to_string())
+        }
+    };
+    let (frame, n) = map.apply(data, &used)?;
+    notes.extend(n.into_iter().map(|w| format!("warning: {w}")));
+    Ok((frame, notes))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn units_in_headers_split_off() {
+        assert_eq!(split_unit("Lift Piston [bar]"), ("Lift Piston", Some("bar")));
+        assert_eq!(split_unit(" Lift Piston (bar) "), ("Lift Piston", Some("bar")));
+        assert_eq!(split_unit("Pressure (absolute sensor)"), ("Pressure (absolute sensor)", None));
+        assert_eq!(split_unit("Time"), ("Time", None));
+        assert_eq!(split_unit("[bar]"), ("[bar]", None));
+    }
 }

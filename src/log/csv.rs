@@ -1,0 +1,798 @@
+//! Delimited text logs (.csv, .tsv, .txt) into a [`Log`].
+//!
+//! Detected from the first lines: the delimiter (tab, `;`, `,`, `|` or runs of
+//! spaces), a decimal comma, comment lines (`#`, `%`, `//`), preamble lines, a
+//! header row (or none: columns are named `column 1`, `column 2`, ...) and a units
+//! row under it. Units in headers (`Lift Piston [bar]`) are kept as labels.
+//! Columns of clock times or date-times (`12:00:01.5`, `2024-05-01 12:00:00`) become
+//! seconds since their first value, the first value kept as the start time.
+//! Values are f64 as written (no unit conversion here); blanks are NaN. Large files
+//! are parsed in parallel chunks (rayon).
+
+use std::collections::BTreeMap;
+
+use anyhow::bail;
+use rayon::prelude::*;
+
+use super::{Channel, Log, LogFormat, ReadOptions, XAxis, split_unit};
+use crate::units::Unit;
+
+/// How fields are separated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Delim {
+    Byte(u8),
+    /// Runs of spaces and tabs.
+    Whitespace,
+}
+
+impl Delim {
+    fn describe(self) -> String {
+        match self {
+            Delim::Byte(b'\t') => "tab".into(),
+            Delim::Byte(b) => format!("{}", b as char),
+            Delim::Whitespace => "spaces".into(),
+        }
+    }
+}
+
+/// What a field holds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Field {
+    Blank,
+    Num(f64),
+    /// A clock time or date-time, in seconds (since midnight, or since 1970 with a date).
+    Clock(f64),
+    Bad,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    Number,
+    Clock,
+}
+
+/// One text line of the file.
+#[derive(Debug, Clone, Copy)]
+struct Line<'a> {
+    /// 1-based line number.
+    no: usize,
+    /// Byte offset of its start.
+    start: usize,
+    text: &'a [u8],
+}
+
+fn trim(b: &[u8]) -> &[u8] {
+    b.trim_ascii()
+}
+
+fn is_comment(line: &[u8]) -> bool {
+    let t = trim(line);
+    t.starts_with(b"#") || t.starts_with(b"%") || t.starts_with(b"//")
+}
+
+/// Decodes header text: UTF-8, else Windows-1252 (what LabVIEW on Windows writes).
+fn decode(b: &[u8]) -> String {
+    match std::str::from_utf8(b) {
+        Ok(s) => s.to_string(),
+        Err(_) => encoding_rs::WINDOWS_1252.decode(b).0.into_owned(),
+    }
+}
+
+/// Splits a line, honouring double quotes (for header and sniffing lines).
+fn split_quoted(line: &[u8], d: Delim) -> Vec<Vec<u8>> {
+    if let Delim::Whitespace = d {
+        return line.split(|b| *b == b' ' || *b == b'\t').filter(|f| !f.is_empty()).map(|f| unquote(f)).collect();
+    }
+    let Delim::Byte(delim) = d else { unreachable!() };
+    let mut out = Vec::new();
+    let mut cur = Vec::new();
+    let mut in_q = false;
+    let mut i = 0;
+    while i < line.len() {
+        let c = line[i];
+        if in_q {
+            if c == b'"' {
+                if line.get(i + 1) == Some(&b'"') {
+                    cur.push(b'"');
+                    i += 1;
+                } else {
+                    in_q = false;
+                }
+            } else {
+                cur.push(c);
+            }
+        } else if c == b'"' && trim(&cur).is_empty() {
+            cur.clear();
+            in_q = true;
+        } else if c == delim {
+            out.push(std::mem::take(&mut cur));
+        } else {
+            cur.push(c);
+        }
+        i += 1;
+    }
+    out.push(cur);
+    out
+}
+
+fn unquote(f: &[u8]) -> Vec<u8> {
+    let t = trim(f);
+    if t.len() >= 2 && t[0] == b'"' && t[t.len() - 1] == b'"' {
+        t[1..t.len() - 1].to_vec()
+    } else {
+        t.to_vec()
+    }
+}
+
+/// Parses a number, with `,` as the decimal mark if `comma`.
+#[inline]
+fn number(f: &[u8], comma: bool) -> Option<f64> {
+    if comma && f.contains(&b',') {
+        let mut buf = [0u8; 64];
+        if f.len() > buf.len() {
+            return None;
+        }
+        for (i, &c) in f.iter().enumerate() {
+            buf[i] = if c == b',' { b'.' } else { c };
+        }
+        fast_float2::parse::<f64, _>(&buf[..f.len()]).ok()
+    } else {
+        fast_float2::parse::<f64, _>(f).ok()
+    }
+}
+
+#[inline]
+fn classify(f: &[u8], comma: bool, kind: Kind) -> Field {
+    let t = trim(f);
+    if t.is_empty() {
+        return Field::Blank;
+    }
+    if kind == Kind::Number
+        && let Some(v) = number(t, comma)
+    {
+        return Field::Num(v);
+    }
+    match clock(t) {
+        Some(s) => Field::Clock(s),
+        None if kind == Kind::Clock => match number(t, comma) {
+            Some(v) => Field::Num(v),
+            None => Field::Bad,
+        },
+        None => Field::Bad,
+    }
+}
+
+fn digits(s: &[u8]) -> Option<u32> {
+    if s.is_empty() || s.len() > 4 || !s.iter().all(u8::is_ascii_digit) {
+        return None;
+    }
+    Some(s.iter().fold(0u32, |a, &d| a * 10 + u32::from(d - b'0')))
+}
+
+/// `HH:MM[:SS[.fff]]` as seconds since midnight.
+fn time_of_day(t: &[u8]) -> Option<f64> {
+    let parts: Vec<&[u8]> = t.split(|b| *b == b':').collect();
+    if parts.len() < 2 || parts.len() > 3 {
+        return None;
+    }
+    let h = digits(parts[0])?;
+    let m = digits(parts[1])?;
+    let s = match parts.get(2) {
+        Some(p) => {
+            let txt: Vec<u8> = p.iter().map(|&c| if c == b',' { b'.' } else { c }).collect();
+            if txt.first().is_none_or(|c| !c.is_ascii_digit()) {
+                return None;
+            }
+            fast_float2::parse::<f64, _>(&txt).ok()?
+        }
+        None => 0.0,
+    };
+    if h > 47 || m > 59 || !(0.0..61.0).contains(&s) {
+        return None;
+    }
+    Some(f64::from(h) * 3600.0 + f64::from(m) * 60.0 + s)
+}
+
+/// Days from 1970-01-01 to a civil date (proleptic Gregorian).
+pub(crate) fn days_from_civil(y: i64, m: u32, d: u32) -> i64 {
+    let y = if m <= 2 { y - 1 } else { y };
+    let era = y.div_euclid(400);
+    let yoe = y - era * 400;
+    let mp = (i64::from(m) + 9) % 12;
+    let doy = (153 * mp + 2) / 5 + i64::from(d) - 1;
+    let doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
+    era * 146_097 + doe - 719_468
+}
+
+/// The civil date of a day count since 1970-01-01.
+pub(crate) fn civil_from_days(z: i64) -> (i64, u32, u32) {
+    let z = z + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = (doy - (153 * mp + 2) / 5 + 1) as u32;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 } as u32;
+    (yoe + era * 400 + i64::from(m <= 2), m, d)
+}
+
+/// Seconds since 1970 as ISO 8601 text (milliseconds).
+pub(crate) fn iso(seconds: f64) -> String {
+    let ms = (seconds * 1000.0).round() as i64;
+    let days = ms.div_euclid(86_400_000);
+    let rem = ms.rem_euclid(86_400_000);
+    let (y, m, d) = civil_from_days(days);
+    format!(
+        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}.{:03}",
+        rem / 3_600_000,
+        rem / 60_000 % 60,
+        rem / 1000 % 60,
+        rem % 1000
+    )
+}
+
+/// A clock time (`12:00:01.5`) in seconds since midnight, or a date-time
+/// (`2024-05-01 12:00:00`, `2024-05-01T12:00:00`, `01.05.2024 12:00:00`,
+/// `2024/05/01 12:00`) in seconds since 1970 plus 1e10 (so the two never mix up).
+fn clock(t: &[u8]) -> Option<f64> {
+    if !t.contains(&b':') {
+        return None;
+    }
+    let sep = t.iter().position(|&b| b == b' ' || b == b'T');
+    let Some(sep) = sep else { return time_of_day(t) };
+    let (date, time) = (&t[..sep], trim(&t[sep + 1..]));
+    let tod = time_of_day(time)?;
+    let parts: Vec<&[u8]> = date.split(|b| *b == b'-' || *b == b'/' || *b == b'.').collect();
+    if parts.len() != 3 {
+        return None;
+    }
+    let (y, m, d) = if parts[0].len() == 4 {
+        (digits(parts[0])?, digits(parts[1])?, digits(parts[2])?)
+    } else if parts[2].len() == 4 {
+        (digits(parts[2])?, digits(parts[1])?, digits(parts[0])?)
+    } else {
+        return None;
+    };
+    if !(1..=12).contains(&m) || !(1..=31).contains(&d) {
+        return None;
+    }
+    Some(DATE_OFFSET + days_from_civil(i64::from(y), m, d) as f64 * 86_400.0 + tod)
+}
+
+/// Date-times carry this offset to tell them from times of day.
+const DATE_OFFSET: f64 = 1e10;
+
+/// What the first lines tell about the layout.
+#[derive(Debug)]
+struct Layout {
+    delim: Delim,
+    comma: bool,
+    /// Index (into the content lines) of the header row, the units row, the first data row.
+    header: Option<usize>,
+    units: Option<usize>,
+    data: usize,
+    ncols: usize,
+    kinds: Vec<Kind>,
+}
+
+fn is_data_like(fields: &[Vec<u8>], comma: bool) -> bool {
+    let mut any = false;
+    for f in fields {
+        match classify(f, comma, Kind::Number) {
+            Field::Bad => return false,
+            Field::Blank => {}
+            _ => any = true,
+        }
+    }
+    any
+}
+
+/// Field count without trailing empty fields.
+fn width(fields: &[Vec<u8>]) -> usize {
+    fields.iter().rposition(|f| !trim(f).is_empty()).map_or(0, |i| i + 1)
+}
+
+fn unit_like(f: &[u8]) -> bool {
+    let s = decode(trim(f));
+    let s = s.trim();
+    let inner = s
+        .strip_prefix('[')
+        .and_then(|x| x.strip_suffix(']'))
+        .or_else(|| s.strip_prefix('(').and_then(|x| x.strip_suffix(')')));
+    inner.is_some() || s.parse::<Unit>().is_ok()
+}
+
+fn sniff(lines: &[Line], source: &str, opts: &ReadOptions) -> anyhow::Result<Layout> {
+    let candidates: Vec<Delim> = match opts.delimiter {
+        Some(b' ') => vec![Delim::Whitespace],
+        Some(b) => vec![Delim::Byte(b)],
+        None => vec![
+            Delim::Byte(b'\t'),
+            Delim::Byte(b';'),
+            Delim::Byte(b','),
+            Delim::Byte(b'|'),
+            Delim::Whitespace,
+        ],
+    };
+    // Score: the number of data-like lines of the modal width (>= 2 fields).
+    let mut best: Option<(usize, Delim, bool, usize)> = None;
+    for &d in &candidates {
+        let split: Vec<Vec<Vec<u8>>> = lines.iter().map(|l| split_quoted(l.text, d)).collect();
+        for comma in [false, true] {
+            if comma && d == Delim::Byte(b',') {
+                continue;
+            }
+            let mut counts: BTreeMap<usize, usize> = BTreeMap::new();
+            for f in &split {
+                if is_data_like(f, comma) {
+                    *counts.entry(width(f)).or_default() += 1;
+                }
+            }
+            let Some((&w, &n)) = counts.iter().max_by_key(|(w, n)| (**n, **w)) else { continue };
+            if w < 2 && opts.delimiter.is_none() {
+                continue;
+            }
+            if best.is_none_or(|b| n > b.0) {
+                best = Some((n, d, comma, w));
+            }
+        }
+    }
+    let (delim, comma, w) = match best {
+        Some((_, d, c, w)) => (d, c, w),
+        // One column (or nothing numeric at all): comma-separated, one field.
+        None => (Delim::Byte(b','), false, 1),
+    };
+    let split: Vec<Vec<Vec<u8>>> = lines.iter().map(|l| split_quoted(l.text, delim)).collect();
+    let data = if opts.header == Some(false) {
+        0
+    } else {
+        match (0..split.len()).find(|&i| is_data_like(&split[i], comma) && width(&split[i]) <= w) {
+            Some(i) => i,
+            None => bail!("{source}: no numeric data rows found (read with delimiter {})", delim.describe()),
+        }
+    };
+    let mut header = None;
+    let mut units = None;
+    if data > 0 {
+        let h = data - 1;
+        let hf = &split[h];
+        let all_units = hf.iter().filter(|f| !trim(f).is_empty()).all(|f| unit_like(f)) && width(hf) > 0;
+        if all_units && h > 0 && width(&split[h - 1]) >= width(hf) {
+            units = Some(h);
+            header = Some(h - 1);
+        } else {
+            header = Some(h);
+        }
+    } else if opts.header == Some(true) {
+        bail!("{source}: --header was given, but the first line already holds data");
+    }
+    let hw = header.map_or(0, |h| width(&split[h]));
+    let ncols = w.max(hw);
+    let mut kinds = vec![Kind::Number; ncols];
+    for f in split.iter().skip(data) {
+        for (k, field) in f.iter().enumerate().take(ncols) {
+            if matches!(classify(field, comma, Kind::Number), Field::Clock(_)) {
+                kinds[k] = Kind::Clock;
+            }
+        }
+    }
+    Ok(Layout { delim, comma, header, units, data, ncols, kinds })
+}
+
+/// Where a data line went wrong.
+#[derive(Debug)]
+enum LineErr {
+    Bad { col: usize, value: String },
+    TooMany { found: usize },
+}
+
+struct Ctx<'a> {
+    delim: Delim,
+    comma: bool,
+    kinds: &'a [Kind],
+}
+
+/// Parses one data line into `cols` (appends exactly one value per column).
+#[inline]
+fn parse_line(line: &[u8], ctx: &Ctx, cols: &mut [Vec<f64>]) -> Result<(), LineErr> {
+    let n = cols.len();
+    let mut k = 0;
+    let push = |k: usize, f: &[u8], cols: &mut [Vec<f64>]| -> Result<(), LineErr> {
+        if k >= n {
+            if trim(f).is_empty() {
+                return Ok(());
+            }
+            return Err(LineErr::TooMany { found: k + 1 });
+        }
+        let v = match classify(f, ctx.comma, ctx.kinds[k]) {
+            Field::Blank => f64::NAN,
+            Field::Num(v) | Field::Clock(v) => v,
+            Field::Bad => {
+                return Err(LineErr::Bad { col: k, value: String::from_utf8_lossy(trim(f)).into_owned() });
+            }
+        };
+        cols[k].push(v);
+        Ok(())
+    };
+    match ctx.delim {
+        Delim::Byte(d) => {
+            let mut rest = line;
+            loop {
+                match memchr::memchr(d, rest) {
+                    Some(i) => {
+                        push(k, &rest[..i], cols)?;
+                        rest = &rest[i + 1..];
+                        k += 1;
+                    }
+                    None => {
+                        push(k, rest, cols)?;
+                        k += 1;
+                        break;
+                    }
+                }
+            }
+        }
+        Delim::Whitespace => {
+            for f in line.split(|b| *b == b' ' || *b == b'\t').filter(|f| !f.is_empty()) {
+                push(k, f, cols)?;
+                k += 1;
+            }
+        }
+    }
+    if let Some(extra) = cols.get_mut(k..) {
+        for c in extra.iter_mut() {
+            c.push(f64::NAN);
+        }
+    }
+    Ok(())
+}
+
+/// Parses the lines of `region` (starting at byte `base` of the file).
+fn parse_region(region: &[u8], base: usize, ctx: &Ctx, ncols: usize) -> Result<Vec<Vec<f64>>, (usize, LineErr)> {
+    let estimate = region.len() / (ncols * 6).max(1) + 1;
+    let mut cols: Vec<Vec<f64>> = (0..ncols).map(|_| Vec::with_capacity(estimate)).collect();
+    let mut start = 0;
+    while start < region.len() {
+        let end = memchr::memchr(b'\n', &region[start..]).map_or(region.len(), |i| start + i);
+        let mut line = &region[start..end];
+        if line.last() == Some(&b'\r') {
+            line = &line[..line.len() - 1];
+        }
+        let t = trim(line);
+        if !t.is_empty() && !is_comment(t) {
+            parse_line(line, ctx, &mut cols).map_err(|e| (base + start, e))?;
+        }
+        start = end + 1;
+    }
+    Ok(cols)
+}
+
+/// Reads delimited text.
+pub fn read(bytes: &[u8], source: &str, opts: &ReadOptions) -> anyhow::Result<Log> {
+    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
+    // The first content lines (not blank, not comments) decide the layout.
+    let mut lines = Vec::new();
+    let mut start = 0;
+    let mut no = 0;
+    while start < bytes.len() && lines.len() < 100 {
+        no += 1;
+        let end = memchr::memchr(b'\n', &bytes[start..]).map_or(bytes.len(), |i| start + i);
+        let mut text = &bytes[start..end];
+        if text.last() == Some(&b'\r') {
+            text = &text[..text.len() - 1];
+        }
+        if !trim(text).is_empty() && !is_comment(text) {
+            lines.push(Line { no, start, text });
+        }
+        start = end + 1;
+    }
+    if lines.is_empty() {
+        bail!("{source}: no data: the file holds only blank or comment lines");
+    }
+    let lay = sniff(&lines, source, opts)?;
+    let split = |i: usize| split_quoted(lines[i].text, lay.delim);
+    let header: Vec<Vec<u8>> = lay.header.map(split).unwrap_or_default();
+    let units: Vec<Vec<u8>> = lay.units.map(split).unwrap_or_default();
+    let mut names: Vec<String> = (0..lay.ncols)
+        .map(|k| {
+            let n = header.get(k).map(|f| decode(trim(f)).trim().to_string()).unwrap_or_default();
+            if n.is_empty() { format!("column {}", k + 1) } else { n }
+        })
+        .collect();
+    // Duplicate names get LabVIEW's suffixes: `A`, `A 1`, `A 2`.
+    for k in 0..names.len() {
+        let dups = names[..k].iter().filter(|n| **n == names[k]).count();
+        if dups > 0 {
+            names[k] = format!("{} {dups}", names[k]);
+        }
+    }
+
+    let first = lines[lay.data];
+    let region = &bytes[first.start..];
+    let ctx = Ctx { delim: lay.delim, comma: lay.comma, kinds: &lay.kinds };
+    let quoted = memchr::memchr(b'"', region).is_some();
+    let result = if quoted {
+        parse_quoted(region, first.start, &ctx, lay.ncols)
+    } else {
+        // Parallel chunks cut at line ends.
+        let parts = rayon::current_num_threads().max(1).min(region.len() / (1 << 20) + 1);
+        let mut cuts = vec![0];
+        for p in 1..parts {
+            let at = region.len() * p / parts;
+            let at = memchr::memchr(b'\n', &region[at..]).map_or(region.len(), |i| at + i + 1);
+            if at > *cuts.last().unwrap_or(&0) {
+                cuts.push(at);
+            }
+        }
+        cuts.push(region.len());
+        cuts.dedup();
+        let chunks: Vec<_> = cuts
+            .windows(2)
+            .collect::<Vec<_>>()
+            .into_par_iter()
+            .map(|w| parse_region(&region[w[0]..w[1]], first.start + w[0], &ctx, lay.ncols))
+            .collect();
+        let mut ok = Vec::with_capacity(chunks.len());
+        let mut err = None;
+        for c in chunks {
+            match c {
+                Ok(c) => ok.push(c),
+                Err(e) => {
+                    err = Some(e);
+                    break;
+                }
+            }
+        }
+        match err {
+            Some(e) => Err(e),
+            None => {
+                let mut cols = Vec::with_capacity(lay.ncols);
+                for k in 0..lay.ncols {
+                    let n: usize = ok.iter().map(|c| c[k].len()).sum();
+                    let mut v = Vec::with_capacity(n);
+                    for c in ok.iter_mut() {
+                        v.extend_from_slice(&c[k]);
+                        c[k] = Vec::new();
+                    }
+                    cols.push(v);
+                }
+                Ok(cols)
+            }
+        }
+    };
+    let mut cols = match result {
+        Ok(c) => c,
+        Err((offset, e)) => {
+            let line = bytes[..offset].iter().filter(|&&b| b == b'\n').count() + 1;
+            match e {
+                LineErr::Bad { col, value } => bail!(
+                    "{source}: line {line}, column {} (\"{}\"): expected a number, found \"{value}\"",
+                    col + 1,
+                    names[col]
+                ),
+                LineErr::TooMany { found } => bail!(
+                    "{source}: line {line} has {found} fields, the header has {} (delimiter {})",
+                    lay.ncols,
+                    lay.delim.describe()
+                ),
+            }
+        }
+    };
+
+    let mut log = Log {
+        source: source.to_string(),
+        format: LogFormat::Csv,
+        channels: Vec::with_capacity(lay.ncols),
+        start_time: None,
+        properties: BTreeMap::new(),
+        warnings: Vec::new(),
+    };
+    log.properties.insert("delimiter".into(), lay.delim.describe());
+    log.properties.insert("decimal".into(), if lay.comma { "comma" } else { "point" }.into());
+    if let Some(h) = lay.header {
+        log.properties.insert("header_line".into(), lines[h].no.to_string());
+    }
+    let preamble_end = lay.header.unwrap_or(lay.data);
+    if preamble_end > 0 {
+        for l in &lines[..preamble_end] {
+            log.properties.insert(format!("preamble line {}", l.no), decode(trim(l.text)));
+        }
+        log.warnings.push(format!(
+            "{source}: skipped {preamble_end} line(s) before the header (kept as properties)"
+        ));
+    }
+    for (k, (name, values)) in names.into_iter().zip(cols.iter_mut()).enumerate() {
+        let values = std::mem::take(values);
+        let mut properties = BTreeMap::new();
+        properties.insert("first_row".to_string(), first.no.to_string());
+        let mut unit = match units.get(k) {
+            Some(u) if !trim(u).is_empty() => {
+                let s = decode(trim(u));
+                let s = s.trim();
+                let inner = s
+                    .strip_prefix('[')
+                    .and_then(|x| x.strip_suffix(']'))
+                    .or_else(|| s.strip_prefix('(').and_then(|x| x.strip_suffix(')')))
+                    .unwrap_or(s);
+                Some(inner.trim().to_string())
+            }
+            _ => split_unit(&name).1.map(str::to_string),
+        };
+        let mut values = values;
+        if lay.kinds[k] == Kind::Clock {
+            let (rel, start) = clock_to_relative(&values);
+            values = rel;
+            if let Some(st) = start {
+                properties.insert("start_time".into(), st.clone());
+                if log.start_time.is_none() {
+                    log.start_time = Some(st);
+                }
+            }
+            unit = Some("s".into());
+        }
+        // A trailing delimiter makes an unnamed, empty last column: drop it.
+        if k + 1 == lay.ncols && name.starts_with("column ") && lay.header.is_some() && values.iter().all(|v| v.is_nan())
+        {
+            continue;
+        }
+        log.channels.push(Channel { name, group: None, unit, values, x: XAxis::None, properties });
+    }
+    Ok(log)
+}
+
+/// A clock column (seconds of day, or DATE_OFFSET + seconds since 1970) as seconds
+/// since its first value (a time of day past midnight wraps), and the start time.
+fn clock_to_relative(v: &[f64]) -> (Vec<f64>, Option<String>) {
+    let Some(&t0) = v.iter().find(|x| x.is_finite()) else { return (v.to_vec(), None) };
+    let dated = t0 >= DATE_OFFSET;
+    let start = if dated {
+        iso(t0 - DATE_OFFSET)
+    } else {
+        let ms = (t0 * 1000.0).round() as i64;
+        format!("{:02}:{:02}:{:02}.{:03}", ms / 3_600_000, ms / 60_000 % 60, ms / 1000 % 60, ms % 1000)
+    };
+    let mut day = 0.0;
+    let mut prev = t0;
+    let out = v
+        .iter()
+        .map(|&t| {
+            if !t.is_finite() {
+                return f64::NAN;
+            }
+            if !dated && t + day < prev - 43_200.0 {
+                day += 86_400.0;
+            }
+            let r = t + day - t0;
+            prev = t + day;
+            r
+        })
+        .collect();
+    (out, Some(start))
+}
+
+/// The general path for data with quoted fields (csv crate, one thread).
+fn parse_quoted(region: &[u8], base: usize, ctx: &Ctx, ncols: usize) -> Result<Vec<Vec<f64>>, (usize, LineErr)> {
+    let mut cols: Vec<Vec<f64>> = (0..ncols).map(|_| Vec::new()).collect();
+    let Delim::Byte(d) = ctx.delim else {
+        // Quotes with whitespace-separated fields: strip them field by field.
+        return parse_region(region, base, ctx, ncols);
+    };
+    let mut rdr = csv::ReaderBuilder::new()
+        .delimiter(d)
+        .has_headers(false)
+        .flexible(true)
+        .comment(Some(b'#'))
+        .from_reader(region);
+    let mut rec = csv::ByteRecord::new();
+    let plain = Ctx { delim: Delim::Byte(0), comma: ctx.comma, kinds: ctx.kinds };
+    loop {
+        let pos = rdr.position().byte() as usize;
+        match rdr.read_byte_record(&mut rec) {
+            Ok(false) => break,
+            Ok(true) => {}
+            Err(_) => return Err((base + pos, LineErr::Bad { col: 0, value: "(unreadable quoted text)".into() })),
+        }
+        if rec.iter().all(|f| trim(f).is_empty()) || rec.get(0).is_some_and(is_comment) {
+            continue;
+        }
+        let mut k = 0;
+        for f in rec.iter() {
+            if k >= ncols {
+                if !trim(f).is_empty() {
+                    return Err((base + pos, LineErr::TooMany { found: rec.len() }));
+                }
+                continue;
+            }
+            let v = match classify(f, plain.comma, plain.kinds[k]) {
+                Field::Blank => f64::NAN,
+                Field::Num(v) | Field::Clock(v) => v,
+                Field::Bad => {
+                    return Err((base + pos, LineErr::Bad { col: k, value: String::from_utf8_lossy(trim(f)).into_owned() }));
+                }
+            };
+            cols[k].push(v);
+            k += 1;
+        }
+        for c in cols.iter_mut().skip(k) {
+            c.push(f64::NAN);
+        }
+    }
+    Ok(cols)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rd(text: &str) -> Log {
+        read(text.as_bytes(), "t.csv", &ReadOptions::default()).unwrap()
+    }
+
+    fn err(text: &str) -> String {
+        format!("{:#}", read(text.as_bytes(), "t.csv", &ReadOptions::default()).unwrap_err())
+    }
+
+    #[test]
+    fn comma_file_with_units_in_headers() {
+        let log = rd("Time [s],Lift Piston [bar],Boom Angle (V)\n0,10.5,1\n0.05,11,\n");
+        assert_eq!(log.channels.len(), 3);
+        assert_eq!(log.channels[1].name, "Lift Piston [bar]");
+        assert_eq!(log.channels[1].unit.as_deref(), Some("bar"));
+        assert_eq!(log.channels[2].unit.as_deref(), Some("V"));
+        assert_eq!(log.channels[1].values, vec![10.5, 11.0]);
+        assert!(log.channels[2].values[1].is_nan(), "a blank is NaN");
+    }
+
+    #[test]
+    fn semicolon_decimal_comma_comments_and_units_row() {
+        let log = rd("# exported by the lab\nrun;3\nZeit;Druck\ns;bar\n0,0;1,5\n0,5;2,25\n# pause\n1,0;3\n");
+        assert_eq!(log.properties["delimiter"], ";");
+        assert_eq!(log.properties["decimal"], "comma");
+        assert_eq!(log.channels[0].name, "Zeit");
+        assert_eq!(log.channels[1].unit.as_deref(), Some("bar"));
+        assert_eq!(log.channels[1].values, vec![1.5, 2.25, 3.0]);
+        assert_eq!(log.channels[0].properties["first_row"], "5");
+    }
+
+    #[test]
+    fn tabs_and_no_header() {
+        let log = rd("0\t1.5\t2\n1\t2.5\t3\n");
+        assert_eq!(log.channels.len(), 3);
+        assert_eq!(log.channels[2].name, "column 3");
+        assert_eq!(log.channels[2].values, vec![2.0, 3.0]);
+    }
+
+    #[test]
+    fn clock_times_become_seconds_since_the_first() {
+        let log = rd("Time,A\n2024-05-01 23:59:59.5,1\n2024-05-02 00:00:00.5,2\n");
+        // 23:59:59.5 -> 00:00:00.5 the next day is 1 s.
+        assert_eq!(log.channels[0].values, vec![0.0, 1.0]);
+        assert_eq!(log.start_time.as_deref(), Some("2024-05-01T23:59:59.500"));
+        let log = rd("Time;A\n23:59:59,0;1\n00:00:01,0;2\n");
+        assert_eq!(log.channels[0].values, vec![0.0, 2.0], "past midnight wraps");
+    }
+
+    #[test]
+    fn a_bad_cell_names_line_column_and_value() {
+        let e = err("Time,Lift Piston [bar]\n0,1\n0.05,n/a\n");
+        assert_eq!(e, "t.csv: line 3, column 2 (\"Lift Piston [bar]\"): expected a number, found \"n/a\"");
+    }
+
+    #[test]
+    fn quoted_headers_and_trailing_delimiters() {
+        let log = rd("\"Time, s\",\"P\"\n\"0\",\"1\"\n1,2\n");
+        assert_eq!(log.channels[0].name, "Time, s");
+        assert_eq!(log.channels[1].values, vec![1.0, 2.0]);
+        let log = rd("a,b,\n1,2,\n3,4,\n");
+        assert_eq!(log.channels.len(), 2);
+    }
+
+    #[test]
+    fn civil_dates_round_trip() {
+        // 2000-03-01 is day 11017 after 1970-01-01 (30 years, 7 leap days, Jan+Feb 2000 = 60).
+        assert_eq!(days_from_civil(2000, 3, 1), 11017);
+        assert_eq!(civil_from_days(11017), (2000, 3, 1));
+        assert_eq!(iso(0.25), "1970-01-01T00:00:00.250");
+    }
+}
