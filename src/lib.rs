@@ -9,7 +9,9 @@
 //! -> `plot` / `report` (figures and pages). `cmd` holds one file per subcommand
 //! and is the only place that touches both files and models.
 
+pub mod analysis;
 pub mod cli;
+pub mod calibrate;
 pub mod cmd;
 pub mod log;
 pub mod machine;
@@ -17,6 +19,7 @@ pub mod math;
 pub mod model;
 pub mod output;
 pub mod plot;
+pub mod synth;
 pub mod units;
 
 pub use cli::run;
