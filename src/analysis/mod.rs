@@ -1,0 +1,3 @@
+//! Analyses over calibrated logs: steady-state windows, validation against the models.
+
+pub mod steady;
