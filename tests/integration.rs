@@ -1,6 +1,7 @@
 //! The one integration-test binary; each module below is one area.
 
 mod cli;
+mod numerical;
 mod properties;
 mod util;
 mod vectors;
