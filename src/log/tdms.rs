@@ -1,1 +1,815 @@
-//! LabVIEW .tdms binary reader.
+//! LabVIEW .tdms binary reader (TDMS 1.0/2.0, versions 4712 and 4713).
+//!
+//! A TDMS file is a run of segments, each a 28-byte lead-in (`TDSm`, the ToC flags,
+//! the version, the next-segment and raw-data offsets), optional metadata (objects
+//! `/`, `/'group'`, `/'group'/'channel'` with raw-data indexes and properties) and
+//! optional raw data in one or more chunks. What the reader handles:
+//! - ToC flags kTocMetaData, kTocRawData, kTocNewObjList, kTocInterleavedData,
+//!   kTocBigEndian (metadata and data big-endian; the ToC word stays little-endian),
+//!   kTocDAQmxRawData.
+//! - Incremental metadata: without kTocNewObjList the previous segment's object list
+//!   carries over and objects are updated or appended; raw-data index 0 reuses the
+//!   object's previous index, 0xFFFFFFFF means no data in this segment; a segment
+//!   without kTocMetaData reuses the previous list as it is.
+//! - Types i8..u64, f32, f64 (also with unit), bool, timestamps; strings and complex
+//!   numbers are read past and kept out of the numeric channels (with a warning).
+//! - DAQmx raw data (format-changing scaler 0x1269, digital-line scaler 0x126A),
+//!   scaled by the `NI_Scale[n]_*` Linear/Polynomial properties of the channel, its
+//!   group or the file (as npTDMS does); plain channels with such properties are
+//!   scaled too unless `NI_Scaling_Status` is `scaled`.
+//! - A last segment whose next-segment offset is all ones (or runs past the end of
+//!   the file) is read to the end of the file, with a warning.
+//!
+//! Output: one [`Channel`] per channel object, in order of first appearance, with
+//! `group` = the group name and `name` = the channel name (either may hold `/`);
+//! `unit_string` -> unit (as written, no conversion); `wf_increment` and
+//! `wf_start_offset` (s) -> `XAxis::Uniform`; the first `wf_start_time` -> the log's
+//! start time (ISO 8601, UTC); timestamp channels hold seconds since their first
+//! value (ISO text in the property `t0`). Properties become text; the file's own
+//! properties go to `Log.properties` by name, a group's as `[group] name`.
+
+mod meta;
+mod raw;
+
+use super::{Channel, Log, LogFormat, XAxis};
+use meta::{
+    Bytes, Entry, Object, Prop, Short, Ty, NO_RAW_DATA, SAME_AS_PREVIOUS, TOC_BIG_ENDIAN,
+    TOC_DAQMX_RAW_DATA, TOC_INTERLEAVED, TOC_META_DATA, TOC_NEW_OBJ_LIST, TOC_RAW_DATA,
+};
+use std::collections::{BTreeMap, BTreeSet, HashMap};
+use std::rc::Rc;
+
+/// A reason a .tdms file cannot be read; messages name the file, the segment and
+/// the byte offset.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TdmsError {
+    #[error("{file}: not a TDMS file: expected the tag \"TDSm\" at byte 0, found {found}")]
+    NotTdms { file: String, found: String },
+    #[error("{file}: segment {segment} (lead-in at byte {start}), byte {offset}: {what}")]
+    Segment {
+        file: String,
+        segment: usize,
+        start: u64,
+        offset: u64,
+        what: String,
+    },
+}
+
+const LEAD_IN: usize = 28;
+
+/// Reads a whole .tdms file held in `bytes`; `source` names it in messages.
+pub fn read_tdms(bytes: &[u8], source: &str) -> Result<Log, TdmsError> {
+    if bytes.len() < 4 || &bytes[..4] != b"TDSm" {
+        return Err(TdmsError::NotTdms {
+            file: source.to_string(),
+            found: describe_tag(&bytes[..bytes.len().min(4)]),
+        });
+    }
+    let mut r = Reader {
+        file: source,
+        objects: Vec::new(),
+        by_path: HashMap::new(),
+        warnings: Vec::new(),
+        warned: BTreeSet::new(),
+    };
+    r.read_segments(bytes)?;
+    Ok(r.into_log())
+}
+
+fn describe_tag(tag: &[u8]) -> String {
+    if tag.is_empty() {
+        "an empty file".to_string()
+    } else {
+        format!("{:?}", String::from_utf8_lossy(tag))
+    }
+}
+
+fn new_channel(
+    name: String,
+    group: String,
+    unit: Option<String>,
+    values: Vec<f64>,
+    x: XAxis,
+    properties: BTreeMap<String, String>,
+) -> Channel {
+    Channel {
+        name,
+        group: Some(group),
+        unit,
+        values,
+        x,
+        properties,
+    }
+}
+
+fn new_log(
+    source: &str,
+    channels: Vec<Channel>,
+    start_time: Option<String>,
+    properties: BTreeMap<String, String>,
+    warnings: Vec<String>,
+) -> Log {
+    Log {
+        source: source.to_string(),
+        format: LogFormat::Tdms,
+        channels,
+        start_time,
+        properties,
+        warnings,
+    }
+}
+
+struct Reader<'a> {
+    file: &'a str,
+    objects: Vec<Object>,
+    by_path: HashMap<String, usize>,
+    warnings: Vec<String>,
+    /// Kinds of warning already given (each kind once, with its first place).
+    warned: BTreeSet<String>,
+}
+
+/// Where an error happened, for messages.
+struct At<'a> {
+    file: &'a str,
+    segment: usize,
+    start: usize,
+}
+
+impl At<'_> {
+    fn err(&self, offset: usize, what: impl Into<String>) -> TdmsError {
+        TdmsError::Segment {
+            file: self.file.to_string(),
+            segment: self.segment,
+            start: self.start as u64,
+            offset: offset as u64,
+            what: what.into(),
+        }
+    }
+
+    fn short(&self, s: Short, part: &str) -> TdmsError {
+        self.err(
+            s.at,
+            format!(
+                "the {part} ends at byte {}, expected {} more bytes",
+                s.end, s.need
+            ),
+        )
+    }
+}
+
+impl<'a> Reader<'a> {
+    fn warn(&mut self, kind: &str, text: String) {
+        if self.warned.insert(kind.to_string()) {
+            self.warnings.push(text);
+        }
+    }
+
+    fn object(&mut self, path: String) -> usize {
+        if let Some(&i) = self.by_path.get(&path) {
+            return i;
+        }
+        let i = self.objects.len();
+        self.by_path.insert(path.clone(), i);
+        self.objects.push(Object {
+            path,
+            ..Object::default()
+        });
+        i
+    }
+
+    fn read_segments(&mut self, bytes: &[u8]) -> Result<(), TdmsError> {
+        let len = bytes.len();
+        let mut pos = 0usize;
+        let mut segment = 0usize;
+        let mut previous: Option<Vec<Entry>> = None;
+        let mut version_warned = false;
+        while pos < len {
+            let at = At {
+                file: self.file,
+                segment,
+                start: pos,
+            };
+            if len - pos < LEAD_IN {
+                self.warn(
+                    "trailing",
+                    format!(
+                        "segment {segment}: the file ends {} bytes into a lead-in; those bytes were ignored",
+                        len - pos
+                    ),
+                );
+                break;
+            }
+            if &bytes[pos..pos + 4] != b"TDSm" {
+                return Err(at.err(
+                    pos,
+                    format!(
+                        "expected the segment tag \"TDSm\", found {}",
+                        describe_tag(&bytes[pos..pos + 4])
+                    ),
+                ));
+            }
+            let mut toc_bytes = [0u8; 4];
+            toc_bytes.copy_from_slice(&bytes[pos + 4..pos + 8]);
+            let toc = u32::from_le_bytes(toc_bytes);
+            let be = toc & TOC_BIG_ENDIAN != 0;
+            let mut lead = Bytes::new(bytes, pos + 8, pos + LEAD_IN, be);
+            let version = lead.u32().map_err(|s| at.short(s, "lead-in"))?;
+            let next = lead.u64().map_err(|s| at.short(s, "lead-in"))?;
+            let raw_offset = lead.u64().map_err(|s| at.short(s, "lead-in"))?;
+            if version != 4712 && version != 4713 && !version_warned {
+                version_warned = true;
+                self.warnings.push(format!(
+                    "segment {segment}: version {version}, expected 4712 or 4713; read as TDMS 2.0"
+                ));
+            }
+            let meta_start = pos + LEAD_IN;
+            let mut incomplete = next == u64::MAX;
+            let mut end = if incomplete {
+                len
+            } else {
+                match (meta_start as u64).checked_add(next) {
+                    Some(e) if e <= len as u64 => e as usize,
+                    _ => {
+                        incomplete = true;
+                        len
+                    }
+                }
+            };
+            if incomplete {
+                self.warn(
+                    "incomplete",
+                    if next == u64::MAX {
+                        format!(
+                            "segment {segment} (byte {pos}) has no size (the writer stopped); read to the end of the file"
+                        )
+                    } else {
+                        format!(
+                            "segment {segment} (byte {pos}) says it is {next} bytes long but the file ends first (truncated?); read to the end of the file"
+                        )
+                    },
+                );
+            }
+            let data_start = match (meta_start as u64).checked_add(raw_offset) {
+                Some(d) if d <= end as u64 => d as usize,
+                _ if incomplete => {
+                    // Truncated inside the metadata: read what is there, no data.
+                    end = len;
+                    len
+                }
+                _ => {
+                    return Err(at.err(
+                        pos + 20,
+                        format!(
+                            "raw data offset {raw_offset} lies beyond the segment's end (next segment offset {next})"
+                        ),
+                    ));
+                }
+            };
+            // Metadata.
+            let entries = if toc & TOC_META_DATA != 0 {
+                let new_list = toc & TOC_NEW_OBJ_LIST != 0;
+                let base = if new_list { None } else { previous.as_ref() };
+                let mut b = Bytes::new(bytes, meta_start, data_start, be);
+                self.read_metadata(&mut b, base, &at)?
+            } else {
+                match &previous {
+                    Some(p) => p.clone(),
+                    None => {
+                        if toc & TOC_RAW_DATA != 0 && data_start < end {
+                            return Err(at.err(
+                                pos + 4,
+                                "raw data without metadata in the first segment, expected kTocMetaData",
+                            ));
+                        }
+                        Vec::new()
+                    }
+                }
+            };
+            // Raw data.
+            if toc & TOC_RAW_DATA != 0 && data_start < end {
+                let layout = raw::Layout {
+                    be,
+                    interleaved: toc & TOC_INTERLEAVED != 0,
+                    incomplete,
+                };
+                let _ = TOC_DAQMX_RAW_DATA; // the layout follows from the indexes
+                let mut notes: Vec<String> = Vec::new();
+                raw::read_segment(
+                    &mut self.objects,
+                    &entries,
+                    &bytes[data_start..end],
+                    &layout,
+                    &mut |w| notes.push(w),
+                )
+                .map_err(|what| at.err(data_start, what))?;
+                for n in notes {
+                    let kind = n.split(' ').skip(2).take(6).collect::<Vec<_>>().join(" ");
+                    self.warn(&kind, format!("segment {segment} (byte {data_start}): {n}"));
+                }
+            }
+            previous = Some(entries);
+            segment += 1;
+            if incomplete {
+                break;
+            }
+            pos = end;
+        }
+        Ok(())
+    }
+
+    /// Reads a segment's metadata into its object list (`base`: the previous list
+    /// when the segment does not start a new one).
+    fn read_metadata(
+        &mut self,
+        b: &mut Bytes,
+        base: Option<&Vec<Entry>>,
+        at: &At,
+    ) -> Result<Vec<Entry>, TdmsError> {
+        let mut list: Vec<Entry> = base.cloned().unwrap_or_default();
+        let mut in_list: HashMap<usize, usize> =
+            list.iter().enumerate().map(|(i, e)| (e.obj, i)).collect();
+        let count_at = b.pos;
+        let count = b.u32().map_err(|s| at.short(s, "metadata"))? as usize;
+        // Each object takes at least 12 bytes (path length, index word, property count).
+        if count.saturating_mul(12) > b.remaining() {
+            return Err(at.err(
+                count_at,
+                format!(
+                    "{count} objects announced but the metadata holds only {} bytes",
+                    b.remaining()
+                ),
+            ));
+        }
+        for _ in 0..count {
+            let path_at = b.pos;
+            let path = b.string().map_err(|s| at.short(s, "metadata"))?;
+            let obj = self.object(path);
+            let header_at = b.pos;
+            let header = b.u32().map_err(|s| at.short(s, "metadata"))?;
+            let previous_index = in_list
+                .get(&obj)
+                .and_then(|&i| list[i].index.clone())
+                .or_else(|| self.objects[obj].last.clone());
+            let entry = match header {
+                NO_RAW_DATA => Entry {
+                    obj,
+                    index: previous_index,
+                    has_data: false,
+                },
+                SAME_AS_PREVIOUS => match previous_index {
+                    Some(index) => Entry {
+                        obj,
+                        index: Some(index),
+                        has_data: true,
+                    },
+                    None => {
+                        return Err(at.err(
+                            header_at,
+                            format!(
+                                "object {} says its raw data index is the same as before (0), but it has none before",
+                                self.objects[obj].path
+                            ),
+                        ));
+                    }
+                },
+                _ => {
+                    let index = meta::read_index(b, header)
+                        .map_err(|s| at.short(s, "metadata"))?
+                        .map_err(|what| {
+                            at.err(header_at, format!("object {}: {what}", self.objects[obj].path))
+                        })?;
+                    let o = &mut self.objects[obj];
+                    let ty = index.ty();
+                    match o.ty {
+                        None => o.ty = Some(ty),
+                        Some(t) if t != ty => {
+                            return Err(at.err(
+                                header_at,
+                                format!(
+                                    "object {}: data type changes from {} to {}, expected one type per channel",
+                                    o.path,
+                                    t.name(),
+                                    ty.name()
+                                ),
+                            ));
+                        }
+                        Some(_) => {}
+                    }
+                    let index = Rc::new(index);
+                    o.last = Some(index.clone());
+                    Entry {
+                        obj,
+                        index: Some(index),
+                        has_data: true,
+                    }
+                }
+            };
+            match in_list.get(&obj) {
+                Some(&i) => list[i] = entry,
+                None => {
+                    in_list.insert(obj, list.len());
+                    list.push(entry);
+                }
+            }
+            let _ = path_at;
+            // Properties.
+            let n_at = b.pos;
+            let n = b.u32().map_err(|s| at.short(s, "metadata"))? as usize;
+            if n.saturating_mul(8) > b.remaining() {
+                return Err(at.err(
+                    n_at,
+                    format!(
+                        "{n} properties announced but the metadata holds only {} bytes",
+                        b.remaining()
+                    ),
+                ));
+            }
+            for _ in 0..n {
+                let name = b.string().map_err(|s| at.short(s, "metadata"))?;
+                let code_at = b.pos;
+                let code = b.u32().map_err(|s| at.short(s, "metadata"))?;
+                let value = meta::read_prop(b, code)
+                    .map_err(|s| at.short(s, "metadata"))?
+                    .map_err(|what| {
+                        at.err(
+                            code_at,
+                            format!("property \"{name}\" of {}: {what}", self.objects[obj].path),
+                        )
+                    })?;
+                self.objects[obj].set_prop(name, value);
+            }
+        }
+        Ok(list)
+    }
+
+    fn into_log(mut self) -> Log {
+        let mut properties = BTreeMap::new();
+        let mut channels = Vec::new();
+        let mut start_time: Option<String> = None;
+        let mut first_t0: Option<String> = None;
+        let mut group_props: HashMap<String, usize> = HashMap::new();
+        let mut root = None;
+        for (i, o) in self.objects.iter().enumerate() {
+            match split_path(&o.path).as_deref() {
+                Some([]) => root = Some(i),
+                Some([g]) => {
+                    group_props.insert(g.clone(), i);
+                }
+                _ => {}
+            }
+        }
+        if let Some(r) = root {
+            for (k, v) in &self.objects[r].props {
+                properties.insert(k.clone(), prop_text(v));
+            }
+        }
+        for (i, o) in self.objects.iter().enumerate() {
+            if let Some([g]) = split_path(&o.path).as_deref() {
+                let _ = i;
+                for (k, v) in &o.props {
+                    properties.insert(format!("[{g}] {k}"), prop_text(v));
+                }
+            }
+        }
+        let mut notes: Vec<(String, String)> = Vec::new();
+        for i in 0..self.objects.len() {
+            let parts = split_path(&self.objects[i].path);
+            let (group, name) = match parts.as_deref() {
+                Some([g, c]) => (g.clone(), c.clone()),
+                Some([] | [_]) => continue,
+                _ => {
+                    notes.push((
+                        "path".into(),
+                        format!(
+                            "object path {} is not /'group'/'channel'; left out",
+                            self.objects[i].path
+                        ),
+                    ));
+                    continue;
+                }
+            };
+            let ty = self.objects[i].ty;
+            if let Some(t) = ty
+                && !t.numeric()
+                && t != Ty::DaqmxRaw
+            {
+                notes.push((
+                    format!("type {}", t.name()),
+                    format!(
+                        "channel {group}/{name} holds {} values; left out of the numeric channels",
+                        t.name()
+                    ),
+                ));
+                continue;
+            }
+            let chain: Vec<usize> = [Some(i), group_props.get(&group).copied(), root]
+                .into_iter()
+                .flatten()
+                .collect();
+            let values = {
+                let objs = &self.objects;
+                let o = &objs[i];
+                let scaling_props = chain
+                    .iter()
+                    .map(|&k| &objs[k])
+                    .find(|k| number_of_scales(k).is_some_and(|n| n > 0));
+                let already_scaled = o
+                    .prop("NI_Scaling_Status")
+                    .is_some_and(|p| matches!(p, Prop::Text(t) if t == "scaled"));
+                if ty == Some(Ty::DaqmxRaw) {
+                    match scaling_props {
+                        Some(sp) => match scale(sp, None, &o.scaled) {
+                            Ok(v) => v,
+                            Err(e) => {
+                                notes.push((
+                                    "scale".into(),
+                                    format!("channel {group}/{name}: {e}; raw DAQmx values kept"),
+                                ));
+                                first_scaler(&o.scaled)
+                            }
+                        },
+                        None => {
+                            notes.push((
+                                "noscale".into(),
+                                format!(
+                                    "channel {group}/{name}: DAQmx raw data without NI_Scale properties; raw values kept"
+                                ),
+                            ));
+                            first_scaler(&o.scaled)
+                        }
+                    }
+                } else {
+                    match scaling_props {
+                        Some(sp) if !already_scaled => {
+                            match scale(sp, Some(&o.values), &o.scaled) {
+                                Ok(v) => v,
+                                Err(e) => {
+                                    notes.push((
+                                        "scale".into(),
+                                        format!("channel {group}/{name}: {e}; values kept unscaled"),
+                                    ));
+                                    o.values.clone()
+                                }
+                            }
+                        }
+                        _ => o.values.clone(),
+                    }
+                }
+            };
+            let o = &mut self.objects[i];
+            o.values = Vec::new();
+            let unit = match o.prop("unit_string") {
+                Some(Prop::Text(u)) if !u.is_empty() => Some(u.clone()),
+                _ => None,
+            };
+            let x = match o.prop("wf_increment").and_then(Prop::as_f64) {
+                Some(dx) => XAxis::Uniform {
+                    x0: o
+                        .prop("wf_start_offset")
+                        .and_then(Prop::as_f64)
+                        .unwrap_or(0.0),
+                    dx,
+                },
+                None => XAxis::None,
+            };
+            // A zero time is LabVIEW's "not set" (1904-01-01 00:00 UTC).
+            if start_time.is_none()
+                && let Some(Prop::Time(s, f)) = o.prop("wf_start_time")
+                && (*s, *f) != (0, 0)
+            {
+                start_time = Some(iso_time(*s, *f));
+            }
+            let mut props: BTreeMap<String, String> = o
+                .props
+                .iter()
+                .map(|(k, v)| (k.clone(), prop_text(v)))
+                .collect();
+            if let Some((s, f)) = o.t0 {
+                let t = iso_time(s, f);
+                if first_t0.is_none() {
+                    first_t0 = Some(t.clone());
+                }
+                props.insert("t0".into(), t);
+            }
+            channels.push(new_channel(name, group, unit, values, x, props));
+        }
+        for (kind, text) in notes {
+            self.warn(&kind, text);
+        }
+        new_log(
+            self.file,
+            channels,
+            start_time.or(first_t0),
+            properties,
+            self.warnings,
+        )
+    }
+}
+
+fn first_scaler(scaled: &[(u32, Vec<f64>)]) -> Vec<f64> {
+    scaled
+        .iter()
+        .min_by_key(|(id, _)| *id)
+        .map(|(_, v)| v.clone())
+        .unwrap_or_default()
+}
+
+/// `/'a'/'b'` -> ["a", "b"] (`''` inside quotes is one `'`); `/` -> [].
+fn split_path(path: &str) -> Option<Vec<String>> {
+    if path == "/" {
+        return Some(Vec::new());
+    }
+    let mut parts = Vec::new();
+    let mut chars = path.chars().peekable();
+    while let Some(c) = chars.next() {
+        if c != '/' || chars.next() != Some('\'') {
+            return None;
+        }
+        let mut part = String::new();
+        loop {
+            match chars.next()? {
+                '\'' if chars.peek() == Some(&'\'') => {
+                    chars.next();
+                    part.push('\'');
+                }
+                '\'' => break,
+                ch => part.push(ch),
+            }
+        }
+        parts.push(part);
+    }
+    Some(parts)
+}
+
+/// `NI_Number_Of_Scales`, or one more than the highest `NI_Scale[n]_Scale_Type`.
+fn number_of_scales(o: &Object) -> Option<usize> {
+    if let Some(n) = o.prop("NI_Number_Of_Scales").and_then(Prop::as_f64) {
+        return (n >= 0.0 && n < 1e6).then_some(n as usize);
+    }
+    o.props
+        .iter()
+        .filter_map(|(k, _)| {
+            k.strip_prefix("NI_Scale[")?
+                .strip_suffix("]_Scale_Type")?
+                .parse::<usize>()
+                .ok()
+        })
+        .max()
+        .map(|m| m + 1)
+}
+
+/// The scaled values of the last scale of `sp`'s scaling chain, from the raw values
+/// (`raw`, plain data) or the DAQmx scaler outputs (`scalers`, by scale id).
+fn scale(
+    sp: &Object,
+    raw: Option<&Vec<f64>>,
+    scalers: &[(u32, Vec<f64>)],
+) -> Result<Vec<f64>, String> {
+    let n = number_of_scales(sp).unwrap_or(0);
+    if n == 0 {
+        return Err("no scales".into());
+    }
+    compute_scale(sp, n - 1, raw, scalers, n + 1)
+}
+
+const RAW_INPUT: f64 = 4_294_967_295.0;
+
+fn compute_scale(
+    sp: &Object,
+    index: usize,
+    raw: Option<&Vec<f64>>,
+    scalers: &[(u32, Vec<f64>)],
+    depth: usize,
+) -> Result<Vec<f64>, String> {
+    if depth == 0 {
+        return Err("the NI_Scale input sources form a loop".into());
+    }
+    let key = |s: &str| format!("NI_Scale[{index}]_{s}");
+    let num = |s: &str| -> Result<f64, String> {
+        sp.prop(&key(s))
+            .and_then(Prop::as_f64)
+            .ok_or_else(|| format!("{} is missing or not a number", key(s)))
+    };
+    let input = |s: &str| -> Result<Vec<f64>, String> {
+        let src = sp
+            .prop(&key(s))
+            .and_then(Prop::as_f64)
+            .unwrap_or(RAW_INPUT);
+        if src == RAW_INPUT || src < 0.0 {
+            return raw
+                .cloned()
+                .ok_or_else(|| "DAQmx data cannot take the raw input source".to_string());
+        }
+        compute_scale(sp, src as usize, raw, scalers, depth - 1)
+    };
+    match sp.prop(&key("Scale_Type")) {
+        None => scalers
+            .iter()
+            .find(|(id, _)| *id as usize == index)
+            .map(|(_, v)| v.clone())
+            .ok_or_else(|| format!("scale {index} has no NI_Scale[{index}]_Scale_Type and no DAQmx scaler")),
+        Some(Prop::Text(t)) if t == "Linear" => {
+            let slope = num("Linear_Slope")?;
+            let intercept = num("Linear_Y_Intercept")?;
+            let mut v = input("Linear_Input_Source")?;
+            for x in &mut v {
+                *x = *x * slope + intercept;
+            }
+            Ok(v)
+        }
+        Some(Prop::Text(t)) if t == "Polynomial" => {
+            let size = sp
+                .prop(&key("Polynomial_Coefficients_Size"))
+                .and_then(Prop::as_f64)
+                .map_or(4, |s| s.clamp(0.0, 64.0) as usize);
+            let coeffs: Vec<f64> = (0..size)
+                .map(|i| num(&format!("Polynomial_Coefficients[{i}]")))
+                .collect::<Result<_, _>>()?;
+            let mut v = input("Polynomial_Input_Source")?;
+            for x in &mut v {
+                *x = coeffs.iter().rev().fold(0.0, |acc, c| acc * *x + c);
+            }
+            Ok(v)
+        }
+        Some(other) => Err(format!(
+            "scale type {} is not supported (Linear, Polynomial)",
+            prop_text(other)
+        )),
+    }
+}
+
+/// A property as text: numbers in Rust's shortest round-trip form, times ISO 8601.
+fn prop_text(p: &Prop) -> String {
+    match p {
+        Prop::Int(v) => v.to_string(),
+        Prop::UInt(v) => v.to_string(),
+        Prop::Float(v) => v.to_string(),
+        Prop::Bool(b) => b.to_string(),
+        Prop::Text(s) => s.clone(),
+        Prop::Time(s, f) => iso_time(*s, *f),
+        Prop::Complex(re, im) => format!("{re}{im:+}i"),
+    }
+}
+
+/// Seconds since 1904-01-01 00:00 UTC (+ fraction / 2^64) as ISO 8601 UTC text,
+/// with up to 9 fraction digits (trailing zeros dropped).
+fn iso_time(secs: i64, frac: u64) -> String {
+    const EPOCH_1904_TO_1970: i128 = 2_082_844_800;
+    let unix = i128::from(secs) - EPOCH_1904_TO_1970;
+    let days = unix.div_euclid(86_400);
+    let sod = unix.rem_euclid(86_400);
+    let (y, m, d) = civil_from_days(days);
+    let (hh, mm, ss) = (sod / 3600, (sod / 60) % 60, sod % 60);
+    let nanos = (u128::from(frac) * 1_000_000_000) >> 64;
+    let mut s = format!("{y:04}-{m:02}-{d:02}T{hh:02}:{mm:02}:{ss:02}");
+    if nanos > 0 {
+        let f = format!("{nanos:09}");
+        s.push('.');
+        s.push_str(f.trim_end_matches('0'));
+    }
+    s.push('Z');
+    s
+}
+
+/// Days since 1970-01-01 -> (year, month, day) in the proleptic Gregorian calendar
+/// (H. Hinnant's algorithm).
+fn civil_from_days(z: i128) -> (i128, u32, u32) {
+    let z = z + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let y = yoe + era * 400;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = (doy - (153 * mp + 2) / 5 + 1) as u32;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 } as u32;
+    (if m <= 2 { y + 1 } else { y }, m, d)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paths_split_with_quotes_and_slashes() {
+        assert_eq!(split_path("/"), Some(vec![]));
+        assert_eq!(
+            split_path("/'Mod2/ai0'/'it''s'").unwrap(),
+            vec!["Mod2/ai0".to_string(), "it's".to_string()]
+        );
+        assert_eq!(split_path("/'open"), None);
+    }
+
+    #[test]
+    fn iso_time_from_1904_epoch() {
+        // 1970-01-01T00:00:00Z is 2082844800 s after the LabVIEW epoch (66 years,
+        // 17 of them leap: (66 * 365 + 17) * 86400).
+        assert_eq!(iso_time(2_082_844_800, 0), "1970-01-01T00:00:00Z");
+        assert_eq!(iso_time(0, 1 << 63), "1904-01-01T00:00:00.5Z");
+        // 2000-03-01: 11016 days after 1970-01-01.
+        assert_eq!(
+            iso_time(2_082_844_800 + 11_016 * 86_400 + 3661, 0),
+            "2000-03-01T01:01:01Z"
+        );
+    }
+}

@@ -1,0 +1,414 @@
+//! TDMS raw data: decoding values from a segment's bytes into the objects' f64
+//! vectors, for contiguous, interleaved and DAQmx layouts, with several chunks per
+//! segment and a shorter last chunk. Every read is bounds-checked against the slice.
+
+use super::meta::{Entry, Index, Object, Scaler, Ty};
+
+/// 2^-64: one unit of a TDMS timestamp's fraction, in seconds.
+const FRACTION: f64 = 1.0 / 18_446_744_073_709_551_616.0;
+
+/// How one segment's raw data is laid out.
+pub struct Layout {
+    pub be: bool,
+    pub interleaved: bool,
+    /// The lead-in gave no size (all ones) or the file ends early.
+    pub incomplete: bool,
+}
+
+/// Appends `count` values of `ty` found at `data[first + k * stride]` to `out`
+/// (fewer if the slice ends first). Timestamps become seconds since `t0`, which
+/// is set from the first timestamp seen.
+pub fn decode(
+    ty: Ty,
+    be: bool,
+    data: &[u8],
+    first: usize,
+    count: usize,
+    stride: usize,
+    out: &mut Vec<f64>,
+    t0: &mut Option<(i64, u64)>,
+) {
+    let Some(size) = ty.size() else { return };
+    if stride < size || first > data.len() || data.len() - first < size {
+        return;
+    }
+    let fit = (data.len() - first - size) / stride + 1;
+    let count = count.min(fit);
+    out.reserve(count);
+    let src = &data[first..];
+    macro_rules! each {
+        ($n:literal, $t:ty) => {{
+            for c in src.chunks(stride).take(count) {
+                let mut a = [0u8; $n];
+                a.copy_from_slice(&c[..$n]);
+                let v = if be {
+                    <$t>::from_be_bytes(a)
+                } else {
+                    <$t>::from_le_bytes(a)
+                };
+                out.push(v as f64);
+            }
+        }};
+    }
+    match ty {
+        Ty::I8 => each!(1, i8),
+        Ty::U8 => each!(1, u8),
+        Ty::I16 => each!(2, i16),
+        Ty::U16 => each!(2, u16),
+        Ty::I32 => each!(4, i32),
+        Ty::U32 => each!(4, u32),
+        Ty::I64 => each!(8, i64),
+        Ty::U64 => each!(8, u64),
+        Ty::F32 => each!(4, f32),
+        Ty::F64 => each!(8, f64),
+        Ty::Bool => {
+            for c in src.chunks(stride).take(count) {
+                out.push(if c[0] != 0 { 1.0 } else { 0.0 });
+            }
+        }
+        Ty::Time => {
+            for c in src.chunks(stride).take(count) {
+                let mut a = [0u8; 8];
+                let mut z = [0u8; 8];
+                a.copy_from_slice(&c[..8]);
+                z.copy_from_slice(&c[8..16]);
+                let (secs, frac) = if be {
+                    (i64::from_be_bytes(a), u64::from_be_bytes(z))
+                } else {
+                    (i64::from_le_bytes(z), u64::from_le_bytes(a))
+                };
+                let (s0, f0) = *t0.get_or_insert((secs, frac));
+                let ds = (i128::from(secs) - i128::from(s0)) as f64;
+                let df = (frac as f64 - f0 as f64) * FRACTION;
+                out.push(ds + df);
+            }
+        }
+        Ty::Void | Ty::Ext | Ty::Str | Ty::CplxF32 | Ty::CplxF64 | Ty::DaqmxRaw => {}
+    }
+}
+
+/// Reads one segment's raw data `data` for the objects of `entries` that have data.
+/// Returns an error text for layouts that cannot be read; `warn` gets what could
+/// be read past.
+pub fn read_segment(
+    objects: &mut [Object],
+    entries: &[Entry],
+    data: &[u8],
+    layout: &Layout,
+    warn: &mut dyn FnMut(String),
+) -> Result<(), String> {
+    let items: Vec<(usize, &Index)> = entries
+        .iter()
+        .filter(|e| e.has_data)
+        .filter_map(|e| e.index.as_deref().map(|i| (e.obj, i)))
+        .collect();
+    if items.is_empty() {
+        if !data.is_empty() {
+            warn(format!(
+                "{} bytes of raw data but no object announces data; skipped",
+                data.len()
+            ));
+        }
+        return Ok(());
+    }
+    let daqmx = items
+        .iter()
+        .filter(|(_, i)| matches!(i, Index::Daqmx { .. }))
+        .count();
+    if daqmx > 0 && daqmx < items.len() {
+        return Err("the segment mixes DAQmx and plain raw data, expected one kind".into());
+    }
+    if daqmx > 0 {
+        read_daqmx(objects, &items, data, layout, warn)
+    } else if layout.interleaved {
+        read_interleaved(objects, &items, data, layout, warn)
+    } else {
+        read_contiguous(objects, &items, data, layout, warn)
+    }
+}
+
+fn plain(index: &Index) -> (Ty, u64, u64) {
+    match index {
+        Index::Plain { ty, n, bytes } => (*ty, *n, *bytes),
+        Index::Daqmx { ty, n, .. } => (*ty, *n, 0),
+    }
+}
+
+fn to_usize(v: u64, what: &str) -> Result<usize, String> {
+    usize::try_from(v).map_err(|_| format!("{what} {v} does not fit in memory"))
+}
+
+fn read_contiguous(
+    objects: &mut [Object],
+    items: &[(usize, &Index)],
+    data: &[u8],
+    layout: &Layout,
+    warn: &mut dyn FnMut(String),
+) -> Result<(), String> {
+    let mut chunk: u64 = 0;
+    for (_, i) in items {
+        chunk = chunk
+            .checked_add(plain(i).2)
+            .ok_or("the chunk size overflows")?;
+    }
+    if chunk == 0 {
+        if !data.is_empty() {
+            warn(format!(
+                "{} bytes of raw data but the objects announce 0 values; skipped",
+                data.len()
+            ));
+        }
+        return Ok(());
+    }
+    let len = data.len() as u64;
+    let chunks = len / chunk;
+    let rem = len % chunk;
+    let mut pos = 0usize;
+    for _ in 0..chunks {
+        for &(obj, index) in items {
+            let (ty, n, bytes) = plain(index);
+            let bytes = to_usize(bytes, "a chunk of")?;
+            let o = &mut objects[obj];
+            if ty.numeric() {
+                let size = ty.size().unwrap_or(1);
+                decode(
+                    ty,
+                    layout.be,
+                    &data[pos..pos + bytes],
+                    0,
+                    to_usize(n, "a value count of")?,
+                    size,
+                    &mut o.values,
+                    &mut o.t0,
+                );
+            }
+            pos += bytes;
+        }
+    }
+    if rem > 0 {
+        warn(format!(
+            "the raw data ({len} bytes) is not a whole number of chunks ({chunk} bytes); the last, partial chunk was read"
+        ));
+        if items.iter().any(|(_, i)| i.ty() == Ty::Str) {
+            return Ok(());
+        }
+        // Values per object in the partial chunk (as npTDMS computes them).
+        let mut counts = Vec::with_capacity(items.len());
+        if !layout.incomplete {
+            for (_, i) in items {
+                let n = u128::from(i.n());
+                counts.push((n * u128::from(rem) / u128::from(chunk)) as u64);
+            }
+        } else {
+            let mut left = rem;
+            for (_, i) in items {
+                let (_, n, bytes) = plain(i);
+                let size = i.ty().size().unwrap_or(1) as u64;
+                if left > bytes {
+                    counts.push(n);
+                    left -= bytes;
+                } else {
+                    counts.push(left / size);
+                    left = 0;
+                }
+            }
+        }
+        for (&(obj, index), count) in items.iter().zip(counts) {
+            let ty = index.ty();
+            let size = ty.size().unwrap_or(1);
+            let count = to_usize(count, "a value count of")?;
+            let bytes = count.saturating_mul(size).min(data.len() - pos);
+            let o = &mut objects[obj];
+            if ty.numeric() {
+                decode(
+                    ty,
+                    layout.be,
+                    &data[pos..pos + bytes],
+                    0,
+                    count,
+                    size,
+                    &mut o.values,
+                    &mut o.t0,
+                );
+            }
+            pos += bytes;
+        }
+    }
+    Ok(())
+}
+
+fn read_interleaved(
+    objects: &mut [Object],
+    items: &[(usize, &Index)],
+    data: &[u8],
+    layout: &Layout,
+    warn: &mut dyn FnMut(String),
+) -> Result<(), String> {
+    if items.iter().any(|(_, i)| i.ty().size().is_none()) {
+        if items.len() == 1 {
+            // A single string channel flagged interleaved is stored contiguously.
+            return read_contiguous(objects, items, data, layout, warn);
+        }
+        return Err("interleaved data with a string or unsized channel cannot be read".into());
+    }
+    let n = items[0].1.n();
+    if items.iter().any(|(_, i)| i.n() != n) {
+        return Err("interleaved channels with different value counts, expected one count".into());
+    }
+    let stride: usize = items.iter().map(|(_, i)| i.ty().size().unwrap_or(0)).sum();
+    if stride == 0 || n == 0 {
+        return Ok(());
+    }
+    let rows = data.len() / stride;
+    let per_chunk = (n as u128) * (stride as u128);
+    if (data.len() as u128) % per_chunk != 0 {
+        warn(format!(
+            "the interleaved raw data ({} bytes) is not a whole number of chunks ({per_chunk} bytes); read {rows} rows",
+            data.len()
+        ));
+    }
+    let mut offset = 0;
+    for &(obj, index) in items {
+        let ty = index.ty();
+        let o = &mut objects[obj];
+        decode(
+            ty,
+            layout.be,
+            data,
+            offset,
+            rows,
+            stride,
+            &mut o.values,
+            &mut o.t0,
+        );
+        offset += ty.size().unwrap_or(0);
+    }
+    Ok(())
+}
+
+/// DAQmx raw data: per chunk, one raw buffer after another; buffer `b` holds
+/// `n_b` records of `width_b` bytes, each scaler reading its bytes at its offset.
+fn read_daqmx(
+    objects: &mut [Object],
+    items: &[(usize, &Index)],
+    data: &[u8],
+    layout: &Layout,
+    warn: &mut dyn FnMut(String),
+) -> Result<(), String> {
+    let mut widths: Option<&[u32]> = None;
+    let mut dims: Vec<(u64, u64)> = Vec::new();
+    for (_, index) in items {
+        let Index::Daqmx {
+            n,
+            scalers,
+            widths: w,
+            ..
+        } = index
+        else {
+            continue;
+        };
+        match widths {
+            None => {
+                widths = Some(w);
+                dims = w.iter().map(|&w| (0, u64::from(w))).collect();
+            }
+            Some(first) if first != w.as_slice() => {
+                return Err(format!(
+                    "DAQmx raw data widths {w:?} differ from the segment's {first:?}, expected the same for every channel"
+                ));
+            }
+            Some(_) => {}
+        }
+        for s in scalers {
+            let b = s.buffer as usize;
+            let Some(d) = dims.get_mut(b) else {
+                return Err(format!(
+                    "a DAQmx scaler reads raw buffer {b}, but there are {} buffers",
+                    w.len()
+                ));
+            };
+            let size = s.ty.size().unwrap_or(0) as u64;
+            if u64::from(s.byte_offset) + size > d.1 {
+                return Err(format!(
+                    "a DAQmx scaler reads {size} bytes at byte {} of a {}-byte record",
+                    s.byte_offset, d.1
+                ));
+            }
+            d.0 = d.0.max(*n);
+        }
+    }
+    let mut chunk: u64 = 0;
+    for &(n, w) in &dims {
+        chunk = n
+            .checked_mul(w)
+            .and_then(|b| chunk.checked_add(b))
+            .ok_or("the DAQmx chunk size overflows")?;
+    }
+    if chunk == 0 {
+        return Ok(());
+    }
+    let len = data.len() as u64;
+    let chunks = len / chunk;
+    let rem = len % chunk;
+    let mut pos = 0usize;
+    let mut read_chunk = |dims: &[(u64, u64)], pos: &mut usize| -> Result<(), String> {
+        for (b, &(n, w)) in dims.iter().enumerate() {
+            let bytes = to_usize(n * w, "a DAQmx buffer of")?;
+            let buf = &data[*pos..*pos + bytes];
+            for &(obj, index) in items {
+                let Index::Daqmx { ty, scalers, .. } = index else {
+                    continue;
+                };
+                for s in scalers.iter().filter(|s| s.buffer as usize == b) {
+                    let o = &mut objects[obj];
+                    push_scaler(o, *ty, s, layout.be, buf, n as usize, w as usize);
+                }
+            }
+            *pos += bytes;
+        }
+        Ok(())
+    };
+    for _ in 0..chunks {
+        read_chunk(&dims, &mut pos)?;
+    }
+    if rem > 0 {
+        warn(format!(
+            "the DAQmx raw data ({len} bytes) is not a whole number of chunks ({chunk} bytes); the last, partial chunk was read"
+        ));
+        let mut left = rem;
+        let partial: Vec<(u64, u64)> = dims
+            .iter()
+            .map(|&(n, w)| {
+                let total = n * w;
+                if left > total {
+                    left -= total;
+                    (n, w)
+                } else {
+                    let k = if w == 0 { 0 } else { left / w };
+                    left = 0;
+                    (k, w)
+                }
+            })
+            .collect();
+        read_chunk(&partial, &mut pos)?;
+    }
+    Ok(())
+}
+
+fn push_scaler(o: &mut Object, ty: Ty, s: &Scaler, be: bool, buf: &[u8], n: usize, w: usize) {
+    let first = s.byte_offset as usize;
+    if ty == Ty::DaqmxRaw {
+        let mut t0 = o.t0;
+        let out = o.scaler_values(s.scale_id);
+        decode(s.ty, be, buf, first, n, w, out, &mut t0);
+        o.t0 = t0;
+    } else {
+        let start = o.values.len();
+        decode(s.ty, be, buf, first, n, w, &mut o.values, &mut o.t0);
+        if let Some(bit) = s.bit {
+            for v in &mut o.values[start..] {
+                *v = ((*v as u64 >> bit) & 1) as f64;
+            }
+        }
+    }
+}
