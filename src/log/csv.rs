@@ -81,9 +81,15 @@ fn decode(b: &[u8]) -> String {
 /// Splits a line, honouring double quotes (for header and sniffing lines).
 fn split_quoted(line: &[u8], d: Delim) -> Vec<Vec<u8>> {
     if let Delim::Whitespace = d {
-        return line.split(|b| *b == b' ' || *b == b'\t').filter(|f| !f.is_empty()).map(|f| unquote(f)).collect();
+        return line
+            .split(|b| *b == b' ' || *b == b'\t')
+            .filter(|f| !f.is_empty())
+            .map(|f| unquote(f))
+            .collect();
     }
-    let Delim::Byte(delim) = d else { unreachable!() };
+    let Delim::Byte(delim) = d else {
+        unreachable!()
+    };
     let mut out = Vec::new();
     let mut cur = Vec::new();
     let mut in_q = false;
@@ -179,7 +185,10 @@ fn time_of_day(t: &[u8]) -> Option<f64> {
     let m = digits(parts[1])?;
     let s = match parts.get(2) {
         Some(p) => {
-            let txt: Vec<u8> = p.iter().map(|&c| if c == b',' { b'.' } else { c }).collect();
+            let txt: Vec<u8> = p
+                .iter()
+                .map(|&c| if c == b',' { b'.' } else { c })
+                .collect();
             if txt.first().is_none_or(|c| !c.is_ascii_digit()) {
                 return None;
             }
@@ -240,10 +249,14 @@ fn clock(t: &[u8]) -> Option<f64> {
         return None;
     }
     let sep = t.iter().position(|&b| b == b' ' || b == b'T');
-    let Some(sep) = sep else { return time_of_day(t) };
+    let Some(sep) = sep else {
+        return time_of_day(t);
+    };
     let (date, time) = (&t[..sep], trim(&t[sep + 1..]));
     let tod = time_of_day(time)?;
-    let parts: Vec<&[u8]> = date.split(|b| *b == b'-' || *b == b'/' || *b == b'.').collect();
+    let parts: Vec<&[u8]> = date
+        .split(|b| *b == b'-' || *b == b'/' || *b == b'.')
+        .collect();
     if parts.len() != 3 {
         return None;
     }
@@ -290,7 +303,10 @@ fn is_data_like(fields: &[Vec<u8>], comma: bool) -> bool {
 
 /// Field count without trailing empty fields.
 fn width(fields: &[Vec<u8>]) -> usize {
-    fields.iter().rposition(|f| !trim(f).is_empty()).map_or(0, |i| i + 1)
+    fields
+        .iter()
+        .rposition(|f| !trim(f).is_empty())
+        .map_or(0, |i| i + 1)
 }
 
 fn unit_like(f: &[u8]) -> bool {
@@ -329,7 +345,9 @@ fn sniff(lines: &[Line], source: &str, opts: &ReadOptions) -> anyhow::Result<Lay
                     *counts.entry(width(f)).or_default() += 1;
                 }
             }
-            let Some((&w, &n)) = counts.iter().max_by_key(|(w, n)| (**n, **w)) else { continue };
+            let Some((&w, &n)) = counts.iter().max_by_key(|(w, n)| (**n, **w)) else {
+                continue;
+            };
             if w < 2 && opts.delimiter.is_none() {
                 continue;
             }
@@ -349,7 +367,10 @@ fn sniff(lines: &[Line], source: &str, opts: &ReadOptions) -> anyhow::Result<Lay
     } else {
         match (0..split.len()).find(|&i| is_data_like(&split[i], comma) && width(&split[i]) <= w) {
             Some(i) => i,
-            None => bail!("{source}: no numeric data rows found (read with delimiter {})", delim.describe()),
+            None => bail!(
+                "{source}: no numeric data rows found (read with delimiter {})",
+                delim.describe()
+            ),
         }
     };
     let mut header = None;
@@ -357,7 +378,11 @@ fn sniff(lines: &[Line], source: &str, opts: &ReadOptions) -> anyhow::Result<Lay
     if data > 0 {
         let h = data - 1;
         let hf = &split[h];
-        let all_units = hf.iter().filter(|f| !trim(f).is_empty()).all(|f| unit_like(f)) && width(hf) > 0;
+        let all_units = hf
+            .iter()
+            .filter(|f| !trim(f).is_empty())
+            .all(|f| unit_like(f))
+            && width(hf) > 0;
         if all_units && h > 0 && width(&split[h - 1]) >= width(hf) {
             units = Some(h);
             header = Some(h - 1);
@@ -377,7 +402,15 @@ fn sniff(lines: &[Line], source: &str, opts: &ReadOptions) -> anyhow::Result<Lay
             }
         }
     }
-    Ok(Layout { delim, comma, header, units, data, ncols, kinds })
+    Ok(Layout {
+        delim,
+        comma,
+        header,
+        units,
+        data,
+        ncols,
+        kinds,
+    })
 }
 
 /// Where a data line went wrong.
@@ -409,7 +442,10 @@ fn parse_line(line: &[u8], ctx: &Ctx, cols: &mut [Vec<f64>]) -> Result<(), LineE
             Field::Blank => f64::NAN,
             Field::Num(v) | Field::Clock(v) => v,
             Field::Bad => {
-                return Err(LineErr::Bad { col: k, value: String::from_utf8_lossy(trim(f)).into_owned() });
+                return Err(LineErr::Bad {
+                    col: k,
+                    value: String::from_utf8_lossy(trim(f)).into_owned(),
+                });
             }
         };
         cols[k].push(v);
@@ -434,7 +470,10 @@ fn parse_line(line: &[u8], ctx: &Ctx, cols: &mut [Vec<f64>]) -> Result<(), LineE
             }
         }
         Delim::Whitespace => {
-            for f in line.split(|b| *b == b' ' || *b == b'\t').filter(|f| !f.is_empty()) {
+            for f in line
+                .split(|b| *b == b' ' || *b == b'\t')
+                .filter(|f| !f.is_empty())
+            {
                 push(k, f, cols)?;
                 k += 1;
             }
@@ -449,7 +488,12 @@ fn parse_line(line: &[u8], ctx: &Ctx, cols: &mut [Vec<f64>]) -> Result<(), LineE
 }
 
 /// Parses the lines of `region` (starting at byte `base` of the file).
-fn parse_region(region: &[u8], base: usize, ctx: &Ctx, ncols: usize) -> Result<Vec<Vec<f64>>, (usize, LineErr)> {
+fn parse_region(
+    region: &[u8],
+    base: usize,
+    ctx: &Ctx,
+    ncols: usize,
+) -> Result<Vec<Vec<f64>>, (usize, LineErr)> {
     let estimate = region.len() / (ncols * 6).max(1) + 1;
     let mut cols: Vec<Vec<f64>> = (0..ncols).map(|_| Vec::with_capacity(estimate)).collect();
     let mut start = 0;
@@ -496,8 +540,15 @@ pub fn read(bytes: &[u8], source: &str, opts: &ReadOptions) -> anyhow::Result<Lo
     let units: Vec<Vec<u8>> = lay.units.map(split).unwrap_or_default();
     let mut names: Vec<String> = (0..lay.ncols)
         .map(|k| {
-            let n = header.get(k).map(|f| decode(trim(f)).trim().to_string()).unwrap_or_default();
-            if n.is_empty() { format!("column {}", k + 1) } else { n }
+            let n = header
+                .get(k)
+                .map(|f| decode(trim(f)).trim().to_string())
+                .unwrap_or_default();
+            if n.is_empty() {
+                format!("column {}", k + 1)
+            } else {
+                n
+            }
         })
         .collect();
     // Duplicate names get LabVIEW's suffixes: `A`, `A 1`, `A 2`.
@@ -510,13 +561,19 @@ pub fn read(bytes: &[u8], source: &str, opts: &ReadOptions) -> anyhow::Result<Lo
 
     let first = lines[lay.data];
     let region = &bytes[first.start..];
-    let ctx = Ctx { delim: lay.delim, comma: lay.comma, kinds: &lay.kinds };
+    let ctx = Ctx {
+        delim: lay.delim,
+        comma: lay.comma,
+        kinds: &lay.kinds,
+    };
     let quoted = memchr::memchr(b'"', region).is_some();
     let result = if quoted {
         parse_quoted(region, first.start, &ctx, lay.ncols)
     } else {
         // Parallel chunks cut at line ends.
-        let parts = rayon::current_num_threads().max(1).min(region.len() / (1 << 20) + 1);
+        let parts = rayon::current_num_threads()
+            .max(1)
+            .min(region.len() / (1 << 20) + 1);
         let mut cuts = vec![0];
         for p in 1..parts {
             let at = region.len() * p / parts;
@@ -588,15 +645,21 @@ pub fn read(bytes: &[u8], source: &str, opts: &ReadOptions) -> anyhow::Result<Lo
         properties: BTreeMap::new(),
         warnings: Vec::new(),
     };
-    log.properties.insert("delimiter".into(), lay.delim.describe());
-    log.properties.insert("decimal".into(), if lay.comma { "comma" } else { "point" }.into());
+    log.properties
+        .insert("delimiter".into(), lay.delim.describe());
+    log.properties.insert(
+        "decimal".into(),
+        if lay.comma { "comma" } else { "point" }.into(),
+    );
     if let Some(h) = lay.header {
-        log.properties.insert("header_line".into(), lines[h].no.to_string());
+        log.properties
+            .insert("header_line".into(), lines[h].no.to_string());
     }
     let preamble_end = lay.header.unwrap_or(lay.data);
     if preamble_end > 0 {
         for l in &lines[..preamble_end] {
-            log.properties.insert(format!("preamble line {}", l.no), decode(trim(l.text)));
+            log.properties
+                .insert(format!("preamble line {}", l.no), decode(trim(l.text)));
         }
         log.warnings.push(format!(
             "{source}: skipped {preamble_end} line(s) before the header (kept as properties)"
@@ -632,11 +695,21 @@ pub fn read(bytes: &[u8], source: &str, opts: &ReadOptions) -> anyhow::Result<Lo
             unit = Some("s".into());
         }
         // A trailing delimiter makes an unnamed, empty last column: drop it.
-        if k + 1 == lay.ncols && name.starts_with("column ") && lay.header.is_some() && values.iter().all(|v| v.is_nan())
+        if k + 1 == lay.ncols
+            && name.starts_with("column ")
+            && lay.header.is_some()
+            && values.iter().all(|v| v.is_nan())
         {
             continue;
         }
-        log.channels.push(Channel { name, group: None, unit, values, x: XAxis::None, properties });
+        log.channels.push(Channel {
+            name,
+            group: None,
+            unit,
+            values,
+            x: XAxis::None,
+            properties,
+        });
     }
     Ok(log)
 }
@@ -644,13 +717,21 @@ pub fn read(bytes: &[u8], source: &str, opts: &ReadOptions) -> anyhow::Result<Lo
 /// A clock column (seconds of day, or DATE_OFFSET + seconds since 1970) as seconds
 /// since its first value (a time of day past midnight wraps), and the start time.
 fn clock_to_relative(v: &[f64]) -> (Vec<f64>, Option<String>) {
-    let Some(&t0) = v.iter().find(|x| x.is_finite()) else { return (v.to_vec(), None) };
+    let Some(&t0) = v.iter().find(|x| x.is_finite()) else {
+        return (v.to_vec(), None);
+    };
     let dated = t0 >= DATE_OFFSET;
     let start = if dated {
         iso(t0 - DATE_OFFSET)
     } else {
         let ms = (t0 * 1000.0).round() as i64;
-        format!("{:02}:{:02}:{:02}.{:03}", ms / 3_600_000, ms / 60_000 % 60, ms / 1000 % 60, ms % 1000)
+        format!(
+            "{:02}:{:02}:{:02}.{:03}",
+            ms / 3_600_000,
+            ms / 60_000 % 60,
+            ms / 1000 % 60,
+            ms % 1000
+        )
     };
     let mut day = 0.0;
     let mut prev = t0;
@@ -672,7 +753,12 @@ fn clock_to_relative(v: &[f64]) -> (Vec<f64>, Option<String>) {
 }
 
 /// The general path for data with quoted fields (csv crate, one thread).
-fn parse_quoted(region: &[u8], base: usize, ctx: &Ctx, ncols: usize) -> Result<Vec<Vec<f64>>, (usize, LineErr)> {
+fn parse_quoted(
+    region: &[u8],
+    base: usize,
+    ctx: &Ctx,
+    ncols: usize,
+) -> Result<Vec<Vec<f64>>, (usize, LineErr)> {
     let mut cols: Vec<Vec<f64>> = (0..ncols).map(|_| Vec::new()).collect();
     let Delim::Byte(d) = ctx.delim else {
         // Quotes with whitespace-separated fields: strip them field by field.
@@ -685,13 +771,25 @@ fn parse_quoted(region: &[u8], base: usize, ctx: &Ctx, ncols: usize) -> Result<V
         .comment(Some(b'#'))
         .from_reader(region);
     let mut rec = csv::ByteRecord::new();
-    let plain = Ctx { delim: Delim::Byte(0), comma: ctx.comma, kinds: ctx.kinds };
+    let plain = Ctx {
+        delim: Delim::Byte(0),
+        comma: ctx.comma,
+        kinds: ctx.kinds,
+    };
     loop {
         let pos = rdr.position().byte() as usize;
         match rdr.read_byte_record(&mut rec) {
             Ok(false) => break,
             Ok(true) => {}
-            Err(_) => return Err((base + pos, LineErr::Bad { col: 0, value: "(unreadable quoted text)".into() })),
+            Err(_) => {
+                return Err((
+                    base + pos,
+                    LineErr::Bad {
+                        col: 0,
+                        value: "(unreadable quoted text)".into(),
+                    },
+                ));
+            }
         }
         if rec.iter().all(|f| trim(f).is_empty()) || rec.get(0).is_some_and(is_comment) {
             continue;
@@ -708,7 +806,13 @@ fn parse_quoted(region: &[u8], base: usize, ctx: &Ctx, ncols: usize) -> Result<V
                 Field::Blank => f64::NAN,
                 Field::Num(v) | Field::Clock(v) => v,
                 Field::Bad => {
-                    return Err((base + pos, LineErr::Bad { col: k, value: String::from_utf8_lossy(trim(f)).into_owned() }));
+                    return Err((
+                        base + pos,
+                        LineErr::Bad {
+                            col: k,
+                            value: String::from_utf8_lossy(trim(f)).into_owned(),
+                        },
+                    ));
                 }
             };
             cols[k].push(v);
@@ -730,7 +834,10 @@ mod tests {
     }
 
     fn err(text: &str) -> String {
-        format!("{:#}", read(text.as_bytes(), "t.csv", &ReadOptions::default()).unwrap_err())
+        format!(
+            "{:#}",
+            read(text.as_bytes(), "t.csv", &ReadOptions::default()).unwrap_err()
+        )
     }
 
     #[test]
@@ -746,7 +853,9 @@ mod tests {
 
     #[test]
     fn semicolon_decimal_comma_comments_and_units_row() {
-        let log = rd("# exported by the lab\nrun;3\nZeit;Druck\ns;bar\n0,0;1,5\n0,5;2,25\n# pause\n1,0;3\n");
+        let log = rd(
+            "# exported by the lab\nrun;3\nZeit;Druck\ns;bar\n0,0;1,5\n0,5;2,25\n# pause\n1,0;3\n",
+        );
         assert_eq!(log.properties["delimiter"], ";");
         assert_eq!(log.properties["decimal"], "comma");
         assert_eq!(log.channels[0].name, "Zeit");
@@ -770,13 +879,20 @@ mod tests {
         assert_eq!(log.channels[0].values, vec![0.0, 1.0]);
         assert_eq!(log.start_time.as_deref(), Some("2024-05-01T23:59:59.500"));
         let log = rd("Time;A\n23:59:59,0;1\n00:00:01,0;2\n");
-        assert_eq!(log.channels[0].values, vec![0.0, 2.0], "past midnight wraps");
+        assert_eq!(
+            log.channels[0].values,
+            vec![0.0, 2.0],
+            "past midnight wraps"
+        );
     }
 
     #[test]
     fn a_bad_cell_names_line_column_and_value() {
         let e = err("Time,Lift Piston [bar]\n0,1\n0.05,n/a\n");
-        assert_eq!(e, "t.csv: line 3, column 2 (\"Lift Piston [bar]\"): expected a number, found \"n/a\"");
+        assert_eq!(
+            e,
+            "t.csv: line 3, column 2 (\"Lift Piston [bar]\"): expected a number, found \"n/a\""
+        );
     }
 
     #[test]

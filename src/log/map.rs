@@ -101,7 +101,9 @@ impl Role {
     fn expected(&self) -> &'static str {
         match self {
             Role::Time => "a time (s, ms)",
-            Role::BoomAngle | Role::BellcrankAngle => "a voltage, current or angle (V, mV, mA, deg, rad)",
+            Role::BoomAngle | Role::BellcrankAngle => {
+                "a voltage, current or angle (V, mV, mA, deg, rad)"
+            }
             Role::PLiftPiston | Role::PLiftRod | Role::PTiltPiston | Role::PTiltRod => {
                 "a voltage, current or pressure (V, mV, mA, bar, mbar, psi, MPa, kPa, Pa)"
             }
@@ -220,8 +222,11 @@ fn selector(
 }
 
 fn unit(what: &str, u: Option<String>) -> anyhow::Result<Option<Unit>> {
-    u.map(|u| u.parse::<Unit>().with_context(|| format!("{what}: bad unit")))
-        .transpose()
+    u.map(|u| {
+        u.parse::<Unit>()
+            .with_context(|| format!("{what}: bad unit"))
+    })
+    .transpose()
 }
 
 impl ChannelMap {
@@ -234,9 +239,13 @@ impl ChannelMap {
 
     /// Parses and validates map text (errors name the key; the caller adds the file).
     pub fn from_toml(text: &str) -> anyhow::Result<ChannelMap> {
-        let raw: RawMap = toml::from_str(text).map_err(|e| anyhow::anyhow!("{}", e.to_string().trim_end()))?;
+        let raw: RawMap =
+            toml::from_str(text).map_err(|e| anyhow::anyhow!("{}", e.to_string().trim_end()))?;
         if raw.schema != 1 {
-            bail!("schema {} is not supported (expected schema = 1)", raw.schema);
+            bail!(
+                "schema {} is not supported (expected schema = 1)",
+                raw.schema
+            );
         }
         let time = match raw.time {
             None => TimeSpec::Auto,
@@ -246,7 +255,9 @@ impl ChannelMap {
                     (true, Some(_)) => bail!("[time]: give `column` or `sample_rate_hz`, not both"),
                     (false, Some(hz)) => {
                         if !(hz.is_finite() && hz > 0.0) {
-                            bail!("[time]: sample_rate_hz = {hz} must be a positive number of samples per second");
+                            bail!(
+                                "[time]: sample_rate_hz = {hz} must be a positive number of samples per second"
+                            );
                         }
                         if t.group.is_some() || t.sheet.is_some() {
                             bail!("[time]: `group`/`sheet` needs a `column`");
@@ -261,7 +272,10 @@ impl ChannelMap {
                         {
                             bail!("[time]: unit {u} is not a time (expected s or ms)");
                         }
-                        TimeSpec::Column(ChannelSpec { selector: sel, unit })
+                        TimeSpec::Column(ChannelSpec {
+                            selector: sel,
+                            unit,
+                        })
                     }
                 }
             }
@@ -272,7 +286,10 @@ impl ChannelMap {
             if key == "time" {
                 bail!("{what}: time goes in the [time] table");
             }
-            if !key.chars().all(|ch| ch.is_ascii_alphanumeric() || ch == '_') {
+            if !key
+                .chars()
+                .all(|ch| ch.is_ascii_alphanumeric() || ch == '_')
+            {
                 bail!("{what}: a role name holds only letters, digits and `_`");
             }
             let role = Role::from_name(&key);
@@ -281,20 +298,37 @@ impl ChannelMap {
             if let Some(u) = unit
                 && !role.accepts(u.quantity())
             {
-                bail!("{what}: unit {u} does not fit the role (expected {})", role.expected());
+                bail!(
+                    "{what}: unit {u} does not fit the role (expected {})",
+                    role.expected()
+                );
             }
-            channels.insert(role, ChannelSpec { selector: sel, unit });
+            channels.insert(
+                role,
+                ChannelSpec {
+                    selector: sel,
+                    unit,
+                },
+            );
         }
         Ok(ChannelMap { time, channels })
     }
 
     /// A map from (role, column, unit) entries; a `Role::Time` entry is the time
     /// column (without one, time is [`TimeSpec::Auto`]).
-    pub fn from_columns<'a>(entries: impl IntoIterator<Item = (Role, &'a str, Unit)>) -> ChannelMap {
-        let mut map = ChannelMap { time: TimeSpec::Auto, channels: BTreeMap::new() };
+    pub fn from_columns<'a>(
+        entries: impl IntoIterator<Item = (Role, &'a str, Unit)>,
+    ) -> ChannelMap {
+        let mut map = ChannelMap {
+            time: TimeSpec::Auto,
+            channels: BTreeMap::new(),
+        };
         for (role, column, unit) in entries {
             let spec = ChannelSpec {
-                selector: Selector { group: None, name: column.to_string() },
+                selector: Selector {
+                    group: None,
+                    name: column.to_string(),
+                },
                 unit: Some(unit),
             };
             if role == Role::Time {
@@ -328,7 +362,9 @@ impl ChannelMap {
         let mut out = String::from("schema = 1\n");
         match &self.time {
             TimeSpec::Auto => {}
-            TimeSpec::SampleRate(hz) => out.push_str(&format!("\n[time]\nsample_rate_hz = {hz:?}\n")),
+            TimeSpec::SampleRate(hz) => {
+                out.push_str(&format!("\n[time]\nsample_rate_hz = {hz:?}\n"))
+            }
             TimeSpec::Column(s) => {
                 out.push_str("\n[time]\n");
                 for (k, v) in spec(s) {
@@ -337,10 +373,22 @@ impl ChannelMap {
             }
         }
         out.push_str("\n[channels]\n");
-        let width = self.channels.keys().map(|r| r.as_str().len()).max().unwrap_or(0);
+        let width = self
+            .channels
+            .keys()
+            .map(|r| r.as_str().len())
+            .max()
+            .unwrap_or(0);
         for (role, s) in &self.channels {
-            let body: Vec<String> = spec(s).into_iter().map(|(k, v)| format!("{k} = {v}")).collect();
-            out.push_str(&format!("{:width$} = {{ {} }}\n", role.as_str(), body.join(", ")));
+            let body: Vec<String> = spec(s)
+                .into_iter()
+                .map(|(k, v)| format!("{k} = {v}"))
+                .collect();
+            out.push_str(&format!(
+                "{:width$} = {{ {} }}\n",
+                role.as_str(),
+                body.join(", ")
+            ));
         }
         out
     }
@@ -349,23 +397,43 @@ impl ChannelMap {
     /// `Boom Angle (V)`, `time`), units from the headers. Notes say what was skipped.
     pub fn from_headers(log: &Log) -> (ChannelMap, Vec<String>) {
         let mut notes = Vec::new();
-        let mut map = ChannelMap { time: TimeSpec::Auto, channels: BTreeMap::new() };
+        let mut map = ChannelMap {
+            time: TimeSpec::Auto,
+            channels: BTreeMap::new(),
+        };
         for ch in &log.channels {
             let (bare, _) = split_unit(&ch.name);
             let norm = normalise(bare);
-            let Some(role) = Role::FIXED.iter().find(|r| r.as_str() == norm) else { continue };
-            let sel = Selector { group: ch.group.clone(), name: ch.name.clone() };
+            let Some(role) = Role::FIXED.iter().find(|r| r.as_str() == norm) else {
+                continue;
+            };
+            let sel = Selector {
+                group: ch.group.clone(),
+                name: ch.name.clone(),
+            };
             if *role == Role::Time {
                 if matches!(map.time, TimeSpec::Auto) {
-                    map.time = TimeSpec::Column(ChannelSpec { selector: sel, unit: None });
+                    map.time = TimeSpec::Column(ChannelSpec {
+                        selector: sel,
+                        unit: None,
+                    });
                 }
                 continue;
             }
             if map.channels.contains_key(role) {
-                notes.push(format!("{}: column \"{}\" also matches role {role}; the first one is used", log.source, ch.name));
+                notes.push(format!(
+                    "{}: column \"{}\" also matches role {role}; the first one is used",
+                    log.source, ch.name
+                ));
                 continue;
             }
-            map.channels.insert(role.clone(), ChannelSpec { selector: sel, unit: None });
+            map.channels.insert(
+                role.clone(),
+                ChannelSpec {
+                    selector: sel,
+                    unit: None,
+                },
+            );
         }
         (map, notes)
     }
@@ -385,7 +453,14 @@ impl ChannelMap {
             }
             let f = unit.to_si();
             let values = ch.values.iter().map(|v| v * f).collect();
-            columns.insert(role.clone(), Column { values, unit, column: ch.name.clone() });
+            columns.insert(
+                role.clone(),
+                Column {
+                    values,
+                    unit,
+                    column: ch.name.clone(),
+                },
+            );
         }
         let mut start_time = log.start_time.clone();
         let time: Vec<f64> = match &self.time {
@@ -413,13 +488,22 @@ impl ChannelMap {
                 relative(&ch.values, unit.to_si())
             }
             TimeSpec::Auto => {
-                let named = log.channels.iter().position(|c| normalise(split_unit(&c.name).0) == "time");
+                let named = log
+                    .channels
+                    .iter()
+                    .position(|c| normalise(split_unit(&c.name).0) == "time");
                 if let Some(idx) = named {
                     let spec = ChannelSpec {
-                        selector: Selector { group: None, name: log.channels[idx].name.clone() },
+                        selector: Selector {
+                            group: None,
+                            name: log.channels[idx].name.clone(),
+                        },
                         unit: None,
                     };
-                    let m = ChannelMap { time: TimeSpec::Column(spec), channels: BTreeMap::new() };
+                    let m = ChannelMap {
+                        time: TimeSpec::Column(spec),
+                        channels: BTreeMap::new(),
+                    };
                     let (f, n) = m.apply(log, map_used)?;
                     notes.extend(n);
                     start_time = f.start_time;
@@ -459,14 +543,24 @@ impl ChannelMap {
                 c.values.truncate(n);
             }
         }
-        let frame = Frame { source: log.source.clone(), time, start_time, columns, map_used: map_used.to_string() };
+        let frame = Frame {
+            source: log.source.clone(),
+            time,
+            start_time,
+            columns,
+            map_used: map_used.to_string(),
+        };
         Ok((frame, notes))
     }
 }
 
 /// Values times `factor`, minus the first finite one (time since the first sample).
 fn relative(values: &[f64], factor: f64) -> Vec<f64> {
-    let t0 = values.iter().copied().find(|v| v.is_finite()).unwrap_or(0.0);
+    let t0 = values
+        .iter()
+        .copied()
+        .find(|v| v.is_finite())
+        .unwrap_or(0.0);
     values.iter().map(|v| (v - t0) * factor).collect()
 }
 
@@ -486,7 +580,13 @@ pub(crate) fn normalise(s: &str) -> String {
     out
 }
 
-fn resolve_unit(log: &Log, role: &Role, spec: &ChannelSpec, ch: &Channel, notes: &mut Vec<String>) -> anyhow::Result<Unit> {
+fn resolve_unit(
+    log: &Log,
+    role: &Role,
+    spec: &ChannelSpec,
+    ch: &Channel,
+    notes: &mut Vec<String>,
+) -> anyhow::Result<Unit> {
     let header = ch.unit.as_deref().map(str::trim).filter(|u| !u.is_empty());
     let unit = match (spec.unit, header) {
         (Some(u), Some(h)) => {
@@ -501,7 +601,11 @@ fn resolve_unit(log: &Log, role: &Role, spec: &ChannelSpec, ch: &Channel, notes:
         }
         (Some(u), None) => u,
         (None, Some(h)) => h.parse::<Unit>().map_err(|e| {
-            anyhow::anyhow!("{}: channel \"{}\" ({role}): {e}; give `unit = ...` in the map", log.source, ch.name)
+            anyhow::anyhow!(
+                "{}: channel \"{}\" ({role}): {e}; give `unit = ...` in the map",
+                log.source,
+                ch.name
+            )
         })?,
         (None, None) => bail!(
             "{}: channel \"{}\" ({role}) has no unit; give `unit = ...` in the map",
@@ -557,7 +661,12 @@ pub fn find_channel(log: &Log, sel: &Selector) -> anyhow::Result<usize> {
     let names: Vec<String> = log.channels.iter().map(qualified).collect();
     let best = names
         .iter()
-        .map(|n| (edit_distance(&normalise(n), &normalise(&sel.to_string())), n))
+        .map(|n| {
+            (
+                edit_distance(&normalise(n), &normalise(&sel.to_string())),
+                n,
+            )
+        })
         .min_by_key(|(d, _)| *d);
     let hint = match best {
         Some((d, n)) if d <= (want.len() / 2).max(3) => format!("; did you mean {n}?"),
@@ -592,6 +701,22 @@ pub(crate) fn edit_distance(a: &str, b: &str) -> usize {
     prev[b.len()]
 }
 
+/// The unit loadercal writes a quantity in (the README's unit table): time s,
+/// angles deg, lengths (extensions) m, pressures bar, forces N, masses kg,
+/// voltages V, currents mA.
+pub fn output_unit(q: Quantity) -> Unit {
+    match q {
+        Quantity::Voltage => Unit::V,
+        Quantity::Current => Unit::MilliA,
+        Quantity::Pressure => Unit::Bar,
+        Quantity::Angle => Unit::Deg,
+        Quantity::Length => Unit::M,
+        Quantity::Time => Unit::S,
+        Quantity::Mass => Unit::Kg,
+        Quantity::Force => Unit::N,
+    }
+}
+
 /// One mapped channel in SI.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Column {
@@ -615,6 +740,13 @@ pub struct Frame {
     pub columns: BTreeMap<Role, Column>,
     /// The map file used, or "header names".
     pub map_used: String,
+}
+
+impl Column {
+    /// The unit outputs use for this column (see [`output_unit`]).
+    pub fn output_unit(&self) -> Unit {
+        output_unit(self.unit.quantity())
+    }
 }
 
 impl Frame {
@@ -676,13 +808,18 @@ p_tilt_rod      = { column = "Tilt Rod", unit = "bar" }
 
     #[test]
     fn unknown_fields_and_bad_units_are_errors_naming_the_key() {
-        let e = ChannelMap::from_toml("schema = 1\n[channels]\nboom_angle = { colum = \"A\" }\n").unwrap_err();
+        let e = ChannelMap::from_toml("schema = 1\n[channels]\nboom_angle = { colum = \"A\" }\n")
+            .unwrap_err();
         assert!(format!("{e:#}").contains("colum"), "{e:#}");
-        let e = ChannelMap::from_toml("schema = 1\n[channels]\nboom_angle = { column = \"A\", unit = \"kg\" }\n")
-            .unwrap_err();
+        let e = ChannelMap::from_toml(
+            "schema = 1\n[channels]\nboom_angle = { column = \"A\", unit = \"kg\" }\n",
+        )
+        .unwrap_err();
         assert!(format!("{e:#}").contains("channels.boom_angle"), "{e:#}");
-        let e = ChannelMap::from_toml("schema = 1\n[channels]\nx = { column = \"A\", unit = \"furlong\" }\n")
-            .unwrap_err();
+        let e = ChannelMap::from_toml(
+            "schema = 1\n[channels]\nx = { column = \"A\", unit = \"furlong\" }\n",
+        )
+        .unwrap_err();
         assert!(format!("{e:#}").contains("furlong"), "{e:#}");
     }
 

@@ -102,7 +102,9 @@ pub fn read(path: &Path, opts: &ReadOptions) -> anyhow::Result<Log> {
         "csv" | "tsv" | "txt" => LogFormat::Csv,
         "lvm" => LogFormat::Lvm,
         "tdms" => LogFormat::Tdms,
-        "" => bail!("{source}: no file extension, so the log format is unknown (expected {EXTENSIONS})"),
+        "" => bail!(
+            "{source}: no file extension, so the log format is unknown (expected {EXTENSIONS})"
+        ),
         other => bail!("{source}: unknown log format `.{other}` (expected {EXTENSIONS})"),
     };
     let bytes = std::fs::read(path).with_context(|| format!("cannot read the log '{source}'"))?;
@@ -116,7 +118,12 @@ pub fn read(path: &Path, opts: &ReadOptions) -> anyhow::Result<Log> {
 }
 
 /// Reads a log held in memory (`source` names it in messages).
-pub fn read_bytes(bytes: &[u8], source: &str, format: LogFormat, opts: &ReadOptions) -> anyhow::Result<Log> {
+pub fn read_bytes(
+    bytes: &[u8],
+    source: &str,
+    format: LogFormat,
+    opts: &ReadOptions,
+) -> anyhow::Result<Log> {
     if bytes.is_empty() {
         bail!("{source}: the file is empty");
     }
@@ -134,23 +141,31 @@ pub fn read_bytes(bytes: &[u8], source: &str, format: LogFormat, opts: &ReadOpti
     };
     match format {
         LogFormat::Csv | LogFormat::Lvm if looks.is_some() => {
-            bail!("{source}: this is {}, not a text log; check the file extension", looks.unwrap_or_default())
+            bail!(
+                "{source}: this is {}, not a text log; check the file extension",
+                looks.unwrap_or_default()
+            )
         }
         LogFormat::Tdms if !tdms && (zip || ole) => {
-            bail!("{source}: this is {}, not a TDMS file; check the file extension", looks.unwrap_or_default())
+            bail!(
+                "{source}: this is {}, not a TDMS file; check the file extension",
+                looks.unwrap_or_default()
+            )
         }
         _ => {}
     }
     match format {
-        LogFormat::Xlsx | LogFormat::Xls | LogFormat::Ods => xlsx::read(bytes, source, format, opts),
+        LogFormat::Xlsx | LogFormat::Xls | LogFormat::Ods => {
+            xlsx::read(bytes, source, format, opts)
+        }
         LogFormat::Csv => csv::read(bytes, source, opts),
         LogFormat::Lvm => read_lvm(bytes, source),
         LogFormat::Tdms => read_tdms(bytes, source),
     }
 }
 
-fn read_lvm(_bytes: &[u8], source: &str) -> anyhow::Result<Log> {
-    bail!("{source}: LabVIEW .lvm files are not supported yet")
+fn read_lvm(bytes: &[u8], source: &str) -> anyhow::Result<Log> {
+    lvm::read_lvm(bytes, source).map_err(|e| with_source(source, e))
 }
 
 fn read_tdms(_bytes: &[u8], source: &str) -> anyhow::Result<Log> {
@@ -158,7 +173,6 @@ fn read_tdms(_bytes: &[u8], source: &str) -> anyhow::Result<Log> {
 }
 
 /// Prefixes a reader's error with the file unless it names it already.
-#[allow(dead_code)]
 fn with_source(source: &str, err: impl std::fmt::Display) -> anyhow::Error {
     let msg = err.to_string();
     if msg.starts_with(source) {
@@ -170,21 +184,29 @@ fn with_source(source: &str, err: impl std::fmt::Display) -> anyhow::Error {
 
 /// Keeps only the channels of one group (TDMS group, sheet).
 fn select_group(log: &mut Log, group: &str) -> anyhow::Result<()> {
-    let groups: Vec<String> = log
-        .channels
-        .iter()
-        .filter_map(|c| c.group.clone())
-        .fold(Vec::new(), |mut v, g| {
-            if !v.contains(&g) {
-                v.push(g);
-            }
-            v
-        });
+    let groups: Vec<String> =
+        log.channels
+            .iter()
+            .filter_map(|c| c.group.clone())
+            .fold(Vec::new(), |mut v, g| {
+                if !v.contains(&g) {
+                    v.push(g);
+                }
+                v
+            });
     if !groups.iter().any(|g| g == group) {
         bail!(
             "{}: no group \"{group}\" (the log has: {})",
             log.source,
-            if groups.is_empty() { "no groups".to_string() } else { groups.iter().map(|g| format!("\"{g}\"")).collect::<Vec<_>>().join(", ") }
+            if groups.is_empty() {
+                "no groups".to_string()
+            } else {
+                groups
+                    .iter()
+                    .map(|g| format!("\"{g}\""))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            }
         );
     }
     log.channels.retain(|c| c.group.as_deref() == Some(group));
@@ -214,9 +236,17 @@ pub fn split_unit(header: &str) -> (&str, Option<&str>) {
 ///
 /// The map is `map` if given, else `<log stem>.map.toml` beside the log, else
 /// `channels.toml` beside the log, else header names matching role names.
-pub fn load_frame(log: &Path, map: Option<&Path>, opts: &ReadOptions) -> anyhow::Result<(Frame, Vec<String>)> {
+pub fn load_frame(
+    log: &Path,
+    map: Option<&Path>,
+    opts: &ReadOptions,
+) -> anyhow::Result<(Frame, Vec<String>)> {
     let data = read(log, opts)?;
-    let mut notes: Vec<String> = data.warnings.iter().map(|w| format!("warning: {w}")).collect();
+    let mut notes: Vec<String> = data
+        .warnings
+        .iter()
+        .map(|w| format!("warning: {w}"))
+        .collect();
     let (frame, more) = frame_of(&data, log, map)?;
     notes.extend(more);
     Ok((frame, notes))
@@ -228,14 +258,24 @@ pub fn find_map(log: &Path, map: Option<&Path>) -> Option<PathBuf> {
         return Some(m.to_path_buf());
     }
     let dir = log.parent().unwrap_or(Path::new(""));
-    let stem = log.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    [dir.join(format!("{stem}.map.toml")), dir.join("channels.toml")]
-        .into_iter()
-        .find(|p| p.is_file())
+    let stem = log
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    [
+        dir.join(format!("{stem}.map.toml")),
+        dir.join("channels.toml"),
+    ]
+    .into_iter()
+    .find(|p| p.is_file())
 }
 
 /// Applies the map that applies to `path` (see [`load_frame`]) to an already read log.
-pub fn frame_of(data: &Log, path: &Path, map: Option<&Path>) -> anyhow::Result<(Frame, Vec<String>)> {
+pub fn frame_of(
+    data: &Log,
+    path: &Path,
+    map: Option<&Path>,
+) -> anyhow::Result<(Frame, Vec<String>)> {
     let mut notes = Vec::new();
     let (map, used) = match find_map(path, map) {
         Some(p) => {
@@ -265,9 +305,18 @@ mod tests {
 
     #[test]
     fn units_in_headers_split_off() {
-        assert_eq!(split_unit("Lift Piston [bar]"), ("Lift Piston", Some("bar")));
-        assert_eq!(split_unit(" Lift Piston (bar) "), ("Lift Piston", Some("bar")));
-        assert_eq!(split_unit("Pressure (absolute sensor)"), ("Pressure (absolute sensor)", None));
+        assert_eq!(
+            split_unit("Lift Piston [bar]"),
+            ("Lift Piston", Some("bar"))
+        );
+        assert_eq!(
+            split_unit(" Lift Piston (bar) "),
+            ("Lift Piston", Some("bar"))
+        );
+        assert_eq!(
+            split_unit("Pressure (absolute sensor)"),
+            ("Pressure (absolute sensor)", None)
+        );
         assert_eq!(split_unit("Time"), ("Time", None));
         assert_eq!(split_unit("[bar]"), ("[bar]", None));
     }

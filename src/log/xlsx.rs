@@ -38,15 +38,22 @@ enum Cell {
     Blank,
     Num(f64),
     /// Excel serial days (date-time) or a duration in days.
-    Date { days: f64, dated: bool },
+    Date {
+        days: f64,
+        dated: bool,
+    },
     Bad(String),
 }
 
 fn text_number(s: &str) -> Option<f64> {
     let t = s.trim();
-    fast_float2::parse::<f64, _>(t)
-        .ok()
-        .or_else(|| if t.contains(',') && !t.contains('.') { fast_float2::parse::<f64, _>(t.replace(',', ".")).ok() } else { None })
+    fast_float2::parse::<f64, _>(t).ok().or_else(|| {
+        if t.contains(',') && !t.contains('.') {
+            fast_float2::parse::<f64, _>(t.replace(',', ".")).ok()
+        } else {
+            None
+        }
+    })
 }
 
 fn cell(d: &Data) -> Cell {
@@ -55,7 +62,10 @@ fn cell(d: &Data) -> Cell {
         Data::Int(i) => Cell::Num(*i as f64),
         Data::Float(f) => Cell::Num(*f),
         Data::Bool(b) => Cell::Num(f64::from(u8::from(*b))),
-        Data::DateTime(dt) => Cell::Date { days: dt.as_f64(), dated: dt.is_datetime() && dt.as_f64() >= 1.0 },
+        Data::DateTime(dt) => Cell::Date {
+            days: dt.as_f64(),
+            dated: dt.is_datetime() && dt.as_f64() >= 1.0,
+        },
         Data::DateTimeIso(s) => match iso_days(s) {
             Some((days, dated)) => Cell::Date { days, dated },
             None => Cell::Bad(s.clone()),
@@ -93,7 +103,8 @@ fn iso_days(s: &str) -> Option<(f64, bool)> {
             let y: i64 = dp.next()?.parse().ok()?;
             let mo: u32 = dp.next()?.parse().ok()?;
             let da: u32 = dp.next()?.parse().ok()?;
-            let days = super::csv::days_from_civil(y, mo, da) - super::csv::days_from_civil(1899, 12, 30);
+            let days =
+                super::csv::days_from_civil(y, mo, da) - super::csv::days_from_civil(1899, 12, 30);
             Some((days as f64 + frac, true))
         }
     }
@@ -125,18 +136,40 @@ fn duration_days(s: &str) -> Option<f64> {
 const EXCEL_UNIX_DAYS: f64 = 25_569.0;
 
 /// Reads a workbook held in memory.
-pub fn read(bytes: &[u8], source: &str, format: LogFormat, opts: &ReadOptions) -> anyhow::Result<Log> {
+pub fn read(
+    bytes: &[u8],
+    source: &str,
+    format: LogFormat,
+    opts: &ReadOptions,
+) -> anyhow::Result<Log> {
     let cur = Cursor::new(bytes);
     let what = match format {
         LogFormat::Xls => "an .xls workbook",
         LogFormat::Ods => "an .ods spreadsheet",
         _ => "an .xlsx workbook",
     };
-    let bad = |e: String| anyhow::anyhow!("{source}: not a readable {} (corrupt or truncated?): {e}", &what[3..]);
+    let bad = |e: String| {
+        anyhow::anyhow!(
+            "{source}: not a readable {} (corrupt or truncated?): {e}",
+            &what[3..]
+        )
+    };
     let sheets: Vec<(String, Range<Data>)> = match format {
-        LogFormat::Xls => all_sheets(calamine::open_workbook_from_rs::<Xls<_>, _>(cur).map_err(|e| bad(e.to_string()))?, opts, source)?,
-        LogFormat::Ods => all_sheets(calamine::open_workbook_from_rs::<Ods<_>, _>(cur).map_err(|e| bad(e.to_string()))?, opts, source)?,
-        _ => all_sheets(calamine::open_workbook_from_rs::<Xlsx<_>, _>(cur).map_err(|e| bad(e.to_string()))?, opts, source)?,
+        LogFormat::Xls => all_sheets(
+            calamine::open_workbook_from_rs::<Xls<_>, _>(cur).map_err(|e| bad(e.to_string()))?,
+            opts,
+            source,
+        )?,
+        LogFormat::Ods => all_sheets(
+            calamine::open_workbook_from_rs::<Ods<_>, _>(cur).map_err(|e| bad(e.to_string()))?,
+            opts,
+            source,
+        )?,
+        _ => all_sheets(
+            calamine::open_workbook_from_rs::<Xlsx<_>, _>(cur).map_err(|e| bad(e.to_string()))?,
+            opts,
+            source,
+        )?,
     };
     let mut log = Log {
         source: source.to_string(),
@@ -153,16 +186,25 @@ pub fn read(bytes: &[u8], source: &str, format: LogFormat, opts: &ReadOptions) -
         match read_sheet(source, name, range, &mut log)? {
             SheetResult::Read => {}
             SheetResult::Empty(why) if explicit => bail!("{source}: sheet \"{name}\" {why}"),
-            SheetResult::Empty(why) => log.warnings.push(format!("{source}: sheet \"{name}\" {why}; skipped")),
+            SheetResult::Empty(why) => log
+                .warnings
+                .push(format!("{source}: sheet \"{name}\" {why}; skipped")),
         }
     }
     if log.channels.is_empty() {
-        bail!("{source}: no data: no sheet holds a column of numbers (sheets: {})", names.join(", "));
+        bail!(
+            "{source}: no data: no sheet holds a column of numbers (sheets: {})",
+            names.join(", ")
+        );
     }
     Ok(log)
 }
 
-fn all_sheets<R, RS>(mut wb: R, opts: &ReadOptions, source: &str) -> anyhow::Result<Vec<(String, Range<Data>)>>
+fn all_sheets<R, RS>(
+    mut wb: R,
+    opts: &ReadOptions,
+    source: &str,
+) -> anyhow::Result<Vec<(String, Range<Data>)>>
 where
     R: Reader<RS>,
     RS: std::io::Read + std::io::Seek,
@@ -173,7 +215,10 @@ where
         Some(s) => {
             if !names.iter().any(|n| n == s) {
                 let list: Vec<String> = names.iter().map(|n| format!("\"{n}\"")).collect();
-                bail!("{source}: no sheet \"{s}\" (the workbook has: {})", list.join(", "));
+                bail!(
+                    "{source}: no sheet \"{s}\" (the workbook has: {})",
+                    list.join(", ")
+                );
             }
             vec![s.clone()]
         }
@@ -181,9 +226,9 @@ where
     };
     let mut out = Vec::new();
     for n in wanted {
-        let r = wb
-            .worksheet_range(&n)
-            .map_err(|e| anyhow::anyhow!("{source}: sheet \"{n}\" cannot be read (corrupt?): {e}"))?;
+        let r = wb.worksheet_range(&n).map_err(|e| {
+            anyhow::anyhow!("{source}: sheet \"{n}\" cannot be read (corrupt?): {e}")
+        })?;
         out.push((n, r));
     }
     Ok(out)
@@ -194,8 +239,15 @@ enum SheetResult {
     Empty(&'static str),
 }
 
-fn read_sheet(source: &str, sheet: &str, range: &Range<Data>, log: &mut Log) -> anyhow::Result<SheetResult> {
-    let Some((r0, c0)) = range.start() else { return Ok(SheetResult::Empty("is empty")) };
+fn read_sheet(
+    source: &str,
+    sheet: &str,
+    range: &Range<Data>,
+    log: &mut Log,
+) -> anyhow::Result<SheetResult> {
+    let Some((r0, c0)) = range.start() else {
+        return Ok(SheetResult::Empty("is empty"));
+    };
     let (h, w) = range.get_size();
     if h == 0 || w == 0 {
         return Ok(SheetResult::Empty("is empty"));
@@ -231,20 +283,33 @@ fn read_sheet(source: &str, sheet: &str, range: &Range<Data>, log: &mut Log) -> 
                 || (s.starts_with('(') && s.ends_with(')'))
         };
         let units_row = rows[h].iter().all(unitish) && rows[h].iter().any(|d| !text(d).is_empty());
-        if units_row && h > 0 { (Some(h - 1), Some(h)) } else { (Some(h), None) }
+        if units_row && h > 0 {
+            (Some(h - 1), Some(h))
+        } else {
+            (Some(h), None)
+        }
     };
     // Trailing rows that are entirely blank are not samples.
-    let end = (data..rows.len()).rev().find(|&i| rows[i].iter().any(|c| !matches!(cell(c), Cell::Blank))).map_or(data, |i| i + 1);
+    let end = (data..rows.len())
+        .rev()
+        .find(|&i| rows[i].iter().any(|c| !matches!(cell(c), Cell::Blank)))
+        .map_or(data, |i| i + 1);
     let first_row = r0 + data as u32 + 1;
     let mut made = 0;
     for k in 0..w {
         let col = c0 + k as u32;
         let hname = header.map(|hr| text(&rows[hr][k])).unwrap_or_default();
-        let has_data = rows[data..end].iter().any(|r| !matches!(cell(&r[k]), Cell::Blank));
+        let has_data = rows[data..end]
+            .iter()
+            .any(|r| !matches!(cell(&r[k]), Cell::Blank));
         if hname.is_empty() && !has_data {
             continue;
         }
-        let name = if hname.is_empty() { format!("column {}", letters(col)) } else { hname };
+        let name = if hname.is_empty() {
+            format!("column {}", letters(col))
+        } else {
+            hname
+        };
         let mut values = Vec::with_capacity(end - data);
         let mut dated = None;
         for (i, r) in rows[data..end].iter().enumerate() {
@@ -268,18 +333,32 @@ fn read_sheet(source: &str, sheet: &str, range: &Range<Data>, log: &mut Log) -> 
         let mut unit = match units {
             Some(ur) => {
                 let s = text(&rows[ur][k]);
-                let s = s.trim_start_matches(['[', '(']).trim_end_matches([']', ')']).trim().to_string();
+                let s = s
+                    .trim_start_matches(['[', '('])
+                    .trim_end_matches([']', ')'])
+                    .trim()
+                    .to_string();
                 (!s.is_empty()).then_some(s)
             }
             None => split_unit(&name).1.map(str::to_string),
         };
         if let Some(d) = dated {
-            let t0 = values.iter().copied().find(|v| v.is_finite()).unwrap_or(0.0);
+            let t0 = values
+                .iter()
+                .copied()
+                .find(|v| v.is_finite())
+                .unwrap_or(0.0);
             let start = if d {
                 super::csv::iso(t0 - EXCEL_UNIX_DAYS * 86_400.0)
             } else {
                 let ms = (t0 * 1000.0).round() as i64;
-                format!("{:02}:{:02}:{:02}.{:03}", ms / 3_600_000, ms / 60_000 % 60, ms / 1000 % 60, ms % 1000)
+                format!(
+                    "{:02}:{:02}:{:02}.{:03}",
+                    ms / 3_600_000,
+                    ms / 60_000 % 60,
+                    ms / 1000 % 60,
+                    ms % 1000
+                )
             };
             for v in values.iter_mut() {
                 *v -= t0;
@@ -290,7 +369,14 @@ fn read_sheet(source: &str, sheet: &str, range: &Range<Data>, log: &mut Log) -> 
             }
             unit = Some("s".into());
         }
-        log.channels.push(Channel { name, group: Some(sheet.to_string()), unit, values, x: XAxis::None, properties });
+        log.channels.push(Channel {
+            name,
+            group: Some(sheet.to_string()),
+            unit,
+            values,
+            x: XAxis::None,
+            properties,
+        });
         made += 1;
     }
     if made == 0 {
@@ -329,7 +415,8 @@ mod tests {
             let fmt = rust_xlsxwriter::Format::new().set_num_format("yyyy-mm-dd hh:mm:ss.000");
             // 45413.5 is 2024-05-01 12:00; plus 0.5 s.
             ws.write_number_with_format(3, 0, 45413.5, &fmt).unwrap();
-            ws.write_number_with_format(4, 0, 45413.5 + 0.5 / 86_400.0, &fmt).unwrap();
+            ws.write_number_with_format(4, 0, 45413.5 + 0.5 / 86_400.0, &fmt)
+                .unwrap();
             ws.write(3, 1, 12.5).unwrap();
         });
         let log = read(&bytes, "t.xlsx", LogFormat::Xlsx, &ReadOptions::default()).unwrap();
@@ -355,7 +442,17 @@ mod tests {
             }
             ws.write(16, 3, "n/a").unwrap();
         });
-        let e = read(&bytes, "run03.xlsx", LogFormat::Xlsx, &ReadOptions::default()).unwrap_err().to_string();
-        assert_eq!(e, "run03.xlsx: sheet \"Log\", cell D17 (channel \"Lift Piston\"): expected a number, found \"n/a\"");
+        let e = read(
+            &bytes,
+            "run03.xlsx",
+            LogFormat::Xlsx,
+            &ReadOptions::default(),
+        )
+        .unwrap_err()
+        .to_string();
+        assert_eq!(
+            e,
+            "run03.xlsx: sheet \"Log\", cell D17 (channel \"Lift Piston\"): expected a number, found \"n/a\""
+        );
     }
 }
