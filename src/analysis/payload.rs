@@ -1,0 +1,504 @@
+//! Payload over time (MODEL.md 7, 13, 14): the external force (Fx, Fz) at the bucket
+//! CoG P and the payload it stands for at every sample of a calibrated log, the
+//! loading cycles (the load settled after the bucket leaves the pile, then the dump)
+//! with a payload per cycle and its uncertainty, and the horizontal-force peaks of a
+//! push test.
+//!
+//! Frames and signs: chassis frame, x forward, z up; Fx > 0 pushes the bucket
+//! forward, so a pile or a test rig the bucket pushes against gives Fx < 0. Payload
+//! (kg) = the external force's component along gravity / g (= -Fz / g on level
+//! ground), positive for a load in the bucket. SI inside: s, m, Pa, N, kg.
+//!
+//! Method:
+//! - pile contact: |Fx| above `contact_fx_n`, until it falls below
+//!   `release_fraction` of that (hysteresis); each such excursion is a contact (a dig,
+//!   or a push against the rig) with its peak;
+//! - carry windows: steady-state windows ([`crate::analysis::steady`]) of both
+//!   extensions and all four pressures, off the ground (mean L1ex >= `min_l1ex_m`)
+//!   and out of contact (mean |Fx| < `contact_fx_n`);
+//! - a cycle: the first carry window after a contact (or after the log's start, when
+//!   the log starts with the bucket already out of the pile), before the next contact;
+//!   its payload is the window's mean; the dump is the first later sample whose
+//!   payload falls below `dump_fraction` of it;
+//! - uncertainty (standard, kg): the pressure noise (each pressure's window spread /
+//!   sqrt(samples), times the payload's sensitivity to it), the pose noise (the same
+//!   for L1ex and L2ex), and, where the calibration carries them, the calibration's
+//!   standard uncertainties of the pressures and extensions; combined in quadrature.
+//!   Sensitivities are central differences of the model's estimate.
+
+use serde::Serialize;
+
+use crate::analysis::steady::{self, Signal, Window};
+use crate::machine::Machine;
+use crate::model::{self, Estimate, ModelError, ModelKind, Options};
+
+/// The four pressures in their fixed order.
+pub const PRESSURES: [&str; 4] = ["p_lift_piston", "p_lift_rod", "p_tilt_piston", "p_tilt_rod"];
+
+/// The defaults file embedded in the binary.
+pub const DEFAULTS_TOML: &str = include_str!("payload-defaults.toml");
+
+/// A calibrated log: time (s), extensions (m), pressures (Pa, [`PRESSURES`] order).
+/// NaN = blank. The lift pressures are those of ONE lift cylinder.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Samples {
+    pub time: Vec<f64>,
+    pub l1ex: Vec<f64>,
+    pub l2ex: Vec<f64>,
+    pub p: [Vec<f64>; 4],
+    /// Boom angle and bellcrank angle relative to the boom (rad), if known.
+    pub angles: Option<[Vec<f64>; 2]>,
+    /// Standard uncertainty (rad) of each angle from its calibration fit (the fit's
+    /// coefficient covariance at the sample's sensor output), if the calibration has one.
+    pub angle_u: Option<[Vec<f64>; 2]>,
+}
+
+/// Detection and steadiness settings (defaults in `payload-defaults.toml`).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Settings {
+    /// |Fx| (N) above which the bucket is in contact with a pile or a rig.
+    pub contact_fx_n: f64,
+    /// A contact ends when |Fx| falls below this fraction of `contact_fx_n`.
+    pub release_fraction: f64,
+    /// Carry windows with a mean L1ex below this (m) are left out (the bucket may rest
+    /// on the ground).
+    pub min_l1ex_m: f64,
+    /// The dump: the payload falls below this fraction of the cycle's payload.
+    pub dump_fraction: f64,
+    /// Steady state: largest |rate| of an extension (m/s) and of a pressure (bar/s).
+    pub max_extension_rate_m_per_s: f64,
+    pub max_pressure_rate_bar_per_s: f64,
+    /// Regression window for the rates (s) and the shortest steady window (s).
+    pub fit_window_s: f64,
+    pub min_duration_s: f64,
+}
+
+/// The bundled defaults: `[scale]` and `[payload]`.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Defaults {
+    pub payload: Settings,
+    pub scale: crate::analysis::scale::ScaleSettings,
+}
+
+impl Defaults {
+    /// The defaults embedded from `src/analysis/payload-defaults.toml`.
+    pub fn bundled() -> Defaults {
+        toml::from_str(DEFAULTS_TOML).expect("the bundled payload defaults parse")
+    }
+}
+
+/// Standard uncertainties a calibration carries (None: not known).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct CalibrationUncertainty {
+    /// Per pressure channel (Pa), [`PRESSURES`] order.
+    pub pressure_pa: Option<[f64; 4]>,
+}
+
+/// The estimate at every sample.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Series {
+    pub fx_n: Vec<f64>,
+    pub fz_n: Vec<f64>,
+    pub payload_kg: Vec<f64>,
+    pub obs: Vec<f64>,
+    /// Total lift force (all cylinders) and tilt force (N) from the pressures.
+    pub lift_n: Vec<f64>,
+    pub tilt_n: Vec<f64>,
+    /// Samples left NaN because a value was blank.
+    pub blank: usize,
+    /// Samples left NaN because the pose was unreachable or the model failed, with
+    /// the first one (index and reason).
+    pub failed: usize,
+    pub first_failure: Option<(usize, String)>,
+}
+
+/// The external force from the pose and the four pressures (Pa).
+pub fn estimate_at(
+    m: &Machine,
+    kind: ModelKind,
+    opts: Options,
+    l1ex: f64,
+    l2ex: f64,
+    p: [f64; 4],
+) -> Result<(Estimate, f64, f64), ModelError> {
+    let lift = m.lift.force_from_pressures(p[0], p[1]) * m.lift.count as f64;
+    let tilt = m.tilt.force_from_pressures(p[2], p[3]) * m.tilt.count as f64;
+    let pose = model::pose(m, kind, l1ex, l2ex)?;
+    Ok((
+        model::estimate(m, kind, opts, &pose, lift, tilt)?,
+        lift,
+        tilt,
+    ))
+}
+
+/// The estimate at every sample (NaN where a value is blank or the pose unreachable).
+pub fn series(m: &Machine, kind: ModelKind, opts: Options, s: &Samples) -> Series {
+    let n = s.time.len();
+    let mut out = Series {
+        fx_n: vec![f64::NAN; n],
+        fz_n: vec![f64::NAN; n],
+        payload_kg: vec![f64::NAN; n],
+        obs: vec![f64::NAN; n],
+        lift_n: vec![f64::NAN; n],
+        tilt_n: vec![f64::NAN; n],
+        ..Default::default()
+    };
+    for i in 0..n {
+        let p = [s.p[0][i], s.p[1][i], s.p[2][i], s.p[3][i]];
+        if !(s.l1ex[i].is_finite() && s.l2ex[i].is_finite() && p.iter().all(|v| v.is_finite())) {
+            out.blank += 1;
+            continue;
+        }
+        match estimate_at(m, kind, opts, s.l1ex[i], s.l2ex[i], p) {
+            Ok((e, lift, tilt)) => {
+                out.fx_n[i] = e.force.x;
+                out.fz_n[i] = e.force.y;
+                out.payload_kg[i] = e.payload_kg(m);
+                out.obs[i] = e.obs;
+                out.lift_n[i] = lift;
+                out.tilt_n[i] = tilt;
+            }
+            Err(err) => {
+                out.failed += 1;
+                if out.first_failure.is_none() {
+                    out.first_failure = Some((i, err.to_string()));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// A contact: an excursion of |Fx| above the contact threshold.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Contact {
+    /// Samples `start..end`.
+    pub start: usize,
+    pub end: usize,
+    pub peak: usize,
+    pub start_s: f64,
+    pub end_s: f64,
+    pub peak_s: f64,
+    /// Fx at the peak of |Fx| (N, signed).
+    pub peak_fx_n: f64,
+    pub duration_s: f64,
+}
+
+/// The excursions of |Fx| above `contact_fx_n` (hysteresis: each ends below
+/// `release_fraction * contact_fx_n`; blanks neither start nor end one).
+pub fn contacts(time: &[f64], fx: &[f64], st: &Settings) -> Vec<Contact> {
+    let on = st.contact_fx_n;
+    let off = st.release_fraction * on;
+    let mut out = Vec::new();
+    let mut cur: Option<(usize, usize, usize)> = None; // start, peak, last in contact
+    for (i, &f) in fx.iter().enumerate() {
+        if !f.is_finite() {
+            continue;
+        }
+        match cur {
+            None if f.abs() > on => cur = Some((i, i, i)),
+            None => {}
+            Some((s, pk, _)) if f.abs() >= off => {
+                let pk = if f.abs() > fx[pk].abs() { i } else { pk };
+                cur = Some((s, pk, i));
+            }
+            Some((s, pk, last)) => {
+                out.push(contact(time, fx, s, pk, last + 1));
+                cur = None;
+            }
+        }
+    }
+    if let Some((s, pk, last)) = cur {
+        out.push(contact(time, fx, s, pk, last + 1));
+    }
+    out
+}
+
+fn contact(time: &[f64], fx: &[f64], start: usize, peak: usize, end: usize) -> Contact {
+    Contact {
+        start,
+        end,
+        peak,
+        start_s: time[start],
+        end_s: time[end - 1],
+        peak_s: time[peak],
+        peak_fx_n: fx[peak],
+        duration_s: time[end - 1] - time[start],
+    }
+}
+
+/// The steady-state windows of a log: both extensions and all pressures still.
+pub fn steady_windows(s: &Samples, st: &Settings) -> Result<steady::Found, steady::SteadyError> {
+    let bar_per_s = st.max_pressure_rate_bar_per_s * 1e5;
+    let mut signals = vec![
+        Signal {
+            name: "l1ex",
+            values: &s.l1ex,
+            max_rate: st.max_extension_rate_m_per_s,
+        },
+        Signal {
+            name: "l2ex",
+            values: &s.l2ex,
+            max_rate: st.max_extension_rate_m_per_s,
+        },
+    ];
+    for (k, name) in PRESSURES.iter().enumerate() {
+        signals.push(Signal {
+            name,
+            values: &s.p[k],
+            max_rate: bar_per_s,
+        });
+    }
+    steady::find(
+        &s.time,
+        &signals,
+        &steady::Options {
+            fit_window: st.fit_window_s,
+            min_duration: st.min_duration_s,
+        },
+    )
+}
+
+/// How the payload responds to its inputs at a pose (central differences).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Sensitivities {
+    /// kg per bar of each pressure ([`PRESSURES`] order).
+    pub kg_per_bar: [f64; 4],
+    /// kg per mm of L1ex and of L2ex.
+    pub kg_per_mm: [f64; 2],
+}
+
+/// The uncertainty of one cycle's payload (standard uncertainties, kg).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Uncertainty {
+    /// From the pressures' spread over the window (spread / sqrt(samples)).
+    pub pressure_noise_kg: f64,
+    /// From the extensions' spread over the window.
+    pub pose_noise_kg: f64,
+    /// From the calibration's pressure uncertainties (None: the calibration has none).
+    pub calibration_pressure_kg: Option<f64>,
+    /// From the calibration's angle-fit uncertainties (systematic: not reduced by averaging).
+    pub calibration_pose_kg: Option<f64>,
+    /// All of the above in quadrature.
+    pub total_kg: f64,
+    pub sensitivities: Sensitivities,
+}
+
+/// One loading cycle.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Cycle {
+    /// The contact (dig) before it, if the log shows one.
+    pub dig_start_s: Option<f64>,
+    pub dig_end_s: Option<f64>,
+    /// The carry window.
+    pub window: Window,
+    pub start_s: f64,
+    pub end_s: f64,
+    pub samples: usize,
+    pub l1ex_m: f64,
+    pub l2ex_m: f64,
+    pub fx_n: f64,
+    pub fz_n: f64,
+    /// The window's mean payload and the standard deviation of its samples.
+    pub payload_kg: f64,
+    pub payload_spread_kg: f64,
+    pub uncertainty: Uncertainty,
+    /// sin of the angle O->H to H->P at the window's mean pose.
+    pub obs: f64,
+    /// First sample after the window with the payload below `dump_fraction` of it.
+    pub dump_s: Option<f64>,
+}
+
+fn mean_std(v: &[f64]) -> (f64, f64, usize) {
+    let st = steady::stats(v);
+    (st.mean, st.std, st.n)
+}
+
+/// Sensitivities of the payload at the mean pose and pressures.
+pub fn sensitivities(
+    m: &Machine,
+    kind: ModelKind,
+    opts: Options,
+    l: [f64; 2],
+    p: [f64; 4],
+) -> Result<Sensitivities, ModelError> {
+    let w = |l: [f64; 2], p: [f64; 4]| -> Result<f64, ModelError> {
+        Ok(estimate_at(m, kind, opts, l[0], l[1], p)?.0.payload_kg(m))
+    };
+    let dp = 1e5; // 1 bar
+    let mut kg_per_bar = [0.0; 4];
+    for k in 0..4 {
+        let (mut hi, mut lo) = (p, p);
+        hi[k] += dp;
+        lo[k] -= dp;
+        kg_per_bar[k] = (w(l, hi)? - w(l, lo)?) / 2.0;
+    }
+    let dl = 1e-4; // 0.1 mm, small against the curvature, large against round-off
+    let mut kg_per_mm = [0.0; 2];
+    for k in 0..2 {
+        let (mut hi, mut lo) = (l, l);
+        hi[k] += dl;
+        lo[k] -= dl;
+        // One-sided at a stroke end or a stop.
+        let d = match (w(hi, p), w(lo, p)) {
+            (Ok(a), Ok(b)) => (a - b) / (2.0 * dl),
+            (Ok(a), Err(_)) => (a - w(l, p)?) / dl,
+            (Err(_), Ok(b)) => (w(l, p)? - b) / dl,
+            (Err(e), Err(_)) => return Err(e),
+        };
+        kg_per_mm[k] = d * 1e-3;
+    }
+    Ok(Sensitivities {
+        kg_per_bar,
+        kg_per_mm,
+    })
+}
+
+/// The cycles of a log. `windows` are its steady-state windows.
+pub fn cycles(
+    m: &Machine,
+    kind: ModelKind,
+    opts: Options,
+    s: &Samples,
+    est: &Series,
+    windows: &[Window],
+    contacts: &[Contact],
+    cal: &CalibrationUncertainty,
+    st: &Settings,
+) -> Vec<Cycle> {
+    let mut out = Vec::new();
+    // Carry windows: off the ground and out of contact, with a payload.
+    let carry: Vec<Window> = windows
+        .iter()
+        .copied()
+        .filter(|w| {
+            let (l1, _, _) = mean_std(&s.l1ex[w.range()]);
+            let (fx, _, nfx) = mean_std(&est.fx_n[w.range()]);
+            nfx > 0 && l1 >= st.min_l1ex_m && fx.abs() < st.contact_fx_n
+        })
+        .collect();
+    // Phases: after each contact until the next; a log without contacts (it starts
+    // with the bucket out of the pile) is one phase. A window before the first of
+    // several contacts belongs to an unseen dig and is left out.
+    let n = s.time.len();
+    let phases: Vec<(usize, usize, Option<&Contact>)> = if contacts.is_empty() {
+        vec![(0, n, None)]
+    } else {
+        contacts
+            .iter()
+            .enumerate()
+            .map(|(k, c)| {
+                (
+                    c.end,
+                    contacts.get(k + 1).map_or(n, |next| next.start),
+                    Some(c),
+                )
+            })
+            .collect()
+    };
+    for (from, until, dig) in phases {
+        let Some(w) = carry.iter().find(|w| w.start >= from && w.end <= until) else {
+            continue;
+        };
+        let r = w.range();
+        let (l1, sl1, n) = mean_std(&s.l1ex[r.clone()]);
+        let (l2, sl2, _) = mean_std(&s.l2ex[r.clone()]);
+        let pm: Vec<(f64, f64)> = (0..4)
+            .map(|k| {
+                let (a, b, _) = mean_std(&s.p[k][r.clone()]);
+                (a, b)
+            })
+            .collect();
+        let (w_kg, w_sd, _) = mean_std(&est.payload_kg[r.clone()]);
+        let (fx, _, _) = mean_std(&est.fx_n[r.clone()]);
+        let (fz, _, _) = mean_std(&est.fz_n[r.clone()]);
+        let pmean = [pm[0].0, pm[1].0, pm[2].0, pm[3].0];
+        let Ok(sens) = sensitivities(m, kind, opts, [l1, l2], pmean) else {
+            continue;
+        };
+        let obs = estimate_at(m, kind, opts, l1, l2, pmean)
+            .map(|e| e.0.obs)
+            .unwrap_or(f64::NAN);
+        let rn = (n as f64).sqrt();
+        let quad = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let pressure_noise = quad(
+            &(0..4)
+                .map(|k| sens.kg_per_bar[k] * pm[k].1 / 1e5 / rn)
+                .collect::<Vec<_>>(),
+        );
+        let pose_noise = quad(&[
+            sens.kg_per_mm[0] * sl1 * 1e3 / rn,
+            sens.kg_per_mm[1] * sl2 * 1e3 / rn,
+        ]);
+        let cal_p = cal.pressure_pa.map(|u| {
+            quad(
+                &(0..4)
+                    .map(|k| sens.kg_per_bar[k] * u[k] / 1e5)
+                    .collect::<Vec<_>>(),
+            )
+        });
+        let cal_l = match (&s.angles, &s.angle_u) {
+            (Some(a), Some(u)) => {
+                let (th, _, _) = mean_std(&a[0][r.clone()]);
+                let (ps, _, _) = mean_std(&a[1][r.clone()]);
+                let (uth, _, _) = mean_std(&u[0][r.clone()]);
+                let (ups, _, _) = mean_std(&u[1][r.clone()]);
+                // d(L1ex, L2ex)/d(angles) by central differences of the inverse kinematics.
+                let h = 1e-6;
+                let ik = |t: f64, p: f64| crate::model::kinematics::inverse(m, t, p);
+                let (a1, b1) = (ik(th + h, ps), ik(th - h, ps));
+                let (a2, b2) = (ik(th, ps + h), ik(th, ps - h));
+                let kg_per_m = [sens.kg_per_mm[0] * 1e3, sens.kg_per_mm[1] * 1e3];
+                let dw_dth = kg_per_m[0] * (a1.l1ex - b1.l1ex) / (2.0 * h)
+                    + kg_per_m[1] * (a1.l2ex - b1.l2ex) / (2.0 * h);
+                let dw_dps = kg_per_m[0] * (a2.l1ex - b2.l1ex) / (2.0 * h)
+                    + kg_per_m[1] * (a2.l2ex - b2.l2ex) / (2.0 * h);
+                let v = quad(&[dw_dth * uth, dw_dps * ups]);
+                v.is_finite().then_some(v)
+            }
+            _ => None,
+        };
+        let total = quad(&[
+            pressure_noise,
+            pose_noise,
+            cal_p.unwrap_or(0.0),
+            cal_l.unwrap_or(0.0),
+        ]);
+        let dump_s = if w_kg > 0.0 {
+            (w.end..until)
+                .find(|&i| {
+                    est.payload_kg[i].is_finite() && est.payload_kg[i] < st.dump_fraction * w_kg
+                })
+                .map(|i| s.time[i])
+        } else {
+            None
+        };
+        out.push(Cycle {
+            dig_start_s: dig.map(|c| c.start_s),
+            dig_end_s: dig.map(|c| c.end_s),
+            window: *w,
+            start_s: w.start_time(&s.time),
+            end_s: w.end_time(&s.time),
+            samples: w.samples(),
+            l1ex_m: l1,
+            l2ex_m: l2,
+            fx_n: fx,
+            fz_n: fz,
+            payload_kg: w_kg,
+            payload_spread_kg: w_sd,
+            uncertainty: Uncertainty {
+                pressure_noise_kg: pressure_noise,
+                pose_noise_kg: pose_noise,
+                calibration_pressure_kg: cal_p,
+                calibration_pose_kg: cal_l,
+                total_kg: total,
+                sensitivities: sens,
+            },
+            obs,
+            dump_s,
+        });
+    }
+    out
+}
