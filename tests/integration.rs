@@ -3,5 +3,6 @@
 mod cli;
 mod numerical;
 mod properties;
+mod synth;
 mod util;
 mod vectors;

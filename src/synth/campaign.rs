@@ -446,8 +446,9 @@ fn clock(start: &str, offset: Real) -> String {
     format!("{:02}:{:02}:{:02}", secs / 3600, secs / 60 % 60, secs % 60)
 }
 
-/// Generates the whole campaign of `truth` on the nominal machine `nominal` with `seed`.
-pub fn generate(truth: &Truth, nominal: &Machine, seed: u64) -> anyhow::Result<Output> {
+/// The logs of the campaign of `truth` on the nominal machine `nominal` with `seed`,
+/// in writing order, with their start times set.
+pub fn tables(truth: &Truth, nominal: &Machine, seed: u64) -> anyhow::Result<Vec<Table>> {
     let real = truth.true_machine(nominal)?;
     let ctx = Ctx {
         truth,
@@ -496,16 +497,38 @@ pub fn generate(truth: &Truth, nominal: &Machine, seed: u64) -> anyhow::Result<O
         tables.push(scale_log(&ctx, i)?);
     }
     tables.push(push_log(&ctx)?);
+    let mut offset = 0.0;
+    for t in &mut tables {
+        t.time = clock(&c.start_time, offset);
+        offset += t.rows.last().and_then(|r| r[0]).unwrap_or(0.0) + 120.0;
+    }
+    let mut names: Vec<&str> = tables.iter().map(|t| t.file.as_str()).collect();
+    names.push(&c.scale.table);
+    for (i, n) in names.iter().enumerate() {
+        if names[..i].contains(n) {
+            bail!("campaign: the file name {n} is used twice; every log needs its own");
+        }
+    }
+    Ok(tables)
+}
 
+/// Generates the whole campaign of `truth` on the nominal machine `nominal` with `seed`:
+/// every file's name and bytes.
+pub fn generate(truth: &Truth, nominal: &Machine, seed: u64) -> anyhow::Result<Output> {
+    let real = truth.true_machine(nominal)?;
+    let ctx = Ctx {
+        truth,
+        m: &real,
+        seed,
+    };
+    let c: &Campaign = &truth.campaign;
+    let tables = tables(truth, nominal, seed)?;
     let mut out = Output {
         files: Vec::new(),
         logs: Vec::new(),
     };
-    let mut offset = 0.0;
-    for t in &mut tables {
-        t.time = clock(&c.start_time, offset);
+    for t in &tables {
         let duration = t.rows.last().and_then(|r| r[0]).unwrap_or(0.0);
-        offset += duration + 120.0;
         out.logs.push(LogSummary {
             file: t.file.clone(),
             title: t.title.clone(),

@@ -1,0 +1,453 @@
+//! `loadercal synth`: the campaign it writes reads back through the log readers, is
+//! byte-identical for the same seed, and (noise off) gives the truth back through
+//! the model: sensor curve inverted, inverse kinematics, forces from pressures.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use loadercal::log::map::{Frame, Role};
+use loadercal::log::{ReadOptions, load_frame};
+use loadercal::machine::Machine;
+use loadercal::math::{Real, deg, rad};
+use loadercal::model::{self, Options, kinematics};
+use loadercal::synth::{self, Truth, campaign::KG_PER_LB};
+
+use crate::util::{run_expect, tempdir};
+
+/// Every file of a folder by name.
+fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| {
+            let e = e.unwrap();
+            (
+                e.file_name().to_string_lossy().into_owned(),
+                std::fs::read(e.path()).unwrap(),
+            )
+        })
+        .collect()
+}
+
+fn synth(dir: &Path, extra: &[&str]) {
+    let out = dir.to_str().unwrap();
+    let mut args = vec!["synth", "--out", out];
+    args.extend_from_slice(extra);
+    run_expect(Path::new("."), &args, 0);
+}
+
+fn frame(path: &Path) -> Frame {
+    load_frame(path, None, &ReadOptions::default())
+        .unwrap_or_else(|e| panic!("{}: {e:#}", path.display()))
+        .0
+}
+
+fn col<'a>(f: &'a Frame, role: Role) -> &'a [f64] {
+    &f.require(&role).unwrap().values
+}
+
+#[test]
+fn synth_writes_a_campaign_and_refuses_a_non_empty_folder_without_force() {
+    let tmp = tempdir();
+    let dir = tmp.path().join("demo");
+    synth(&dir, &[]);
+    let names = files(&dir);
+    for name in [
+        "sensor-calibration-synthetic.xlsx",
+        "lift-synthetic.xlsx",
+        "lift-synthetic.map.toml",
+        "tilt-synthetic.xlsx",
+        "lift-cycle-synthetic.csv",
+        "tilt-cycle-synthetic.lvm",
+        "scale-table-synthetic.csv",
+        "push-synthetic.lvm",
+        "truth.toml",
+        "README.md",
+    ] {
+        assert!(
+            names.contains_key(name),
+            "{name} missing; wrote {:?}",
+            names.keys()
+        );
+    }
+    // Every log name says synthetic, and every log has its map.
+    for name in names
+        .keys()
+        .filter(|n| n.ends_with(".xlsx") || n.ends_with(".lvm"))
+    {
+        assert!(name.contains("synthetic"), "{name}");
+        let stem = name.rsplit_once('.').unwrap().0;
+        assert!(
+            names.contains_key(&format!("{stem}.map.toml")),
+            "no map for {name}"
+        );
+    }
+    let out = run_expect(
+        Path::new("."),
+        &["synth", "--out", dir.to_str().unwrap()],
+        2,
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("not empty") && err.contains("--force"),
+        "{err}"
+    );
+    synth(&dir, &["--force"]);
+}
+
+#[test]
+fn same_seed_gives_byte_identical_files_and_another_seed_does_not() {
+    let tmp = tempdir();
+    let (a, b, c) = (
+        tmp.path().join("a"),
+        tmp.path().join("b"),
+        tmp.path().join("c"),
+    );
+    synth(&a, &["--seed", "7"]);
+    synth(&b, &["--seed", "7"]);
+    synth(&c, &["--seed", "8"]);
+    let (fa, fb, fc) = (files(&a), files(&b), files(&c));
+    assert_eq!(fa.keys().collect::<Vec<_>>(), fb.keys().collect::<Vec<_>>());
+    for (name, bytes) in &fa {
+        assert!(
+            bytes == &fb[name],
+            "{name} differs between two runs with seed 7"
+        );
+    }
+    assert_ne!(fa["lift-synthetic.xlsx"], fc["lift-synthetic.xlsx"]);
+    // The truth.toml written beside the logs makes the same campaign again.
+    let d = tmp.path().join("d");
+    let truth = a.join("truth.toml");
+    synth(&d, &["--truth", truth.to_str().unwrap()]);
+    for (name, bytes) in files(&d) {
+        assert!(
+            bytes == fa[&name],
+            "{name} differs when made again from truth.toml"
+        );
+    }
+}
+
+#[test]
+fn readers_read_back_every_log_synth_wrote() {
+    let truth = Truth::default_truth();
+    let m = Machine::reference();
+    let out = synth::generate(&truth, &m, 3).unwrap();
+    let tmp = tempdir();
+    for (name, bytes) in &out.files {
+        std::fs::write(tmp.path().join(name), bytes).unwrap();
+    }
+    // The in-memory tables the writers rendered, to compare against.
+    let tables = synth::campaign::tables(&truth, &m, 3).unwrap();
+    assert_eq!(tables.len(), out.logs.len());
+    let mut blanks = 0;
+    for t in &tables {
+        let f = frame(&tmp.path().join(&t.file));
+        assert_eq!(f.len(), t.rows.len(), "{}: rows", t.file);
+        for (i, c) in t.columns.iter().enumerate() {
+            let (values, scale) = if i == 0 {
+                (&f.time, 1.0)
+            } else {
+                let Some(role) = &c.role else { continue };
+                let scale = match c.unit.as_str() {
+                    "bar" => 1e5,
+                    "mm" => 1e-3,
+                    _ => 1.0,
+                };
+                (&col(&f, Role::from_name(role)).to_vec(), scale)
+            };
+            for (r, row) in t.rows.iter().enumerate() {
+                match row[i] {
+                    None => {
+                        blanks += 1;
+                        assert!(
+                            values[r].is_nan(),
+                            "{}: {} row {r}: blank expected",
+                            t.file,
+                            c.name
+                        )
+                    }
+                    Some(v) => {
+                        let got = values[r];
+                        assert!(
+                            (got - v * scale).abs() <= 1e-12 * (v * scale).abs().max(1e-9),
+                            "{}: {} row {r}: wrote {v} {}, read {got} (SI)",
+                            t.file,
+                            c.name,
+                            c.unit
+                        );
+                    }
+                }
+            }
+        }
+    }
+    // The default truth leaves about 0.1 % of the cells blank.
+    assert!(
+        blanks > 0,
+        "the default truth should leave some blank cells"
+    );
+}
+
+/// The default truth with every random effect off but the ground contact kept.
+fn quiet_truth() -> Truth {
+    let default = Truth::default_truth();
+    let mut t = default.without_noise();
+    t.effects.ground = default.effects.ground.clone();
+    t
+}
+
+/// Writes the campaign of `truth` with the binary and returns the folder.
+fn synth_with(truth: &Truth) -> tempfile::TempDir {
+    let tmp = tempdir();
+    let path = tmp.path().join("quiet-truth.toml");
+    std::fs::write(&path, truth.to_toml()).unwrap();
+    synth(
+        &tmp.path().join("out"),
+        &["--truth", path.to_str().unwrap()],
+    );
+    tmp
+}
+
+/// Per sample: the pose from the logged voltages (inverse sensor curve, inverse
+/// kinematics) and the cylinder forces from the logged pressures (lift: per actuator).
+struct Recovered {
+    pose: kinematics::Pose,
+    lift_per_actuator: Real,
+    tilt: Real,
+}
+
+fn recover(truth: &Truth, m: &Machine, f: &Frame) -> Vec<Recovered> {
+    let e = &truth.effects;
+    let (vb, vc) = (col(f, Role::BoomAngle), col(f, Role::BellcrankAngle));
+    let (lp, lr) = (col(f, Role::PLiftPiston), col(f, Role::PLiftRod));
+    let (tp, tr) = (col(f, Role::PTiltPiston), col(f, Role::PTiltRod));
+    (0..f.len())
+        .map(|i| {
+            let tb = rad(e.boom_sensor.angle(vb[i]).unwrap());
+            let bc = rad(e.bellcrank_sensor.angle(vc[i]).unwrap());
+            let ex = kinematics::inverse(m, tb, bc);
+            Recovered {
+                pose: kinematics::forward(m, ex.l1ex, ex.l2ex).unwrap(),
+                lift_per_actuator: m.lift.force_from_pressures(lp[i], lr[i]),
+                tilt: m.tilt.force_from_pressures(tp[i], tr[i]),
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn noise_off_the_model_recovers_the_truth_from_the_logs() {
+    let truth = quiet_truth();
+    let tmp = synth_with(&truth);
+    let dir = tmp.path().join("out");
+    let nominal = Machine::reference();
+    let real = truth.true_machine(&nominal).unwrap();
+    let opts = Options { minor_masses: true };
+    let g = real.gravity_vector();
+
+    // Steady-state sweeps: the logged forces are the truth model's at the logged pose
+    // (within 1e-6 relative), and the external-force estimate is zero, except where
+    // the ground carries its share of the bucket's weight (upwards, at P).
+    for file in [
+        "lift-synthetic.xlsx",
+        "tilt-synthetic.xlsx",
+        "lift-cycle-synthetic.csv",
+        "tilt-cycle-synthetic.lvm",
+    ] {
+        let f = frame(&dir.join(file));
+        let mut on_ground = 0;
+        for r in recover(&truth, &real, &f) {
+            let share = truth.effects.ground.share(r.pose.l1ex);
+            let ext = -g * real.bucket.mass * share;
+            on_ground += (share > 0.0) as usize;
+            let model = synth::truth_forces(&real, &r.pose, ext).unwrap();
+            let lift_model = model.lift_per_cylinder(&real);
+            assert!(
+                (r.lift_per_actuator - lift_model).abs() <= 1e-6 * lift_model.abs(),
+                "{file}: L1ex {:.4} m: lift {} N from pressures, {} N from the model",
+                r.pose.l1ex,
+                r.lift_per_actuator,
+                lift_model
+            );
+            assert!(
+                (r.tilt - model.tilt).abs() <= 1e-6 * model.tilt.abs().max(1e3),
+                "{file}: tilt"
+            );
+            let lift_total = r.lift_per_actuator * real.lift.count as Real;
+            let est = model::estimate(&real, synth::TRUTH_MODEL, opts, &r.pose, lift_total, r.tilt)
+                .unwrap();
+            let scale = 1e-6 * lift_total.abs();
+            assert!(
+                (est.force - ext).norm() <= scale,
+                "{file}: L1ex {:.4} m: estimated external force {:?} N, truth {:?} N",
+                r.pose.l1ex,
+                est.force,
+                ext
+            );
+        }
+        if file == "lift-synthetic.xlsx" {
+            assert!(
+                on_ground > 0,
+                "the lift sweep starts with the bucket on the ground"
+            );
+        }
+    }
+
+    // Scale tests: after leaving the pile the bucket holds still; the payload
+    // estimate there is the truth's payload within 1e-6 relative.
+    let s = &truth.campaign.scale;
+    for (i, file) in s.files.iter().enumerate() {
+        let f = frame(&dir.join(file));
+        let rec = recover(&truth, &real, &f);
+        let hold_from = 1.0 + s.leave_s + 0.1; // in the pile for 1 s, then leaving
+        let held: Vec<&Recovered> = rec
+            .iter()
+            .zip(&f.time)
+            .filter(|(_, t)| **t > hold_from)
+            .map(|(r, _)| r)
+            .collect();
+        assert!(held.len() > 100, "{file}: {} held samples", held.len());
+        for r in held {
+            let lift_total = r.lift_per_actuator * real.lift.count as Real;
+            let est = model::estimate(&real, synth::TRUTH_MODEL, opts, &r.pose, lift_total, r.tilt)
+                .unwrap();
+            let kg = est.payload_kg(&real);
+            let want = s.payload_kg[i];
+            assert!(
+                (kg - want).abs() <= 1e-6 * want.max(1000.0),
+                "{file}: payload {kg} kg, truth {want} kg"
+            );
+            assert!(
+                est.force.x.abs() <= 1e-6 * lift_total.abs(),
+                "{file}: Fx {} N",
+                est.force.x
+            );
+        }
+    }
+
+    // Scale table (noise off): the reading is the machine plus payload, soa the payload.
+    let table = std::fs::read_to_string(dir.join(&s.table)).unwrap();
+    let mut lines = table.lines();
+    assert_eq!(
+        lines.next(),
+        Some("test,scale [lb],soa [lb],log,scale_accuracy [lb]")
+    );
+    for (i, line) in lines.enumerate() {
+        let cells: Vec<&str> = line.split(',').collect();
+        assert_eq!(cells[0], s.tests[i]);
+        let scale: Real = cells[1].parse().unwrap();
+        let soa: Real = cells[2].parse().unwrap();
+        let want = (s.machine_mass_kg + s.payload_kg[i]) / KG_PER_LB;
+        assert!((scale - want).abs() <= 1e-9 * want, "{line}");
+        assert!(
+            (soa - s.payload_kg[i] / KG_PER_LB).abs() <= 1e-9 * want,
+            "{line}"
+        );
+        assert_eq!(cells[3], s.files[i]);
+    }
+
+    // Push test: three peaks of -Fx near k * travel; Fx zero at the start and end, Fz zero.
+    let p = &truth.campaign.push;
+    let f = frame(&dir.join(&p.file));
+    let fx: Vec<Real> = recover(&truth, &real, &f)
+        .iter()
+        .map(|r| {
+            let lift_total = r.lift_per_actuator * real.lift.count as Real;
+            let est = model::estimate(&real, synth::TRUTH_MODEL, opts, &r.pose, lift_total, r.tilt)
+                .unwrap();
+            assert!(
+                est.force.y.abs() <= 1e-6 * lift_total.abs(),
+                "push: Fz {} N",
+                est.force.y
+            );
+            est.force.x
+        })
+        .collect();
+    let peak = p.stiffness_n_per_m * p.travel_m;
+    let tol = 1e-6 * peak;
+    assert!(
+        fx[0].abs() < tol && fx[fx.len() - 1].abs() < tol,
+        "push: Fx at the ends {} {}",
+        fx[0],
+        fx[fx.len() - 1]
+    );
+    // Split into contact phases (Fx < 0) and take each one's deepest push.
+    let mut peaks = Vec::new();
+    let mut cur: Option<Real> = None;
+    for &x in &fx {
+        if x < -tol {
+            cur = Some(cur.map_or(-x, |c: Real| c.max(-x)));
+        } else if let Some(c) = cur.take() {
+            peaks.push(c);
+        }
+    }
+    assert_eq!(peaks.len(), p.phases, "push phases: {peaks:?}");
+    for pk in peaks {
+        // At 20 Hz the last sample before the turn lies within 1 % of the deepest
+        // compression; the damper can add up to beta * the peak speed.
+        assert!(
+            pk >= 0.99 * peak && pk <= peak + p.damping_n_s_per_m * p.travel_m,
+            "push peak {pk} N vs k x = {peak} N"
+        );
+    }
+}
+
+#[test]
+fn noise_off_the_calibration_session_follows_the_sensor_curves() {
+    let truth = Truth::default_truth().without_noise();
+    let tmp = synth_with(&truth);
+    let real = truth.true_machine(&Machine::reference()).unwrap();
+    let f = frame(
+        &tmp.path()
+            .join("out")
+            .join(&truth.campaign.calibration.file),
+    );
+    let (l1, l2) = (col(&f, Role::L1ex), col(&f, Role::L2ex));
+    let (vb, vc) = (col(&f, Role::BoomAngle), col(&f, Role::BellcrankAngle));
+    // Samples per pose times the reachable poses of the grid.
+    let plan = &truth.campaign.calibration;
+    let reachable = plan
+        .l1ex_m
+        .iter()
+        .flat_map(|a| plan.l2ex_m.iter().map(move |b| (*a, *b)))
+        .filter(|(a, b)| kinematics::forward(&real, *a, *b).is_ok())
+        .count();
+    assert_eq!(f.len(), reachable * plan.samples_per_pose);
+    for i in 0..f.len() {
+        let pose = kinematics::forward(&real, l1[i], l2[i]).unwrap();
+        let want_b = truth.effects.boom_sensor.voltage(deg(pose.theta_boom));
+        let want_c = truth
+            .effects
+            .bellcrank_sensor
+            .voltage(deg(pose.bellcrank_rel()));
+        assert!(
+            (vb[i] - want_b).abs() < 1e-9 && (vc[i] - want_c).abs() < 1e-9,
+            "row {i}"
+        );
+    }
+}
+
+#[test]
+fn a_truth_with_a_non_monotonic_sensor_curve_is_refused_by_key() {
+    let tmp = tempdir();
+    let text = synth::truth::DEFAULT_TRUTH_TOML.replace(
+        "coefficients_v = [2.4863, 0.022385, 1.8e-6, -1.1e-7]",
+        "coefficients_v = [2.5, 0.0, 1e-4]",
+    );
+    let path = tmp.path().join("bad-truth.toml");
+    std::fs::write(&path, text).unwrap();
+    let out = run_expect(
+        Path::new("."),
+        &[
+            "synth",
+            "--truth",
+            path.to_str().unwrap(),
+            "--out",
+            tmp.path().join("o").to_str().unwrap(),
+        ],
+        2,
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("bad-truth.toml") && err.contains("effects.boom_sensor"),
+        "{err}"
+    );
+}
