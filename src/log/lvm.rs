@@ -357,7 +357,10 @@ impl<'a> Reader<'a> {
         first == "X_Value"
             || self.blocks.iter().any(|b| {
                 !b.key.is_empty()
-                    && self.cells(line).map(str::trim).any(|c| b.key.iter().any(|k| k == c))
+                    && self
+                        .cells(line)
+                        .map(str::trim)
+                        .any(|c| b.key.iter().any(|k| k == c))
                     && self.parse_number(first).is_none()
                     && !first.is_empty()
             })
@@ -457,7 +460,9 @@ impl<'a> Reader<'a> {
             (Some(n), _) if n > widest => {
                 return Err(self.format_err(
                     header.line,
-                    format!("Channels is {n}, but no line of the segment has more than {widest} cells"),
+                    format!(
+                        "Channels is {n}, but no line of the segment has more than {widest} cells"
+                    ),
                 ));
             }
             (Some(n), _) => n,
@@ -468,7 +473,10 @@ impl<'a> Reader<'a> {
         let (y_cols, x_cols): (Vec<usize>, Vec<Option<usize>>) = match mode {
             XMode::One => ((1..=n).collect(), vec![Some(0); n]),
             XMode::No => ((1..=n).collect(), vec![None; n]),
-            XMode::Multi => ((0..n).map(|k| 2 * k + 1).collect(), (0..n).map(|k| Some(2 * k)).collect()),
+            XMode::Multi => (
+                (0..n).map(|k| 2 * k + 1).collect(),
+                (0..n).map(|k| Some(2 * k)).collect(),
+            ),
             XMode::Absent => ((0..n).collect(), vec![None; n]),
         };
         let key: Vec<String> = y_cols
@@ -567,12 +575,10 @@ impl<'a> Reader<'a> {
             let x = match x_cols[k] {
                 Some(xc) => XAxis::Channel(x_index_of_col[&xc]),
                 None => match (tag_cell("X0", yc), tag_cell("Delta_X", yc)) {
-                    (Some(x0), Some(dx)) => {
-                        match (self.parse_number(x0), self.parse_number(dx)) {
-                            (Some(x0), Some(dx)) => XAxis::Uniform { x0, dx },
-                            _ => XAxis::None,
-                        }
-                    }
+                    (Some(x0), Some(dx)) => match (self.parse_number(x0), self.parse_number(dx)) {
+                        (Some(x0), Some(dx)) => XAxis::Uniform { x0, dx },
+                        _ => XAxis::None,
+                    },
                     _ => XAxis::None,
                 },
             };
@@ -722,7 +728,12 @@ impl<'a> Reader<'a> {
     }
 
     fn finish_comments(&mut self) {
-        let several = self.blocks.iter().filter(|b| !b.comments.is_empty()).count() > 1;
+        let several = self
+            .blocks
+            .iter()
+            .filter(|b| !b.comments.is_empty())
+            .count()
+            > 1;
         for b in &self.blocks {
             if b.comments.is_empty() {
                 continue;

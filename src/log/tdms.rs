@@ -33,8 +33,8 @@ mod raw;
 
 use super::{Channel, Log, LogFormat, XAxis};
 use meta::{
-    Bytes, Entry, Object, Prop, Short, Ty, NO_RAW_DATA, SAME_AS_PREVIOUS, TOC_BIG_ENDIAN,
-    TOC_DAQMX_RAW_DATA, TOC_INTERLEAVED, TOC_META_DATA, TOC_NEW_OBJ_LIST, TOC_RAW_DATA,
+    Bytes, Entry, NO_RAW_DATA, Object, Prop, SAME_AS_PREVIOUS, Short, TOC_BIG_ENDIAN,
+    TOC_DAQMX_RAW_DATA, TOC_INTERLEAVED, TOC_META_DATA, TOC_NEW_OBJ_LIST, TOC_RAW_DATA, Ty,
 };
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::rc::Rc;
@@ -376,7 +376,10 @@ impl<'a> Reader<'a> {
                     let index = meta::read_index(b, header)
                         .map_err(|s| at.short(s, "metadata"))?
                         .map_err(|what| {
-                            at.err(header_at, format!("object {}: {what}", self.objects[obj].path))
+                            at.err(
+                                header_at,
+                                format!("object {}: {what}", self.objects[obj].path),
+                            )
                         })?;
                     let o = &mut self.objects[obj];
                     let ty = index.ty();
@@ -546,7 +549,9 @@ impl<'a> Reader<'a> {
                                 Err(e) => {
                                     notes.push((
                                         "scale".into(),
-                                        format!("channel {group}/{name}: {e}; values kept unscaled"),
+                                        format!(
+                                            "channel {group}/{name}: {e}; values kept unscaled"
+                                        ),
                                     ));
                                     o.values.clone()
                                 }
@@ -691,14 +696,14 @@ fn compute_scale(
             .ok_or_else(|| format!("{} is missing or not a number", key(s)))
     };
     let input = |s: &str| -> Result<Vec<f64>, String> {
-        let src = sp
-            .prop(&key(s))
-            .and_then(Prop::as_f64)
-            .unwrap_or(RAW_INPUT);
+        let src = sp.prop(&key(s)).and_then(Prop::as_f64).unwrap_or(RAW_INPUT);
         if src == RAW_INPUT || src < 0.0 {
-            return raw
-                .cloned()
-                .ok_or_else(|| "DAQmx data cannot take the raw input source".to_string());
+            // DAQmx data has no raw values of its own: take its first scaler.
+            return match raw {
+                Some(r) => Ok(r.clone()),
+                None if !scalers.is_empty() => Ok(first_scaler(scalers)),
+                None => Err("DAQmx data without scalers cannot take the raw input source".into()),
+            };
         }
         compute_scale(sp, src as usize, raw, scalers, depth - 1)
     };
@@ -707,7 +712,9 @@ fn compute_scale(
             .iter()
             .find(|(id, _)| *id as usize == index)
             .map(|(_, v)| v.clone())
-            .ok_or_else(|| format!("scale {index} has no NI_Scale[{index}]_Scale_Type and no DAQmx scaler")),
+            .ok_or_else(|| {
+                format!("scale {index} has no NI_Scale[{index}]_Scale_Type and no DAQmx scaler")
+            }),
         Some(Prop::Text(t)) if t == "Linear" => {
             let slope = num("Linear_Slope")?;
             let intercept = num("Linear_Y_Intercept")?;
@@ -806,10 +813,16 @@ mod tests {
         // 17 of them leap: (66 * 365 + 17) * 86400).
         assert_eq!(iso_time(2_082_844_800, 0), "1970-01-01T00:00:00Z");
         assert_eq!(iso_time(0, 1 << 63), "1904-01-01T00:00:00.5Z");
-        // 2000-03-01: 11016 days after 1970-01-01.
+        // 2000-01-01 is 30 * 365 + 7 leap days = 10957 days after 1970-01-01;
+        // + 31 (January) + 29 (leap February) = 11017 days is 2000-03-01, and the
+        // day before is the leap day.
         assert_eq!(
-            iso_time(2_082_844_800 + 11_016 * 86_400 + 3661, 0),
+            iso_time(2_082_844_800 + 11_017 * 86_400 + 3661, 0),
             "2000-03-01T01:01:01Z"
+        );
+        assert_eq!(
+            iso_time(2_082_844_800 + 11_016 * 86_400, 0),
+            "2000-02-29T00:00:00Z"
         );
     }
 }

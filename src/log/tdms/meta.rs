@@ -349,7 +349,11 @@ pub fn read_index(b: &mut Bytes, header: u32) -> Result<Result<Index, String>, S
     let n = b.u64()?;
     if header == FORMAT_CHANGING_SCALER || header == DIGITAL_LINE_SCALER {
         let count = b.u32()? as usize;
-        let per = if header == DIGITAL_LINE_SCALER { 17 } else { 20 };
+        let per = if header == DIGITAL_LINE_SCALER {
+            17
+        } else {
+            20
+        };
         if count.saturating_mul(per) > b.remaining() {
             return Err(Short {
                 at: b.pos,
