@@ -1,0 +1,529 @@
+//! Applying a calibration to a log: sensor outputs become angles (rad) and
+//! pressures (Pa), then the cylinder extensions follow by inverse kinematics
+//! (MODEL.md 5). Every command that reads a log goes through [`load_calibrated`]
+//! (or [`calibrate_frame`] for a frame already in memory).
+//!
+//! - Angles: a channel already in deg/rad is taken as it is; one in V/mV/mA goes
+//!   through the calibration's fit. Outputs outside the calibrated range (widened by
+//!   the fit's tolerance) are flagged (count, first sample) and set to NaN unless
+//!   extrapolation is allowed.
+//! - Pressures: a channel in a pressure unit is taken as it is; one in V/mA goes
+//!   through the calibration's linear map, with the same range rule.
+//! - Extensions: taken from the log when it maps `l1ex`/`l2ex` in a length unit,
+//!   else by inverse kinematics from the angles. A log with extensions but no angle
+//!   channels gets its angles by forward kinematics.
+//! - The calibration is `--calibration` or `calibration.toml` beside the log (the
+//!   notes say which); a machine whose geometry hash differs from the calibration's
+//!   gives a warning.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::bail;
+
+use super::file::{Calibration, geometry_hash};
+use super::sensors::AngleSensor;
+use crate::log::{Column, Frame, ReadOptions, Role};
+use crate::machine::Machine;
+use crate::math::{Real, rad};
+use crate::model::kinematics;
+use crate::units::{Quantity, Unit};
+
+/// The file a log's calibration is looked for beside it.
+pub const BESIDE_LOG: &str = "calibration.toml";
+
+/// How to apply a calibration.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ApplyOptions {
+    /// Keep (extrapolate) outputs outside the calibrated range instead of NaN.
+    pub allow_extrapolation: bool,
+    /// How to read the log (sheet/group, CSV options).
+    pub read: ReadOptions,
+}
+
+/// Samples of one channel outside its calibrated range.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct RangeFlag {
+    pub role: Role,
+    pub count: usize,
+    /// First such sample, counted from 0.
+    pub first_sample: usize,
+    /// Its output (input unit) and the valid range (input unit).
+    pub first_value: Real,
+    pub valid_min: Real,
+    pub valid_max: Real,
+    pub unit: String,
+    /// Whether those samples were extrapolated (kept) rather than set to NaN.
+    pub extrapolated: bool,
+}
+
+impl RangeFlag {
+    /// A one-line note for stderr.
+    pub fn note(&self, source: &str, time: &[Real]) -> String {
+        let t = time.get(self.first_sample).copied().unwrap_or(Real::NAN);
+        format!(
+            "warning: {source}: {} of {} samples outside the calibrated range [{}, {}] {}, first at sample {} (t = {t:.3} s, {} {}): {}",
+            self.count,
+            self.role,
+            fmt_num(self.valid_min),
+            fmt_num(self.valid_max),
+            self.unit,
+            self.first_sample + 1,
+            fmt_num(self.first_value),
+            self.unit,
+            if self.extrapolated {
+                "extrapolated (--allow-extrapolation)"
+            } else {
+                "set to blank (pass --allow-extrapolation to keep them)"
+            }
+        )
+    }
+}
+
+fn fmt_num(v: Real) -> String {
+    format!("{}", (v * 1e6).round() / 1e6)
+}
+
+/// A log in physical units: per sample time, pose and pressures.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Calibrated {
+    /// The log file.
+    pub source: String,
+    pub start_time: Option<String>,
+    /// Seconds since the first sample.
+    pub time: Vec<Real>,
+    /// Boom angle theta_boom (rad).
+    pub boom_angle: Vec<Real>,
+    /// Bellcrank angle relative to the boom (rad).
+    pub bellcrank_angle: Vec<Real>,
+    /// Cylinder extensions (m).
+    pub l1ex: Vec<Real>,
+    pub l2ex: Vec<Real>,
+    /// Pressures (Pa); None where the log has no such channel.
+    pub p_lift_piston: Option<Vec<Real>>,
+    pub p_lift_rod: Option<Vec<Real>>,
+    pub p_tilt_piston: Option<Vec<Real>>,
+    pub p_tilt_rod: Option<Vec<Real>>,
+    /// Whether l1ex/l2ex came from the log (true) or from inverse kinematics (false).
+    pub extensions_from_log: bool,
+    /// The calibration applied, if one was needed.
+    pub calibration: Option<PathBuf>,
+    /// Channels with samples outside their calibrated range.
+    pub flags: Vec<RangeFlag>,
+    /// The mapped log as read (SI), for extra channels.
+    pub frame: Frame,
+}
+
+impl Calibrated {
+    pub fn len(&self) -> usize {
+        self.time.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.time.is_empty()
+    }
+
+    /// The four pressures (Pa) in the order lift piston, lift rod, tilt piston, tilt
+    /// rod; an error names the missing ones.
+    pub fn pressures(&self) -> anyhow::Result<[&[Real]; 4]> {
+        let all = [
+            ("p_lift_piston", &self.p_lift_piston),
+            ("p_lift_rod", &self.p_lift_rod),
+            ("p_tilt_piston", &self.p_tilt_piston),
+            ("p_tilt_rod", &self.p_tilt_rod),
+        ];
+        let missing: Vec<&str> = all
+            .iter()
+            .filter(|(_, v)| v.is_none())
+            .map(|(n, _)| *n)
+            .collect();
+        if !missing.is_empty() {
+            bail!(
+                "{}: no channel for {} (map: {}); this command needs all four pressures",
+                self.source,
+                missing.join(", "),
+                self.frame.map_used
+            );
+        }
+        Ok(all.map(|(_, v)| v.as_deref().unwrap_or_default()))
+    }
+}
+
+/// Reads a log through its channel map and applies its calibration (see the module
+/// doc). `calibration` None: `calibration.toml` beside the log, if there is one.
+/// Returns the notes for stderr (map used, calibration used, warnings, range flags).
+pub fn load_calibrated(
+    log: &Path,
+    map: Option<&Path>,
+    calibration: Option<&Path>,
+    machine: &Machine,
+    opts: &ApplyOptions,
+) -> anyhow::Result<(Calibrated, Vec<String>)> {
+    let (frame, mut notes) = crate::log::load_frame(log, map, &opts.read)?;
+    let cal_path = match calibration {
+        Some(p) => Some(p.to_path_buf()),
+        None => {
+            let beside = log.parent().unwrap_or(Path::new("")).join(BESIDE_LOG);
+            beside.is_file().then_some(beside)
+        }
+    };
+    let needs = needs_calibration(&frame);
+    let cal = match (&cal_path, needs.is_empty()) {
+        (Some(p), false) => {
+            let c = Calibration::load(p)?;
+            notes.push(if calibration.is_some() {
+                format!("using the calibration {}", p.display())
+            } else {
+                format!(
+                    "using the calibration {} (found beside the log; --calibration overrides)",
+                    p.display()
+                )
+            });
+            Some((c, p.clone()))
+        }
+        (Some(p), true) => {
+            if calibration.is_some() {
+                notes.push(format!(
+                    "the calibration {} is not needed: {} maps angles and pressures in physical units",
+                    p.display(),
+                    frame.source
+                ));
+            }
+            None
+        }
+        (None, _) => None,
+    };
+    let (mut out, more) = calibrate_frame(
+        frame,
+        cal.as_ref().map(|(c, p)| (c, p.as_path())),
+        machine,
+        opts,
+    )?;
+    notes.extend(more);
+    out.calibration = cal.map(|(_, p)| p);
+    Ok((out, notes))
+}
+
+/// The roles of a frame that are sensor outputs (V, A) and so need a calibration.
+pub fn needs_calibration(frame: &Frame) -> Vec<Role> {
+    let roles = [
+        Role::BoomAngle,
+        Role::BellcrankAngle,
+        Role::PLiftPiston,
+        Role::PLiftRod,
+        Role::PTiltPiston,
+        Role::PTiltRod,
+    ];
+    roles
+        .into_iter()
+        .filter(|r| frame.get(r).is_some_and(|c| is_output(c.unit)))
+        .collect()
+}
+
+fn is_output(u: Unit) -> bool {
+    matches!(u.quantity(), Quantity::Voltage | Quantity::Current)
+}
+
+/// Applies `cal` (with the path it came from, for messages) to a mapped log.
+pub fn calibrate_frame(
+    frame: Frame,
+    cal: Option<(&Calibration, &Path)>,
+    machine: &Machine,
+    opts: &ApplyOptions,
+) -> anyhow::Result<(Calibrated, Vec<String>)> {
+    let mut notes = Vec::new();
+    let needs = needs_calibration(&frame);
+    let src = frame.source.clone();
+    if !needs.is_empty() && cal.is_none() {
+        let list: Vec<String> = needs
+            .iter()
+            .map(|r| {
+                format!(
+                    "{r} ({})",
+                    frame.get(r).map(|c| c.unit.label()).unwrap_or("?")
+                )
+            })
+            .collect();
+        bail!(
+            "{src}: {} {} sensor outputs and need a calibration: pass --calibration FILE or put {BESIDE_LOG} beside the log (make one with `loadercal fit-sensors`)",
+            list.join(", "),
+            if list.len() == 1 { "is a" } else { "are" }
+        );
+    }
+    if let Some((c, p)) = cal {
+        let hash = geometry_hash(machine);
+        if c.machine.geometry_sha256 != hash {
+            notes.push(format!(
+                "warning: the calibration {} was fitted for the machine \"{}\" (geometry {}), not for \"{}\" (geometry {}): its angles may not match this machine's kinematics",
+                p.display(),
+                c.machine.name,
+                &c.machine.geometry_sha256[..c.machine.geometry_sha256.len().min(12)],
+                machine.name,
+                &hash[..12]
+            ));
+        }
+    }
+    let n = frame.len();
+    let mut flags = Vec::new();
+    let mut angles: [Option<Vec<Real>>; 2] = [None, None];
+    for (k, sensor) in AngleSensor::ALL.into_iter().enumerate() {
+        let role = role_of(sensor);
+        let Some(col) = frame.get(&role) else {
+            continue;
+        };
+        angles[k] = Some(match col.unit.quantity() {
+            Quantity::Angle => col.values.clone(),
+            Quantity::Voltage | Quantity::Current => {
+                let (c, p) = cal.expect("checked above");
+                let Some(fit) = c.angle(sensor) else {
+                    bail!(
+                        "{src}: {role} is a sensor output ({}), but the calibration {} has no [{role}] fit",
+                        col.unit,
+                        p.display()
+                    );
+                };
+                let unit = fit
+                    .unit()
+                    .map_err(|e| anyhow::anyhow!("{}: [{role}] {e}", p.display()))?;
+                let x = to_input(col, unit, &role, &src, p)?;
+                let mut out = Vec::with_capacity(n);
+                let mut flag = new_flag(
+                    &role,
+                    fit.valid_min - fit.tolerance,
+                    fit.valid_max + fit.tolerance,
+                    unit,
+                    opts,
+                );
+                for (i, &xi) in x.iter().enumerate() {
+                    if xi.is_finite() && !fit.in_range(xi) {
+                        flag.hit(i, xi);
+                        if !opts.allow_extrapolation {
+                            out.push(Real::NAN);
+                            continue;
+                        }
+                    }
+                    out.push(rad(fit.angle_deg(xi)));
+                }
+                if flag.count > 0 {
+                    flags.push(flag);
+                }
+                out
+            }
+            q => bail!(
+                "{src}: {role} is in {} ({q:?}): expected an angle or a sensor output",
+                col.unit
+            ),
+        });
+    }
+    let [boom, bellcrank] = angles;
+    let length_col = |r: &Role| {
+        frame
+            .get(r)
+            .filter(|c| c.unit.quantity() == Quantity::Length)
+    };
+    let ext = match (length_col(&Role::L1ex), length_col(&Role::L2ex)) {
+        (Some(a), Some(b)) => Some((a.values.clone(), b.values.clone())),
+        _ => None,
+    };
+    for r in [Role::L1ex, Role::L2ex] {
+        if let Some(c) = frame.get(&r)
+            && c.unit.quantity() != Quantity::Length
+        {
+            notes.push(format!(
+                "{src}: {r} is a sensor output ({}); loadercal has no calibration for extension sensors, so it is ignored",
+                c.unit
+            ));
+        }
+    }
+    let extensions_from_log = ext.is_some();
+    let (boom, bellcrank, l1ex, l2ex) = match (boom, bellcrank, ext) {
+        (Some(th), Some(ps), Some((l1, l2))) => (th, ps, l1, l2),
+        (Some(th), Some(ps), None) => {
+            let mut l1 = Vec::with_capacity(n);
+            let mut l2 = Vec::with_capacity(n);
+            for (&t, &p) in th.iter().zip(&ps) {
+                if t.is_finite() && p.is_finite() {
+                    let e = kinematics::inverse(machine, t, p);
+                    l1.push(e.l1ex);
+                    l2.push(e.l2ex);
+                } else {
+                    l1.push(Real::NAN);
+                    l2.push(Real::NAN);
+                }
+            }
+            (th, ps, l1, l2)
+        }
+        (_, _, Some((l1, l2))) => {
+            let (mut th, mut ps) = (Vec::with_capacity(n), Vec::with_capacity(n));
+            let mut unsolved = (0usize, None);
+            for (i, (&a, &b)) in l1.iter().zip(&l2).enumerate() {
+                let pose = (a.is_finite() && b.is_finite())
+                    .then(|| {
+                        kinematics::solve_boom(machine, a)
+                            .and_then(|bp| kinematics::solve_linkage(machine, &bp, b).ok())
+                    })
+                    .flatten();
+                match pose {
+                    Some(p) => {
+                        th.push(p.theta_boom);
+                        ps.push(p.bellcrank_rel());
+                    }
+                    None => {
+                        if a.is_finite() && b.is_finite() {
+                            unsolved.0 += 1;
+                            unsolved.1.get_or_insert(i);
+                        }
+                        th.push(Real::NAN);
+                        ps.push(Real::NAN);
+                    }
+                }
+            }
+            notes.push(format!(
+                "{src}: no angle channels; boom and bellcrank angles from the logged extensions by forward kinematics"
+            ));
+            if let (count, Some(first)) = unsolved {
+                notes.push(format!(
+                    "warning: {src}: {count} samples have extensions the linkage cannot assemble (first at sample {}); their angles are blank",
+                    first + 1
+                ));
+            }
+            (th, ps, l1, l2)
+        }
+        (boom, bellcrank, None) => {
+            let missing: Vec<&str> = [
+                ("boom_angle", boom.is_none()),
+                ("bellcrank_angle", bellcrank.is_none()),
+            ]
+            .iter()
+            .filter(|(_, m)| *m)
+            .map(|(r, _)| *r)
+            .collect();
+            bail!(
+                "{src}: no channel for {} and no l1ex/l2ex in m or mm (map: {}): the pose needs both angle sensors or both extensions",
+                missing.join(" and "),
+                frame.map_used
+            );
+        }
+    };
+    let mut pressures: [Option<Vec<Real>>; 4] = [None, None, None, None];
+    let roles = [
+        Role::PLiftPiston,
+        Role::PLiftRod,
+        Role::PTiltPiston,
+        Role::PTiltRod,
+    ];
+    for (k, role) in roles.iter().enumerate() {
+        let Some(col) = frame.get(role) else { continue };
+        pressures[k] = Some(match col.unit.quantity() {
+            Quantity::Pressure => col.values.clone(),
+            Quantity::Voltage | Quantity::Current => {
+                let (c, p) = cal.expect("checked above");
+                let Some(map) = c.pressure.get(role.as_str()) else {
+                    bail!(
+                        "{src}: {role} is a sensor output ({}), but the calibration {} has no [pressure.{role}] map",
+                        col.unit,
+                        p.display()
+                    );
+                };
+                let unit: Unit = map
+                    .input_unit
+                    .parse()
+                    .map_err(|e| anyhow::anyhow!("{}: [pressure.{role}] {e}", p.display()))?;
+                let x = to_input(col, unit, role, &src, p)?;
+                let mut flag = new_flag(role, map.valid_min, map.valid_max, unit, opts);
+                let mut out = Vec::with_capacity(n);
+                for (i, &xi) in x.iter().enumerate() {
+                    if xi.is_finite() && !(xi >= map.valid_min && xi <= map.valid_max) {
+                        flag.hit(i, xi);
+                        if !opts.allow_extrapolation {
+                            out.push(Real::NAN);
+                            continue;
+                        }
+                    }
+                    out.push(map.pressure_pa(xi));
+                }
+                if flag.count > 0 {
+                    flags.push(flag);
+                }
+                out
+            }
+            q => bail!(
+                "{src}: {role} is in {} ({q:?}): expected a pressure or a sensor output",
+                col.unit
+            ),
+        });
+    }
+    for f in &flags {
+        notes.push(f.note(&src, &frame.time));
+    }
+    let [p_lift_piston, p_lift_rod, p_tilt_piston, p_tilt_rod] = pressures;
+    Ok((
+        Calibrated {
+            source: src,
+            start_time: frame.start_time.clone(),
+            time: frame.time.clone(),
+            boom_angle: boom,
+            bellcrank_angle: bellcrank,
+            l1ex,
+            l2ex,
+            p_lift_piston,
+            p_lift_rod,
+            p_tilt_piston,
+            p_tilt_rod,
+            extensions_from_log,
+            calibration: cal.map(|(_, p)| p.to_path_buf()),
+            flags,
+            frame,
+        },
+        notes,
+    ))
+}
+
+/// The role of an angle sensor.
+pub fn role_of(sensor: AngleSensor) -> Role {
+    match sensor {
+        AngleSensor::BoomAngle => Role::BoomAngle,
+        AngleSensor::BellcrankAngle => Role::BellcrankAngle,
+    }
+}
+
+/// A column's SI values in the calibration's input unit (same quantity required).
+fn to_input(
+    col: &Column,
+    unit: Unit,
+    role: &Role,
+    src: &str,
+    cal: &Path,
+) -> anyhow::Result<Vec<Real>> {
+    if col.unit.quantity() != unit.quantity() {
+        bail!(
+            "{src}: {role} is logged in {} but the calibration {} maps outputs in {unit}",
+            col.unit,
+            cal.display()
+        );
+    }
+    let f = unit.to_si();
+    Ok(col.values.iter().map(|v| v / f).collect())
+}
+
+fn new_flag(role: &Role, lo: Real, hi: Real, unit: Unit, opts: &ApplyOptions) -> RangeFlag {
+    RangeFlag {
+        role: role.clone(),
+        count: 0,
+        first_sample: 0,
+        first_value: Real::NAN,
+        valid_min: lo,
+        valid_max: hi,
+        unit: unit.label().to_string(),
+        extrapolated: opts.allow_extrapolation,
+    }
+}
+
+impl RangeFlag {
+    fn hit(&mut self, i: usize, x: Real) {
+        if self.count == 0 {
+            self.first_sample = i;
+            self.first_value = x;
+        }
+        self.count += 1;
+    }
+}
