@@ -26,6 +26,8 @@
 
 pub mod heatmap;
 pub mod line;
+pub mod payload;
+pub mod scale;
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -33,7 +35,7 @@ use std::sync::OnceLock;
 use anyhow::{Context, anyhow};
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::RGBColor;
+pub use plotters::style::RGBColor;
 
 use crate::output::write_atomic;
 
