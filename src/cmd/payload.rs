@@ -1,11 +1,402 @@
-//! Not built yet: the issue that delivers this command replaces this file.
+//! `loadercal payload LOG`: the external force and payload at every sample of a log,
+//! the loading cycles with a payload and an uncertainty each, and the horizontal-force
+//! peaks (pile contacts, or the pushes of a push test). Writes a per-sample CSV, a
+//! cycles CSV, a JSON summary and a figure over time to `--out`.
+
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+use serde::Serialize;
+
+use crate::analysis::payload::{self as pl, CalibrationUncertainty, Contact, Cycle, Defaults, Samples, Series, Settings};
+use crate::analysis::steady::Window;
+use crate::calibrate::{ApplyOptions, Calibration, load_calibrated};
+use crate::calibrate::sensors::AngleSensor;
 use crate::cli::Global;
+use crate::cmd::load_machine;
+use crate::log::Role;
+use crate::machine::Machine;
+use crate::model::{ModelKind, Options};
+use crate::output::{Format, print_stdout, to_json, write_atomic};
+use crate::units::{Quantity, Unit};
 
+/// Per-sample external force and payload of a log; cycles and horizontal-force peaks.
+///
+/// The log is read through its channel map and calibration (as every command does).
+/// Per sample: the lift force (all lift cylinders; the pressures are those of one) and
+/// tilt force from the pressures, then the external force (Fx, Fz) at the bucket CoG P
+/// by the model (N; Fx < 0 when the bucket pushes on a pile or a rig) and the payload
+/// -Fz / g (kg). A cycle is the first steady window after a pile contact (|Fx| above
+/// --contact-fx) that is off the ground and out of contact; its payload is the
+/// window's mean, with a standard uncertainty from the pressure and pose noise over the
+/// window and the angle calibration's covariance. The contacts' peaks are the
+/// horizontal-force peaks of a push test. Writes payload.csv, cycles.csv, payload.json
+/// and payload.{png,svg} to --out.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// The log (.xlsx, .csv, .lvm, .tdms, ...).
+    pub log: PathBuf,
+    /// Channel map. Default: <log stem>.map.toml or channels.toml beside the log, else header names.
+    #[arg(long, value_name = "MAP")]
+    pub map: Option<PathBuf>,
+    /// Sensor calibration. Default: calibration.toml beside the log, where needed.
+    #[arg(long, value_name = "FILE")]
+    pub calibration: Option<PathBuf>,
+    /// Keep sensor outputs outside the calibrated range (extrapolated) instead of blank.
+    #[arg(long)]
+    pub allow_extrapolation: bool,
+    /// The model: `analytical` (the thesis's estimate) or `numerical` (constraint solver).
+    #[arg(long, value_enum, default_value_t = ModelKind::Analytical)]
+    pub model: ModelKind,
+    /// Include the link and cylinder masses (the thesis's model leaves them out).
+    #[arg(long)]
+    pub minor_masses: bool,
+    /// |Fx| in N above which the bucket is in contact with a pile or a rig.
+    /// Default: 3000 (src/analysis/payload-defaults.toml).
+    #[arg(long, value_name = "N")]
+    pub contact_fx: Option<f64>,
+    /// Steady windows with a mean L1ex below this (m) may rest on the ground and are
+    /// not carry windows. Default: 0.05.
+    #[arg(long, value_name = "M")]
+    pub min_l1ex: Option<f64>,
+    /// Output folder. Default: reports/payload/<log file stem>/.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// What stdout carries: a readable summary, or the JSON summary.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
+}
 
-pub fn run(_args: &Args, _g: &Global) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("this command is not built yet")
+/// A log analysed.
+#[derive(Debug, Clone)]
+pub struct Analysis {
+    pub series: Series,
+    pub windows: Vec<Window>,
+    /// Windows that qualify as carry windows (off the ground, out of contact).
+    pub carry_windows: usize,
+    pub contacts: Vec<Contact>,
+    pub cycles: Vec<Cycle>,
+}
+
+/// Reads a log into [`Samples`] (calibrated; angle uncertainties from the calibration's
+/// covariance where it fitted the angles). Returns the notes for stderr.
+pub fn load_samples(
+    path: &Path,
+    map: Option<&Path>,
+    calibration: Option<&Path>,
+    m: &Machine,
+    allow_extrapolation: bool,
+) -> anyhow::Result<(Samples, Vec<String>)> {
+    let opts = ApplyOptions { allow_extrapolation, ..Default::default() };
+    let (c, notes) = load_calibrated(path, map, calibration, m, &opts)?;
+    let p = c.pressures()?;
+    let mut angle_u = None;
+    if let Some(cp) = &c.calibration {
+        let cal = Calibration::load(cp)?;
+        let mut u = [vec![0.0; c.len()], vec![0.0; c.len()]];
+        let mut any = false;
+        for (k, (sensor, role)) in
+            [(AngleSensor::BoomAngle, Role::BoomAngle), (AngleSensor::BellcrankAngle, Role::BellcrankAngle)].into_iter().enumerate()
+        {
+            let (Some(fit), Some(col)) = (cal.angle(sensor), c.frame.get(&role)) else { continue };
+            if !matches!(col.unit.quantity(), Quantity::Voltage | Quantity::Current) {
+                continue;
+            }
+            let unit: Unit = fit.unit()?;
+            for (i, v) in col.values.iter().enumerate() {
+                u[k][i] = fit.angle_std_deg(v / unit.to_si()).to_radians();
+            }
+            any = true;
+        }
+        if any {
+            angle_u = Some(u);
+        }
+    }
+    Ok((
+        Samples {
+            time: c.time.clone(),
+            l1ex: c.l1ex.clone(),
+            l2ex: c.l2ex.clone(),
+            p: p.map(|v| v.to_vec()),
+            angles: Some([c.boom_angle.clone(), c.bellcrank_angle.clone()]),
+            angle_u,
+        },
+        notes,
+    ))
+}
+
+/// Estimates, steady windows, contacts and cycles of a log.
+pub fn analyse(m: &Machine, kind: ModelKind, opts: Options, s: &Samples, st: &Settings) -> anyhow::Result<Analysis> {
+    let series = pl::series(m, kind, opts, s);
+    let found = pl::steady_windows(s, st).map_err(|e| anyhow::anyhow!("steady-state windows: {e}"))?;
+    let contacts = pl::contacts(&s.time, &series.fx_n, st);
+    let carry_windows = found
+        .windows
+        .iter()
+        .filter(|w| {
+            let l1 = crate::analysis::steady::stats(&s.l1ex[w.range()]).mean;
+            let fx = crate::analysis::steady::stats(&series.fx_n[w.range()]).mean;
+            l1 >= st.min_l1ex_m && fx.abs() < st.contact_fx_n
+        })
+        .count();
+    let cycles = pl::cycles(m, kind, opts, s, &series, &found.windows, &contacts, &CalibrationUncertainty::default(), st);
+    Ok(Analysis { series, windows: found.windows, carry_windows, contacts, cycles })
+}
+
+/// The JSON summary.
+#[derive(Debug, Serialize)]
+struct Summary<'a> {
+    log: String,
+    synthetic: bool,
+    model: ModelKind,
+    minor_masses: bool,
+    machine: &'a str,
+    samples: usize,
+    duration_s: f64,
+    blank_samples: usize,
+    failed_samples: usize,
+    first_failure: Option<String>,
+    settings: &'a Settings,
+    steady_windows: usize,
+    carry_windows: usize,
+    /// The horizontal-force peaks (pile contacts or pushes).
+    peaks: Peaks<'a>,
+    cycles: Vec<CycleOut<'a>>,
+    /// Fx over the first and the last second of the log (N): near zero out of contact.
+    fx_start_n: f64,
+    fx_end_n: f64,
+}
+
+#[derive(Debug, Serialize)]
+struct Peaks<'a> {
+    count: usize,
+    times_s: Vec<f64>,
+    fx_n: Vec<f64>,
+    contacts: &'a [Contact],
+}
+
+#[derive(Debug, Serialize)]
+struct CycleOut<'a> {
+    #[serde(flatten)]
+    cycle: &'a Cycle,
+    payload_u_kg: f64,
+    payload_kn: f64,
+}
+
+fn mean_over(time: &[f64], v: &[f64], from: f64, to: f64) -> f64 {
+    let sel: Vec<f64> = time.iter().zip(v).filter(|(t, _)| **t >= from && **t <= to).map(|(_, v)| *v).collect();
+    crate::analysis::steady::stats(&sel).mean
+}
+
+pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
+    let m = load_machine(g)?;
+    let mut st = Defaults::bundled().payload;
+    if let Some(f) = args.contact_fx {
+        if !(f.is_finite() && f > 0.0) {
+            anyhow::bail!("--contact-fx {f}: expected a positive force in N");
+        }
+        st.contact_fx_n = f;
+    }
+    if let Some(l) = args.min_l1ex {
+        st.min_l1ex_m = l;
+    }
+    let opts = Options { minor_masses: args.minor_masses };
+    let (s, notes) = load_samples(&args.log, args.map.as_deref(), args.calibration.as_deref(), &m, args.allow_extrapolation)?;
+    if !g.quiet {
+        for n in &notes {
+            eprintln!("loadercal: {n}");
+        }
+    }
+    if s.time.is_empty() {
+        anyhow::bail!("{}: the log has no samples", args.log.display());
+    }
+    let a = analyse(&m, args.model, opts, &s, &st)?;
+    let src = args.log.display().to_string();
+    if let Some((i, why)) = &a.series.first_failure {
+        eprintln!(
+            "loadercal: warning: {src}: {} samples without an estimate, first at sample {} (t = {:.3} s): {why}",
+            a.series.failed,
+            i + 1,
+            s.time[*i]
+        );
+    }
+    let model_name = match args.model {
+        ModelKind::Analytical => "analytical",
+        ModelKind::Numerical => "numerical",
+    };
+    let synthetic = src.to_ascii_lowercase().contains("synthetic");
+    let gw = m.gravity_vector().norm();
+    let t0 = s.time[0];
+    let t1 = *s.time.last().unwrap_or(&t0);
+    let summary = Summary {
+        log: src.clone(),
+        synthetic,
+        model: args.model,
+        minor_masses: args.minor_masses,
+        machine: &m.name,
+        samples: s.time.len(),
+        duration_s: t1 - t0,
+        blank_samples: a.series.blank,
+        failed_samples: a.series.failed,
+        first_failure: a.series.first_failure.as_ref().map(|(i, w)| format!("sample {}: {w}", i + 1)),
+        settings: &st,
+        steady_windows: a.windows.len(),
+        carry_windows: a.carry_windows,
+        peaks: Peaks {
+            count: a.contacts.len(),
+            times_s: a.contacts.iter().map(|c| c.peak_s).collect(),
+            fx_n: a.contacts.iter().map(|c| c.peak_fx_n).collect(),
+            contacts: &a.contacts,
+        },
+        cycles: a
+            .cycles
+            .iter()
+            .map(|c| CycleOut { cycle: c, payload_u_kg: c.uncertainty.total_kg, payload_kn: c.payload_kg * gw / 1000.0 })
+            .collect(),
+        fx_start_n: mean_over(&s.time, &a.series.fx_n, t0, t0 + 1.0),
+        fx_end_n: mean_over(&s.time, &a.series.fx_n, t1 - 1.0, t1),
+    };
+    let out = match &args.out {
+        Some(d) => d.clone(),
+        None => PathBuf::from("reports/payload").join(args.log.file_stem().unwrap_or_default()),
+    };
+    let js = to_json(&summary);
+    write_atomic(&out.join("payload.csv"), per_sample_csv(&s, &a.series).as_bytes())?;
+    write_atomic(&out.join("cycles.csv"), cycles_csv(&a.cycles).as_bytes())?;
+    write_atomic(&out.join("payload.json"), js.as_bytes())?;
+    let title = format!(
+        "Payload: {}{} ({model_name} model, {} minor masses)",
+        args.log.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
+        if synthetic { ", SYNTHETIC data" } else { "" },
+        if args.minor_masses { "with" } else { "without" }
+    );
+    crate::plot::render(&crate::plot::payload::figure(&s, &a, &title), &out.join("payload"))?;
+    if !g.quiet {
+        eprintln!("loadercal: wrote {}/payload.{{csv,json,png,svg}} and cycles.csv", out.display());
+    }
+    match args.format {
+        Format::Json => print_stdout(&js)?,
+        Format::Text => print_stdout(&text(&summary, model_name))?,
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn text(s: &Summary, model_name: &str) -> String {
+    let mut t = format!("log: {}{}\n", s.log, if s.synthetic { " (SYNTHETIC data)" } else { "" });
+    t += &format!(
+        "model: {model_name} ({} minor masses) on {}\n",
+        if s.minor_masses { "with" } else { "without" },
+        s.machine
+    );
+    t += &format!(
+        "samples: {} over {:.2} s ({} blank, {} without an estimate); {} steady windows, {} carry windows\n",
+        s.samples, s.duration_s, s.blank_samples, s.failed_samples, s.steady_windows, s.carry_windows
+    );
+    t += &format!("Fx over the first second {:.1} N, over the last second {:.1} N\n", s.fx_start_n, s.fx_end_n);
+    t += &format!("\nhorizontal-force peaks (|Fx| > {} N): {}\n", s.settings.contact_fx_n, s.peaks.count);
+    for (k, c) in s.peaks.contacts.iter().enumerate() {
+        t += &format!(
+            "  {:>2}  peak Fx {:>10.1} N at {:>8.2} s (contact {:.2}-{:.2} s)\n",
+            k + 1,
+            c.peak_fx_n,
+            c.peak_s,
+            c.start_s,
+            c.end_s
+        );
+    }
+    t += &format!("\ncycles: {}\n", s.cycles.len());
+    for (k, c) in s.cycles.iter().enumerate() {
+        let u = &c.cycle.uncertainty;
+        t += &format!(
+            "  {:>2}  payload {:>9.1} kg +- {:.1} kg ({:.3} kN), window {:.2}-{:.2} s ({} samples) at L1ex {:.4} m, L2ex {:.4} m; dump {}\n",
+            k + 1,
+            c.cycle.payload_kg,
+            u.total_kg,
+            c.payload_kn,
+            c.cycle.start_s,
+            c.cycle.end_s,
+            c.cycle.samples,
+            c.cycle.l1ex_m,
+            c.cycle.l2ex_m,
+            c.cycle.dump_s.map(|d| format!("at {d:.2} s")).unwrap_or_else(|| "not seen".into())
+        );
+        t += &format!(
+            "      uncertainty: pressure noise {:.2} kg, pose noise {:.2} kg, calibration (pressures) {}, calibration (angles) {}; spread of the samples {:.1} kg\n",
+            u.pressure_noise_kg,
+            u.pose_noise_kg,
+            u.calibration_pressure_kg.map(|v| format!("{v:.2} kg")).unwrap_or_else(|| "not given".into()),
+            u.calibration_pose_kg.map(|v| format!("{v:.2} kg")).unwrap_or_else(|| "not given".into()),
+            c.cycle.payload_spread_kg
+        );
+        let sn = &u.sensitivities;
+        t += &format!(
+            "      sensitivity: {:.2} / {:.2} / {:.2} / {:.2} kg per bar (lift piston / lift rod / tilt piston / tilt rod), {:.2} / {:.2} kg per mm (L1ex / L2ex); obs {:.3}\n",
+            sn.kg_per_bar[0], sn.kg_per_bar[1], sn.kg_per_bar[2], sn.kg_per_bar[3], sn.kg_per_mm[0], sn.kg_per_mm[1], c.cycle.obs
+        );
+    }
+    t
+}
+
+fn f(v: f64) -> String {
+    if v.is_finite() { format!("{v}") } else { String::new() }
+}
+
+fn per_sample_csv(s: &Samples, e: &Series) -> String {
+    let mut t = String::from(
+        "time [s],l1ex [m],l2ex [m],p_lift_piston [bar],p_lift_rod [bar],p_tilt_piston [bar],p_tilt_rod [bar],lift force total [N],tilt force [N],Fx [N],Fz [N],payload [kg],obs\n",
+    );
+    for i in 0..s.time.len() {
+        let row = [
+            s.time[i],
+            s.l1ex[i],
+            s.l2ex[i],
+            s.p[0][i] / 1e5,
+            s.p[1][i] / 1e5,
+            s.p[2][i] / 1e5,
+            s.p[3][i] / 1e5,
+            e.lift_n[i],
+            e.tilt_n[i],
+            e.fx_n[i],
+            e.fz_n[i],
+            e.payload_kg[i],
+            e.obs[i],
+        ];
+        t += &row.iter().map(|v| f(*v)).collect::<Vec<_>>().join(",");
+        t += "\n";
+    }
+    t
+}
+
+fn cycles_csv(cs: &[Cycle]) -> String {
+    let mut t = String::from(
+        "cycle,dig start [s],dig end [s],window start [s],window end [s],samples,l1ex [m],l2ex [m],Fx [N],Fz [N],payload [kg],payload u [kg],pressure noise u [kg],pose noise u [kg],calibration pressure u [kg],calibration angle u [kg],samples spread [kg],dump [s],obs\n",
+    );
+    for (k, c) in cs.iter().enumerate() {
+        let o = |v: Option<f64>| v.map(f).unwrap_or_default();
+        let u = &c.uncertainty;
+        t += &[
+            format!("{}", k + 1),
+            o(c.dig_start_s),
+            o(c.dig_end_s),
+            f(c.start_s),
+            f(c.end_s),
+            format!("{}", c.samples),
+            f(c.l1ex_m),
+            f(c.l2ex_m),
+            f(c.fx_n),
+            f(c.fz_n),
+            f(c.payload_kg),
+            f(u.total_kg),
+            f(u.pressure_noise_kg),
+            f(u.pose_noise_kg),
+            o(u.calibration_pressure_kg),
+            o(u.calibration_pose_kg),
+            f(c.payload_spread_kg),
+            o(c.dump_s),
+            f(c.obs),
+        ]
+        .join(",");
+        t += "\n";
+    }
+    t
 }

@@ -1,0 +1,52 @@
+//! The payload figure: over time, (1) the external force Fx and Fz at P in kN with the
+//! horizontal-force peaks marked, (2) the payload in kg with each cycle's payload and
+//! its uncertainty at its carry window, (3) the cylinder extensions in m.
+
+use crate::analysis::payload::Samples;
+use crate::cmd::payload::Analysis;
+use crate::plot::{Legend, LineChart, Panel, Series, SeriesStyle, color};
+
+/// The figure of a payload analysis.
+pub fn figure(s: &Samples, a: &Analysis, title: &str) -> LineChart {
+    let t = &s.time;
+    let pts = |v: &[f64], k: f64| -> Vec<(f64, f64)> { t.iter().zip(v).map(|(t, v)| (*t, v * k)).collect() };
+    let mut force = vec![
+        Series::line("Fx (+ = forward)", pts(&a.series.fx_n, 1e-3)).with_color(color(0)),
+        Series::line("Fz (+ = up)", pts(&a.series.fz_n, 1e-3)).with_color(color(1)),
+    ];
+    if !a.contacts.is_empty() {
+        force.push(
+            Series::points("Fx peaks", a.contacts.iter().map(|c| (c.peak_s, c.peak_fx_n * 1e-3)).collect())
+                .with_color(color(3)),
+        );
+    }
+    let mut payload = vec![Series::line("payload per sample", pts(&a.series.payload_kg, 1.0)).with_color(color(2))];
+    if !a.cycles.is_empty() {
+        payload.push(
+            Series::points(
+                "cycle payload +- u (carry window)",
+                a.cycles.iter().map(|c| (0.5 * (c.start_s + c.end_s), c.payload_kg)).collect(),
+            )
+            .with_error_bars(a.cycles.iter().map(|c| c.uncertainty.total_kg).collect())
+            .with_color(color(3)),
+        );
+        for c in &a.cycles {
+            payload.push(
+                Series::line("", vec![(c.start_s, c.payload_kg), (c.end_s, c.payload_kg)])
+                    .with_style(SeriesStyle::Dashed)
+                    .with_color(color(3)),
+            );
+        }
+    }
+    let ext = vec![
+        Series::line("L1ex (lift)", pts(&s.l1ex, 1.0)).with_color(color(4)),
+        Series::line("L2ex (tilt)", pts(&s.l2ex, 1.0)).with_color(color(5)),
+    ];
+    let mut p1 = Panel::new("time [s]", "force at P [kN]", force);
+    p1.legend = Legend::UpperRight;
+    let mut p2 = Panel::new("time [s]", "payload [kg]", payload);
+    p2.legend = Legend::UpperRight;
+    let mut p3 = Panel::new("time [s]", "extension [m]", ext);
+    p3.legend = Legend::UpperRight;
+    LineChart::stacked(title, vec![p1, p2, p3]).with_size((1000, 960))
+}
