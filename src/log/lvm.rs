@@ -231,8 +231,11 @@ impl<'a> Reader<'a> {
         ))
     }
 
-    fn cells(&self, line: &'a str) -> std::str::Split<'a, char> {
-        line.split(self.sep)
+    fn cells(&self, line: &'a str) -> Cells<'a> {
+        Cells {
+            rest: Some(line),
+            sep: self.sep as u8,
+        }
     }
 
     /// The file header, up to and including its `***End_of_Header***`.
@@ -367,7 +370,8 @@ impl<'a> Reader<'a> {
     }
 
     fn is_blank(&self, line: &str) -> bool {
-        line.split(self.sep).all(|c| c.trim().is_empty())
+        // Stops at the first character that is neither a separator nor white space.
+        line.chars().all(|c| c == self.sep || c.is_whitespace())
     }
 
     /// A line that starts a segment header: a non-numeric first cell that is not
@@ -377,7 +381,10 @@ impl<'a> Reader<'a> {
         if first.is_empty() || first == END_OF_HEADER {
             return first == END_OF_HEADER;
         }
-        if self.parse_number(first).is_some() {
+        // Data rows start with a digit, a sign or a point (cheap check first).
+        if first.starts_with(|c: char| c.is_ascii_digit() || matches!(c, '-' | '+' | '.'))
+            || self.parse_number(first).is_some()
+        {
             return false;
         }
         // A tag line followed (within the header) by an End_of_Header line.
@@ -493,6 +500,14 @@ impl<'a> Reader<'a> {
             None => self.new_block(&header, &names, key, &y_cols, &x_cols, comment_at)?,
         };
         self.current = Some(block);
+        // Room for the rows up to the next header (one allocation per channel).
+        let rows_hint = self.lines[self.pos..]
+            .iter()
+            .take_while(|l| !is_end_of_header(l))
+            .count();
+        for &m in &self.blocks[block].members {
+            self.channels[m].values.reserve(rows_hint);
+        }
         // Samples announced by this header, to notice a truncated file.
         let samples = header
             .tags
@@ -645,7 +660,7 @@ impl<'a> Reader<'a> {
         let row = block.rows;
         let mut extra = false;
         let mut comment: Option<&str> = None;
-        for (j, cell) in line.split(self.sep).enumerate() {
+        for (j, cell) in self.cells(line).enumerate() {
             let Some(&col) = block.cols.get(j) else {
                 if !cell.trim().is_empty() {
                     extra = true;
@@ -661,7 +676,7 @@ impl<'a> Reader<'a> {
                     }
                 }
                 Col::Value(idx) => {
-                    let c = cell.trim();
+                    let c = trim(cell);
                     let v = if c.is_empty() {
                         f64::NAN
                     } else {
@@ -815,6 +830,45 @@ impl<'a> Reader<'a> {
     /// A number in the file's decimal convention (`Inf`, `-Inf`, `NaN` too).
     fn parse_number(&self, cell: &str) -> Option<f64> {
         parse_number(cell, self.decimal_comma)
+    }
+}
+
+/// The cells of a line split at an ASCII separator (a byte loop: cells are short,
+/// so this beats a memchr search per cell).
+struct Cells<'a> {
+    rest: Option<&'a str>,
+    sep: u8,
+}
+
+impl<'a> Iterator for Cells<'a> {
+    type Item = &'a str;
+
+    fn next(&mut self) -> Option<&'a str> {
+        let s = self.rest?;
+        match s.bytes().position(|b| b == self.sep) {
+            Some(i) => {
+                // `sep` is ASCII, so i and i + 1 are character boundaries.
+                self.rest = Some(&s[i + 1..]);
+                Some(&s[..i])
+            }
+            None => {
+                self.rest = None;
+                Some(s)
+            }
+        }
+    }
+}
+
+fn is_end_of_header(line: &str) -> bool {
+    line.as_bytes().first() == Some(&b'*') && line.starts_with(END_OF_HEADER)
+}
+
+/// `str::trim` with a fast path for cells that start and end in a visible ASCII
+/// character (nearly every number).
+fn trim(cell: &str) -> &str {
+    match (cell.as_bytes().first(), cell.as_bytes().last()) {
+        (Some(&a), Some(&z)) if a > b' ' && a < 0x80 && z > b' ' && z < 0x80 => cell,
+        _ => cell.trim(),
     }
 }
 

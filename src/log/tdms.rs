@@ -649,7 +649,7 @@ fn split_path(path: &str) -> Option<Vec<String>> {
 /// `NI_Number_Of_Scales`, or one more than the highest `NI_Scale[n]_Scale_Type`.
 fn number_of_scales(o: &Object) -> Option<usize> {
     if let Some(n) = o.prop("NI_Number_Of_Scales").and_then(Prop::as_f64) {
-        return (n >= 0.0 && n < 1e6).then_some(n as usize);
+        return (0.0..1e6).contains(&n).then_some(n as usize);
     }
     o.props
         .iter()

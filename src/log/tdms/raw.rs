@@ -261,7 +261,7 @@ fn read_interleaved(
     }
     let rows = data.len() / stride;
     let per_chunk = (n as u128) * (stride as u128);
-    if (data.len() as u128) % per_chunk != 0 {
+    if !(data.len() as u128).is_multiple_of(per_chunk) {
         warn(format!(
             "the interleaved raw data ({} bytes) is not a whole number of chunks ({per_chunk} bytes); read {rows} rows",
             data.len()
@@ -384,7 +384,7 @@ fn read_daqmx(
                     left -= total;
                     (n, w)
                 } else {
-                    let k = if w == 0 { 0 } else { left / w };
+                    let k = left.checked_div(w).unwrap_or(0);
                     left = 0;
                     (k, w)
                 }
