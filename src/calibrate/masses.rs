@@ -87,12 +87,18 @@ impl Param {
         match self {
             Param::BoomMx | Param::BoomMz => "lift-sweep windows over a wide range of boom angles",
             Param::BellcrankMass => "lift-force windows at several boom angles with the tilt held",
-            Param::BellcrankMx | Param::BellcrankMz => "tilt-force windows over a wide range of bellcrank angles",
+            Param::BellcrankMx | Param::BellcrankMz => {
+                "tilt-force windows over a wide range of bellcrank angles"
+            }
             Param::BucketMass | Param::BucketMx | Param::BucketMz => {
                 "tilt-sweep windows at several bucket angles, at two or more boom heights"
             }
-            Param::MinorScale => "windows over the whole lift stroke (the cylinders' weight moment changes with the boom angle)",
-            Param::LiftOffset | Param::TiltOffset => "windows at very different force levels of the same cylinder",
+            Param::MinorScale => {
+                "windows over the whole lift stroke (the cylinders' weight moment changes with the boom angle)"
+            }
+            Param::LiftOffset | Param::TiltOffset => {
+                "windows at very different force levels of the same cylinder"
+            }
         }
     }
 }
@@ -122,6 +128,9 @@ pub struct Sample {
     pub lift_total: Option<Real>,
     /// Measured tilt force (N).
     pub tilt: Option<Real>,
+    /// Standard uncertainty of the measured lift and tilt force means (N, > 0): the
+    /// rows are weighted by 1 / sigma.
+    pub sigma: (Real, Real),
 }
 
 /// Bounds of the constrained fit.
@@ -158,23 +167,43 @@ pub struct Regression {
     pub residual0: DVector<Real>,
     /// For each row: sample index and whether it is the lift (true) or tilt row.
     pub rows: Vec<(usize, bool)>,
+    /// Row weights 1 / sigma (1/N); `phi` and `residual0` are multiplied by them.
+    pub weights: Vec<Real>,
 }
 
 /// Applies parameter values to a copy of the machine (first moments -> CoGs).
 fn apply(m: &Machine, params: &[Param], values: &[Real]) -> (Machine, Vec2) {
     let mut out = m.clone();
     let mut offsets = Vec2::zeros();
-    let get = |p: Param| params.iter().position(|q| *q == p).map(|i| values[i]).unwrap_or_else(|| nominal(m, p));
+    let get = |p: Param| {
+        params
+            .iter()
+            .position(|q| *q == p)
+            .map(|i| values[i])
+            .unwrap_or_else(|| nominal(m, p))
+    };
     // Boom: mass held at nominal, CoG = first moment / mass.
     let bm = m.boom.mass;
     out.boom.cog = v2(get(Param::BoomMx) / bm, get(Param::BoomMz) / bm);
     let set = |mass: Real, mx: Real, mz: Real, nominal_cog: Vec2| {
-        if mass.abs() > 1e-12 { v2(mx / mass, mz / mass) } else { nominal_cog }
+        if mass.abs() > 1e-12 {
+            v2(mx / mass, mz / mass)
+        } else {
+            nominal_cog
+        }
     };
-    let (cm, cx, cz) = (get(Param::BellcrankMass), get(Param::BellcrankMx), get(Param::BellcrankMz));
+    let (cm, cx, cz) = (
+        get(Param::BellcrankMass),
+        get(Param::BellcrankMx),
+        get(Param::BellcrankMz),
+    );
     out.bellcrank.cog = set(cm, cx, cz, m.bellcrank.cog);
     out.bellcrank.mass = cm;
-    let (km, kx, kz) = (get(Param::BucketMass), get(Param::BucketMx), get(Param::BucketMz));
+    let (km, kx, kz) = (
+        get(Param::BucketMass),
+        get(Param::BucketMx),
+        get(Param::BucketMz),
+    );
     out.bucket.cog = set(km, kx, kz, m.bucket.cog);
     out.bucket.mass = km;
     let s = get(Param::MinorScale);
@@ -220,14 +249,20 @@ fn model_forces(
         .iter()
         .map(|p| {
             let pose = model::pose(&mm, kind, p.l1ex, p.l2ex)?;
-            model::forces(&mm, kind, opts, &pose, Vec2::zeros()).map(|f| (f.lift_total + off.x, f.tilt + off.y))
+            model::forces(&mm, kind, opts, &pose, Vec2::zeros())
+                .map(|f| (f.lift_total + off.x, f.tilt + off.y))
         })
         .collect()
 }
 
 /// Builds the regression from the model: columns by superposition (the forces are
 /// affine in the parameters, so one evaluation per parameter gives each column exactly).
-pub fn build(m: &Machine, kind: ModelKind, samples: &[Sample], params: &[Param]) -> Result<Regression, ModelError> {
+pub fn build(
+    m: &Machine,
+    kind: ModelKind,
+    samples: &[Sample],
+    params: &[Param],
+) -> Result<Regression, ModelError> {
     let poses: Vec<Pose> = samples
         .iter()
         .map(|s| model::pose(m, kind, s.l1ex, s.l2ex))
@@ -255,18 +290,29 @@ pub fn build(m: &Machine, kind: ModelKind, samples: &[Sample], params: &[Param])
             phi[(r, j)] = (pick(&f1, *row) - pick(&f0, *row)) / step;
         }
     }
+    let weights: Vec<Real> = rows
+        .iter()
+        .map(|&(i, lift)| {
+            let s = if lift { samples[i].sigma.0 } else { samples[i].sigma.1 };
+            1.0 / s.max(1e-9)
+        })
+        .collect();
     let residual0 = DVector::from_iterator(
         rows.len(),
-        rows.iter().map(|&(i, lift)| {
+        rows.iter().zip(&weights).map(|(&(i, lift), w)| {
             let meas = if lift { samples[i].lift_total.unwrap() } else { samples[i].tilt.unwrap() };
-            meas - pick(&f0, (i, lift))
+            (meas - pick(&f0, (i, lift))) * w
         }),
     );
+    for (r, w) in weights.iter().enumerate() {
+        phi.row_mut(r).scale_mut(*w);
+    }
     Ok(Regression {
         params: params.to_vec(),
         phi,
         residual0,
         rows,
+        weights,
     })
 }
 
@@ -295,7 +341,8 @@ pub struct Fit {
     pub rank: usize,
     /// Condition number of the column-scaled regressor of the fitted parameters.
     pub condition: Real,
-    /// Residual standard deviation (N).
+    /// Residual standard deviation of the weighted rows (1 = residuals as large as
+    /// the measurement uncertainty says).
     pub sigma: Real,
 }
 
@@ -329,7 +376,9 @@ fn column_scales(phi: &DMatrix<Real>) -> Vec<Real> {
 pub fn solve_unbounded(reg: &Regression) -> Fit {
     let mut keep: Vec<usize> = (0..reg.params.len()).collect();
     let mut held = Vec::new();
-    let max_norm = (0..reg.phi.ncols()).map(|j| reg.phi.column(j).norm()).fold(0.0, Real::max);
+    let max_norm = (0..reg.phi.ncols())
+        .map(|j| reg.phi.column(j).norm())
+        .fold(0.0, Real::max);
     // A column whose every entry is round-off next to the others carries no information.
     keep.retain(|&j| {
         let ok = reg.phi.column(j).norm() > 1e-9 * max_norm.max(1e-300)
@@ -368,7 +417,8 @@ pub fn solve_unbounded(reg: &Regression) -> Fit {
             for j in 0..row.len() {
                 if row[j].abs() >= 0.3 * big
                     && (worst == usize::MAX
-                        || keep_priority(reg.params[keep[j]]) < keep_priority(reg.params[keep[worst]]))
+                        || keep_priority(reg.params[keep[j]])
+                            < keep_priority(reg.params[keep[worst]]))
                 {
                     worst = j;
                 }
@@ -399,7 +449,11 @@ pub fn solve_unbounded(reg: &Regression) -> Fit {
         }
         let std_errors: Vec<Real> = (0..k).map(|a| cov[(a, a)].sqrt()).collect();
         let correlations = (0..k)
-            .map(|a| (0..k).map(|b| cov[(a, b)] / (std_errors[a] * std_errors[b])).collect())
+            .map(|a| {
+                (0..k)
+                    .map(|b| cov[(a, b)] / (std_errors[a] * std_errors[b]))
+                    .collect()
+            })
             .collect();
         held.sort();
         return Fit {
@@ -440,8 +494,12 @@ fn constraints(m: &Machine, fitted: &[Param], bounds: &Bounds) -> Constraints {
             Param::LiftOffset | Param::TiltOffset => bounds.offset_n,
             // First moments: limited through the CoG box below; a loose box here too.
             Param::BoomMx | Param::BoomMz => bounds.cog_box_m * m.boom.mass,
-            Param::BellcrankMx | Param::BellcrankMz => bounds.cog_box_m * m.bellcrank.mass * (1.0 + bounds.mass_fraction),
-            Param::BucketMx | Param::BucketMz => bounds.cog_box_m * m.bucket.mass * (1.0 + bounds.mass_fraction),
+            Param::BellcrankMx | Param::BellcrankMz => {
+                bounds.cog_box_m * m.bellcrank.mass * (1.0 + bounds.mass_fraction)
+            }
+            Param::BucketMx | Param::BucketMz => {
+                bounds.cog_box_m * m.bucket.mass * (1.0 + bounds.mass_fraction)
+            }
         };
         let mut up = vec![0.0; k];
         up[j] = 1.0;
@@ -458,8 +516,18 @@ fn constraints(m: &Machine, fitted: &[Param], bounds: &Bounds) -> Constraints {
     }
     // CoG boxes for bodies whose mass and first moments are both fitted.
     for (mass, mx, mz, body) in [
-        (Param::BellcrankMass, Param::BellcrankMx, Param::BellcrankMz, m.bellcrank),
-        (Param::BucketMass, Param::BucketMx, Param::BucketMz, m.bucket),
+        (
+            Param::BellcrankMass,
+            Param::BellcrankMx,
+            Param::BellcrankMz,
+            m.bellcrank,
+        ),
+        (
+            Param::BucketMass,
+            Param::BucketMx,
+            Param::BucketMz,
+            m.bucket,
+        ),
     ] {
         let Some(im) = idx(mass) else { continue };
         for (moment, c_nom) in [(mx, body.cog.x), (mz, body.cog.y)] {
@@ -491,11 +559,22 @@ pub struct BoundedFit {
 }
 
 /// Solves min |Phi d - r0|^2 subject to the bounds, over the parameters `fit.fitted`.
-pub fn solve_bounded(m: &Machine, reg: &Regression, fit: &Fit, bounds: &Bounds) -> Result<BoundedFit, String> {
+pub fn solve_bounded(
+    m: &Machine,
+    reg: &Regression,
+    fit: &Fit,
+    bounds: &Bounds,
+) -> Result<BoundedFit, String> {
     use clarabel::algebra::CscMatrix;
-    use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
+    use clarabel::solver::{
+        DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus,
+    };
 
-    let cols: Vec<usize> = fit.fitted.iter().map(|p| reg.params.iter().position(|q| q == p).unwrap()).collect();
+    let cols: Vec<usize> = fit
+        .fitted
+        .iter()
+        .map(|p| reg.params.iter().position(|q| q == p).unwrap())
+        .collect();
     let sub = reg.phi.select_columns(&cols);
     let scales = column_scales(&sub);
     let k = cols.len();
@@ -508,11 +587,19 @@ pub fn solve_bounded(m: &Machine, reg: &Regression, fit: &Fit, bounds: &Bounds) 
     let p_dense = scaled.transpose() * &scaled;
     let q_vec = -(scaled.transpose() * &reg.residual0) / norm;
     let cons = constraints(m, &fit.fitted, bounds);
-    let a_rows: Vec<Vec<Real>> = cons.a.iter().map(|r| (0..k).map(|j| r[j] / scales[j]).collect()).collect();
+    let a_rows: Vec<Vec<Real>> = cons
+        .a
+        .iter()
+        .map(|r| (0..k).map(|j| r[j] / scales[j]).collect())
+        .collect();
     let b_vec: Vec<Real> = cons.b.iter().map(|b| b / norm).collect();
 
     let p_upper: Vec<Vec<Real>> = (0..k)
-        .map(|i| (0..k).map(|j| if j >= i { p_dense[(i, j)] } else { 0.0 }).collect())
+        .map(|i| {
+            (0..k)
+                .map(|j| if j >= i { p_dense[(i, j)] } else { 0.0 })
+                .collect()
+        })
         .collect();
     let p_csc = CscMatrix::from(&p_upper);
     let a_csc = CscMatrix::from(&a_rows);
@@ -530,10 +617,24 @@ pub fn solve_bounded(m: &Machine, reg: &Regression, fit: &Fit, bounds: &Bounds) 
     solver.solve();
     let status = solver.solution.status;
     if !matches!(status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
-        return Err(format!("the bounded fit did not solve: clarabel status {status:?}"));
+        return Err(format!(
+            "the bounded fit did not solve: clarabel status {status:?}"
+        ));
     }
-    let corrections: Vec<Real> = solver.solution.x.iter().zip(&scales).map(|(y, s)| y * norm / s).collect();
-    let active = solver.solution.s.iter().zip(&b_vec).filter(|(s, b)| **s < 1e-7 * (1.0 + b.abs())).count();
+    let corrections: Vec<Real> = solver
+        .solution
+        .x
+        .iter()
+        .zip(&scales)
+        .map(|(y, s)| y * norm / s)
+        .collect();
+    let active = solver
+        .solution
+        .s
+        .iter()
+        .zip(&b_vec)
+        .filter(|(s, b)| **s < 1e-7 * (1.0 + b.abs()))
+        .count();
     Ok(BoundedFit {
         corrections,
         active,
@@ -550,7 +651,7 @@ pub struct ResidualStats {
     pub tilt_max_abs_n: Real,
 }
 
-/// Residual statistics of `residual` (rows as in `reg.rows`).
+/// Residual statistics (N) of a weighted `residual` (rows as in `reg.rows`).
 pub fn residual_stats(reg: &Regression, residual: &DVector<Real>) -> ResidualStats {
     let mut out = ResidualStats {
         lift_rms_n: 0.0,
@@ -560,7 +661,7 @@ pub fn residual_stats(reg: &Regression, residual: &DVector<Real>) -> ResidualSta
     };
     let (mut nl, mut nt) = (0usize, 0usize);
     for (r, &(_, lift)) in reg.rows.iter().enumerate() {
-        let v = residual[r];
+        let v = residual[r] / reg.weights[r];
         if lift {
             out.lift_rms_n += v * v;
             out.lift_max_abs_n = out.lift_max_abs_n.max(v.abs());
@@ -571,19 +672,123 @@ pub fn residual_stats(reg: &Regression, residual: &DVector<Real>) -> ResidualSta
             nt += 1;
         }
     }
-    out.lift_rms_n = if nl > 0 { (out.lift_rms_n / nl as Real).sqrt() } else { 0.0 };
-    out.tilt_rms_n = if nt > 0 { (out.tilt_rms_n / nt as Real).sqrt() } else { 0.0 };
+    out.lift_rms_n = if nl > 0 {
+        (out.lift_rms_n / nl as Real).sqrt()
+    } else {
+        0.0
+    };
+    out.tilt_rms_n = if nt > 0 {
+        (out.tilt_rms_n / nt as Real).sqrt()
+    } else {
+        0.0
+    };
     out
 }
 
-/// The residual after applying `corrections` to `params_subset` (others at nominal).
-pub fn residual_after(reg: &Regression, params_subset: &[Param], corrections: &[Real]) -> DVector<Real> {
+/// The weighted residual after applying `corrections` to `params_subset` (others at nominal).
+pub fn residual_after(
+    reg: &Regression,
+    params_subset: &[Param],
+    corrections: &[Real],
+) -> DVector<Real> {
     let mut d = DVector::zeros(reg.params.len());
     for (p, c) in params_subset.iter().zip(corrections) {
         let j = reg.params.iter().position(|q| q == p).unwrap();
         d[j] = *c;
     }
     &reg.residual0 - &reg.phi * d
+}
+
+/// The channels of a log in SI for [`window_samples`], all as long as `time`.
+#[derive(Debug, Clone, Copy)]
+pub struct LogArrays<'a> {
+    /// s
+    pub time: &'a [Real],
+    /// m
+    pub l1ex: &'a [Real],
+    pub l2ex: &'a [Real],
+    /// Pa, one lift cylinder (the sensors sit on one of them).
+    pub p_lift_piston: &'a [Real],
+    pub p_lift_rod: &'a [Real],
+    /// Pa
+    pub p_tilt_piston: &'a [Real],
+    pub p_tilt_rod: &'a [Real],
+}
+
+/// One steady-state window turned into a regression sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WindowSample {
+    pub start_s: Real,
+    pub end_s: Real,
+    pub samples: usize,
+    pub sample: Sample,
+    /// Left out of the fit (the bucket may rest on the ground: L1ex below the limit).
+    pub excluded: bool,
+}
+
+/// What counts as still, for [`window_samples`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WindowRules {
+    pub steady: crate::analysis::steady::Options,
+    /// m/s
+    pub max_extension_rate: Real,
+    /// Pa/s
+    pub max_pressure_rate: Real,
+    /// m: windows below are excluded (ground contact).
+    pub min_l1ex: Real,
+    /// N: the smallest standard error a window mean is given (sensor resolution).
+    pub sigma_floor_n: Real,
+}
+
+/// Finds the steady-state windows of a log and averages each into a [`Sample`]:
+/// mean L1ex, L2ex, total lift force (the per-actuator force from the pressures times
+/// the count) and tilt force, with the standard error of each mean (floored).
+/// Windows with mean L1ex below `min_l1ex` are marked excluded.
+pub fn window_samples(
+    m: &Machine,
+    a: &LogArrays<'_>,
+    rules: &WindowRules,
+) -> Result<Vec<WindowSample>, crate::analysis::steady::SteadyError> {
+    use crate::analysis::steady::{self, Signal};
+    let sig = |name, values, max_rate| Signal { name, values, max_rate };
+    let signals = [
+        sig("l1ex", a.l1ex, rules.max_extension_rate),
+        sig("l2ex", a.l2ex, rules.max_extension_rate),
+        sig("p_lift_piston", a.p_lift_piston, rules.max_pressure_rate),
+        sig("p_lift_rod", a.p_lift_rod, rules.max_pressure_rate),
+        sig("p_tilt_piston", a.p_tilt_piston, rules.max_pressure_rate),
+        sig("p_tilt_rod", a.p_tilt_rod, rules.max_pressure_rate),
+    ];
+    let found = steady::find(a.time, &signals, &rules.steady)?;
+    let (lc, tc) = (m.lift.count as Real, m.tilt.count as Real);
+    let mut out = Vec::new();
+    for w in &found.windows {
+        let r = w.range();
+        let lift: Vec<Real> =
+            r.clone().map(|i| m.lift.force_from_pressures(a.p_lift_piston[i], a.p_lift_rod[i]) * lc).collect();
+        let tilt: Vec<Real> =
+            r.clone().map(|i| m.tilt.force_from_pressures(a.p_tilt_piston[i], a.p_tilt_rod[i]) * tc).collect();
+        let (sl, st) = (steady::stats(&lift), steady::stats(&tilt));
+        let (s1, s2) = (steady::stats(&a.l1ex[r.clone()]), steady::stats(&a.l2ex[r]));
+        if sl.n == 0 || st.n == 0 || s1.n == 0 || s2.n == 0 {
+            continue;
+        }
+        let se = |s: &steady::Stats| (s.std / (s.n as Real).sqrt()).max(rules.sigma_floor_n);
+        out.push(WindowSample {
+            start_s: w.start_time(a.time),
+            end_s: w.end_time(a.time),
+            samples: w.samples(),
+            sample: Sample {
+                l1ex: s1.mean,
+                l2ex: s2.mean,
+                lift_total: Some(sl.mean),
+                tilt: Some(st.mean),
+                sigma: (se(&sl), se(&st)),
+            },
+            excluded: s1.mean < rules.min_l1ex,
+        });
+    }
+    Ok(out)
 }
 
 #[cfg(test)]
@@ -596,13 +801,23 @@ mod tests {
         for i in 0..6 {
             for j in 0..6 {
                 let (l1, l2) = (0.05 + 0.13 * i as Real, 0.05 + 0.1 * j as Real);
-                let Ok(p) = kinematics::forward(truth, l1, l2) else { continue };
-                let f = model::forces(truth, ModelKind::Analytical, Options { minor_masses: true }, &p, Vec2::zeros()).unwrap();
+                let Ok(p) = kinematics::forward(truth, l1, l2) else {
+                    continue;
+                };
+                let f = model::forces(
+                    truth,
+                    ModelKind::Analytical,
+                    Options { minor_masses: true },
+                    &p,
+                    Vec2::zeros(),
+                )
+                .unwrap();
                 out.push(Sample {
                     l1ex: l1,
                     l2ex: l2,
                     lift_total: Some(f.lift_total),
                     tilt: Some(f.tilt),
+                    sigma: (100.0, 100.0),
                 });
             }
         }
@@ -624,11 +839,18 @@ mod tests {
         let mass = nominal(&nominal_m, Param::BucketMass) + fit.corrections[0];
         let mx = nominal(&nominal_m, Param::BucketMx) + fit.corrections[1];
         assert!((mass - (1300.0 - 120.0)).abs() < 1e-6, "mass {mass}");
-        assert!((mx / mass - (truth.bucket.cog.x)).abs() < 1e-9, "cog x {}", mx / mass);
+        assert!(
+            (mx / mass - (truth.bucket.cog.x)).abs() < 1e-9,
+            "cog x {}",
+            mx / mass
+        );
         // Bounds slack: the QP gives the same answer.
         let b = solve_bounded(&nominal_m, &reg, &fit, &Bounds::default()).unwrap();
         for (u, c) in fit.corrections.iter().zip(&b.corrections) {
-            assert!((u - c).abs() < 1e-4 * (1.0 + u.abs()), "unbounded {u} vs bounded {c}");
+            assert!(
+                (u - c).abs() < 1e-4 * (1.0 + u.abs()),
+                "unbounded {u} vs bounded {c}"
+            );
         }
         assert_eq!(b.active, 0);
     }
@@ -641,14 +863,26 @@ mod tests {
         // and it does not enter the tilt force. The rank test must find that.
         let m = Machine::reference();
         let samples = grid_samples(&m);
-        let reg = build(&m, ModelKind::Analytical, &samples, &[Param::BoomMx, Param::BoomMz]).unwrap();
+        let reg = build(
+            &m,
+            ModelKind::Analytical,
+            &samples,
+            &[Param::BoomMx, Param::BoomMz],
+        )
+        .unwrap();
         let fit = solve_unbounded(&reg);
         assert!(fit.held.is_empty(), "{:?}", fit.held);
         // Noise-free data of the nominal machine: corrections zero to round-off.
         for c in &fit.corrections {
             assert!(c.abs() < 1e-6, "{c}");
         }
-        let reg = build(&m, ModelKind::Analytical, &samples, &[Param::BoomMx, Param::BoomMz, Param::BucketMass]).unwrap();
+        let reg = build(
+            &m,
+            ModelKind::Analytical,
+            &samples,
+            &[Param::BoomMx, Param::BoomMz, Param::BucketMass],
+        )
+        .unwrap();
         let fit = solve_unbounded(&reg);
         assert_eq!(fit.rank, 2, "fitted {:?}, held {:?}", fit.fitted, fit.held);
         assert_eq!(fit.held.len(), 1);
@@ -658,7 +892,13 @@ mod tests {
     fn a_single_pose_cannot_identify_three_bucket_parameters() {
         let m = Machine::reference();
         let samples = vec![grid_samples(&m)[7]; 5];
-        let reg = build(&m, ModelKind::Analytical, &samples, &[Param::BucketMass, Param::BucketMx, Param::BucketMz]).unwrap();
+        let reg = build(
+            &m,
+            ModelKind::Analytical,
+            &samples,
+            &[Param::BucketMass, Param::BucketMx, Param::BucketMz],
+        )
+        .unwrap();
         let fit = solve_unbounded(&reg);
         // Two equations (lift and tilt) at one pose: at most rank 2.
         assert!(fit.rank <= 2 && !fit.held.is_empty());
@@ -675,9 +915,16 @@ mod tests {
         let reg = build(&nominal_m, ModelKind::Analytical, &samples, &params).unwrap();
         let fit = solve_unbounded(&reg);
         assert!((fit.corrections[0] + 600.0).abs() < 1e-6);
-        let bounds = Bounds { mass_fraction: 0.1, ..Bounds::default() };
+        let bounds = Bounds {
+            mass_fraction: 0.1,
+            ..Bounds::default()
+        };
         let b = solve_bounded(&nominal_m, &reg, &fit, &bounds).unwrap();
-        assert!((b.corrections[0] + 130.0).abs() < 1e-3, "{}", b.corrections[0]);
+        assert!(
+            (b.corrections[0] + 130.0).abs() < 1e-3,
+            "{}",
+            b.corrections[0]
+        );
         assert!(b.active >= 1);
     }
 }
