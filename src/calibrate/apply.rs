@@ -122,6 +122,77 @@ impl Calibrated {
         self.time.is_empty()
     }
 
+    /// The calibrated log as a frame (SI values): `boom_angle`, `bellcrank_angle`
+    /// (rad, shown in deg), `l1ex`, `l2ex` (m), the pressures (Pa, shown in bar) and the
+    /// log's extra channels; for writers that take a frame (convert).
+    pub fn to_frame(&self) -> Frame {
+        let mut columns = std::collections::BTreeMap::new();
+        let name = |r: &Role, fallback: &str| {
+            self.frame
+                .get(r)
+                .map(|c| c.column.clone())
+                .unwrap_or_else(|| fallback.to_string())
+        };
+        let mut put = |r: Role, values: &[Real], unit: Unit, fallback: &str| {
+            let column = name(&r, fallback);
+            columns.insert(
+                r,
+                Column {
+                    values: values.to_vec(),
+                    unit,
+                    column,
+                },
+            );
+        };
+        put(
+            Role::BoomAngle,
+            &self.boom_angle,
+            Unit::Deg,
+            "boom angle (calibrated)",
+        );
+        put(
+            Role::BellcrankAngle,
+            &self.bellcrank_angle,
+            Unit::Deg,
+            "bellcrank angle (calibrated)",
+        );
+        let ik = if self.extensions_from_log {
+            "l1ex"
+        } else {
+            "l1ex (inverse kinematics)"
+        };
+        put(Role::L1ex, &self.l1ex, Unit::M, ik);
+        let ik = if self.extensions_from_log {
+            "l2ex"
+        } else {
+            "l2ex (inverse kinematics)"
+        };
+        put(Role::L2ex, &self.l2ex, Unit::M, ik);
+        for (r, v) in [
+            (Role::PLiftPiston, &self.p_lift_piston),
+            (Role::PLiftRod, &self.p_lift_rod),
+            (Role::PTiltPiston, &self.p_tilt_piston),
+            (Role::PTiltRod, &self.p_tilt_rod),
+        ] {
+            if let Some(v) = v {
+                let fallback = r.as_str().to_string();
+                put(r, v, Unit::Bar, &fallback);
+            }
+        }
+        for (r, c) in &self.frame.columns {
+            if matches!(r, Role::Extra(_)) {
+                columns.insert(r.clone(), c.clone());
+            }
+        }
+        Frame {
+            source: self.source.clone(),
+            time: self.time.clone(),
+            start_time: self.start_time.clone(),
+            columns,
+            map_used: self.frame.map_used.clone(),
+        }
+    }
+
     /// The four pressures (Pa) in the order lift piston, lift rod, tilt piston, tilt
     /// rod; an error names the missing ones.
     pub fn pressures(&self) -> anyhow::Result<[&[Real]; 4]> {
