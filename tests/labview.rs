@@ -831,11 +831,16 @@ fn tdms_hand_linear_scaling_of_plain_data_and_string_channel_left_out() {
 
 #[test]
 fn tdms_errors_name_file_segment_and_byte() {
+    // A zip (xlsx) file given as TDMS: its first bytes are "PK" 03 04.
     assert_eq!(
         read_tdms(b"PK\x03\x04rest", "a.tdms")
             .unwrap_err()
             .to_string(),
-        "a.tdms: not a TDMS file: expected the tag \"TDSm\" at byte 0, found \"PK\\u{3}\\u{4}\""
+        "a.tdms: not a TDMS file: expected the tag \"TDSm\" at byte 0, found the bytes 50 4B 03 04"
+    );
+    assert_eq!(
+        read_tdms(b"", "e.tdms").unwrap_err().to_string(),
+        "e.tdms: not a TDMS file: expected the tag \"TDSm\" at byte 0, found an empty file"
     );
     // Raw-data index 0 for an object never seen before.
     let mut m = W::new(false);

@@ -25,7 +25,7 @@
 
 use super::{Channel, Log, LogFormat, XAxis};
 use std::borrow::Cow;
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap, HashSet};
 
 /// A reason an .lvm file cannot be read; every message names the file and line.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -113,7 +113,7 @@ const PER_CHANNEL_TAGS: &[&str] = &[
     "Delta_X",
 ];
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 enum XMode {
     /// `X_Columns No` (column 0 is present but empty).
     No,
@@ -138,7 +138,6 @@ enum Col {
 struct Block {
     /// Y channel names as the name row gives them (the key for concatenation).
     key: Vec<String>,
-    mode: XMode,
     cols: Vec<Col>,
     /// Log channel indices of this block, X channels first as they appear.
     members: Vec<usize>,
@@ -177,6 +176,14 @@ struct Reader<'a> {
     samples_expected: Option<(usize, usize, usize)>, // (samples, header line, segment number)
     rows_since_header: usize,
     segments: usize,
+    /// Channel names in use, and the next LabVIEW suffix to try for a name.
+    taken: HashSet<String>,
+    suffix: HashMap<String, usize>,
+    /// Blocks by their Y channel names and X layout.
+    block_of: HashMap<(Vec<String>, XMode), usize>,
+    text_len: usize,
+    cells_stored: usize,
+    cells_budget: usize,
 }
 
 impl<'a> Reader<'a> {
@@ -201,6 +208,12 @@ impl<'a> Reader<'a> {
             samples_expected: None,
             rows_since_header: 0,
             segments: 0,
+            taken: HashSet::new(),
+            suffix: HashMap::new(),
+            block_of: HashMap::new(),
+            text_len: text.len(),
+            cells_stored: 0,
+            cells_budget: 4 * text.len() + 1_000_000,
         }
     }
 
@@ -262,7 +275,7 @@ impl<'a> Reader<'a> {
                     other => {
                         return Err(self.format_err(
                             i + 1,
-                            format!("Separator is \"{other}\", expected Tab or Comma"),
+                            format!("Separator is \"{}\", expected Tab or Comma", shorten(other)),
                         ));
                     }
                 };
@@ -286,7 +299,10 @@ impl<'a> Reader<'a> {
                         other => {
                             return Err(self.format_err(
                                 i + 1,
-                                format!("Decimal_Separator is \"{other}\", expected . or ,"),
+                                format!(
+                                    "Decimal_Separator is \"{}\", expected . or ,",
+                                    shorten(other)
+                                ),
                             ));
                         }
                     }
@@ -299,7 +315,10 @@ impl<'a> Reader<'a> {
                         other => {
                             return Err(self.format_err(
                                 i + 1,
-                                format!("X_Columns is \"{other}\", expected No, One or Multi"),
+                                format!(
+                                    "X_Columns is \"{}\", expected No, One or Multi",
+                                    shorten(other)
+                                ),
                             ));
                         }
                     }
@@ -415,7 +434,10 @@ impl<'a> Reader<'a> {
                 let n = value.parse::<usize>().map_err(|_| {
                     self.format_err(
                         self.pos,
-                        format!("Channels is \"{value}\", expected a whole number of channels"),
+                        format!(
+                            "Channels is \"{}\", expected a whole number of channels",
+                            shorten(value)
+                        ),
                     )
                 })?;
                 header.channels = Some(n);
@@ -491,10 +513,11 @@ impl<'a> Reader<'a> {
             .map(|&c| names.get(c).cloned().unwrap_or_default())
             .collect();
         let header_line = header.line;
-        let reuse = self
-            .blocks
-            .iter()
-            .position(|b| b.key == key && b.mode == mode && !key.is_empty());
+        let reuse = if key.is_empty() {
+            None
+        } else {
+            self.block_of.get(&(key.clone(), mode)).copied()
+        };
         let block = match reuse {
             Some(b) => b,
             None => self.new_block(&header, &names, key, &y_cols, &x_cols, comment_at)?,
@@ -627,10 +650,9 @@ impl<'a> Reader<'a> {
                 self.properties.insert(key, value);
             }
         }
-        let _ = mode;
+        self.block_of.insert((key.clone(), mode), self.blocks.len());
         self.blocks.push(Block {
             key,
-            mode,
             cols,
             members,
             rows: 0,
@@ -642,15 +664,18 @@ impl<'a> Reader<'a> {
     }
 
     /// LabVIEW's suffixes for a name already taken: `name 1`, `name 2`, ...
-    fn unique_name(&self, name: &str) -> String {
-        let taken = |n: &str| self.channels.iter().any(|c| c.name == n);
-        if !taken(name) {
+    fn unique_name(&mut self, name: &str) -> String {
+        if self.taken.insert(name.to_string()) {
             return name.to_string();
         }
-        (1..)
-            .map(|i| format!("{name} {i}"))
-            .find(|n| !taken(n))
-            .unwrap_or_else(|| name.to_string())
+        let k = self.suffix.entry(name.to_string()).or_insert(0);
+        loop {
+            *k += 1;
+            let candidate = format!("{name} {k}");
+            if self.taken.insert(candidate.clone()) {
+                return candidate;
+            }
+        }
     }
 
     fn data_row(&mut self, at: usize) -> Result<(), LvmError> {
@@ -687,7 +712,7 @@ impl<'a> Reader<'a> {
                                     file: self.source.to_string(),
                                     line: at + 1,
                                     column: j + 1,
-                                    channel: self.channels[idx].name.clone(),
+                                    channel: shorten(&self.channels[idx].name),
                                     value: shorten(c),
                                 });
                             }
@@ -726,6 +751,20 @@ impl<'a> Reader<'a> {
         }
         block.rows += 1;
         self.rows_since_header += 1;
+        // Short rows are padded with NaN: refuse a file whose padding would dwarf
+        // it (a very wide name row over many short rows).
+        self.cells_stored += block.members.len();
+        if self.cells_stored > self.cells_budget {
+            return Err(self.format_err(
+                at + 1,
+                format!(
+                    "{} channels but rows with few cells: more than {} values for a {}-byte file, expected about one cell per channel in each row",
+                    self.blocks[b].members.len(),
+                    self.cells_budget,
+                    self.text_len
+                ),
+            ));
+        }
         Ok(())
     }
 
@@ -890,13 +929,24 @@ fn parse_number(cell: &str, decimal_comma: bool) -> Option<f64> {
 }
 
 /// At most 40 characters of a bad cell for a message.
+/// (Control characters escaped, so the message stays one line.)
 fn shorten(cell: &str) -> String {
+    let mut s: String = cell
+        .chars()
+        .take(40)
+        .flat_map(|c| {
+            let esc: Vec<char> = if c.is_control() {
+                c.escape_default().collect()
+            } else {
+                vec![c]
+            };
+            esc
+        })
+        .collect();
     if cell.chars().count() > 40 {
-        let s: String = cell.chars().take(40).collect();
-        format!("{s}...")
-    } else {
-        cell.to_string()
+        s.push_str("...");
     }
+    s
 }
 
 /// `2013/02/19` + `09:51:39,197051` -> `2013-02-19T09:51:39.197051` (at most 9

@@ -34,7 +34,7 @@ mod raw;
 use super::{Channel, Log, LogFormat, XAxis};
 use meta::{
     Bytes, Entry, NO_RAW_DATA, Object, Prop, SAME_AS_PREVIOUS, Short, TOC_BIG_ENDIAN,
-    TOC_DAQMX_RAW_DATA, TOC_INTERLEAVED, TOC_META_DATA, TOC_NEW_OBJ_LIST, TOC_RAW_DATA, Ty,
+    TOC_INTERLEAVED, TOC_META_DATA, TOC_NEW_OBJ_LIST, TOC_RAW_DATA, Ty,
 };
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::rc::Rc;
@@ -79,8 +79,11 @@ pub fn read_tdms(bytes: &[u8], source: &str) -> Result<Log, TdmsError> {
 fn describe_tag(tag: &[u8]) -> String {
     if tag.is_empty() {
         "an empty file".to_string()
+    } else if tag.iter().all(|b| b.is_ascii_graphic() || *b == b' ') {
+        format!("\"{}\"", String::from_utf8_lossy(tag))
     } else {
-        format!("{:?}", String::from_utf8_lossy(tag))
+        let hex: Vec<String> = tag.iter().map(|b| format!("{b:02X}")).collect();
+        format!("the bytes {}", hex.join(" "))
     }
 }
 
@@ -292,7 +295,7 @@ impl<'a> Reader<'a> {
                     interleaved: toc & TOC_INTERLEAVED != 0,
                     incomplete,
                 };
-                let _ = TOC_DAQMX_RAW_DATA; // the layout follows from the indexes
+                // kTocDAQmxRawData needs no test: the DAQmx indexes give the layout.
                 let mut notes: Vec<String> = Vec::new();
                 raw::read_segment(
                     &mut self.objects,
@@ -341,7 +344,6 @@ impl<'a> Reader<'a> {
             ));
         }
         for _ in 0..count {
-            let path_at = b.pos;
             let path = b.string().map_err(|s| at.short(s, "metadata"))?;
             let obj = self.object(path);
             let header_at = b.pos;
@@ -367,7 +369,7 @@ impl<'a> Reader<'a> {
                             header_at,
                             format!(
                                 "object {} says its raw data index is the same as before (0), but it has none before",
-                                self.objects[obj].path
+                                show(&self.objects[obj].path)
                             ),
                         ));
                     }
@@ -378,7 +380,7 @@ impl<'a> Reader<'a> {
                         .map_err(|what| {
                             at.err(
                                 header_at,
-                                format!("object {}: {what}", self.objects[obj].path),
+                                format!("object {}: {what}", show(&self.objects[obj].path)),
                             )
                         })?;
                     let o = &mut self.objects[obj];
@@ -390,7 +392,7 @@ impl<'a> Reader<'a> {
                                 header_at,
                                 format!(
                                     "object {}: data type changes from {} to {}, expected one type per channel",
-                                    o.path,
+                                    show(&o.path),
                                     t.name(),
                                     ty.name()
                                 ),
@@ -414,7 +416,6 @@ impl<'a> Reader<'a> {
                     list.push(entry);
                 }
             }
-            let _ = path_at;
             // Properties.
             let n_at = b.pos;
             let n = b.u32().map_err(|s| at.short(s, "metadata"))? as usize;
@@ -436,7 +437,11 @@ impl<'a> Reader<'a> {
                     .map_err(|what| {
                         at.err(
                             code_at,
-                            format!("property \"{name}\" of {}: {what}", self.objects[obj].path),
+                            format!(
+                                "property \"{}\" of {}: {what}",
+                                show(&name),
+                                show(&self.objects[obj].path)
+                            ),
                         )
                     })?;
                 self.objects[obj].set_prop(name, value);
@@ -466,9 +471,8 @@ impl<'a> Reader<'a> {
                 properties.insert(k.clone(), prop_text(v));
             }
         }
-        for (i, o) in self.objects.iter().enumerate() {
+        for o in &self.objects {
             if let Some([g]) = split_path(&o.path).as_deref() {
-                let _ = i;
                 for (k, v) in &o.props {
                     properties.insert(format!("[{g}] {k}"), prop_text(v));
                 }
@@ -485,7 +489,7 @@ impl<'a> Reader<'a> {
                         "path".into(),
                         format!(
                             "object path {} is not /'group'/'channel'; left out",
-                            self.objects[i].path
+                            show(&self.objects[i].path)
                         ),
                     ));
                     continue;
@@ -509,6 +513,7 @@ impl<'a> Reader<'a> {
                 .into_iter()
                 .flatten()
                 .collect();
+            let raw_values = std::mem::take(&mut self.objects[i].values);
             let values = {
                 let objs = &self.objects;
                 let o = &objs[i];
@@ -544,7 +549,7 @@ impl<'a> Reader<'a> {
                 } else {
                     match scaling_props {
                         Some(sp) if !already_scaled => {
-                            match scale(sp, Some(&o.values), &o.scaled) {
+                            match scale(sp, Some(&raw_values), &o.scaled) {
                                 Ok(v) => v,
                                 Err(e) => {
                                     notes.push((
@@ -553,16 +558,16 @@ impl<'a> Reader<'a> {
                                             "channel {group}/{name}: {e}; values kept unscaled"
                                         ),
                                     ));
-                                    o.values.clone()
+                                    raw_values
                                 }
                             }
                         }
-                        _ => o.values.clone(),
+                        _ => raw_values,
                     }
                 }
             };
             let o = &mut self.objects[i];
-            o.values = Vec::new();
+            o.scaled = Vec::new();
             let unit = match o.prop("unit_string") {
                 Some(Prop::Text(u)) if !u.is_empty() => Some(u.clone()),
                 _ => None,
@@ -609,6 +614,27 @@ impl<'a> Reader<'a> {
             self.warnings,
         )
     }
+}
+
+/// A name from the file for a message: control characters escaped, at most 60
+/// characters.
+fn show(s: &str) -> String {
+    let mut out: String = s
+        .chars()
+        .take(60)
+        .flat_map(|c| {
+            let esc: Vec<char> = if c.is_control() {
+                c.escape_default().collect()
+            } else {
+                vec![c]
+            };
+            esc
+        })
+        .collect();
+    if s.chars().count() > 60 {
+        out.push_str("...");
+    }
+    out
 }
 
 fn first_scaler(scaled: &[(u32, Vec<f64>)]) -> Vec<f64> {

@@ -9,7 +9,7 @@ pub const TOC_NEW_OBJ_LIST: u32 = 1 << 2;
 pub const TOC_RAW_DATA: u32 = 1 << 3;
 pub const TOC_INTERLEAVED: u32 = 1 << 5;
 pub const TOC_BIG_ENDIAN: u32 = 1 << 6;
-pub const TOC_DAQMX_RAW_DATA: u32 = 1 << 7;
+// kTocDAQmxRawData (1 << 7) needs no test: DAQmx raw-data indexes give the layout.
 
 pub const NO_RAW_DATA: u32 = 0xFFFF_FFFF;
 pub const SAME_AS_PREVIOUS: u32 = 0;

@@ -350,6 +350,22 @@ fn read_daqmx(
     let len = data.len() as u64;
     let chunks = len / chunk;
     let rem = len % chunk;
+    // Scalers may share record bytes (8 digital lines per byte), but many more
+    // values than bits of data means a corrupt index, not a file to expand.
+    let per_chunk: u128 = items
+        .iter()
+        .filter_map(|(_, i)| match i {
+            Index::Daqmx { scalers, .. } => Some(scalers),
+            Index::Plain { .. } => None,
+        })
+        .flatten()
+        .map(|s| u128::from(dims[s.buffer as usize].0))
+        .sum();
+    if per_chunk * (u128::from(chunks) + 1) > 8 * u128::from(len) + 1024 {
+        return Err(format!(
+            "the DAQmx scalers would make {per_chunk} values per {chunk}-byte chunk, more than the data's bits; expected at most one value per bit"
+        ));
+    }
     let mut pos = 0usize;
     let mut read_chunk = |dims: &[(u64, u64)], pos: &mut usize| -> Result<(), String> {
         for (b, &(n, w)) in dims.iter().enumerate() {
