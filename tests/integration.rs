@@ -3,6 +3,7 @@
 mod cli;
 mod labview;
 mod numerical;
+mod pile;
 mod properties;
 mod synth;
 mod util;

@@ -947,13 +947,13 @@ pub fn simulate(p: &Params, tr: &Trajectory) -> Result<Run, PileError> {
     // Phases.
     let (h_max, h_at) = peak(&h);
     let rising_until = (h_at..last)
-        .filter(|&k| tr.tilt[k + 1] > tr.tilt[k])
-        .last()
+        .rev()
+        .find(|&k| tr.tilt[k + 1] > tr.tilt[k])
         .map(|k| k + 1)
         .unwrap_or(h_at);
     let phase: Vec<Phase> = (0..n)
         .map(|k| {
-            if k < first || k > last {
+            if k < first || k > last || !inside(k) {
                 Phase::Outside
             } else if k < h_at {
                 Phase::Crowding
