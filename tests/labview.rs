@@ -558,6 +558,32 @@ impl W {
         self.buf.extend_from_slice(s.as_bytes());
         self
     }
+    /// One value of TDMS type `code` (i8..u64, f32, f64, bool).
+    fn val(&mut self, code: u32, x: f64) -> &mut Self {
+        let be = self.be;
+        macro_rules! put {
+            ($v:expr) => {{
+                let v = $v;
+                let b = if be { v.to_be_bytes() } else { v.to_le_bytes() };
+                self.buf.extend_from_slice(&b);
+            }};
+        }
+        match code {
+            1 => put!(x as i8),
+            2 => put!(x as i16),
+            3 => put!(x as i32),
+            4 => put!(x as i64),
+            5 => put!(x as u8),
+            6 => put!(x as u16),
+            7 => put!(x as u32),
+            8 => put!(x as u64),
+            9 => put!(x as f32),
+            10 => put!(x),
+            0x21 => self.buf.push(x as u8),
+            _ => panic!("no writer for type {code}"),
+        }
+        self
+    }
     /// A plain raw-data index: type code, dimension 1, n values.
     fn index(&mut self, ty: u32, n: u64) -> &mut Self {
         self.u32(20).u32(ty).u32(1).u64(n)
@@ -653,6 +679,47 @@ fn tdms_hand_big_endian_interleaved_two_channels() {
         Some("lab")
     );
     assert!(log.warnings.is_empty(), "{:?}", log.warnings);
+}
+
+#[test]
+fn tdms_hand_every_numeric_type_in_both_byte_orders() {
+    // (tdsDataType code, channel, two values at the ends of the type's range
+    // or with exact binary fractions, so f64 holds them exactly).
+    let chans: [(u32, &str, [f64; 2]); 11] = [
+        (1, "i8", [-128.0, 127.0]),
+        (2, "i16", [-32768.0, 300.0]),
+        (3, "i32", [-2_147_483_648.0, 70_000.0]),
+        (4, "i64", [-5e12, 5e12]),
+        (5, "u8", [0.0, 255.0]),
+        (6, "u16", [65535.0, 1.0]),
+        (7, "u32", [4_294_967_295.0, 2.0]),
+        (8, "u64", [1e15, 3.0]),
+        (9, "f32", [0.5, -0.25]),
+        (10, "f64", [1e-3, -2.5]),
+        (0x21, "bool", [1.0, 0.0]),
+    ];
+    for be in [false, true] {
+        let mut m = W::new(be);
+        m.u32(chans.len() as u32);
+        for (code, name, _) in chans {
+            m.str(&format!("/'t'/'{name}'")).index(code, 2).u32(0);
+        }
+        let mut d = W::new(be);
+        for (code, _, values) in chans {
+            for x in values {
+                d.val(code, x);
+            }
+        }
+        let toc = META | NEW_LIST | RAW | if be { BIG_ENDIAN } else { 0 };
+        let log = read_tdms(&segment(toc, &m.buf, &d.buf, false), "types.tdms").unwrap();
+        for (_, name, values) in chans {
+            assert_eq!(
+                channel(&log, Some("t"), name).values,
+                values,
+                "{name}, big endian {be}"
+            );
+        }
+    }
 }
 
 #[test]

@@ -776,11 +776,22 @@ fn prop_text(p: &Prop) -> String {
     match p {
         Prop::Int(v) => v.to_string(),
         Prop::UInt(v) => v.to_string(),
-        Prop::Float(v) => v.to_string(),
+        Prop::Float(v) => number_text(*v, v.to_string(), format!("{v:e}")),
+        Prop::Single(v) => number_text(f64::from(*v), v.to_string(), format!("{v:e}")),
         Prop::Bool(b) => b.to_string(),
         Prop::Text(s) => s.clone(),
         Prop::Time(s, f) => iso_time(*s, *f),
         Prop::Complex(re, im) => format!("{re}{im:+}i"),
+    }
+}
+
+/// Plain decimals for everyday magnitudes, exponent form for tiny or huge ones
+/// (Rust's Display never uses an exponent: 1e-300 would be 300 zeros).
+fn number_text(v: f64, plain: String, exp: String) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-4..1e15).contains(&v.abs()) {
+        plain
+    } else {
+        exp
     }
 }
 

@@ -212,6 +212,8 @@ pub enum Prop {
     Int(i64),
     UInt(u64),
     Float(f64),
+    /// An f32 property, kept as f32 so that its text is the short form (0.1).
+    Single(f32),
     Bool(bool),
     Text(String),
     /// Seconds since 1904-01-01 00:00 UTC and fractions of 2^-64 s.
@@ -225,6 +227,7 @@ impl Prop {
             Prop::Int(v) => Some(*v as f64),
             Prop::UInt(v) => Some(*v as f64),
             Prop::Float(v) => Some(*v),
+            Prop::Single(v) => Some(f64::from(*v)),
             Prop::Bool(b) => Some(f64::from(u8::from(*b))),
             Prop::Text(s) => s.trim().parse().ok(),
             Prop::Time(..) | Prop::Complex(..) => None,
@@ -259,7 +262,7 @@ pub fn read_prop(b: &mut Bytes, code: u32) -> Result<Result<Prop, String>, Short
         Ty::U16 => Prop::UInt(u64::from(num!(u16, 2))),
         Ty::U32 => Prop::UInt(u64::from(num!(u32, 4))),
         Ty::U64 => Prop::UInt(num!(u64, 8)),
-        Ty::F32 => Prop::Float(f64::from(num!(f32, 4))),
+        Ty::F32 => Prop::Single(num!(f32, 4)),
         Ty::F64 => Prop::Float(num!(f64, 8)),
         Ty::Str => Prop::Text(b.string()?),
         Ty::Bool => Prop::Bool(b.u8()? != 0),
