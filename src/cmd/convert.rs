@@ -30,6 +30,17 @@ pub struct Args {
     /// The output file: .csv or .parquet (replaced if it exists).
     #[arg(long, value_name = "OUT")]
     pub to: std::path::PathBuf,
+    /// Sensor calibration (TOML from `loadercal fit-sensors`). Default:
+    /// `calibration.toml` beside the log, if there is one. With a calibration the
+    /// columns are `time [s]`, `boom_angle`, `bellcrank_angle` [deg], the pressures
+    /// [bar] and `l1ex`, `l2ex` [m] (from the log, else by inverse kinematics on
+    /// --machine), then the extra channels.
+    #[arg(long, value_name = "FILE")]
+    pub calibration: Option<std::path::PathBuf>,
+    /// Keep (extrapolate) sensor outputs outside the calibrated range; by default they
+    /// are flagged and left blank.
+    #[arg(long)]
+    pub allow_extrapolation: bool,
 }
 
 /// A converted table: named columns of equal length, NaN for blanks.
@@ -153,6 +164,30 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
             eprintln!("loadercal: {n}");
         }
     }
+    let frame =
+        match crate::calibrate::find_calibration(&args.input.log, args.calibration.as_deref()) {
+            None => frame,
+            Some(_) => {
+                let m = crate::cmd::load_machine(g)?;
+                let opts = crate::calibrate::ApplyOptions {
+                    allow_extrapolation: args.allow_extrapolation,
+                    read: args.input.read_options(),
+                };
+                let (cal, notes) = crate::calibrate::calibrate_loaded(
+                    frame,
+                    &args.input.log,
+                    args.calibration.as_deref(),
+                    &m,
+                    &opts,
+                )?;
+                for n in &notes {
+                    if !g.quiet || n.starts_with("warning") {
+                        eprintln!("loadercal: {n}");
+                    }
+                }
+                cal.to_frame()
+            }
+        };
     let t = table(&frame);
     let bytes = match kind {
         "csv" => csv_bytes(&t),

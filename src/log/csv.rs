@@ -345,7 +345,10 @@ fn sniff(lines: &[Line], source: &str, opts: &ReadOptions) -> anyhow::Result<Lay
                     *counts.entry(width(f)).or_default() += 1;
                 }
             }
-            let Some((&w, &n)) = counts.iter().max_by_key(|(w, n)| (**n, **w)) else {
+            let Some((&w, &n)) = counts
+                .iter()
+                .max_by_key(|(w, n)| (**n, std::cmp::Reverse(**w)))
+            else {
                 continue;
             };
             if w < 2 && opts.delimiter.is_none() {

@@ -509,13 +509,30 @@ impl ChannelMap {
                     start_time = f.start_time;
                     f.time
                 } else {
-                    let n = columns.values().map(|c| c.values.len()).max().unwrap_or(0);
-                    match first_x {
+                    // The mapped channels' own x axis, else any channel's.
+                    let x = first_x.or_else(|| {
+                        log.channels
+                            .iter()
+                            .map(|c| &c.x)
+                            .find(|x| **x != XAxis::None)
+                    });
+                    let n = columns
+                        .values()
+                        .map(|c| c.values.len())
+                        .max()
+                        .or_else(|| {
+                            log.channels
+                                .iter()
+                                .find(|c| c.x != XAxis::None)
+                                .map(|c| c.values.len())
+                        })
+                        .unwrap_or(0);
+                    match x {
                         Some(XAxis::Uniform { dx, .. }) => (0..n).map(|i| i as f64 * dx).collect(),
                         Some(XAxis::Channel(i)) => relative(&log.channels[*i].values, 1.0),
                         _ => bail!(
-                            "{}: no time: {} has no [time] table and the log no `time` column or x axis; \
-                             add [time] column = \"...\" or sample_rate_hz = ... to the map",
+                            "{}: no time: the map ({}) has no [time] table, and the log has no `time` column \
+                             and no x axis; add [time] column = \"...\" or sample_rate_hz = ... to a map",
                             log.source,
                             map_used
                         ),
@@ -659,11 +676,14 @@ pub fn find_channel(log: &Log, sel: &Selector) -> anyhow::Result<usize> {
         }
     }
     let names: Vec<String> = log.channels.iter().map(qualified).collect();
-    let best = names
+    let want_norm = normalise(want_bare);
+    let best = log
+        .channels
         .iter()
-        .map(|n| {
+        .zip(&names)
+        .map(|(c, n)| {
             (
-                edit_distance(&normalise(n), &normalise(&sel.to_string())),
+                edit_distance(&normalise(split_unit(&c.name).0), &want_norm),
                 n,
             )
         })

@@ -168,8 +168,8 @@ fn read_lvm(bytes: &[u8], source: &str) -> anyhow::Result<Log> {
     lvm::read_lvm(bytes, source).map_err(|e| with_source(source, e))
 }
 
-fn read_tdms(_bytes: &[u8], source: &str) -> anyhow::Result<Log> {
-    bail!("{source}: LabVIEW .tdms files are not supported yet")
+fn read_tdms(bytes: &[u8], source: &str) -> anyhow::Result<Log> {
+    tdms::read_tdms(bytes, source).map_err(|e| with_source(source, e))
 }
 
 /// Prefixes a reader's error with the file unless it names it already.

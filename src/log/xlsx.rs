@@ -144,16 +144,12 @@ pub fn read(
 ) -> anyhow::Result<Log> {
     let cur = Cursor::new(bytes);
     let what = match format {
-        LogFormat::Xls => "an .xls workbook",
-        LogFormat::Ods => "an .ods spreadsheet",
-        _ => "an .xlsx workbook",
+        LogFormat::Xls => "xls workbook",
+        LogFormat::Ods => "ods spreadsheet",
+        _ => "xlsx workbook",
     };
-    let bad = |e: String| {
-        anyhow::anyhow!(
-            "{source}: not a readable {} (corrupt or truncated?): {e}",
-            &what[3..]
-        )
-    };
+    let bad =
+        |e: String| anyhow::anyhow!("{source}: not a readable {what} (corrupt or truncated?): {e}");
     let sheets: Vec<(String, Range<Data>)> = match format {
         LogFormat::Xls => all_sheets(
             calamine::open_workbook_from_rs::<Xls<_>, _>(cur).map_err(|e| bad(e.to_string()))?,
