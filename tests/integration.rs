@@ -1,6 +1,7 @@
 //! The one integration-test binary; each module below is one area.
 
 mod cli;
+mod ingest;
 mod labview;
 mod numerical;
 mod pile;
