@@ -230,13 +230,34 @@ pub fn load_calibrated(
     opts: &ApplyOptions,
 ) -> anyhow::Result<(Calibrated, Vec<String>)> {
     let (frame, mut notes) = crate::log::load_frame(log, map, &opts.read)?;
-    let cal_path = match calibration {
+    let (out, more) = calibrate_loaded(frame, log, calibration, machine, opts)?;
+    notes.extend(more);
+    Ok((out, notes))
+}
+
+/// The calibration that applies to a log: `given`, else `calibration.toml` beside
+/// the log if there is one.
+pub fn find_calibration(log: &Path, given: Option<&Path>) -> Option<PathBuf> {
+    match given {
         Some(p) => Some(p.to_path_buf()),
         None => {
             let beside = log.parent().unwrap_or(Path::new("")).join(BESIDE_LOG);
             beside.is_file().then_some(beside)
         }
-    };
+    }
+}
+
+/// [`load_calibrated`] for a log already read through its map (`log` is its path,
+/// where `calibration.toml` is looked for).
+pub fn calibrate_loaded(
+    frame: Frame,
+    log: &Path,
+    calibration: Option<&Path>,
+    machine: &Machine,
+    opts: &ApplyOptions,
+) -> anyhow::Result<(Calibrated, Vec<String>)> {
+    let mut notes = Vec::new();
+    let cal_path = find_calibration(log, calibration);
     let needs = needs_calibration(&frame);
     let cal = match (&cal_path, needs.is_empty()) {
         (Some(p), false) => {
@@ -263,14 +284,13 @@ pub fn load_calibrated(
         }
         (None, _) => None,
     };
-    let (mut out, more) = calibrate_frame(
+    let (out, more) = calibrate_frame(
         frame,
         cal.as_ref().map(|(c, p)| (c, p.as_path())),
         machine,
         opts,
     )?;
     notes.extend(more);
-    out.calibration = cal.map(|(_, p)| p);
     Ok((out, notes))
 }
 

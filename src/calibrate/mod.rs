@@ -17,7 +17,10 @@ pub mod pressure;
 pub mod sensors;
 pub mod session;
 
-pub use apply::{ApplyOptions, Calibrated, RangeFlag, calibrate_frame, load_calibrated};
+pub use apply::{
+    ApplyOptions, Calibrated, RangeFlag, calibrate_frame, calibrate_loaded, find_calibration,
+    load_calibrated,
+};
 pub use file::{AngleCalibration, Calibration, MachineRef, geometry_hash};
 pub use pressure::{PressureMap, PressureSpec};
 pub use sensors::AngleSensor;

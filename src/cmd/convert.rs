@@ -164,30 +164,33 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
             eprintln!("loadercal: {n}");
         }
     }
-    let frame =
-        match crate::calibrate::find_calibration(&args.input.log, args.calibration.as_deref()) {
-            None => frame,
-            Some(_) => {
-                let m = crate::cmd::load_machine(g)?;
-                let opts = crate::calibrate::ApplyOptions {
-                    allow_extrapolation: args.allow_extrapolation,
-                    read: args.input.read_options(),
-                };
-                let (cal, notes) = crate::calibrate::calibrate_loaded(
-                    frame,
-                    &args.input.log,
-                    args.calibration.as_deref(),
-                    &m,
-                    &opts,
-                )?;
-                for n in &notes {
-                    if !g.quiet || n.starts_with("warning") {
-                        eprintln!("loadercal: {n}");
-                    }
+    // Calibrate when asked to, or when a calibration lies beside a log of raw sensor outputs.
+    let calibrate = args.calibration.is_some()
+        || (crate::calibrate::find_calibration(&args.input.log, None).is_some()
+            && !crate::calibrate::apply::needs_calibration(&frame).is_empty());
+    let frame = match calibrate {
+        false => frame,
+        true => {
+            let m = crate::cmd::load_machine(g)?;
+            let opts = crate::calibrate::ApplyOptions {
+                allow_extrapolation: args.allow_extrapolation,
+                read: args.input.read_options(),
+            };
+            let (cal, notes) = crate::calibrate::calibrate_loaded(
+                frame,
+                &args.input.log,
+                args.calibration.as_deref(),
+                &m,
+                &opts,
+            )?;
+            for n in &notes {
+                if !g.quiet || n.starts_with("warning") {
+                    eprintln!("loadercal: {n}");
                 }
-                cal.to_frame()
             }
-        };
+            cal.to_frame()
+        }
+    };
     let t = table(&frame);
     let bytes = match kind {
         "csv" => csv_bytes(&t),
