@@ -451,3 +451,32 @@ fn a_truth_with_a_non_monotonic_sensor_curve_is_refused_by_key() {
         "{err}"
     );
 }
+
+#[test]
+fn the_calibration_session_covers_the_sensor_range_of_every_other_log() {
+    // A fit from the session must apply to every log without extrapolation: noise
+    // off, every log's voltages lie inside the session's voltage range.
+    let truth = Truth::default_truth().without_noise();
+    let tables = synth::campaign::tables(&truth, &Machine::reference(), 1).unwrap();
+    let range = |t: &synth::Table, name: &str| {
+        let i = t.columns.iter().position(|c| c.name == name).unwrap();
+        let v = t.rows.iter().filter_map(|r| r[i]);
+        (
+            v.clone().fold(Real::INFINITY, Real::min),
+            v.fold(Real::NEG_INFINITY, Real::max),
+        )
+    };
+    let session = &tables[0];
+    assert_eq!(session.file, truth.campaign.calibration.file);
+    for name in ["Boom Angle", "Bellcrank Angle"] {
+        let (lo, hi) = range(session, name);
+        for t in &tables[1..] {
+            let (a, b) = range(t, name);
+            assert!(
+                a >= lo && b <= hi,
+                "{}: {name} {a}..{b} V outside the session's {lo}..{hi} V",
+                t.file
+            );
+        }
+    }
+}

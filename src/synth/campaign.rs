@@ -608,10 +608,16 @@ fn readme(
     ));
     s.push_str(
         "Each log has its channel map beside it (`<stem>.map.toml`, schema 1). Angle sensors are\n\
-         logged in V (curves in `truth.toml`, `[effects.boom_sensor]` and `[effects.bellcrank_sensor]`),\n\
-         pressures in bar, hand-measured extensions in mm. The sensor calibration comes from\n\
-         `loadercal fit-sensors` on the calibration session (written as `calibration.toml` here).\n",
+         logged in V (their curves are in `truth.toml`, `[effects.boom_sensor]` and\n\
+         `[effects.bellcrank_sensor]`), pressures in bar, hand-measured extensions in mm.\n\n",
     );
+    s.push_str(&format!(
+        "The sensor calibration comes from the calibration session; in this folder:\n\n\
+         ```\nloadercal fit-sensors {} --out calibration.toml --force\n```\n\n\
+         Then, for example (map and calibration found beside each log):\n\n\
+         ```\nloadercal validate {}\nloadercal validate {}\nloadercal scale-test {}\nloadercal payload {}\n```\n",
+        c.calibration.file, c.lift_sweep.file, c.tilt_sweep.file, c.scale.table, c.push.file
+    ));
     s
 }
 

@@ -32,6 +32,18 @@ pub struct Truth {
     pub campaign: Campaign,
 }
 
+/// A body's mass, CoG and named points (body frame), for applying mass changes.
+type BodyParts<'a> = (
+    &'a mut Real,
+    &'a mut [Real; 2],
+    Vec<(&'static str, [Real; 2])>,
+);
+
+/// A finite number > 0.
+fn positive(x: Real) -> bool {
+    x.is_finite() && x > 0.0
+}
+
 /// The nominal machine: a path (relative to the truth file) or an inline schema-1 table.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(untagged)]
@@ -488,7 +500,7 @@ impl Truth {
             }
         }
         for cy in [("lift_cycle", &c.lift_cycle), ("tilt_cycle", &c.tilt_cycle)] {
-            if !(cy.1.speed_m_per_s > 0.0) {
+            if !positive(cy.1.speed_m_per_s) {
                 bail!(
                     "campaign.{}.speed_m_per_s = {}: expected a positive speed",
                     cy.0,
@@ -533,35 +545,34 @@ impl Truth {
     pub fn true_machine(&self, nominal: &Machine) -> anyhow::Result<Machine> {
         let mut raw = nominal.raw.clone();
         for part in &self.effects.parts {
-            let (mass, cog, points): (&mut Real, &mut [Real; 2], Vec<(&str, [Real; 2])>) =
-                match part.body.as_str() {
-                    "boom" => {
-                        let b = &mut raw.boom;
-                        let pts = vec![
-                            ("B", b.B),
-                            ("E", b.E),
-                            ("H", b.H),
-                            ("cog", b.cog),
-                            ("O", [0.0, 0.0]),
-                        ];
-                        (&mut b.mass, &mut b.cog, pts)
-                    }
-                    "bellcrank" => {
-                        let b = &mut raw.bellcrank;
-                        let pts = vec![("D", b.D), ("F", b.F), ("cog", b.cog), ("E", [0.0, 0.0])];
-                        (&mut b.mass, &mut b.cog, pts)
-                    }
-                    _ => {
-                        let b = &mut raw.bucket;
-                        let pts = vec![
-                            ("G", b.G),
-                            ("edge", b.edge),
-                            ("cog", b.cog),
-                            ("H", [0.0, 0.0]),
-                        ];
-                        (&mut b.mass, &mut b.cog, pts)
-                    }
-                };
+            let (mass, cog, points): BodyParts = match part.body.as_str() {
+                "boom" => {
+                    let b = &mut raw.boom;
+                    let pts = vec![
+                        ("B", b.B),
+                        ("E", b.E),
+                        ("H", b.H),
+                        ("cog", b.cog),
+                        ("O", [0.0, 0.0]),
+                    ];
+                    (&mut b.mass, &mut b.cog, pts)
+                }
+                "bellcrank" => {
+                    let b = &mut raw.bellcrank;
+                    let pts = vec![("D", b.D), ("F", b.F), ("cog", b.cog), ("E", [0.0, 0.0])];
+                    (&mut b.mass, &mut b.cog, pts)
+                }
+                _ => {
+                    let b = &mut raw.bucket;
+                    let pts = vec![
+                        ("G", b.G),
+                        ("edge", b.edge),
+                        ("cog", b.cog),
+                        ("H", [0.0, 0.0]),
+                    ];
+                    (&mut b.mass, &mut b.cog, pts)
+                }
+            };
             let at = match (&part.at, part.cog_m) {
                 (_, Some(c)) => c,
                 (Some(name), None) => {
@@ -579,7 +590,7 @@ impl Truth {
                 (None, None) => unreachable!("checked on load"),
             };
             let new_mass = *mass + part.mass_kg;
-            if !(new_mass > 0.0) {
+            if !positive(new_mass) {
                 bail!(
                     "effects.parts: {} mass {} kg + {} kg leaves no positive mass",
                     part.body,
