@@ -965,7 +965,28 @@ pub fn simulate(p: &Params, tr: &Trajectory) -> Result<Run, PileError> {
         })
         .collect();
     // The sample before entering and after leaving close the spans (H = 0 there).
-    let (t_in, t_out) = (tr.t[first.saturating_sub(1)], tr.t[(last + 1).min(n - 1)]);
+    // Entry and exit times: where the edge crosses the surface between the bounding
+    // samples (linear in the gap surface - z), else the bounding sample's time.
+    let cross_t = |a: usize, b: usize| -> Real {
+        let (ga, gb) = (gap(a), gap(b));
+        if tr.x[a] >= 0.0 && tr.x[b] >= 0.0 && ga != gb && (ga > 0.0) != (gb > 0.0) {
+            tr.t[a] + ga / (ga - gb) * (tr.t[b] - tr.t[a])
+        } else if h[a] > 0.0 {
+            tr.t[b]
+        } else {
+            tr.t[a]
+        }
+    };
+    let t_in = if first == 0 {
+        tr.t[0]
+    } else {
+        cross_t(first - 1, first)
+    };
+    let t_out = if last + 1 >= n {
+        tr.t[n - 1]
+    } else {
+        cross_t(last, last + 1)
+    };
     let span = |a: Real, b: Real| {
         if b > a {
             Some(Span {

@@ -28,11 +28,9 @@ use crate::plot::{self, Legend, LineChart, Panel, Series, SeriesStyle};
 /// when the payload check fails its tolerance, 2 for bad parameters or trajectory.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Pile parameters (TOML, the layout of calibrations/pile-default.toml); keys given
-    /// replace the bundled defaults (h_p 3 m, l_p 1.5 m, width 2.7 m, edge 0.03 m,
-    /// mu 0.28, rho 2670 kg/m^3, phi 30 deg, k_c 5.27, k_phi 1515.04 kN/m^2, n 1,
-    /// beta_w 90 deg, delta 0 deg, i 0 deg, 0.25 m/s, tilt 0 -> 1 rad over 4 s, 1 ms).
-    /// Default: the bundled file.
+    /// Pile parameters (TOML, the layout of calibrations/pile-default.toml, units in
+    /// the key names); keys given replace those of the bundled defaults (the thesis's
+    /// table; print them with --show-defaults). Default: the bundled file.
     #[arg(long, value_name = "FILE")]
     pub params: Option<PathBuf>,
     /// Edge path: CSV with a header naming `t`, `x`, `z`, `tilt`, each with its unit
@@ -45,6 +43,9 @@ pub struct Args {
     /// Output folder for the CSV and the figures.
     #[arg(long, value_name = "DIR", default_value = "reports/pile")]
     pub out: PathBuf,
+    /// Print the bundled default parameter file (TOML, with units and sources) and exit.
+    #[arg(long)]
+    pub show_defaults: bool,
     /// Summary on stdout: text (default) or json (SI units; keys carry them).
     #[arg(long, value_enum, default_value_t = Format::Text)]
     pub format: Format,
@@ -59,6 +60,10 @@ struct JsonOut<'a> {
 }
 
 pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
+    if args.show_defaults {
+        print_stdout(pile::DEFAULT_TOML)?;
+        return Ok(ExitCode::SUCCESS);
+    }
     let params = Params::load(args.params.as_deref())?;
     let traj = match &args.trajectory {
         None => Trajectory::default_for(&params),
@@ -275,8 +280,19 @@ fn figures(p: &Params, r: &Run, out: &Path) -> anyhow::Result<Vec<PathBuf>> {
         (p.pile_depth, p.pile_height),
         (xmax + pad, p.pile_height),
     ];
-    let mut series =
-        vec![Series::line("pile surface", surface).with_color(plot::RGBColor(90, 90, 90))];
+    // The swept material: below the surface, above the path, where the edge is in the pile.
+    let inside: Vec<usize> = idx.iter().copied().filter(|&k| r.h[k] > 0.0).collect();
+    let mut swept: Vec<(f64, f64)> = inside.iter().map(|&k| (r.x[k], r.z[k])).collect();
+    swept.extend(inside.iter().rev().map(|&k| (r.x[k], r.surface[k])));
+    let mut series = vec![
+        Series::line(
+            format!("swept material, {:.4} m²", r.summary.area_m2),
+            swept,
+        )
+        .with_style(SeriesStyle::Filled)
+        .with_color(plot::color(8)),
+        Series::line("pile surface", surface).with_color(plot::RGBColor(90, 90, 90)),
+    ];
     let outside: Vec<(f64, f64)> = idx
         .iter()
         .map(|&k| {

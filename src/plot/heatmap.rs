@@ -348,6 +348,38 @@ mod tests {
             svg.contains("href=\"data:image/png;base64,iVBORw0KGgo"),
             "the cells are an embedded PNG"
         );
+        // The embedded raster decodes as a PNG of the size the <image> element gives.
+        let start = svg.find("base64,").unwrap() + 7;
+        let end = start + svg[start..].find('"').unwrap();
+        let bytes = unbase64(&svg[start..end]);
+        let img = png::Decoder::new(bytes.as_slice())
+            .read_info()
+            .unwrap()
+            .info()
+            .clone();
+        let tag = &svg[svg.find("<image").unwrap()..start];
+        let size = format!("width=\"{}\" height=\"{}\"", img.width, img.height);
+        assert!(tag.contains(&size), "{tag}");
+    }
+
+    fn unbase64(s: &str) -> Vec<u8> {
+        let val = |c: u8| match c {
+            b'A'..=b'Z' => c - b'A',
+            b'a'..=b'z' => c - b'a' + 26,
+            b'0'..=b'9' => c - b'0' + 52,
+            b'+' => 62,
+            _ => 63,
+        };
+        let mut out = Vec::new();
+        for chunk in s.as_bytes().chunks(4) {
+            let pad = chunk.iter().filter(|&&c| c == b'=').count();
+            let n = chunk.iter().fold(0u32, |n, &c| {
+                (n << 6) | u32::from(if c == b'=' { 0 } else { val(c) })
+            });
+            let b = [(n >> 16) as u8, (n >> 8) as u8, n as u8];
+            out.extend_from_slice(&b[..3 - pad]);
+        }
+        out
     }
 
     #[test]

@@ -19,6 +19,9 @@ pub enum SeriesStyle {
     LineWithPoints,
     /// A dashed line (reference lines such as 1:1 or a limit).
     Dashed,
+    /// A closed outline filled at 30 % opacity (an area, a band); each run of
+    /// finite points is one polygon.
+    Filled,
 }
 
 /// One named series of (x, y) points.
@@ -290,17 +293,28 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> a
         let c = s.color.unwrap_or_else(|| color(i));
         let line = c.stroke_width(LINE_PX);
         let mut legend_done = s.name.is_empty();
-        let mut label = |anno: &mut plotters::chart::SeriesAnno<'_, DB>, marker: bool| {
+        // Legend symbol: 0 line, 1 marker, 2 filled box.
+        let mut label = |anno: &mut plotters::chart::SeriesAnno<'_, DB>, symbol: u8| {
             if !legend_done {
                 legend_done = true;
                 labelled = true;
-                if marker {
-                    anno.label(s.name.as_str())
-                        .legend(move |(x, y)| Circle::new((x + 10, y), POINT_PX + 1, c.filled()));
-                } else {
-                    anno.label(s.name.as_str()).legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(LINE_PX))
-                    });
+                let name = s.name.as_str();
+                match symbol {
+                    1 => {
+                        anno.label(name).legend(move |(x, y)| {
+                            Circle::new((x + 10, y), POINT_PX + 1, c.filled())
+                        });
+                    }
+                    2 => {
+                        anno.label(name).legend(move |(x, y)| {
+                            Rectangle::new([(x, y - 6), (x + 20, y + 6)], c.mix(0.3).filled())
+                        });
+                    }
+                    _ => {
+                        anno.label(name).legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(LINE_PX))
+                        });
+                    }
                 }
             }
         };
@@ -310,7 +324,18 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> a
                 let anno = chart
                     .draw_series(LineSeries::new(seg.iter().copied(), line))
                     .map_err(drawing)?;
-                label(anno, false);
+                label(anno, 0);
+            }
+        }
+        if s.style == SeriesStyle::Filled {
+            for seg in &segments {
+                let anno = chart
+                    .draw_series(std::iter::once(Polygon::new(
+                        seg.clone(),
+                        c.mix(0.3).filled(),
+                    )))
+                    .map_err(drawing)?;
+                label(anno, 2);
             }
         }
         if s.style == SeriesStyle::Dashed {
@@ -318,7 +343,7 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> a
                 let anno = chart
                     .draw_series(DashedLineSeries::new(seg.iter().copied(), 9, 6, line))
                     .map_err(drawing)?;
-                label(anno, false);
+                label(anno, 0);
             }
         }
         if matches!(s.style, SeriesStyle::Points | SeriesStyle::LineWithPoints) {
@@ -329,7 +354,7 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> a
             let anno = chart
                 .draw_series(pts.map(|&p| Circle::new(p, POINT_PX, c.filled())))
                 .map_err(drawing)?;
-            label(anno, s.style == SeriesStyle::Points);
+            label(anno, u8::from(s.style == SeriesStyle::Points));
         }
         if let Some(err) = &s.error_bars {
             let bars =
@@ -413,6 +438,8 @@ mod tests {
                 vec![(0.0, 1.0), (1.0, f64::NAN), (2.0, 1.0), (3.0, 0.5)],
             )
             .with_style(SeriesStyle::Dashed),
+            Series::line("band", vec![(0.0, 0.0), (1.0, 0.2), (1.0, -0.2)])
+                .with_style(SeriesStyle::Filled),
         ];
         let chart = LineChart::new("Test chart <&> one", "time t [s]", "value y [m]", s)
             .with_size((640, 400));
