@@ -349,6 +349,20 @@ fn lvm_hand_comma_separator_and_segments() {
 }
 
 #[test]
+fn lvm_hand_data_without_segment_header_then_a_segment() {
+    // A name row and data straight after the file header, then a full segment
+    // with other names: the first rows are data, not part of the later header.
+    let text = "LabVIEW Measurement\t\nX_Columns\tOne\n***End_of_Header***\t\n\n\
+                X_Value\ta\n0\t1\n1\t2\n\nChannels\t1\t\nY_Unit_Label\tbar\t\n\
+                ***End_of_Header***\t\t\nX_Value\tb\n0\t5\n";
+    let log = lvm_text(text);
+    assert_eq!(names(&log), ["X_Value", "a", "X_Value 1", "b"]);
+    assert_values(&log.channels[1].values, &[1.0, 2.0], 0.0);
+    assert_eq!(log.channels[3].unit.as_deref(), Some("bar"));
+    assert_values(&log.channels[3].values, &[5.0], 0.0);
+}
+
+#[test]
 fn lvm_hand_one_header_many_blocks() {
     // Multi_Headings No: data blocks after one header (blank-line separated) append.
     let text = "LabVIEW Measurement\t\nMulti_Headings\tNo\nX_Columns\tOne\n***End_of_Header***\t\n\n\

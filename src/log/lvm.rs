@@ -397,20 +397,36 @@ impl<'a> Reader<'a> {
     /// data (data rows start with a number, or with an empty cell for `X_Columns No`).
     fn looks_like_header(&self, line: &str) -> bool {
         let first = self.cells(line).next().unwrap_or("").trim();
-        if first.is_empty() || first == END_OF_HEADER {
-            return first == END_OF_HEADER;
+        if first == END_OF_HEADER {
+            return true;
         }
-        // Data rows start with a digit, a sign or a point (cheap check first).
-        if first.starts_with(|c: char| c.is_ascii_digit() || matches!(c, '-' | '+' | '.'))
-            || self.parse_number(first).is_some()
-        {
+        if !self.is_tag(first) {
             return false;
         }
-        // A tag line followed (within the header) by an End_of_Header line.
-        self.lines[self.pos..]
-            .iter()
-            .take(200)
-            .any(|l| l.starts_with(END_OF_HEADER))
+        // Tag lines only (blank lines aside) up to an End_of_Header line: a name
+        // row or a data row on the way means this is not a header.
+        for l in self.lines[self.pos..].iter().take(200) {
+            if is_end_of_header(l) {
+                return true;
+            }
+            if self.is_blank(l) {
+                continue;
+            }
+            if !self.is_tag(self.cells(l).next().unwrap_or("").trim()) {
+                return false;
+            }
+        }
+        false
+    }
+
+    /// A first cell that can start a header line: not empty (data rows of
+    /// `X_Columns No` start empty), not a number, not the name row's `X_Value`.
+    fn is_tag(&self, first: &str) -> bool {
+        // Data rows start with a digit, a sign or a point (cheap check first).
+        !(first.is_empty()
+            || first == "X_Value"
+            || first.starts_with(|c: char| c.is_ascii_digit() || matches!(c, '-' | '+' | '.'))
+            || self.parse_number(first).is_some())
     }
 
     fn read_segment_header(&mut self) -> Result<SegHeader, LvmError> {
