@@ -15,6 +15,8 @@ pub const NO_RAW_DATA: u32 = 0xFFFF_FFFF;
 pub const SAME_AS_PREVIOUS: u32 = 0;
 pub const FORMAT_CHANGING_SCALER: u32 = 0x0000_1269;
 pub const DIGITAL_LINE_SCALER: u32 = 0x0000_126A;
+/// The digital line scaler's value in NI's format description (files use 0x126A).
+pub const DIGITAL_LINE_SCALER_DOC: u32 = 0x0000_1369;
 
 /// Reading past the end of a byte range: where, how much was needed, where it ends.
 #[derive(Debug)]
@@ -350,13 +352,10 @@ pub fn read_index(b: &mut Bytes, header: u32) -> Result<Result<Index, String>, S
         )));
     }
     let n = b.u64()?;
-    if header == FORMAT_CHANGING_SCALER || header == DIGITAL_LINE_SCALER {
+    let digital = header == DIGITAL_LINE_SCALER || header == DIGITAL_LINE_SCALER_DOC;
+    if header == FORMAT_CHANGING_SCALER || digital {
         let count = b.u32()? as usize;
-        let per = if header == DIGITAL_LINE_SCALER {
-            17
-        } else {
-            20
-        };
+        let per = if digital { 17 } else { 20 };
         if count.saturating_mul(per) > b.remaining() {
             return Err(Short {
                 at: b.pos,
@@ -369,7 +368,7 @@ pub fn read_index(b: &mut Bytes, header: u32) -> Result<Result<Index, String>, S
             let code = b.u32()?;
             let buffer = b.u32()?;
             let offset = b.u32()?;
-            let (byte_offset, bit) = if header == DIGITAL_LINE_SCALER {
+            let (byte_offset, bit) = if digital {
                 let _bitmap = b.u8()?;
                 (offset / 8, Some((offset % 8) as u8))
             } else {
