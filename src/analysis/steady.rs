@@ -44,7 +44,10 @@ pub struct Options {
 impl Default for Options {
     /// 1 s regression windows (21 samples at 20 Hz) and 2 s minimum duration.
     fn default() -> Self {
-        Options { fit_window: 1.0, min_duration: 2.0 }
+        Options {
+            fit_window: 1.0,
+            min_duration: 2.0,
+        }
     }
 }
 
@@ -82,9 +85,17 @@ impl Window {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SteadyError {
     #[error("signal {name} has {len} samples, time has {expected}")]
-    Length { name: String, len: usize, expected: usize },
+    Length {
+        name: String,
+        len: usize,
+        expected: usize,
+    },
     #[error("time goes backwards at sample {index} ({before} s, then {after} s)")]
-    Backwards { index: usize, before: f64, after: f64 },
+    Backwards {
+        index: usize,
+        before: f64,
+        after: f64,
+    },
     #[error("time stamp {index} is blank")]
     BlankTime { index: usize },
     #[error("{what} must be a positive number of seconds, not {value}")]
@@ -161,7 +172,11 @@ pub fn check_time(time: &[f64]) -> Result<(), SteadyError> {
             return Err(SteadyError::BlankTime { index: i });
         }
         if i > 0 && *t < time[i - 1] {
-            return Err(SteadyError::Backwards { index: i, before: time[i - 1], after: *t });
+            return Err(SteadyError::Backwards {
+                index: i,
+                before: time[i - 1],
+                after: *t,
+            });
         }
     }
     Ok(())
@@ -169,7 +184,10 @@ pub fn check_time(time: &[f64]) -> Result<(), SteadyError> {
 
 /// The steady-state windows of a log (see the module docs for the method).
 pub fn find(time: &[f64], signals: &[Signal<'_>], opts: &Options) -> Result<Found, SteadyError> {
-    for (what, value) in [("the fit window", opts.fit_window), ("the minimum duration", opts.min_duration)] {
+    for (what, value) in [
+        ("the fit window", opts.fit_window),
+        ("the minimum duration", opts.min_duration),
+    ] {
         if !(value.is_finite() && value > 0.0) {
             return Err(SteadyError::Option { what, value });
         }
@@ -178,10 +196,17 @@ pub fn find(time: &[f64], signals: &[Signal<'_>], opts: &Options) -> Result<Foun
     let n = time.len();
     for s in signals {
         if s.values.len() != n {
-            return Err(SteadyError::Length { name: s.name.to_string(), len: s.values.len(), expected: n });
+            return Err(SteadyError::Length {
+                name: s.name.to_string(),
+                len: s.values.len(),
+                expected: n,
+            });
         }
         if !(s.max_rate.is_finite() && s.max_rate > 0.0) {
-            return Err(SteadyError::Rate { name: s.name.to_string(), value: s.max_rate });
+            return Err(SteadyError::Rate {
+                name: s.name.to_string(),
+                value: s.max_rate,
+            });
         }
     }
     let mut still = vec![true; n];
@@ -196,7 +221,11 @@ pub fn find(time: &[f64], signals: &[Signal<'_>], opts: &Options) -> Result<Foun
                 still[k] = false;
             }
         }
-        moving_fraction.push(if n == 0 { 0.0 } else { moving as f64 / n as f64 });
+        moving_fraction.push(if n == 0 {
+            0.0
+        } else {
+            moving as f64 / n as f64
+        });
     }
     let cores = runs(&still);
     let mut refined: Vec<Window> = Vec::with_capacity(cores.len());
@@ -208,8 +237,16 @@ pub fn find(time: &[f64], signals: &[Signal<'_>], opts: &Options) -> Result<Foun
         }
     }
     let longest = refined.iter().map(|w| w.duration(time)).fold(0.0, f64::max);
-    let windows = refined.into_iter().filter(|w| w.duration(time) >= opts.min_duration).collect();
-    Ok(Found { windows, still, longest, moving_fraction })
+    let windows = refined
+        .into_iter()
+        .filter(|w| w.duration(time) >= opts.min_duration)
+        .collect();
+    Ok(Found {
+        windows,
+        still,
+        longest,
+        moving_fraction,
+    })
 }
 
 /// Runs of `true`.
@@ -227,7 +264,10 @@ fn runs(mask: &[bool]) -> Vec<Window> {
         }
     }
     if let Some(s) = start {
-        out.push(Window { start: s, end: mask.len() });
+        out.push(Window {
+            start: s,
+            end: mask.len(),
+        });
     }
     out
 }
@@ -307,14 +347,30 @@ pub fn stats(values: &[f64]) -> Stats {
     let finite = || values.iter().copied().filter(|v| v.is_finite());
     let n = finite().count();
     if n == 0 {
-        return Stats { n, mean: f64::NAN, std: f64::NAN, min: f64::NAN, max: f64::NAN };
+        return Stats {
+            n,
+            mean: f64::NAN,
+            std: f64::NAN,
+            min: f64::NAN,
+            max: f64::NAN,
+        };
     }
     let mean = finite().sum::<f64>() / n as f64;
     let ss: f64 = finite().map(|v| (v - mean) * (v - mean)).sum();
-    let std = if n > 1 { (ss / (n - 1) as f64).sqrt() } else { 0.0 };
+    let std = if n > 1 {
+        (ss / (n - 1) as f64).sqrt()
+    } else {
+        0.0
+    };
     let min = finite().fold(f64::INFINITY, f64::min);
     let max = finite().fold(f64::NEG_INFINITY, f64::max);
-    Stats { n, mean, std, min, max }
+    Stats {
+        n,
+        mean,
+        std,
+        min,
+        max,
+    }
 }
 
 #[cfg(test)]
@@ -341,7 +397,9 @@ mod tests {
     fn slopes_use_the_real_time_stamps() {
         // Jittered time stamps, x = 2 t: the slope stays 2 because it is fitted
         // against t, not against the sample index.
-        let t: Vec<f64> = (0..60).map(|i| i as f64 * 0.05 + if i % 3 == 0 { 0.01 } else { -0.004 }).collect();
+        let t: Vec<f64> = (0..60)
+            .map(|i| i as f64 * 0.05 + if i % 3 == 0 { 0.01 } else { -0.004 })
+            .collect();
         let x: Vec<f64> = t.iter().map(|t| 2.0 * t).collect();
         for s in slopes(&t, &x, 0.5) {
             assert!((s - 2.0).abs() < 1e-9, "{s}");
@@ -372,9 +430,19 @@ mod tests {
                 _ => 1.0 + 0.01 * (i - 129) as f64,
             })
             .collect();
-        let sig = [Signal { name: "x", values: &x, max_rate: 0.01 }];
+        let sig = [Signal {
+            name: "x",
+            values: &x,
+            max_rate: 0.01,
+        }];
         let f = find(&t, &sig, &Options::default()).unwrap();
-        assert_eq!(f.windows, vec![Window { start: 50, end: 130 }]);
+        assert_eq!(
+            f.windows,
+            vec![Window {
+                start: 50,
+                end: 130
+            }]
+        );
         assert_eq!(f.windows[0].samples(), 80);
         assert!((f.windows[0].duration(&t) - 79.0 * 0.05).abs() < 1e-12);
     }
@@ -390,12 +458,27 @@ mod tests {
                 _ => 4.0 + 0.1 * (i - 59) as f64,
             })
             .collect();
-        let sig = [Signal { name: "x", values: &x, max_rate: 0.01 }];
-        let opts = Options { fit_window: 0.5, min_duration: 2.0 };
+        let sig = [Signal {
+            name: "x",
+            values: &x,
+            max_rate: 0.01,
+        }];
+        let opts = Options {
+            fit_window: 0.5,
+            min_duration: 2.0,
+        };
         let f = find(&t, &sig, &opts).unwrap();
         assert!(f.windows.is_empty());
         assert!((f.longest - 0.95).abs() < 1e-9, "{}", f.longest);
-        let f = find(&t, &sig, &Options { min_duration: 0.5, ..opts }).unwrap();
+        let f = find(
+            &t,
+            &sig,
+            &Options {
+                min_duration: 0.5,
+                ..opts
+            },
+        )
+        .unwrap();
         assert_eq!(f.windows, vec![Window { start: 40, end: 60 }]);
     }
 
@@ -405,8 +488,16 @@ mod tests {
         let still: Vec<f64> = vec![0.0; 120];
         let moving: Vec<f64> = t.iter().map(|t| 5.0 * t).collect();
         let sig = [
-            Signal { name: "a", values: &still, max_rate: 1.0 },
-            Signal { name: "b", values: &moving, max_rate: 1.0 },
+            Signal {
+                name: "a",
+                values: &still,
+                max_rate: 1.0,
+            },
+            Signal {
+                name: "b",
+                values: &moving,
+                max_rate: 1.0,
+            },
         ];
         let f = find(&t, &sig, &Options::default()).unwrap();
         assert!(f.windows.is_empty());
@@ -417,11 +508,22 @@ mod tests {
     fn bad_input_is_an_error_naming_it() {
         let t = vec![0.0, 0.1, 0.05];
         let x = vec![0.0; 3];
-        let sig = [Signal { name: "x", values: &x, max_rate: 1.0 }];
+        let sig = [Signal {
+            name: "x",
+            values: &x,
+            max_rate: 1.0,
+        }];
         let e = find(&t, &sig, &Options::default()).unwrap_err();
-        assert_eq!(e.to_string(), "time goes backwards at sample 2 (0.1 s, then 0.05 s)");
+        assert_eq!(
+            e.to_string(),
+            "time goes backwards at sample 2 (0.1 s, then 0.05 s)"
+        );
         let short = vec![0.0; 2];
-        let sig = [Signal { name: "x", values: &short, max_rate: 1.0 }];
+        let sig = [Signal {
+            name: "x",
+            values: &short,
+            max_rate: 1.0,
+        }];
         let e = find(&[0.0, 0.1, 0.2], &sig, &Options::default()).unwrap_err();
         assert_eq!(e.to_string(), "signal x has 2 samples, time has 3");
     }

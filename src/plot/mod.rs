@@ -28,6 +28,7 @@ pub mod heatmap;
 pub mod line;
 pub mod payload;
 pub mod scale;
+pub mod validate;
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;

@@ -1,0 +1,167 @@
+//! The validation figure (`loadercal validate`): the tested cylinder's force over the
+//! swept extension, with the analytical and numerical model curves at the held
+//! extension, the continuous measured trace and the steady-state windows as points
+//! with spread bars (mean +- 1 std); below it, measured - model per window.
+//!
+//! Input in SI (m, N); the figure shows extensions in m and forces in kN.
+
+use std::path::{Path, PathBuf};
+
+use plotters::style::RGBColor;
+
+use super::{Legend, LineChart, Panel, Series, SeriesStyle, color, render};
+
+/// One steady-state window as plotted.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WindowPoint {
+    /// Mean swept extension (m).
+    pub x: f64,
+    /// Mean measured force (N) and its standard deviation (N).
+    pub measured: f64,
+    pub spread: f64,
+    /// measured - model (N); NaN where the model gave none.
+    pub diff_analytical: f64,
+    pub diff_numerical: f64,
+    /// Counted in the statistics (else drawn in grey).
+    pub in_statistics: bool,
+}
+
+/// Everything the figure shows.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ValidationFigure {
+    pub title: String,
+    /// E.g. `lift extension L1ex [m]`.
+    pub x_label: String,
+    /// E.g. `lift force per cylinder`; ` [kN]` is appended.
+    pub force_label: String,
+    /// Every sample: (swept extension m, measured force N).
+    pub trace: Vec<(f64, f64)>,
+    /// Model curves at the held extension: (swept extension m, force N), NaN = unreachable.
+    pub analytical: Vec<(f64, f64)>,
+    pub numerical: Vec<(f64, f64)>,
+    pub windows: Vec<WindowPoint>,
+}
+
+const TRACE: RGBColor = RGBColor(190, 190, 190);
+const EXCLUDED: RGBColor = RGBColor(150, 150, 150);
+const MEASURED: RGBColor = RGBColor(0, 0, 0);
+
+fn kn(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    points.iter().map(|(x, y)| (*x, y / 1e3)).collect()
+}
+
+impl ValidationFigure {
+    /// The chart: force panel over the difference panel.
+    pub fn chart(&self) -> LineChart {
+        let inside: Vec<&WindowPoint> = self.windows.iter().filter(|w| w.in_statistics).collect();
+        let outside: Vec<&WindowPoint> = self.windows.iter().filter(|w| !w.in_statistics).collect();
+        let mut main = vec![
+            Series::line("measured, continuous", kn(&self.trace)).with_color(TRACE),
+            Series::line("analytical model (no minor masses)", kn(&self.analytical))
+                .with_color(color(0)),
+            Series::line("numerical model (with minor masses)", kn(&self.numerical))
+                .with_color(color(1)),
+            Series::points(
+                "steady-state windows (mean +- 1 std)",
+                inside.iter().map(|w| (w.x, w.measured / 1e3)).collect(),
+            )
+            .with_error_bars(inside.iter().map(|w| w.spread / 1e3).collect())
+            .with_color(MEASURED),
+        ];
+        if !outside.is_empty() {
+            main.push(
+                Series::points(
+                    "windows below --min-l1ex (not in the statistics)",
+                    outside.iter().map(|w| (w.x, w.measured / 1e3)).collect(),
+                )
+                .with_error_bars(outside.iter().map(|w| w.spread / 1e3).collect())
+                .with_color(EXCLUDED),
+            );
+        }
+        let mut main = Panel::new(
+            self.x_label.clone(),
+            format!("{} [kN]", self.force_label),
+            main,
+        );
+        main.legend = Legend::LowerRight;
+        let x_range = main.x_extent();
+        let diff = vec![
+            Series::line("", vec![(x_range.0, 0.0), (x_range.1, 0.0)])
+                .with_style(SeriesStyle::Dashed)
+                .with_color(EXCLUDED),
+            Series::points(
+                "measured - analytical",
+                inside
+                    .iter()
+                    .map(|w| (w.x, w.diff_analytical / 1e3))
+                    .collect(),
+            )
+            .with_error_bars(inside.iter().map(|w| w.spread / 1e3).collect())
+            .with_color(color(0)),
+            Series::points(
+                "measured - numerical",
+                inside
+                    .iter()
+                    .map(|w| (w.x, w.diff_numerical / 1e3))
+                    .collect(),
+            )
+            .with_error_bars(inside.iter().map(|w| w.spread / 1e3).collect())
+            .with_color(color(1)),
+        ];
+        let mut diff = Panel::new(self.x_label.clone(), "difference [kN]", diff);
+        diff.legend = Legend::UpperLeft;
+        LineChart::with_differences(self.title.clone(), main, diff)
+    }
+
+    /// Writes `<stem>.png` and `<stem>.svg`; returns the paths.
+    pub fn render(&self, stem: &Path) -> anyhow::Result<Vec<PathBuf>> {
+        render(&self.chart(), stem)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_chart_carries_both_models_the_windows_and_the_differences_in_kn() {
+        let fig = ValidationFigure {
+            title: "t".into(),
+            x_label: "lift extension L1ex [m]".into(),
+            force_label: "lift force per cylinder".into(),
+            trace: vec![(0.0, 1000.0), (0.1, 2000.0)],
+            analytical: vec![(0.0, 1500.0), (0.8, f64::NAN)],
+            numerical: vec![(0.0, 1600.0)],
+            windows: vec![
+                WindowPoint {
+                    x: 0.02,
+                    measured: 900.0,
+                    spread: 10.0,
+                    diff_analytical: -600.0,
+                    diff_numerical: -700.0,
+                    in_statistics: false,
+                },
+                WindowPoint {
+                    x: 0.3,
+                    measured: 3000.0,
+                    spread: 20.0,
+                    diff_analytical: 100.0,
+                    diff_numerical: -50.0,
+                    in_statistics: true,
+                },
+            ],
+        };
+        let c = fig.chart();
+        assert_eq!(c.panels.len(), 2);
+        assert_eq!(
+            c.panels[0].series.len(),
+            5,
+            "trace, two models, windows in and out"
+        );
+        assert_eq!(c.panels[0].series[3].points, vec![(0.3, 3.0)]);
+        assert_eq!(c.panels[1].series[1].points, vec![(0.3, 0.1)]);
+        assert_eq!(c.panels[1].series[2].points, vec![(0.3, -0.05)]);
+        let (png, svg) = crate::plot::render_bytes(&c).unwrap();
+        assert!(!png.is_empty() && svg.contains("difference [kN]"));
+    }
+}
