@@ -1,11 +1,16 @@
 //! The one integration-test binary; each module below is one area.
 
 mod cli;
+mod fit_masses;
+mod fit_sensors;
 mod ingest;
 mod labview;
 mod numerical;
+mod payload;
 mod pile;
 mod properties;
+mod scale_test;
 mod synth;
 mod util;
+mod validate;
 mod vectors;

@@ -293,14 +293,22 @@ pub fn build(
     let weights: Vec<Real> = rows
         .iter()
         .map(|&(i, lift)| {
-            let s = if lift { samples[i].sigma.0 } else { samples[i].sigma.1 };
+            let s = if lift {
+                samples[i].sigma.0
+            } else {
+                samples[i].sigma.1
+            };
             1.0 / s.max(1e-9)
         })
         .collect();
     let residual0 = DVector::from_iterator(
         rows.len(),
         rows.iter().zip(&weights).map(|(&(i, lift), w)| {
-            let meas = if lift { samples[i].lift_total.unwrap() } else { samples[i].tilt.unwrap() };
+            let meas = if lift {
+                samples[i].lift_total.unwrap()
+            } else {
+                samples[i].tilt.unwrap()
+            };
             (meas - pick(&f0, (i, lift))) * w
         }),
     );
@@ -750,7 +758,11 @@ pub fn window_samples(
     rules: &WindowRules,
 ) -> Result<Vec<WindowSample>, crate::analysis::steady::SteadyError> {
     use crate::analysis::steady::{self, Signal};
-    let sig = |name, values, max_rate| Signal { name, values, max_rate };
+    let sig = |name, values, max_rate| Signal {
+        name,
+        values,
+        max_rate,
+    };
     let signals = [
         sig("l1ex", a.l1ex, rules.max_extension_rate),
         sig("l2ex", a.l2ex, rules.max_extension_rate),
@@ -764,10 +776,22 @@ pub fn window_samples(
     let mut out = Vec::new();
     for w in &found.windows {
         let r = w.range();
-        let lift: Vec<Real> =
-            r.clone().map(|i| m.lift.force_from_pressures(a.p_lift_piston[i], a.p_lift_rod[i]) * lc).collect();
-        let tilt: Vec<Real> =
-            r.clone().map(|i| m.tilt.force_from_pressures(a.p_tilt_piston[i], a.p_tilt_rod[i]) * tc).collect();
+        let lift: Vec<Real> = r
+            .clone()
+            .map(|i| {
+                m.lift
+                    .force_from_pressures(a.p_lift_piston[i], a.p_lift_rod[i])
+                    * lc
+            })
+            .collect();
+        let tilt: Vec<Real> = r
+            .clone()
+            .map(|i| {
+                m.tilt
+                    .force_from_pressures(a.p_tilt_piston[i], a.p_tilt_rod[i])
+                    * tc
+            })
+            .collect();
         let (sl, st) = (steady::stats(&lift), steady::stats(&tilt));
         let (s1, s2) = (steady::stats(&a.l1ex[r.clone()]), steady::stats(&a.l2ex[r]));
         if sl.n == 0 || st.n == 0 || s1.n == 0 || s2.n == 0 {

@@ -86,10 +86,22 @@ impl PoseOut {
         let mut s = String::new();
         s += &format!("lift extension L1ex          {:>10.4} m\n", self.l1ex_m);
         s += &format!("tilt extension L2ex          {:>10.4} m\n", self.l2ex_m);
-        s += &format!("boom angle theta_boom        {:>10.3} deg\n", self.theta_boom_deg);
-        s += &format!("bucket angle theta_bkt       {:>10.3} deg (0 = flat, + = curl)\n", self.theta_bkt_deg);
-        s += &format!("bellcrank angle to the boom  {:>10.3} deg\n", self.bellcrank_rel_deg);
-        s += &format!("bucket angle to the boom     {:>10.3} deg\n", self.bucket_rel_deg);
+        s += &format!(
+            "boom angle theta_boom        {:>10.3} deg\n",
+            self.theta_boom_deg
+        );
+        s += &format!(
+            "bucket angle theta_bkt       {:>10.3} deg (0 = flat, + = curl)\n",
+            self.theta_bkt_deg
+        );
+        s += &format!(
+            "bellcrank angle to the boom  {:>10.3} deg\n",
+            self.bellcrank_rel_deg
+        );
+        s += &format!(
+            "bucket angle to the boom     {:>10.3} deg\n",
+            self.bucket_rel_deg
+        );
         s += "point        x [m]      z [m]\n";
         for name in crate::model::kinematics::POINT_NAMES {
             let p = self.points[name];
@@ -106,7 +118,9 @@ pub fn reactions_out(r: &Reactions) -> BTreeMap<&'static str, [f64; 2]> {
 
 /// The reactions as a text table.
 pub fn reactions_text(r: &Reactions) -> String {
-    let mut s = String::from("pin  (chassis-side body on bucket-side body)   Fx [N]        Fz [N]       |F| [N]\n");
+    let mut s = String::from(
+        "pin  (chassis-side body on bucket-side body)   Fx [N]        Fz [N]       |F| [N]\n",
+    );
     let what = [
         "chassis -> boom",
         "chassis -> lift cylinders",
@@ -119,7 +133,12 @@ pub fn reactions_text(r: &Reactions) -> String {
         "boom -> bucket",
     ];
     for ((name, v), w) in r.named().iter().zip(what) {
-        s += &format!("{name:<4} {w:<40} {:>12.1} {:>12.1} {:>12.1}\n", v.x, v.y, v.norm());
+        s += &format!(
+            "{name:<4} {w:<40} {:>12.1} {:>12.1} {:>12.1}\n",
+            v.x,
+            v.y,
+            v.norm()
+        );
     }
     s
 }
@@ -140,7 +159,14 @@ pub struct ForcesOut {
 }
 
 impl ForcesOut {
-    pub fn new(m: &Machine, kind: ModelKind, opts: Options, pose: &Pose, f: &Forces, ext: Vec2) -> ForcesOut {
+    pub fn new(
+        m: &Machine,
+        kind: ModelKind,
+        opts: Options,
+        pose: &Pose,
+        f: &Forces,
+        ext: Vec2,
+    ) -> ForcesOut {
         let mut pressures_bar = BTreeMap::new();
         pressures_bar.insert("lift_piston", f.lift_holding_pressure(m) / 1e5);
         pressures_bar.insert("tilt_piston", f.tilt_holding_pressure(m) / 1e5);
@@ -177,7 +203,15 @@ pub struct EstimateOut {
 }
 
 impl EstimateOut {
-    pub fn new(m: &Machine, kind: ModelKind, opts: Options, pose: &Pose, lift_total: f64, tilt: f64, e: &Estimate) -> EstimateOut {
+    pub fn new(
+        m: &Machine,
+        kind: ModelKind,
+        opts: Options,
+        pose: &Pose,
+        lift_total: f64,
+        tilt: f64,
+        e: &Estimate,
+    ) -> EstimateOut {
         EstimateOut {
             model: kind,
             minor_masses: opts.minor_masses,
@@ -196,3 +230,96 @@ impl EstimateOut {
 
 /// |obs| below which an estimate is flagged as ill-conditioned.
 pub const OBS_WARN: f64 = 0.05;
+
+/// How a log is read: channel map, calibration, sheet. Shared by every command
+/// that reads field logs.
+#[derive(Debug, Clone, clap::Args)]
+pub struct LogArgs {
+    /// Channel map (TOML). Default: `<log stem>.map.toml`, then `channels.toml`
+    /// beside the log, then header names matching role names.
+    #[arg(long, value_name = "MAP")]
+    pub map: Option<std::path::PathBuf>,
+    /// Sensor calibration (from `loadercal fit-sensors`). Default: `calibration.toml`
+    /// beside the log, when the log holds sensor outputs (V, mA).
+    #[arg(long, value_name = "FILE")]
+    pub calibration: Option<std::path::PathBuf>,
+    /// Only this sheet (spreadsheets) or group (TDMS). Default: every one.
+    #[arg(long, value_name = "NAME")]
+    pub sheet: Option<String>,
+    /// Keep sensor outputs outside the calibrated range (extrapolate) instead of
+    /// treating them as blanks.
+    #[arg(long)]
+    pub allow_extrapolation: bool,
+}
+
+impl LogArgs {
+    /// Reads `log` through the map and calibration; notes go to stderr unless quiet.
+    pub fn load(
+        &self,
+        log: &std::path::Path,
+        m: &Machine,
+        g: &Global,
+    ) -> anyhow::Result<crate::calibrate::Calibrated> {
+        let opts = crate::calibrate::ApplyOptions {
+            allow_extrapolation: self.allow_extrapolation,
+            read: crate::log::ReadOptions {
+                sheet: self.sheet.clone(),
+                ..Default::default()
+            },
+        };
+        let (cal, notes) = crate::calibrate::load_calibrated(
+            log,
+            self.map.as_deref(),
+            self.calibration.as_deref(),
+            m,
+            &opts,
+        )?;
+        if !g.quiet {
+            for n in notes {
+                eprintln!("loadercal: {n}");
+            }
+        }
+        Ok(cal)
+    }
+}
+
+/// What counts as a steady-state (still) window. Shared by validate, fit-masses,
+/// scale-test and payload.
+#[derive(Debug, Clone, clap::Args)]
+pub struct SteadyArgs {
+    /// Largest extension rate, in m/s, that counts as still (both extensions).
+    #[arg(long, value_name = "M/S", default_value_t = 0.005)]
+    pub max_extension_rate: f64,
+    /// Largest pressure rate, in bar/s, that counts as still (all four pressures).
+    #[arg(long, value_name = "BAR/S", default_value_t = 5.0)]
+    pub max_pressure_rate: f64,
+    /// Length, in s, of the sliding window over which each rate is fitted as a
+    /// least-squares slope (1 s = 21 samples at 20 Hz).
+    #[arg(long, value_name = "S", default_value_t = 1.0)]
+    pub fit_window: f64,
+    /// Shortest still period, in s (last minus first time stamp), that counts as a window.
+    #[arg(long, value_name = "S", default_value_t = 2.0)]
+    pub min_duration: f64,
+    /// Windows whose mean L1ex is below this, in m, are listed but left out (the
+    /// bucket may rest on the ground).
+    #[arg(
+        long,
+        value_name = "M",
+        default_value_t = 0.05,
+        allow_negative_numbers = true
+    )]
+    pub min_l1ex: f64,
+}
+
+impl SteadyArgs {
+    pub fn steady(&self) -> crate::analysis::steady::Options {
+        crate::analysis::steady::Options {
+            fit_window: self.fit_window,
+            min_duration: self.min_duration,
+        }
+    }
+    /// Pressure rate limit in Pa/s.
+    pub fn max_pressure_rate_pa(&self) -> f64 {
+        self.max_pressure_rate * 1e5
+    }
+}
