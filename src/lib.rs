@@ -10,8 +10,8 @@
 //! and is the only place that touches both files and models.
 
 pub mod analysis;
-pub mod cli;
 pub mod calibrate;
+pub mod cli;
 pub mod cmd;
 pub mod log;
 pub mod machine;

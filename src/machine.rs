@@ -228,7 +228,8 @@ pub struct Machine {
 impl Machine {
     /// The bundled reference machine.
     pub fn reference() -> Machine {
-        Machine::from_toml_str(REFERENCE_TOML, REFERENCE_PATH).expect("the bundled reference machine is valid")
+        Machine::from_toml_str(REFERENCE_TOML, REFERENCE_PATH)
+            .expect("the bundled reference machine is valid")
     }
 
     /// Reads and validates a machine file.
@@ -267,14 +268,26 @@ impl Machine {
             expected: expected.to_string(),
         };
         if raw.schema != 1 {
-            return Err(bad("schema", raw.schema.to_string(), "expected 1 (the only schema this version reads)"));
+            return Err(bad(
+                "schema",
+                raw.schema.to_string(),
+                "expected 1 (the only schema this version reads)",
+            ));
         }
         if !(raw.gravity.is_finite() && raw.gravity > 0.0) {
-            return Err(bad("gravity", raw.gravity.to_string(), "expected a positive acceleration in m/s^2"));
+            return Err(bad(
+                "gravity",
+                raw.gravity.to_string(),
+                "expected a positive acceleration in m/s^2",
+            ));
         }
         let pitch_deg = raw.pitch_deg.unwrap_or(0.0);
         if !(pitch_deg.is_finite() && pitch_deg.abs() < 45.0) {
-            return Err(bad("pitch_deg", pitch_deg.to_string(), "expected a chassis pitch within +-45 deg"));
+            return Err(bad(
+                "pitch_deg",
+                pitch_deg.to_string(),
+                "expected a chassis pitch within +-45 deg",
+            ));
         }
         let points: [(&str, [Real; 2]); 13] = [
             ("chassis.O", raw.chassis.O),
@@ -293,7 +306,11 @@ impl Machine {
         ];
         for (key, p) in points {
             if !(p[0].is_finite() && p[1].is_finite()) {
-                return Err(bad(key, format!("{p:?}"), "expected two finite coordinates in m"));
+                return Err(bad(
+                    key,
+                    format!("{p:?}"),
+                    "expected two finite coordinates in m",
+                ));
             }
         }
         let positive = [
@@ -309,7 +326,11 @@ impl Machine {
             }
         }
         if !(raw.link.mass.is_finite() && raw.link.mass >= 0.0) {
-            return Err(bad("link.mass", raw.link.mass.to_string(), "expected a mass >= 0 kg"));
+            return Err(bad(
+                "link.mass",
+                raw.link.mass.to_string(),
+                "expected a mass >= 0 kg",
+            ));
         }
         if !(0.0..=1.0).contains(&raw.link.cog_fraction) {
             return Err(bad(
@@ -321,13 +342,25 @@ impl Machine {
         let lift = cylinder(&raw.lift_cylinder, "lift_cylinder", &bad)?;
         let tilt = cylinder(&raw.tilt_cylinder, "tilt_cylinder", &bad)?;
         if norm(raw.boom.H) == 0.0 {
-            return Err(bad("boom.H", format!("{:?}", raw.boom.H), "expected H away from O"));
+            return Err(bad(
+                "boom.H",
+                format!("{:?}", raw.boom.H),
+                "expected H away from O",
+            ));
         }
         if norm(raw.bellcrank.D) == 0.0 {
-            return Err(bad("bellcrank.D", format!("{:?}", raw.bellcrank.D), "expected D away from E"));
+            return Err(bad(
+                "bellcrank.D",
+                format!("{:?}", raw.bellcrank.D),
+                "expected D away from E",
+            ));
         }
         if norm(raw.bucket.G) == 0.0 {
-            return Err(bad("bucket.G", format!("{:?}", raw.bucket.G), "expected G away from H"));
+            return Err(bad(
+                "bucket.G",
+                format!("{:?}", raw.bucket.G),
+                "expected G away from H",
+            ));
         }
         let stops = &raw.stops;
         if !(stops.bucket_dump_deg.is_finite()
@@ -414,7 +447,11 @@ fn cylinder(
 ) -> Result<Cylinder, MachineError> {
     let key = |k: &str| format!("{table}.{k}");
     if raw.count == 0 {
-        return Err(bad(&key("count"), "0".into(), "expected at least one cylinder"));
+        return Err(bad(
+            &key("count"),
+            "0".into(),
+            "expected at least one cylinder",
+        ));
     }
     for (k, v) in [
         ("closed_length", raw.closed_length),
@@ -423,14 +460,21 @@ fn cylinder(
         ("rod", raw.rod),
     ] {
         if !(v.is_finite() && v > 0.0) {
-            return Err(bad(&key(k), v.to_string(), "expected a positive length in m"));
+            return Err(bad(
+                &key(k),
+                v.to_string(),
+                "expected a positive length in m",
+            ));
         }
     }
     if raw.rod >= raw.bore {
         return Err(bad(
             &key("rod"),
             raw.rod.to_string(),
-            &format!("expected a rod diameter smaller than the bore {} m", raw.bore),
+            &format!(
+                "expected a rod diameter smaller than the bore {} m",
+                raw.bore
+            ),
         ));
     }
     for (k, v) in [
@@ -471,28 +515,39 @@ mod tests {
     #[test]
     fn unknown_key_is_named() {
         let text = REFERENCE_TOML.replace("[bellcrank]", "[bellcrank]\nbellcrank_pivto = 1.0");
-        let err = Machine::from_toml_str(&text, "m.toml").unwrap_err().to_string();
-        assert!(err.contains("m.toml") && err.contains("bellcrank_pivto"), "{err}");
+        let err = Machine::from_toml_str(&text, "m.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("m.toml") && err.contains("bellcrank_pivto"),
+            "{err}"
+        );
     }
 
     #[test]
     fn negative_mass_names_key_and_value() {
         let text = REFERENCE_TOML.replace("mass = 1420.0", "mass = -5.0");
-        let err = Machine::from_toml_str(&text, "m.toml").unwrap_err().to_string();
+        let err = Machine::from_toml_str(&text, "m.toml")
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("boom.mass") && err.contains("-5"), "{err}");
     }
 
     #[test]
     fn stops_out_of_order_are_refused() {
         let text = REFERENCE_TOML.replace("bucket_dump_deg = -84.64", "bucket_dump_deg = 80.0");
-        let err = Machine::from_toml_str(&text, "m.toml").unwrap_err().to_string();
+        let err = Machine::from_toml_str(&text, "m.toml")
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("stops"), "{err}");
     }
 
     #[test]
     fn a_link_that_never_closes_is_refused() {
         let text = REFERENCE_TOML.replace("length = 1.3868", "length = 9.0");
-        let err = Machine::from_toml_str(&text, "m.toml").unwrap_err().to_string();
+        let err = Machine::from_toml_str(&text, "m.toml")
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("link.length") && err.contains('9'), "{err}");
     }
 }

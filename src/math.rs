@@ -97,7 +97,10 @@ mod tests {
     fn wrap_keeps_pi_and_maps_minus_pi_to_pi() {
         assert_relative_eq!(wrap(std::f64::consts::PI), std::f64::consts::PI);
         assert_relative_eq!(wrap(-std::f64::consts::PI), std::f64::consts::PI);
-        assert_relative_eq!(wrap(3.0 * std::f64::consts::PI / 2.0), -std::f64::consts::FRAC_PI_2);
+        assert_relative_eq!(
+            wrap(3.0 * std::f64::consts::PI / 2.0),
+            -std::f64::consts::FRAC_PI_2
+        );
     }
 
     #[test]

@@ -147,7 +147,9 @@ impl fmt::Display for Unit {
 
 /// A unit label loadercal does not convert.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("unknown unit \"{0}\" (expected one of V, mV, mA, bar, mbar, psi, MPa, kPa, Pa, deg, rad, m, mm, s, ms, lb, kg, N, kN)")]
+#[error(
+    "unknown unit \"{0}\" (expected one of V, mV, mA, bar, mbar, psi, MPa, kPa, Pa, deg, rad, m, mm, s, ms, lb, kg, N, kN)"
+)]
 pub struct UnknownUnit(pub String);
 
 impl FromStr for Unit {

@@ -51,7 +51,13 @@ fn total_weight(m: &Machine, minor: bool) -> f64 {
 
 /// Checks every identity at (u1, u2) in stroke fractions; poses that do not
 /// assemble are skipped (the machine need not assemble everywhere).
-fn check_identities(m: &Machine, u1: f64, u2: f64, ext: Vec2, minor: bool) -> Result<(), TestCaseError> {
+fn check_identities(
+    m: &Machine,
+    u1: f64,
+    u2: f64,
+    ext: Vec2,
+    minor: bool,
+) -> Result<(), TestCaseError> {
     let (l1, l2) = (u1 * m.lift.stroke, u2 * m.tilt.stroke);
     let Ok(pose) = kinematics::forward(m, l1, l2) else {
         return Ok(());
@@ -61,22 +67,36 @@ fn check_identities(m: &Machine, u1: f64, u2: f64, ext: Vec2, minor: bool) -> Re
     prop_assert!((ex.l1ex - l1).abs() < 1e-9, "l1ex {} vs {}", ex.l1ex, l1);
     prop_assert!((ex.l2ex - l2).abs() < 1e-9, "l2ex {} vs {}", ex.l2ex, l2);
 
-    let opts = Options { minor_masses: minor };
+    let opts = Options {
+        minor_masses: minor,
+    };
     let f = statics::forces(m, &pose, ext, opts);
     let r = &f.reactions;
     // The chassis carries the implement: O_z + A_z + C_z = weight - F_z.
     let vertical = r.o.y + r.a.y + r.c.y;
     let want = total_weight(m, minor) - ext.y;
-    prop_assert!((vertical - want).abs() < 1e-6 * want.abs().max(1.0), "vertical {vertical} vs {want}");
+    prop_assert!(
+        (vertical - want).abs() < 1e-6 * want.abs().max(1.0),
+        "vertical {vertical} vs {want}"
+    );
     // Horizontal: O_x + A_x + C_x = -F_x.
     prop_assert!((r.o.x + r.a.x + r.c.x + ext.x).abs() < 1e-6 * (1.0 + ext.x.abs()));
 
     // The inverse problem gives the external load back (away from the singular curve).
     let e = statics::estimate(m, &pose, f.lift_total, f.tilt, opts);
     if e.obs.abs() > 0.01 {
-        prop_assert!((e.force - ext).norm() < 1e-6, "estimate {:?} vs {:?} (obs {})", e.force, ext, e.obs);
+        prop_assert!(
+            (e.force - ext).norm() < 1e-6,
+            "estimate {:?} vs {:?} (obs {})",
+            e.force,
+            ext,
+            e.obs
+        );
         for ((name, a), (_, b)) in e.reactions.named().iter().zip(r.named().iter()) {
-            prop_assert!((a - b).norm() < 1e-6 * (1.0 + b.norm()), "reaction {name}: {a:?} vs {b:?}");
+            prop_assert!(
+                (a - b).norm() < 1e-6 * (1.0 + b.norm()),
+                "reaction {name}: {a:?} vs {b:?}"
+            );
         }
     }
     Ok(())
@@ -117,8 +137,11 @@ fn zero_load_estimate_is_zero_to_round_off() {
     let mut worst: f64 = 0.0;
     for i in 0..=20 {
         for j in 0..=20 {
-            let Ok(pose) = kinematics::forward(&m, m.lift.stroke * i as f64 / 20.0, m.tilt.stroke * j as f64 / 20.0)
-            else {
+            let Ok(pose) = kinematics::forward(
+                &m,
+                m.lift.stroke * i as f64 / 20.0,
+                m.tilt.stroke * j as f64 / 20.0,
+            ) else {
                 continue;
             };
             let f = statics::forces(&m, &pose, Vec2::zeros(), Options::default());
@@ -128,5 +151,8 @@ fn zero_load_estimate_is_zero_to_round_off() {
             }
         }
     }
-    assert!(worst < 1e-6, "largest |F| of a zero-load estimate: {worst} N");
+    assert!(
+        worst < 1e-6,
+        "largest |F| of a zero-load estimate: {worst} N"
+    );
 }

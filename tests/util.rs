@@ -12,7 +12,11 @@ pub fn bin() -> assert_cmd::Command {
 
 /// Runs loadercal with `args` in `dir`, returning the output (never panics on status).
 pub fn run_in(dir: &Path, args: &[&str]) -> Output {
-    bin().current_dir(dir).args(args).output().expect("loadercal runs")
+    bin()
+        .current_dir(dir)
+        .args(args)
+        .output()
+        .expect("loadercal runs")
 }
 
 /// Runs and checks the exit status, printing everything when it differs.
@@ -33,7 +37,10 @@ pub fn run_expect(dir: &Path, args: &[&str], status: i32) -> Output {
 /// Parses stdout as JSON.
 pub fn json(out: &Output) -> serde_json::Value {
     serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
-        panic!("stdout is not JSON ({e}):\n{}", String::from_utf8_lossy(&out.stdout))
+        panic!(
+            "stdout is not JSON ({e}):\n{}",
+            String::from_utf8_lossy(&out.stdout)
+        )
     })
 }
 

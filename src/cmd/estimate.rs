@@ -29,10 +29,21 @@ pub struct Args {
     #[arg(long, value_name = "M", allow_negative_numbers = true)]
     pub l2ex: f64,
     /// Total lift force of all lift cylinders in N (+ = push).
-    #[arg(long, value_name = "N", requires = "tilt_force", conflicts_with = "p_lift_piston", allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "N",
+        requires = "tilt_force",
+        conflicts_with = "p_lift_piston",
+        allow_negative_numbers = true
+    )]
     pub lift_force: Option<f64>,
     /// Tilt-cylinder force in N (+ = push).
-    #[arg(long, value_name = "N", requires = "lift_force", allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "N",
+        requires = "lift_force",
+        allow_negative_numbers = true
+    )]
     pub tilt_force: Option<f64>,
     /// Piston-side pressure of one lift cylinder in bar.
     #[arg(long, value_name = "BAR", requires_all = ["p_lift_rod", "p_tilt_piston", "p_tilt_rod"], allow_negative_numbers = true)]
@@ -67,7 +78,9 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
             let tilt = m.tilt.force_from_pressures(ptp * bar, ptr * bar) * m.tilt.count as f64;
             (lift, tilt)
         }
-        _ => bail!("give --lift-force and --tilt-force, or the four pressures --p-lift-piston, --p-lift-rod, --p-tilt-piston, --p-tilt-rod"),
+        _ => bail!(
+            "give --lift-force and --tilt-force, or the four pressures --p-lift-piston, --p-lift-rod, --p-tilt-piston, --p-tilt-rod"
+        ),
     };
     let pose = model::pose(&m, kind, args.l1ex, args.l2ex)?;
     let e = model::estimate(&m, kind, opts, &pose, lift_total, tilt)?;
@@ -85,11 +98,20 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
                 "machine: {}\npose: L1ex {:.4} m, L2ex {:.4} m; lift force (total) {:.1} N, tilt force {:.1} N\n\n",
                 m.name, args.l1ex, args.l2ex, lift_total, tilt
             );
-            s += &format!("external force at P, Fx   {:>12.1} N (+ = forward)\n", out.fx_n);
+            s += &format!(
+                "external force at P, Fx   {:>12.1} N (+ = forward)\n",
+                out.fx_n
+            );
             s += &format!("external force at P, Fz   {:>12.1} N (+ = up)\n", out.fz_n);
             s += &format!("payload                   {:>12.1} kg\n", out.payload_kg);
-            s += &format!("obs (conditioning)        {:>12.4} (sin of angle O->H to H->P; singular at 0)\n", out.obs);
-            s += &format!("link force (+ = tension)  {:>12.1} N\n\n", out.link_tension_n);
+            s += &format!(
+                "obs (conditioning)        {:>12.4} (sin of angle O->H to H->P; singular at 0)\n",
+                out.obs
+            );
+            s += &format!(
+                "link force (+ = tension)  {:>12.1} N\n\n",
+                out.link_tension_n
+            );
             s += &reactions_text(&e.reactions);
             print_stdout(&s)?;
         }

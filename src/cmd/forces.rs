@@ -26,11 +26,21 @@ pub struct Args {
     pub l2ex: f64,
     /// External force on the bucket at P, x component in N (+ = forward), in addition
     /// to the bucket's weight.
-    #[arg(long, value_name = "N", default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
     pub fx: f64,
     /// External force on the bucket at P, z component in N (+ = up; a payload of M kg
     /// is about -M * 9.81).
-    #[arg(long, value_name = "N", default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
     pub fz: f64,
     #[command(flatten)]
     pub model: ModelArgs,
@@ -51,18 +61,37 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
                 "machine: {}\nmodel: {:?}{}\npose: L1ex {:.4} m, L2ex {:.4} m; external force at P ({:.1}, {:.1}) N\n\n",
                 m.name,
                 kind,
-                if opts.minor_masses { " with link and cylinder masses" } else { "" },
+                if opts.minor_masses {
+                    " with link and cylinder masses"
+                } else {
+                    ""
+                },
                 args.l1ex,
                 args.l2ex,
                 ext.x,
                 ext.y
             );
-            s += &format!("lift force, total ({} cyl.)   {:>12.1} N\n", m.lift.count, out.lift_total_n);
-            s += &format!("lift force, per cylinder      {:>12.1} N\n", out.lift_per_cylinder_n);
+            s += &format!(
+                "lift force, total ({} cyl.)   {:>12.1} N\n",
+                m.lift.count, out.lift_total_n
+            );
+            s += &format!(
+                "lift force, per cylinder      {:>12.1} N\n",
+                out.lift_per_cylinder_n
+            );
             s += &format!("tilt force                    {:>12.1} N\n", out.tilt_n);
-            s += &format!("link force (+ = tension)      {:>12.1} N\n", out.link_tension_n);
-            s += &format!("lift holding pressure         {:>12.2} bar (piston side, rod side at 0)\n", out.pressures_bar["lift_piston"]);
-            s += &format!("tilt holding pressure         {:>12.2} bar (piston side, rod side at 0)\n\n", out.pressures_bar["tilt_piston"]);
+            s += &format!(
+                "link force (+ = tension)      {:>12.1} N\n",
+                out.link_tension_n
+            );
+            s += &format!(
+                "lift holding pressure         {:>12.2} bar (piston side, rod side at 0)\n",
+                out.pressures_bar["lift_piston"]
+            );
+            s += &format!(
+                "tilt holding pressure         {:>12.2} bar (piston side, rod side at 0)\n\n",
+                out.pressures_bar["tilt_piston"]
+            );
             s += &reactions_text(&f.reactions);
             print_stdout(&s)?;
         }

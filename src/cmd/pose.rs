@@ -21,16 +21,37 @@ use crate::output::{Format, print_stdout, to_json};
 #[command(group(clap::ArgGroup::new("input").required(true).args(["l1ex", "boom_deg"])))]
 pub struct Args {
     /// Lift-cylinder extension L1ex in m (0 .. stroke).
-    #[arg(long, value_name = "M", requires = "l2ex", allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "M",
+        requires = "l2ex",
+        allow_negative_numbers = true
+    )]
     pub l1ex: Option<f64>,
     /// Tilt-cylinder extension L2ex in m (0 .. stroke; 0 = bucket fully dumped).
-    #[arg(long, value_name = "M", requires = "l1ex", allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "M",
+        requires = "l1ex",
+        allow_negative_numbers = true
+    )]
     pub l2ex: Option<f64>,
     /// Boom angle (chassis-boom, at O) in deg, counter-clockwise positive.
-    #[arg(long, value_name = "D", requires = "bellcrank_deg", conflicts_with = "l1ex", allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "D",
+        requires = "bellcrank_deg",
+        conflicts_with = "l1ex",
+        allow_negative_numbers = true
+    )]
     pub boom_deg: Option<f64>,
     /// Bellcrank angle relative to the boom (at E) in deg; 0 = the drawing pose.
-    #[arg(long, value_name = "D", requires = "boom_deg", allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "D",
+        requires = "boom_deg",
+        allow_negative_numbers = true
+    )]
     pub bellcrank_deg: Option<f64>,
     #[command(flatten)]
     pub model: ModelArgs,

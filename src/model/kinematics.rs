@@ -42,7 +42,9 @@ pub struct Pose {
 }
 
 /// The names of the twelve reported points, in report order.
-pub const POINT_NAMES: [&str; 12] = ["O", "A", "B", "C", "D", "E", "F", "G", "H", "T", "P", "edge"];
+pub const POINT_NAMES: [&str; 12] = [
+    "O", "A", "B", "C", "D", "E", "F", "G", "H", "T", "P", "edge",
+];
 
 impl Pose {
     /// Bellcrank angle relative to the boom (rad): 0 = bellcrank frame parallel to the boom frame.
@@ -56,7 +58,8 @@ impl Pose {
     /// The twelve points in [`POINT_NAMES`] order.
     pub fn points(&self) -> [(&'static str, Vec2); 12] {
         let v = [
-            self.o, self.a, self.b, self.c, self.d, self.e, self.f, self.g, self.h, self.t, self.p, self.edge,
+            self.o, self.a, self.b, self.c, self.d, self.e, self.f, self.g, self.h, self.t, self.p,
+            self.edge,
         ];
         let mut out = [("", Vec2::zeros()); 12];
         for (i, name) in POINT_NAMES.iter().enumerate() {
@@ -89,23 +92,39 @@ pub enum Condition {
     /// A triangle that cannot close.
     Triangle { name: &'static str },
     /// The bucket angle relative to the boom beyond a stop (rad).
-    Stop { value: Real, limit: Real, dump: bool },
+    Stop {
+        value: Real,
+        limit: Real,
+        dump: bool,
+    },
 }
 
 impl fmt::Display for Condition {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Condition::Stroke { cylinder, value, stroke } => {
+            Condition::Stroke {
+                cylinder,
+                value,
+                stroke,
+            } => {
                 write!(f, "{cylinder} extension {value:.4} m outside [0, {stroke}]")
             }
             Condition::Triangle { name } => write!(f, "triangle {name} cannot close"),
-            Condition::Stop { value, limit, dump: true } => write!(
+            Condition::Stop {
+                value,
+                limit,
+                dump: true,
+            } => write!(
                 f,
                 "bucket angle relative to the boom {:.3} deg is below the dump stop {} deg",
                 deg(*value),
                 round_deg(*limit)
             ),
-            Condition::Stop { value, limit, dump: false } => write!(
+            Condition::Stop {
+                value,
+                limit,
+                dump: false,
+            } => write!(
                 f,
                 "bucket angle relative to the boom {:.3} deg is above the rollback stop {} deg",
                 deg(*value),
@@ -242,7 +261,10 @@ pub fn forward(m: &Machine, l1ex: Real, l2ex: Real) -> Result<Pose, Unreachable>
     }
     match pose {
         Some(p) if conditions.is_empty() => Ok(p),
-        _ => Err(Unreachable { conditions, bucket_rel }),
+        _ => Err(Unreachable {
+            conditions,
+            bucket_rel,
+        }),
     }
 }
 
@@ -302,6 +324,9 @@ mod tests {
     fn stroke_error_reads_like_the_model_text() {
         let m = Machine::reference();
         let err = forward(&m, 0.9, 0.3).unwrap_err();
-        assert_eq!(err.to_string(), "pose unreachable: lift extension 0.9000 m outside [0, 0.828]");
+        assert_eq!(
+            err.to_string(),
+            "pose unreachable: lift extension 0.9000 m outside [0, 0.828]"
+        );
     }
 }

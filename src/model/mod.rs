@@ -144,7 +144,13 @@ pub fn pose(m: &Machine, kind: ModelKind, l1ex: Real, l2ex: Real) -> Result<Pose
 }
 
 /// Static forces at a pose by the chosen model, with external force `ext` (N) at P.
-pub fn forces(m: &Machine, kind: ModelKind, opts: Options, pose: &Pose, ext: Vec2) -> Result<Forces, ModelError> {
+pub fn forces(
+    m: &Machine,
+    kind: ModelKind,
+    opts: Options,
+    pose: &Pose,
+    ext: Vec2,
+) -> Result<Forces, ModelError> {
     match kind {
         ModelKind::Analytical => Ok(statics::forces(m, pose, ext, opts)),
         ModelKind::Numerical => numerical::forces(m, pose, ext, opts),

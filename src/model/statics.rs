@@ -73,7 +73,11 @@ fn weights(m: &Machine, minor: bool) -> Weights {
         boom: g * m.boom.mass,
         bellcrank: g * m.bellcrank.mass,
         bucket: g * m.bucket.mass,
-        link: if minor { g * m.link_mass } else { Vec2::zeros() },
+        link: if minor {
+            g * m.link_mass
+        } else {
+            Vec2::zeros()
+        },
     }
 }
 
@@ -97,18 +101,29 @@ pub fn forces(m: &Machine, pose: &Pose, ext: Vec2, opts: Options) -> Forces {
     // Bellcrank about E: cross(D - E, r_D) - cross(F - E, r_F) + cross(K - E, W) = 0.
     let (u_cd, off_d) = cylinder_offset(&m.tilt, pose.c, pose.d, gv, minor);
     let de = pose.d - pose.e;
-    let tilt = -(cross(de, off_d) - cross(pose.f - pose.e, r_f) + cross(pose.k - pose.e, w.bellcrank)) / cross(de, u_cd);
+    let tilt = -(cross(de, off_d) - cross(pose.f - pose.e, r_f)
+        + cross(pose.k - pose.e, w.bellcrank))
+        / cross(de, u_cd);
     let r_d = u_cd * tilt + off_d;
     let r_e = -(r_d - r_f + w.bellcrank);
 
     // Boom about O: cross(B, r_B) - cross(E, r_E) - cross(H, r_H) + cross(T, W) = 0.
     let (u_ab, off_b) = cylinder_offset(&m.lift, pose.a, pose.b, gv, minor);
-    let (bo, eo, ho, to) = (pose.b - pose.o, pose.e - pose.o, pose.h - pose.o, pose.t - pose.o);
-    let lift_total = -(cross(bo, off_b) - cross(eo, r_e) - cross(ho, r_h) + cross(to, w.boom)) / cross(bo, u_ab);
+    let (bo, eo, ho, to) = (
+        pose.b - pose.o,
+        pose.e - pose.o,
+        pose.h - pose.o,
+        pose.t - pose.o,
+    );
+    let lift_total =
+        -(cross(bo, off_b) - cross(eo, r_e) - cross(ho, r_h) + cross(to, w.boom)) / cross(bo, u_ab);
     let r_b = u_ab * lift_total + off_b;
     let r_o = -(r_b - r_e - r_h + w.boom);
 
-    let (r_a, r_c) = (cylinder_base(&m.lift, r_b, gv, minor), cylinder_base(&m.tilt, r_d, gv, minor));
+    let (r_a, r_c) = (
+        cylinder_base(&m.lift, r_b, gv, minor),
+        cylinder_base(&m.tilt, r_d, gv, minor),
+    );
     Forces {
         lift_total,
         tilt,
@@ -155,7 +170,8 @@ pub fn estimate(m: &Machine, pose: &Pose, lift_total: Real, tilt: Real, opts: Op
     let r_d = u_cd * tilt + off_d;
     let (u_gf, off_g) = link_offset(m, pose.f, pose.g, gv, minor);
     let fe = pose.f - pose.e;
-    let known = cross(pose.d - pose.e, r_d) - cross(fe, off_g - w.link) + cross(pose.k - pose.e, w.bellcrank);
+    let known = cross(pose.d - pose.e, r_d) - cross(fe, off_g - w.link)
+        + cross(pose.k - pose.e, w.bellcrank);
     let link_tension = known / cross(fe, u_gf);
     let r_g = u_gf * link_tension + off_g;
     let r_f = r_g - w.link;
@@ -175,7 +191,10 @@ pub fn estimate(m: &Machine, pose: &Pose, lift_total: Real, tilt: Real, opts: Op
     // [ -H_z  H_x ] [Fx]   [alpha]
     // [ -hp_z hp_x] [Fz] = [beta ]
     let det = -ho.y * hp.x + ho.x * hp.y; // = cross(H - O, P - H)
-    let force = v2((alpha * hp.x - ho.x * beta) / det, (-ho.y * beta + hp.y * alpha) / det);
+    let force = v2(
+        (alpha * hp.x - ho.x * beta) / det,
+        (-ho.y * beta + hp.y * alpha) / det,
+    );
     let r_h = -(r_g + w.bucket + force);
     let r_o = -(r_b - r_e - r_h + w.boom);
     Estimate {
@@ -229,6 +248,10 @@ mod tests {
             + m.link_mass
             + m.lift.count as Real * (m.lift.case_mass + m.lift.rod_mass)
             + m.tilt.count as Real * (m.tilt.case_mass + m.tilt.rod_mass);
-        assert_relative_eq!(r.o.y + r.a.y + r.c.y, total * m.gravity, max_relative = 1e-12);
+        assert_relative_eq!(
+            r.o.y + r.a.y + r.c.y,
+            total * m.gravity,
+            max_relative = 1e-12
+        );
     }
 }
