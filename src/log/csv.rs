@@ -368,7 +368,9 @@ fn sniff(lines: &[Line], source: &str, opts: &ReadOptions) -> anyhow::Result<Lay
     let data = if opts.header == Some(false) {
         0
     } else {
-        match (0..split.len()).find(|&i| is_data_like(&split[i], comma) && width(&split[i]) <= w) {
+        match (0..split.len())
+            .find(|&i| is_data_like(&split[i], comma) && width(&split[i]) >= w.min(2))
+        {
             Some(i) => i,
             None => bail!(
                 "{source}: no numeric data rows found (read with delimiter {})",
@@ -396,7 +398,18 @@ fn sniff(lines: &[Line], source: &str, opts: &ReadOptions) -> anyhow::Result<Lay
         bail!("{source}: --header was given, but the first line already holds data");
     }
     let hw = header.map_or(0, |h| width(&split[h]));
-    let ncols = w.max(hw);
+    // With a header, its width (or the common data width if wider); without, the
+    // widest data line.
+    let ncols = match header {
+        Some(_) => w.max(hw),
+        None => split[data..]
+            .iter()
+            .filter(|f| is_data_like(f, comma))
+            .map(|f| width(f))
+            .max()
+            .unwrap_or(w)
+            .max(w),
+    };
     let mut kinds = vec![Kind::Number; ncols];
     for f in split.iter().skip(data) {
         for (k, field) in f.iter().enumerate().take(ncols) {
@@ -429,19 +442,19 @@ struct Ctx<'a> {
     kinds: &'a [Kind],
 }
 
-/// Parses one data line into `cols` (appends exactly one value per column).
+/// Parses one data line into row `row` of `cols` (columns left out stay NaN).
 #[inline]
-fn parse_line(line: &[u8], ctx: &Ctx, cols: &mut [Vec<f64>]) -> Result<(), LineErr> {
+fn parse_line(line: &[u8], ctx: &Ctx, row: usize, cols: &mut [&mut [f64]]) -> Result<(), LineErr> {
     let n = cols.len();
     let mut k = 0;
-    let push = |k: usize, f: &[u8], cols: &mut [Vec<f64>]| -> Result<(), LineErr> {
+    let mut put = |k: usize, f: &[u8]| -> Result<(), LineErr> {
         if k >= n {
             if trim(f).is_empty() {
                 return Ok(());
             }
             return Err(LineErr::TooMany { found: k + 1 });
         }
-        let v = match classify(f, ctx.comma, ctx.kinds[k]) {
+        cols[k][row] = match classify(f, ctx.comma, ctx.kinds[k]) {
             Field::Blank => f64::NAN,
             Field::Num(v) | Field::Clock(v) => v,
             Field::Bad => {
@@ -451,7 +464,6 @@ fn parse_line(line: &[u8], ctx: &Ctx, cols: &mut [Vec<f64>]) -> Result<(), LineE
                 });
             }
         };
-        cols[k].push(v);
         Ok(())
     };
     match ctx.delim {
@@ -460,13 +472,12 @@ fn parse_line(line: &[u8], ctx: &Ctx, cols: &mut [Vec<f64>]) -> Result<(), LineE
             loop {
                 match memchr::memchr(d, rest) {
                     Some(i) => {
-                        push(k, &rest[..i], cols)?;
+                        put(k, &rest[..i])?;
                         rest = &rest[i + 1..];
                         k += 1;
                     }
                     None => {
-                        push(k, rest, cols)?;
-                        k += 1;
+                        put(k, rest)?;
                         break;
                     }
                 }
@@ -477,29 +488,24 @@ fn parse_line(line: &[u8], ctx: &Ctx, cols: &mut [Vec<f64>]) -> Result<(), LineE
                 .split(|b| *b == b' ' || *b == b'\t')
                 .filter(|f| !f.is_empty())
             {
-                push(k, f, cols)?;
+                put(k, f)?;
                 k += 1;
             }
-        }
-    }
-    if let Some(extra) = cols.get_mut(k..) {
-        for c in extra.iter_mut() {
-            c.push(f64::NAN);
         }
     }
     Ok(())
 }
 
-/// Parses the lines of `region` (starting at byte `base` of the file).
+/// Parses the lines of `region` (starting at byte `base` of the file) into the
+/// rows of `cols` (NaN-filled, at least one row per line); returns the rows used.
 fn parse_region(
     region: &[u8],
     base: usize,
     ctx: &Ctx,
-    ncols: usize,
-) -> Result<Vec<Vec<f64>>, (usize, LineErr)> {
-    let estimate = region.len() / (ncols * 6).max(1) + 1;
-    let mut cols: Vec<Vec<f64>> = (0..ncols).map(|_| Vec::with_capacity(estimate)).collect();
+    cols: &mut [&mut [f64]],
+) -> Result<usize, (usize, LineErr)> {
     let mut start = 0;
+    let mut row = 0;
     while start < region.len() {
         let end = memchr::memchr(b'\n', &region[start..]).map_or(region.len(), |i| start + i);
         let mut line = &region[start..end];
@@ -508,9 +514,77 @@ fn parse_region(
         }
         let t = trim(line);
         if !t.is_empty() && !is_comment(t) {
-            parse_line(line, ctx, &mut cols).map_err(|e| (base + start, e))?;
+            parse_line(line, ctx, row, cols).map_err(|e| (base + start, e))?;
+            row += 1;
         }
         start = end + 1;
+    }
+    Ok(row)
+}
+
+/// Parses `region` in parallel chunks cut at line ends, into columns allocated once
+/// (one row per line, then compacted past blank and comment lines).
+fn parse_parallel(
+    region: &[u8],
+    base: usize,
+    ctx: &Ctx,
+    ncols: usize,
+) -> Result<Vec<Vec<f64>>, (usize, LineErr)> {
+    let parts = rayon::current_num_threads()
+        .max(1)
+        .min(region.len() / (1 << 20) + 1);
+    let mut cuts = vec![0];
+    for p in 1..parts {
+        let at = region.len() * p / parts;
+        let at = memchr::memchr(b'\n', &region[at..]).map_or(region.len(), |i| at + i + 1);
+        if at > *cuts.last().unwrap_or(&0) {
+            cuts.push(at);
+        }
+    }
+    if *cuts.last().unwrap_or(&0) < region.len() {
+        cuts.push(region.len());
+    }
+    let ranges: Vec<(usize, usize)> = cuts.windows(2).map(|w| (w[0], w[1])).collect();
+    // Lines per chunk: an upper bound on its rows.
+    let caps: Vec<usize> = ranges
+        .par_iter()
+        .map(|&(a, b)| {
+            memchr::memchr_iter(b'\n', &region[a..b]).count() + usize::from(region[b - 1] != b'\n')
+        })
+        .collect();
+    let total: usize = caps.iter().sum();
+    let mut cols: Vec<Vec<f64>> = (0..ncols).map(|_| vec![f64::NAN; total]).collect();
+    let mut per_chunk: Vec<Vec<&mut [f64]>> = (0..ranges.len())
+        .map(|_| Vec::with_capacity(ncols))
+        .collect();
+    for col in cols.iter_mut() {
+        let mut rest: &mut [f64] = col;
+        for (c, &cap) in caps.iter().enumerate() {
+            let (head, tail) = rest.split_at_mut(cap);
+            per_chunk[c].push(head);
+            rest = tail;
+        }
+    }
+    let used: Vec<Result<usize, (usize, LineErr)>> = per_chunk
+        .into_par_iter()
+        .zip(ranges.par_iter())
+        .map(|(mut slices, &(a, b))| parse_region(&region[a..b], base + a, ctx, &mut slices))
+        .collect();
+    let mut rows = Vec::with_capacity(used.len());
+    for u in used {
+        rows.push(u?);
+    }
+    // Close the holes left by blank and comment lines.
+    if rows.iter().zip(&caps).any(|(r, c)| r != c) {
+        for col in cols.iter_mut() {
+            let (mut src, mut dst) = (0, 0);
+            for (&r, &cap) in rows.iter().zip(&caps) {
+                col.copy_within(src..src + r, dst);
+                dst += r;
+                src += cap;
+            }
+            col.truncate(dst);
+        }
     }
     Ok(cols)
 }
@@ -573,53 +647,7 @@ pub fn read(bytes: &[u8], source: &str, opts: &ReadOptions) -> anyhow::Result<Lo
     let result = if quoted {
         parse_quoted(region, first.start, &ctx, lay.ncols)
     } else {
-        // Parallel chunks cut at line ends.
-        let parts = rayon::current_num_threads()
-            .max(1)
-            .min(region.len() / (1 << 20) + 1);
-        let mut cuts = vec![0];
-        for p in 1..parts {
-            let at = region.len() * p / parts;
-            let at = memchr::memchr(b'\n', &region[at..]).map_or(region.len(), |i| at + i + 1);
-            if at > *cuts.last().unwrap_or(&0) {
-                cuts.push(at);
-            }
-        }
-        cuts.push(region.len());
-        cuts.dedup();
-        let chunks: Vec<_> = cuts
-            .windows(2)
-            .collect::<Vec<_>>()
-            .into_par_iter()
-            .map(|w| parse_region(&region[w[0]..w[1]], first.start + w[0], &ctx, lay.ncols))
-            .collect();
-        let mut ok = Vec::with_capacity(chunks.len());
-        let mut err = None;
-        for c in chunks {
-            match c {
-                Ok(c) => ok.push(c),
-                Err(e) => {
-                    err = Some(e);
-                    break;
-                }
-            }
-        }
-        match err {
-            Some(e) => Err(e),
-            None => {
-                let mut cols = Vec::with_capacity(lay.ncols);
-                for k in 0..lay.ncols {
-                    let n: usize = ok.iter().map(|c| c[k].len()).sum();
-                    let mut v = Vec::with_capacity(n);
-                    for c in ok.iter_mut() {
-                        v.extend_from_slice(&c[k]);
-                        c[k] = Vec::new();
-                    }
-                    cols.push(v);
-                }
-                Ok(cols)
-            }
-        }
+        parse_parallel(region, first.start, &ctx, lay.ncols)
     };
     let mut cols = match result {
         Ok(c) => c,
@@ -765,7 +793,7 @@ fn parse_quoted(
     let mut cols: Vec<Vec<f64>> = (0..ncols).map(|_| Vec::new()).collect();
     let Delim::Byte(d) = ctx.delim else {
         // Quotes with whitespace-separated fields: strip them field by field.
-        return parse_region(region, base, ctx, ncols);
+        return parse_parallel(region, base, ctx, ncols);
     };
     let mut rdr = csv::ReaderBuilder::new()
         .delimiter(d)
@@ -913,5 +941,32 @@ mod tests {
         assert_eq!(days_from_civil(2000, 3, 1), 11017);
         assert_eq!(civil_from_days(11017), (2000, 3, 1));
         assert_eq!(iso(0.25), "1970-01-01T00:00:00.250");
+    }
+
+    #[test]
+    fn parallel_chunks_skip_blank_and_comment_lines_and_keep_line_numbers() {
+        // 200,000 rows (about 3 MB, so several chunks), a comment every 1000 rows and a
+        // blank line every 777: the values must come back in order, i and 2 i.
+        let mut text = String::from("i,twice\n");
+        for i in 0..200_000 {
+            if i % 1000 == 0 {
+                text.push_str("# note\n");
+            }
+            if i % 777 == 0 {
+                text.push('\n');
+            }
+            text.push_str(&format!("{i},{}\n", 2 * i));
+        }
+        let log = rd(&text);
+        assert_eq!(log.channels[0].values.len(), 200_000);
+        assert!(log.channels[0].values.iter().enumerate().all(|(i, v)| *v == i as f64));
+        assert!(log.channels[1].values.iter().enumerate().all(|(i, v)| *v == 2.0 * i as f64));
+        // A bad value near the end: its line number counts every line before it.
+        let bad = text.replace("\n199990,399980\n", "\n199990,x\n");
+        let lines_before = bad[..bad.find("199990,x").unwrap()].matches('\n').count();
+        assert_eq!(
+            err(&bad),
+            format!("t.csv: line {}, column 2 (\"twice\"): expected a number, found \"x\"", lines_before + 1)
+        );
     }
 }
