@@ -154,8 +154,8 @@ fn payload_check_default() {
     let s = default_run().summary;
     assert_relative_eq!(s.area_m2, 0.75, max_relative = 1e-6);
     assert_relative_eq!(s.volume_m3, 2.025, max_relative = 1e-6);
-    assert_relative_eq!(s.payload_check_n, 53_040.2175, max_relative = 1e-6);
-    assert_relative_eq!(s.f3_final_n, 53_040.2175, max_relative = 1e-6);
+    assert_relative_eq!(s.payload_check_n, 53_040.217_5, max_relative = 1e-6);
+    assert_relative_eq!(s.f3_final_n, 53_040.217_5, max_relative = 1e-6);
     assert!(s.payload_check_ok && s.payload_check_rel_diff.abs() < 1e-9);
 }
 
@@ -318,7 +318,7 @@ fn the_command_writes_csv_figures_and_json() {
     assert_relative_eq!(j["h_max_m"].as_f64().unwrap(), 0.75, max_relative = 1e-12);
     assert_relative_eq!(
         j["payload_check_n"].as_f64().unwrap(),
-        53_040.2175,
+        53_040.217_5,
         max_relative = 1e-6
     );
     let csv = std::fs::read_to_string(dir.path().join("p/pile-simulation.csv")).unwrap();
