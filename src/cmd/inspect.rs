@@ -128,7 +128,17 @@ fn row(ch: &log::Channel, i: usize) -> String {
 }
 
 fn inspect(data: &Log, path: &Path, map: Option<&Path>) -> anyhow::Result<Report> {
-    let mut warnings: Vec<String> = data.warnings.clone();
+    let mut warnings: Vec<String> = data
+        .warnings
+        .iter()
+        .map(|w| {
+            if w.starts_with(&data.source) {
+                w.clone()
+            } else {
+                format!("{}: {w}", data.source)
+            }
+        })
+        .collect();
     let explicit = map.is_some() || log::find_map(path, None).is_some();
     let (frame, map_report) = match log::frame_of(data, path, map) {
         Ok((f, notes)) => {

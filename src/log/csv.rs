@@ -959,14 +959,63 @@ mod tests {
         }
         let log = rd(&text);
         assert_eq!(log.channels[0].values.len(), 200_000);
-        assert!(log.channels[0].values.iter().enumerate().all(|(i, v)| *v == i as f64));
-        assert!(log.channels[1].values.iter().enumerate().all(|(i, v)| *v == 2.0 * i as f64));
+        assert!(
+            log.channels[0]
+                .values
+                .iter()
+                .enumerate()
+                .all(|(i, v)| *v == i as f64)
+        );
+        assert!(
+            log.channels[1]
+                .values
+                .iter()
+                .enumerate()
+                .all(|(i, v)| *v == 2.0 * i as f64)
+        );
         // A bad value near the end: its line number counts every line before it.
         let bad = text.replace("\n199990,399980\n", "\n199990,x\n");
         let lines_before = bad[..bad.find("199990,x").unwrap()].matches('\n').count();
         assert_eq!(
             err(&bad),
-            format!("t.csv: line {}, column 2 (\"twice\"): expected a number, found \"x\"", lines_before + 1)
+            format!(
+                "t.csv: line {}, column 2 (\"twice\"): expected a number, found \"x\"",
+                lines_before + 1
+            )
         );
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(200))]
+
+        /// Any bytes: an error or a log, never a panic.
+        #[test]
+        fn arbitrary_bytes_never_panic(bytes in proptest::collection::vec(proptest::prelude::any::<u8>(), 0..400)) {
+            let _ = read(&bytes, "fuzz.csv", &ReadOptions::default());
+        }
+
+        /// A table written with any delimiter and decimal mark reads back as written.
+        #[test]
+        fn written_tables_read_back(
+            rows in proptest::collection::vec(proptest::collection::vec(-1e6f64..1e6, 3), 1..30),
+            style in 0usize..4,
+        ) {
+            let (d, comma) = [(",", false), (";", true), ("\t", false), ("\t", true)][style];
+            let mut text = format!("a{d}b [bar]{d}c\n");
+            for r in &rows {
+                let cells: Vec<String> = r.iter().map(|v| {
+                    let s = format!("{v}");
+                    if comma { s.replace('.', ",") } else { s }
+                }).collect();
+                text.push_str(&cells.join(d));
+                text.push('\n');
+            }
+            let log = read(text.as_bytes(), "p.csv", &ReadOptions::default()).unwrap();
+            proptest::prop_assert_eq!(log.channels.len(), 3);
+            for (k, c) in log.channels.iter().enumerate() {
+                let want: Vec<f64> = rows.iter().map(|r| r[k]).collect();
+                proptest::prop_assert_eq!(&c.values, &want);
+            }
+        }
     }
 }

@@ -650,8 +650,15 @@ pub fn find_channel(log: &Log, sel: &Selector) -> anyhow::Result<usize> {
     };
     let want = sel.name.trim();
     let want_bare = split_unit(want).0;
-    let tests: [&dyn Fn(&Channel) -> bool; 3] = [
+    let qualified_eq = |c: &Channel| {
+        c.group
+            .as_ref()
+            .is_some_and(|g| format!("{g}/{}", c.name) == want)
+    };
+    let tests: [&dyn Fn(&Channel) -> bool; 4] = [
         &|c: &Channel| c.name.trim() == want,
+        // `group/channel` in one string (TDMS), when no group is given apart.
+        &|c: &Channel| sel.group.is_none() && qualified_eq(c),
         &|c: &Channel| split_unit(&c.name).0 == want_bare,
         &|c: &Channel| normalise(split_unit(&c.name).0) == normalise(want_bare),
     ];

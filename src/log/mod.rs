@@ -245,7 +245,7 @@ pub fn load_frame(
     let mut notes: Vec<String> = data
         .warnings
         .iter()
-        .map(|w| format!("warning: {w}"))
+        .map(|w| format!("warning: {}", with_source(&data.source, w)))
         .collect();
     let (frame, more) = frame_of(&data, log, map)?;
     notes.extend(more);
