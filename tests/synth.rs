@@ -9,7 +9,7 @@ use loadercal::log::map::{Frame, Role};
 use loadercal::log::{ReadOptions, load_frame};
 use loadercal::machine::Machine;
 use loadercal::math::{Real, deg, rad};
-use loadercal::model::{self, Options, kinematics};
+use loadercal::model::{self, ModelKind, Options, kinematics};
 use loadercal::synth::{self, Truth, campaign::KG_PER_LB};
 
 use crate::util::{run_expect, tempdir};
@@ -136,10 +136,10 @@ fn readers_read_back_every_log_synth_wrote() {
         std::fs::write(tmp.path().join(name), bytes).unwrap();
     }
     // The in-memory tables the writers rendered, to compare against.
-    let tables = synth::campaign::tables(&truth, &m, 3).unwrap();
+    let tables = &out.tables;
     assert_eq!(tables.len(), out.logs.len());
     let mut blanks = 0;
-    for t in &tables {
+    for t in tables {
         let f = frame(&tmp.path().join(&t.file));
         assert_eq!(f.len(), t.rows.len(), "{}: rows", t.file);
         for (i, c) in t.columns.iter().enumerate() {
@@ -214,6 +214,11 @@ struct Recovered {
     tilt: Real,
 }
 
+/// The model that recovers the truth: the analytical one with minor masses. The truth
+/// comes from `synth::TRUTH_MODEL` (the numerical model), the same physics solved
+/// independently, which agrees to round-off (MODEL.md 8); the analytical model is fast.
+const RECOVER: ModelKind = ModelKind::Analytical;
+
 fn recover(truth: &Truth, m: &Machine, f: &Frame) -> Vec<Recovered> {
     let e = &truth.effects;
     let (vb, vc) = (col(f, Role::BoomAngle), col(f, Role::BellcrankAngle));
@@ -258,7 +263,7 @@ fn noise_off_the_model_recovers_the_truth_from_the_logs() {
             let share = truth.effects.ground.share(r.pose.l1ex);
             let ext = -g * real.bucket.mass * share;
             on_ground += (share > 0.0) as usize;
-            let model = synth::truth_forces(&real, &r.pose, ext).unwrap();
+            let model = model::forces(&real, RECOVER, opts, &r.pose, ext).unwrap();
             let lift_model = model.lift_per_cylinder(&real);
             assert!(
                 (r.lift_per_actuator - lift_model).abs() <= 1e-6 * lift_model.abs(),
@@ -272,8 +277,7 @@ fn noise_off_the_model_recovers_the_truth_from_the_logs() {
                 "{file}: tilt"
             );
             let lift_total = r.lift_per_actuator * real.lift.count as Real;
-            let est = model::estimate(&real, synth::TRUTH_MODEL, opts, &r.pose, lift_total, r.tilt)
-                .unwrap();
+            let est = model::estimate(&real, RECOVER, opts, &r.pose, lift_total, r.tilt).unwrap();
             let scale = 1e-6 * lift_total.abs();
             assert!(
                 (est.force - ext).norm() <= scale,
@@ -307,8 +311,7 @@ fn noise_off_the_model_recovers_the_truth_from_the_logs() {
         assert!(held.len() > 100, "{file}: {} held samples", held.len());
         for r in held {
             let lift_total = r.lift_per_actuator * real.lift.count as Real;
-            let est = model::estimate(&real, synth::TRUTH_MODEL, opts, &r.pose, lift_total, r.tilt)
-                .unwrap();
+            let est = model::estimate(&real, RECOVER, opts, &r.pose, lift_total, r.tilt).unwrap();
             let kg = est.payload_kg(&real);
             let want = s.payload_kg[i];
             assert!(
@@ -351,8 +354,7 @@ fn noise_off_the_model_recovers_the_truth_from_the_logs() {
         .iter()
         .map(|r| {
             let lift_total = r.lift_per_actuator * real.lift.count as Real;
-            let est = model::estimate(&real, synth::TRUTH_MODEL, opts, &r.pose, lift_total, r.tilt)
-                .unwrap();
+            let est = model::estimate(&real, RECOVER, opts, &r.pose, lift_total, r.tilt).unwrap();
             assert!(
                 est.force.y.abs() <= 1e-6 * lift_total.abs(),
                 "push: Fz {} N",

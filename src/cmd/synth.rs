@@ -36,6 +36,11 @@ pub struct Args {
     /// Write into a non-empty folder, replacing files of the same names.
     #[arg(long)]
     pub force: bool,
+    /// Then run `loadercal fit-sensors` on the calibration session: writes
+    /// DIR/calibration.toml (replacing one there) and its report page under
+    /// DIR/fit-sensors/, so the logs can be read with a calibration beside them.
+    #[arg(long)]
+    pub fit_sensors: bool,
 }
 
 pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
@@ -86,5 +91,40 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         out.files.len()
     ));
     output::print_stdout(&text)?;
+    if args.fit_sensors {
+        let session = args.out.join(&truth.campaign.calibration.file);
+        let tape_mm = (truth.effects.calibration.tape_error_m * 1000.0).to_string();
+        let mut argv: Vec<std::ffi::OsString> =
+            vec!["loadercal".into(), "fit-sensors".into(), session.into()];
+        for (flag, value) in [
+            ("--out", args.out.join("calibration.toml").into_os_string()),
+            (
+                "--report-dir",
+                args.out
+                    .join(synth::campaign::FIT_REPORT_DIR)
+                    .into_os_string(),
+            ),
+            ("--tape-error-mm", tape_mm.into()),
+        ] {
+            argv.push(flag.into());
+            argv.push(value);
+        }
+        argv.push("--force".into());
+        // The fit needs the geometry only: the nominal machine by name, or, for a truth
+        // with its own machine, the real-mass copy written beside the logs (same geometry).
+        let machine = match (&g.machine, &truth.machine) {
+            (Some(m), _) => Some(m.clone()),
+            (None, Some(_)) => Some(args.out.join(synth::campaign::TRUE_MACHINE_FILE)),
+            (None, None) => None,
+        };
+        if let Some(m) = machine {
+            argv.push("--machine".into());
+            argv.push(m.into_os_string());
+        }
+        if g.quiet {
+            argv.push("--quiet".into());
+        }
+        return crate::cli::run(argv);
+    }
     Ok(ExitCode::SUCCESS)
 }

@@ -37,9 +37,9 @@ pub fn truth_forces(m: &Machine, pose: &Pose, ext: Vec2) -> anyhow::Result<Force
     Ok(model::forces(m, TRUTH_MODEL, opts, pose, ext)?)
 }
 
-/// The model the truth forces come from. The analytical model with minor masses is the
-/// same physics (closed form) and stands in while the numerical model is not built.
-pub const TRUTH_MODEL: ModelKind = ModelKind::Analytical;
+/// The model the truth forces come from: the numerical model (independent of the
+/// analytical one that the analyses mostly use), with the link and cylinder masses.
+pub const TRUTH_MODEL: ModelKind = ModelKind::Numerical;
 
 /// A seeded random stream (ChaCha8) with the draws synth needs.
 pub struct Noise(ChaCha8Rng);
