@@ -21,7 +21,8 @@
 //!   its payload is the window's mean; the dump is the first later sample whose
 //!   payload falls below `dump_fraction` of it;
 //! - uncertainty (standard, kg): the pressure noise (each pressure's window spread /
-//!   sqrt(samples), times the payload's sensitivity to it), the pose noise (the same
+//!   sqrt(effective samples), times the payload's sensitivity to it; the samples are
+//!   reduced for the payload's lag-1 autocorrelation), the pose noise (the same
 //!   for L1ex and L2ex), and, where the calibration carries them, the calibration's
 //!   standard uncertainties of the pressures and extensions; combined in quadrature.
 //!   Sensitivities are central differences of the model's estimate.
@@ -61,6 +62,15 @@ pub struct Settings {
     pub contact_fx_n: f64,
     /// A contact ends when |Fx| falls below this fraction of `contact_fx_n`.
     pub release_fraction: f64,
+    /// Fx is averaged over this long a centred window (s) before contacts are looked
+    /// for, so that pressure noise does not make contacts of its own.
+    pub smooth_s: f64,
+    /// Shortest contact (s); shorter excursions are noise.
+    pub min_contact_s: f64,
+    /// A contact's peak is the largest |Fx| of a centred mean over this long a window
+    /// (s): short enough to keep a sharp peak (a linear rise at a N/s and fall at
+    /// b N/s loses about w/2 ab/(a+b)), long enough to average the noise.
+    pub peak_smooth_s: f64,
     /// Carry windows with a mean L1ex below this (m) are left out (the bucket may rest
     /// on the ground).
     pub min_l1ex_m: f64,
@@ -186,9 +196,43 @@ pub struct Contact {
     pub duration_s: f64,
 }
 
-/// The excursions of |Fx| above `contact_fx_n` (hysteresis: each ends below
-/// `release_fraction * contact_fx_n`; blanks neither start nor end one).
-pub fn contacts(time: &[f64], fx: &[f64], st: &Settings) -> Vec<Contact> {
+/// Centred moving mean of the finite values within `width / 2` of each sample (NaN
+/// where there are none). `time` non-decreasing.
+pub fn smooth(time: &[f64], v: &[f64], width: f64) -> Vec<f64> {
+    let n = time.len().min(v.len());
+    let half = 0.5 * width;
+    let mut out = vec![f64::NAN; n];
+    let (mut lo, mut hi) = (0usize, 0usize);
+    let (mut sum, mut cnt) = (0.0, 0usize);
+    // Sums over [lo, hi) kept incrementally; re-summed per sample would be O(n w).
+    for i in 0..n {
+        while hi < n && time[hi] <= time[i] + half {
+            if v[hi].is_finite() {
+                sum += v[hi];
+                cnt += 1;
+            }
+            hi += 1;
+        }
+        while lo < hi && time[lo] < time[i] - half {
+            if v[lo].is_finite() {
+                sum -= v[lo];
+                cnt -= 1;
+            }
+            lo += 1;
+        }
+        if cnt > 0 && v[i].is_finite() {
+            out[i] = sum / cnt as f64;
+        }
+    }
+    out
+}
+
+/// The excursions of the smoothed |Fx| above `contact_fx_n` (hysteresis: each ends
+/// below `release_fraction * contact_fx_n`; blanks neither start nor end one), at
+/// least `min_contact_s` long. The peak is that of Fx averaged over `peak_smooth_s`.
+pub fn contacts(time: &[f64], fx_raw: &[f64], st: &Settings) -> Vec<Contact> {
+    let fx = smooth(time, fx_raw, st.smooth_s);
+    let fx_peak = smooth(time, fx_raw, st.peak_smooth_s);
     let on = st.contact_fx_n;
     let off = st.release_fraction * on;
     let mut out = Vec::new();
@@ -204,19 +248,26 @@ pub fn contacts(time: &[f64], fx: &[f64], st: &Settings) -> Vec<Contact> {
                 let pk = if f.abs() > fx[pk].abs() { i } else { pk };
                 cur = Some((s, pk, i));
             }
-            Some((s, pk, last)) => {
-                out.push(contact(time, fx, s, pk, last + 1));
+            Some((s, _, last)) => {
+                out.push(contact(time, &fx_peak, s, last + 1));
                 cur = None;
             }
         }
     }
-    if let Some((s, pk, last)) = cur {
-        out.push(contact(time, fx, s, pk, last + 1));
+    if let Some((s, _, last)) = cur {
+        out.push(contact(time, &fx_peak, s, last + 1));
     }
+    out.retain(|c| c.duration_s >= st.min_contact_s);
     out
 }
 
-fn contact(time: &[f64], fx: &[f64], start: usize, peak: usize, end: usize) -> Contact {
+fn contact(time: &[f64], fx: &[f64], start: usize, end: usize) -> Contact {
+    let mut peak = start;
+    for i in start..end {
+        if fx[i].is_finite() && (!fx[peak].is_finite() || fx[i].abs() > fx[peak].abs()) {
+            peak = i;
+        }
+    }
     Contact {
         start,
         end,
@@ -273,7 +324,7 @@ pub struct Sensitivities {
 /// The uncertainty of one cycle's payload (standard uncertainties, kg).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Uncertainty {
-    /// From the pressures' spread over the window (spread / sqrt(samples)).
+    /// From the pressures' spread over the window (spread / sqrt(effective samples)).
     pub pressure_noise_kg: f64,
     /// From the extensions' spread over the window.
     pub pose_noise_kg: f64,
@@ -304,6 +355,9 @@ pub struct Cycle {
     /// The window's mean payload and the standard deviation of its samples.
     pub payload_kg: f64,
     pub payload_spread_kg: f64,
+    /// Samples the noise terms average over: the window's samples reduced for the
+    /// payload's lag-1 autocorrelation.
+    pub effective_samples: f64,
     pub uncertainty: Uncertainty,
     /// sin of the angle O->H to H->P at the window's mean pose.
     pub obs: f64,
@@ -314,6 +368,28 @@ pub struct Cycle {
 fn mean_std(v: &[f64]) -> (f64, f64, usize) {
     let st = steady::stats(v);
     (st.mean, st.std, st.n)
+}
+
+/// n (1 - rho) / (1 + rho) for the lag-1 autocorrelation rho of the finite values
+/// (n for rho <= 0), at least 1.
+pub fn effective_samples(v: &[f64]) -> f64 {
+    let x: Vec<f64> = v.iter().copied().filter(|v| v.is_finite()).collect();
+    let n = x.len();
+    if n < 3 {
+        return n.max(1) as f64;
+    }
+    let mean = x.iter().sum::<f64>() / n as f64;
+    let var: f64 = x.iter().map(|v| (v - mean) * (v - mean)).sum();
+    if var <= 0.0 {
+        return n as f64;
+    }
+    let cov: f64 = x.windows(2).map(|w| (w[0] - mean) * (w[1] - mean)).sum();
+    let rho = cov / var;
+    if rho <= 0.0 {
+        n as f64
+    } else {
+        (n as f64 * (1.0 - rho) / (1.0 + rho)).max(1.0)
+    }
 }
 
 /// Sensitivities of the payload at the mean pose and pressures.
@@ -421,7 +497,10 @@ pub fn cycles(
         let obs = estimate_at(m, kind, opts, l1, l2, pmean)
             .map(|e| e.0.obs)
             .unwrap_or(f64::NAN);
-        let rn = (n as f64).sqrt();
+        // Correlated noise averages down more slowly: n_eff from the payload's lag-1
+        // autocorrelation, n (1 - rho) / (1 + rho), within [1, n].
+        let n_eff = effective_samples(&est.payload_kg[r.clone()]).min(n as f64);
+        let rn = n_eff.sqrt();
         let quad = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
         let pressure_noise = quad(
             &(0..4)
@@ -488,6 +567,7 @@ pub fn cycles(
             fz_n: fz,
             payload_kg: w_kg,
             payload_spread_kg: w_sd,
+            effective_samples: n_eff,
             uncertainty: Uncertainty {
                 pressure_noise_kg: pressure_noise,
                 pose_noise_kg: pose_noise,
@@ -501,4 +581,83 @@ pub fn cycles(
         });
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn settings() -> Settings {
+        Defaults::bundled().payload
+    }
+
+    #[test]
+    fn the_moving_mean_of_a_constant_is_the_constant() {
+        let t: Vec<f64> = (0..50).map(|i| i as f64 * 0.05).collect();
+        let v = vec![3.0; 50];
+        assert!(smooth(&t, &v, 0.5).iter().all(|x| (x - 3.0).abs() < 1e-12));
+        // A blank stays blank and does not spoil its neighbours.
+        let mut w = v.clone();
+        w[10] = f64::NAN;
+        let s = smooth(&t, &w, 0.5);
+        assert!(s[10].is_nan() && (s[11] - 3.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_trapezoid_of_fx_is_one_contact_with_its_peak() {
+        // 20 Hz; Fx ramps 0 -> -10 kN over 1 s, holds 1 s, back over 1 s.
+        let t: Vec<f64> = (0..120).map(|i| i as f64 * 0.05).collect();
+        let fx: Vec<f64> = t
+            .iter()
+            .map(|&t| {
+                let a = if t < 1.0 {
+                    0.0
+                } else if t < 2.0 {
+                    t - 1.0
+                } else if t < 3.0 {
+                    1.0
+                } else if t < 4.0 {
+                    4.0 - t
+                } else {
+                    0.0
+                };
+                -10_000.0 * a
+            })
+            .collect();
+        let c = contacts(&t, &fx, &settings());
+        assert_eq!(c.len(), 1, "{c:?}");
+        assert!((c[0].peak_fx_n + 10_000.0).abs() < 1e-6);
+        assert!(c[0].peak_s >= 2.0 && c[0].peak_s <= 3.0);
+        // Smoothed |Fx| crosses 3 kN near t = 1.3 s, releases below 1.5 kN near 3.85 s.
+        assert!(
+            (c[0].start_s - 1.3).abs() < 0.1 && (c[0].end_s - 3.85).abs() < 0.1,
+            "{c:?}"
+        );
+    }
+
+    #[test]
+    fn white_noise_keeps_its_samples_and_a_ramp_loses_them() {
+        // Alternating values: rho < 0, so n stays n.
+        let alt: Vec<f64> = (0..100)
+            .map(|i| if i % 2 == 0 { 1.0 } else { -1.0 })
+            .collect();
+        assert_eq!(effective_samples(&alt), 100.0);
+        // A slow ramp is almost perfectly correlated: few effective samples.
+        let ramp: Vec<f64> = (0..100).map(|i| i as f64).collect();
+        assert!(effective_samples(&ramp) < 5.0);
+    }
+
+    #[test]
+    fn a_one_sample_spike_is_noise_not_a_contact() {
+        let t: Vec<f64> = (0..100).map(|i| i as f64 * 0.05).collect();
+        let mut fx = vec![0.0; 100];
+        // One sample of -20 kN: the 0.5 s mean (11 samples) is -1.8 kN, below 3 kN.
+        fx[50] = -20_000.0;
+        assert!(contacts(&t, &fx, &settings()).is_empty());
+        // Held for 1 s it is a contact.
+        for v in &mut fx[40..60] {
+            *v = -20_000.0;
+        }
+        assert_eq!(contacts(&t, &fx, &settings()).len(), 1);
+    }
 }

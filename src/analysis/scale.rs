@@ -878,3 +878,130 @@ pub fn evaluate(
         estimators: t.estimators.clone(),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn raw(text: &str) -> RawTable {
+        let mut lines = text.lines().enumerate().map(|(i, l)| {
+            l.split(',')
+                .enumerate()
+                .map(|(j, t)| Cell {
+                    text: t.to_string(),
+                    at: format!("row {}, column {}", i + 1, j + 1),
+                })
+                .collect::<Vec<_>>()
+        });
+        let header = lines.next().unwrap();
+        RawTable {
+            source: "t.csv".into(),
+            header,
+            rows: lines.collect(),
+        }
+    }
+
+    fn settings() -> ScaleSettings {
+        crate::analysis::payload::Defaults::bundled().scale
+    }
+
+    #[test]
+    fn decimals_as_written() {
+        assert_eq!(decimals_of("12.50"), Some(2));
+        assert_eq!(decimals_of("1200"), Some(0));
+        assert_eq!(decimals_of("1.5e3"), Some(0));
+        assert_eq!(decimals_of("1.25e-1"), Some(3));
+    }
+
+    #[test]
+    fn repetition_suffixes_name_one_level() {
+        for t in [
+            "full #2",
+            "full (2)",
+            "full run 2",
+            "full rep 2",
+            "full/2",
+            "full repeat 12",
+        ] {
+            assert_eq!(level_of(t), "full", "{t}");
+        }
+        // A bare number may name a level of its own.
+        assert_eq!(level_of("load 2"), "load 2");
+        assert_eq!(level_of("medium-low"), "medium-low");
+    }
+
+    #[test]
+    fn lb_to_kn_is_the_thesis_conversion() {
+        // W = 0.4536 * lb * g / 1000 (MODEL.md 13): 1000 lb = 4.449816 kN.
+        let c = Conventions::default();
+        assert!((c.to_kn(1000.0, Unit::Lb) - 4.449816).abs() < 1e-12);
+        assert!((c.to_kn(1000.0, Unit::Kg) - 9.81).abs() < 1e-12);
+        assert_eq!(c.to_kn(1500.0, Unit::N), 1.5);
+        assert!((c.from_kn(c.to_kn(123.0, Unit::Lb), Unit::Lb) - 123.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_lightest_row_tares_when_the_estimators_call_it_empty() {
+        // No row named empty; "tare" is the lightest and its soa reading 0.
+        let t = parse(&raw(
+            "test,scale [kg],soa [kg]\nload,17000,1010\ntare,16000,0\n",
+        ))
+        .unwrap();
+        let r = evaluate(&t, &BTreeMap::new(), Conventions::default(), &settings()).unwrap();
+        assert_eq!(r.summary.tare_test, "tare");
+        assert_eq!(r.summary.tare_rule, "lightest scale reading");
+        // 1000 kg payload, soa 1010 kg: +1 % of reading.
+        let e = &r.rows[0].estimates["soa"];
+        assert!((e.error_pct.unwrap() - 1.0).abs() < 1e-12);
+        assert!(r.rows[1].estimates["soa"].error_pct.is_none());
+    }
+
+    #[test]
+    fn bad_headers_and_cells_name_the_place() {
+        let e = parse(&raw("test,scale\nempty,1\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("needs its unit") && e.contains("row 1, column 2"),
+            "{e}"
+        );
+        let e = parse(&raw("test,scale [bar]\nempty,1\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("not a mass or a force"), "{e}");
+        let e = parse(&raw("test,scale [lb]\nempty,n/a\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("row 2, column 2") && e.contains("\"n/a\""),
+            "{e}"
+        );
+        let e = parse(&raw("name,scale [lb]\nempty,1\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("no `test` column"), "{e}");
+    }
+
+    #[test]
+    fn impossible_values_are_flagged() {
+        // "low" weighs less than the empty machine: its payload would be negative.
+        let t = parse(&raw(
+            "test,scale [lb],soa [lb]\nempty,35000,0\nlow,34900,-50\nfull,44900,9900\n",
+        ))
+        .unwrap();
+        let r = evaluate(&t, &BTreeMap::new(), Conventions::default(), &settings()).unwrap();
+        let f = r.rows[1].flags.join(" | ");
+        assert!(f.contains("scale payload") && f.contains("negative"), "{f}");
+        assert!(f.contains("soa payload") && f.contains("negative"), "{f}");
+        assert!(r.rows[2].flags.is_empty());
+    }
+
+    #[test]
+    fn one_row_is_not_a_scale_test() {
+        let t = parse(&raw("test,scale [lb]\nempty,35000\n")).unwrap();
+        let e = evaluate(&t, &BTreeMap::new(), Conventions::default(), &settings())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("one row only"), "{e}");
+    }
+}

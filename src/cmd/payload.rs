@@ -8,10 +8,12 @@ use std::process::ExitCode;
 
 use serde::Serialize;
 
-use crate::analysis::payload::{self as pl, CalibrationUncertainty, Contact, Cycle, Defaults, Samples, Series, Settings};
+use crate::analysis::payload::{
+    self as pl, CalibrationUncertainty, Contact, Cycle, Defaults, Samples, Series, Settings,
+};
 use crate::analysis::steady::Window;
-use crate::calibrate::{ApplyOptions, Calibration, load_calibrated};
 use crate::calibrate::sensors::AngleSensor;
+use crate::calibrate::{ApplyOptions, Calibration, load_calibrated};
 use crate::cli::Global;
 use crate::cmd::load_machine;
 use crate::log::Role;
@@ -87,7 +89,10 @@ pub fn load_samples(
     m: &Machine,
     allow_extrapolation: bool,
 ) -> anyhow::Result<(Samples, Vec<String>)> {
-    let opts = ApplyOptions { allow_extrapolation, ..Default::default() };
+    let opts = ApplyOptions {
+        allow_extrapolation,
+        ..Default::default()
+    };
     let (c, notes) = load_calibrated(path, map, calibration, m, &opts)?;
     let p = c.pressures()?;
     let mut angle_u = None;
@@ -95,10 +100,16 @@ pub fn load_samples(
         let cal = Calibration::load(cp)?;
         let mut u = [vec![0.0; c.len()], vec![0.0; c.len()]];
         let mut any = false;
-        for (k, (sensor, role)) in
-            [(AngleSensor::BoomAngle, Role::BoomAngle), (AngleSensor::BellcrankAngle, Role::BellcrankAngle)].into_iter().enumerate()
+        for (k, (sensor, role)) in [
+            (AngleSensor::BoomAngle, Role::BoomAngle),
+            (AngleSensor::BellcrankAngle, Role::BellcrankAngle),
+        ]
+        .into_iter()
+        .enumerate()
         {
-            let (Some(fit), Some(col)) = (cal.angle(sensor), c.frame.get(&role)) else { continue };
+            let (Some(fit), Some(col)) = (cal.angle(sensor), c.frame.get(&role)) else {
+                continue;
+            };
             if !matches!(col.unit.quantity(), Quantity::Voltage | Quantity::Current) {
                 continue;
             }
@@ -126,9 +137,16 @@ pub fn load_samples(
 }
 
 /// Estimates, steady windows, contacts and cycles of a log.
-pub fn analyse(m: &Machine, kind: ModelKind, opts: Options, s: &Samples, st: &Settings) -> anyhow::Result<Analysis> {
+pub fn analyse(
+    m: &Machine,
+    kind: ModelKind,
+    opts: Options,
+    s: &Samples,
+    st: &Settings,
+) -> anyhow::Result<Analysis> {
     let series = pl::series(m, kind, opts, s);
-    let found = pl::steady_windows(s, st).map_err(|e| anyhow::anyhow!("steady-state windows: {e}"))?;
+    let found =
+        pl::steady_windows(s, st).map_err(|e| anyhow::anyhow!("steady-state windows: {e}"))?;
     let contacts = pl::contacts(&s.time, &series.fx_n, st);
     let carry_windows = found
         .windows
@@ -139,8 +157,24 @@ pub fn analyse(m: &Machine, kind: ModelKind, opts: Options, s: &Samples, st: &Se
             l1 >= st.min_l1ex_m && fx.abs() < st.contact_fx_n
         })
         .count();
-    let cycles = pl::cycles(m, kind, opts, s, &series, &found.windows, &contacts, &CalibrationUncertainty::default(), st);
-    Ok(Analysis { series, windows: found.windows, carry_windows, contacts, cycles })
+    let cycles = pl::cycles(
+        m,
+        kind,
+        opts,
+        s,
+        &series,
+        &found.windows,
+        &contacts,
+        &CalibrationUncertainty::default(),
+        st,
+    );
+    Ok(Analysis {
+        series,
+        windows: found.windows,
+        carry_windows,
+        contacts,
+        cycles,
+    })
 }
 
 /// The JSON summary.
@@ -183,8 +217,21 @@ struct CycleOut<'a> {
     payload_kn: f64,
 }
 
-fn mean_over(time: &[f64], v: &[f64], from: f64, to: f64) -> f64 {
-    let sel: Vec<f64> = time.iter().zip(v).filter(|(t, _)| **t >= from && **t <= to).map(|(_, v)| *v).collect();
+/// Mean of the finite values whose time lies within 1 s of `edge` on its side: the
+/// first second (`start` true: t - edge < 1 s) or the last (edge - t < 1 s).
+fn mean_over(time: &[f64], v: &[f64], edge: f64, start: bool) -> f64 {
+    let sel: Vec<f64> = time
+        .iter()
+        .zip(v)
+        .filter(|(t, _)| {
+            if start {
+                **t - edge < 1.0
+            } else {
+                edge - **t < 1.0
+            }
+        })
+        .map(|(_, v)| *v)
+        .collect();
     crate::analysis::steady::stats(&sel).mean
 }
 
@@ -200,8 +247,16 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     if let Some(l) = args.min_l1ex {
         st.min_l1ex_m = l;
     }
-    let opts = Options { minor_masses: args.minor_masses };
-    let (s, notes) = load_samples(&args.log, args.map.as_deref(), args.calibration.as_deref(), &m, args.allow_extrapolation)?;
+    let opts = Options {
+        minor_masses: args.minor_masses,
+    };
+    let (s, notes) = load_samples(
+        &args.log,
+        args.map.as_deref(),
+        args.calibration.as_deref(),
+        &m,
+        args.allow_extrapolation,
+    )?;
     if !g.quiet {
         for n in &notes {
             eprintln!("loadercal: {n}");
@@ -238,7 +293,11 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         duration_s: t1 - t0,
         blank_samples: a.series.blank,
         failed_samples: a.series.failed,
-        first_failure: a.series.first_failure.as_ref().map(|(i, w)| format!("sample {}: {w}", i + 1)),
+        first_failure: a
+            .series
+            .first_failure
+            .as_ref()
+            .map(|(i, w)| format!("sample {}: {w}", i + 1)),
         settings: &st,
         steady_windows: a.windows.len(),
         carry_windows: a.carry_windows,
@@ -251,28 +310,44 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         cycles: a
             .cycles
             .iter()
-            .map(|c| CycleOut { cycle: c, payload_u_kg: c.uncertainty.total_kg, payload_kn: c.payload_kg * gw / 1000.0 })
+            .map(|c| CycleOut {
+                cycle: c,
+                payload_u_kg: c.uncertainty.total_kg,
+                payload_kn: c.payload_kg * gw / 1000.0,
+            })
             .collect(),
-        fx_start_n: mean_over(&s.time, &a.series.fx_n, t0, t0 + 1.0),
-        fx_end_n: mean_over(&s.time, &a.series.fx_n, t1 - 1.0, t1),
+        fx_start_n: mean_over(&s.time, &a.series.fx_n, t0, true),
+        fx_end_n: mean_over(&s.time, &a.series.fx_n, t1, false),
     };
     let out = match &args.out {
         Some(d) => d.clone(),
         None => PathBuf::from("reports/payload").join(args.log.file_stem().unwrap_or_default()),
     };
     let js = to_json(&summary);
-    write_atomic(&out.join("payload.csv"), per_sample_csv(&s, &a.series).as_bytes())?;
+    write_atomic(
+        &out.join("payload.csv"),
+        per_sample_csv(&s, &a.series).as_bytes(),
+    )?;
     write_atomic(&out.join("cycles.csv"), cycles_csv(&a.cycles).as_bytes())?;
     write_atomic(&out.join("payload.json"), js.as_bytes())?;
     let title = format!(
         "Payload: {}{} ({model_name} model, {} minor masses)",
-        args.log.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
+        args.log
+            .file_name()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default(),
         if synthetic { ", SYNTHETIC data" } else { "" },
         if args.minor_masses { "with" } else { "without" }
     );
-    crate::plot::render(&crate::plot::payload::figure(&s, &a, &title), &out.join("payload"))?;
+    crate::plot::render(
+        &crate::plot::payload::figure(&s, &a, &title),
+        &out.join("payload"),
+    )?;
     if !g.quiet {
-        eprintln!("loadercal: wrote {}/payload.{{csv,json,png,svg}} and cycles.csv", out.display());
+        eprintln!(
+            "loadercal: wrote {}/payload.{{csv,json,png,svg}} and cycles.csv",
+            out.display()
+        );
     }
     match args.format {
         Format::Json => print_stdout(&js)?,
@@ -282,7 +357,11 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
 }
 
 fn text(s: &Summary, model_name: &str) -> String {
-    let mut t = format!("log: {}{}\n", s.log, if s.synthetic { " (SYNTHETIC data)" } else { "" });
+    let mut t = format!(
+        "log: {}{}\n",
+        s.log,
+        if s.synthetic { " (SYNTHETIC data)" } else { "" }
+    );
     t += &format!(
         "model: {model_name} ({} minor masses) on {}\n",
         if s.minor_masses { "with" } else { "without" },
@@ -290,10 +369,21 @@ fn text(s: &Summary, model_name: &str) -> String {
     );
     t += &format!(
         "samples: {} over {:.2} s ({} blank, {} without an estimate); {} steady windows, {} carry windows\n",
-        s.samples, s.duration_s, s.blank_samples, s.failed_samples, s.steady_windows, s.carry_windows
+        s.samples,
+        s.duration_s,
+        s.blank_samples,
+        s.failed_samples,
+        s.steady_windows,
+        s.carry_windows
     );
-    t += &format!("Fx over the first second {:.1} N, over the last second {:.1} N\n", s.fx_start_n, s.fx_end_n);
-    t += &format!("\nhorizontal-force peaks (|Fx| > {} N): {}\n", s.settings.contact_fx_n, s.peaks.count);
+    t += &format!(
+        "Fx over the first second {:.1} N, over the last second {:.1} N\n",
+        s.fx_start_n, s.fx_end_n
+    );
+    t += &format!(
+        "\nhorizontal-force peaks (|Fx| > {} N): {}\n",
+        s.settings.contact_fx_n, s.peaks.count
+    );
     for (k, c) in s.peaks.contacts.iter().enumerate() {
         t += &format!(
             "  {:>2}  peak Fx {:>10.1} N at {:>8.2} s (contact {:.2}-{:.2} s)\n",
@@ -318,27 +408,44 @@ fn text(s: &Summary, model_name: &str) -> String {
             c.cycle.samples,
             c.cycle.l1ex_m,
             c.cycle.l2ex_m,
-            c.cycle.dump_s.map(|d| format!("at {d:.2} s")).unwrap_or_else(|| "not seen".into())
+            c.cycle
+                .dump_s
+                .map(|d| format!("at {d:.2} s"))
+                .unwrap_or_else(|| "not seen".into())
         );
         t += &format!(
             "      uncertainty: pressure noise {:.2} kg, pose noise {:.2} kg, calibration (pressures) {}, calibration (angles) {}; spread of the samples {:.1} kg\n",
             u.pressure_noise_kg,
             u.pose_noise_kg,
-            u.calibration_pressure_kg.map(|v| format!("{v:.2} kg")).unwrap_or_else(|| "not given".into()),
-            u.calibration_pose_kg.map(|v| format!("{v:.2} kg")).unwrap_or_else(|| "not given".into()),
+            u.calibration_pressure_kg
+                .map(|v| format!("{v:.2} kg"))
+                .unwrap_or_else(|| "not given".into()),
+            u.calibration_pose_kg
+                .map(|v| format!("{v:.2} kg"))
+                .unwrap_or_else(|| "not given".into()),
             c.cycle.payload_spread_kg
         );
         let sn = &u.sensitivities;
         t += &format!(
             "      sensitivity: {:.2} / {:.2} / {:.2} / {:.2} kg per bar (lift piston / lift rod / tilt piston / tilt rod), {:.2} / {:.2} kg per mm (L1ex / L2ex); obs {:.3}\n",
-            sn.kg_per_bar[0], sn.kg_per_bar[1], sn.kg_per_bar[2], sn.kg_per_bar[3], sn.kg_per_mm[0], sn.kg_per_mm[1], c.cycle.obs
+            sn.kg_per_bar[0],
+            sn.kg_per_bar[1],
+            sn.kg_per_bar[2],
+            sn.kg_per_bar[3],
+            sn.kg_per_mm[0],
+            sn.kg_per_mm[1],
+            c.cycle.obs
         );
     }
     t
 }
 
 fn f(v: f64) -> String {
-    if v.is_finite() { format!("{v}") } else { String::new() }
+    if v.is_finite() {
+        format!("{v}")
+    } else {
+        String::new()
+    }
 }
 
 fn per_sample_csv(s: &Samples, e: &Series) -> String {

@@ -9,23 +9,36 @@ use crate::plot::{Legend, LineChart, Panel, Series, SeriesStyle, color};
 /// The figure of a payload analysis.
 pub fn figure(s: &Samples, a: &Analysis, title: &str) -> LineChart {
     let t = &s.time;
-    let pts = |v: &[f64], k: f64| -> Vec<(f64, f64)> { t.iter().zip(v).map(|(t, v)| (*t, v * k)).collect() };
+    let pts = |v: &[f64], k: f64| -> Vec<(f64, f64)> {
+        t.iter().zip(v).map(|(t, v)| (*t, v * k)).collect()
+    };
     let mut force = vec![
         Series::line("Fx (+ = forward)", pts(&a.series.fx_n, 1e-3)).with_color(color(0)),
         Series::line("Fz (+ = up)", pts(&a.series.fz_n, 1e-3)).with_color(color(1)),
     ];
     if !a.contacts.is_empty() {
         force.push(
-            Series::points("Fx peaks", a.contacts.iter().map(|c| (c.peak_s, c.peak_fx_n * 1e-3)).collect())
-                .with_color(color(3)),
+            Series::points(
+                "Fx peaks",
+                a.contacts
+                    .iter()
+                    .map(|c| (c.peak_s, c.peak_fx_n * 1e-3))
+                    .collect(),
+            )
+            .with_color(color(3)),
         );
     }
-    let mut payload = vec![Series::line("payload per sample", pts(&a.series.payload_kg, 1.0)).with_color(color(2))];
+    let mut payload = vec![
+        Series::line("payload per sample", pts(&a.series.payload_kg, 1.0)).with_color(color(2)),
+    ];
     if !a.cycles.is_empty() {
         payload.push(
             Series::points(
                 "cycle payload +- u (carry window)",
-                a.cycles.iter().map(|c| (0.5 * (c.start_s + c.end_s), c.payload_kg)).collect(),
+                a.cycles
+                    .iter()
+                    .map(|c| (0.5 * (c.start_s + c.end_s), c.payload_kg))
+                    .collect(),
             )
             .with_error_bars(a.cycles.iter().map(|c| c.uncertainty.total_kg).collect())
             .with_color(color(3)),

@@ -1,0 +1,313 @@
+//! `loadercal payload`: a log built here with the model (pressures from
+//! `model::forces` at known poses with a known external force, plus seeded noise)
+//! gives the known load back within its noise; a push log gives its peaks back.
+
+use std::path::Path;
+
+use loadercal::machine::Machine;
+use loadercal::math::v2;
+use loadercal::model::{self, ModelKind, Options};
+
+use crate::util::{json, run_expect, tempdir};
+
+/// A small deterministic normal generator (xorshift64* + Box-Muller).
+pub struct Noise(u64);
+
+impl Noise {
+    pub fn new(seed: u64) -> Noise {
+        Noise(seed.max(1))
+    }
+    fn uniform(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        ((self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+    pub fn normal(&mut self) -> f64 {
+        let (u1, u2) = (self.uniform(), self.uniform());
+        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+    }
+}
+
+/// One phase of a synthetic log: from pose a to pose b and external force fa to fb
+/// (N at P), linearly over `secs`.
+pub struct Phase {
+    pub secs: f64,
+    pub pose: [[f64; 2]; 2],
+    pub ext: [[f64; 2]; 2],
+}
+
+pub const RATE_HZ: f64 = 20.0;
+/// Rod-side pressure held in every cylinder (bar) and the pressure noise (bar, std).
+pub const ROD_BAR: f64 = 5.0;
+
+/// Writes `<dir>/<name>.csv` (SYNTHETIC, made by this test) with time, extensions and
+/// the four pressures from the analytical model without minor masses, and the map
+/// `<name>.map.toml` beside it.
+pub fn write_log(dir: &Path, name: &str, phases: &[Phase], noise_bar: f64, seed: u64) {
+    let m = Machine::reference();
+    let mut rng = Noise::new(seed);
+    let mut s = String::from(
+        "# SYNTHETIC log written by tests/payload.rs\nTime [s],L1ex [m],L2ex [m],Lift Piston [bar],Lift Rod [bar],Tilt Piston [bar],Tilt Rod [bar]\n",
+    );
+    let mut t0 = 0.0;
+    let mut k = 0usize;
+    for ph in phases {
+        let n = (ph.secs * RATE_HZ).round() as usize;
+        for i in 0..n {
+            let u = i as f64 / n as f64;
+            let lerp = |a: f64, b: f64| a + (b - a) * u;
+            let (l1, l2) = (
+                lerp(ph.pose[0][0], ph.pose[1][0]),
+                lerp(ph.pose[0][1], ph.pose[1][1]),
+            );
+            let ext = v2(
+                lerp(ph.ext[0][0], ph.ext[1][0]),
+                lerp(ph.ext[0][1], ph.ext[1][1]),
+            );
+            let pose = model::pose(&m, ModelKind::Analytical, l1, l2).expect("reachable test pose");
+            let f =
+                model::forces(&m, ModelKind::Analytical, Options::default(), &pose, ext).unwrap();
+            // F_cyl = p_piston A_piston - p_rod A_annulus, per cylinder.
+            let rod = ROD_BAR * 1e5;
+            let plp = (f.lift_total / m.lift.count as f64 + rod * m.lift.annulus_area())
+                / m.lift.piston_area();
+            let ptp =
+                (f.tilt / m.tilt.count as f64 + rod * m.tilt.annulus_area()) / m.tilt.piston_area();
+            let p = [plp / 1e5, ROD_BAR, ptp / 1e5, ROD_BAR].map(|v| v + noise_bar * rng.normal());
+            let t = t0 + i as f64 / RATE_HZ;
+            s += &format!(
+                "{t:.3},{l1:.6},{l2:.6},{:.4},{:.4},{:.4},{:.4}\n",
+                p[0], p[1], p[2], p[3]
+            );
+            k += 1;
+        }
+        t0 += n as f64 / RATE_HZ;
+    }
+    assert!(k > 0);
+    std::fs::write(dir.join(format!("{name}.csv")), s).unwrap();
+    let map = r#"schema = 1
+[time]
+column = "Time"
+unit = "s"
+[channels]
+l1ex = { column = "L1ex", unit = "m" }
+l2ex = { column = "L2ex", unit = "m" }
+p_lift_piston = { column = "Lift Piston", unit = "bar" }
+p_lift_rod = { column = "Lift Rod", unit = "bar" }
+p_tilt_piston = { column = "Tilt Piston", unit = "bar" }
+p_tilt_rod = { column = "Tilt Rod", unit = "bar" }
+"#;
+    std::fs::write(dir.join(format!("{name}.map.toml")), map).unwrap();
+}
+
+/// A loading cycle: 3 s in the pile (Fx = -14 kN plus the load), 3 s leaving it
+/// (the pile force fades out), 8 s carrying still, 2 s dumping, 3 s still empty.
+pub fn cycle_phases(load_kg: f64) -> Vec<Phase> {
+    let g = Machine::reference().gravity;
+    let w = -load_kg * g;
+    let (dig, carry, dumped) = ([0.06, 0.32], [0.26, 0.56], [0.26, 0.30]);
+    vec![
+        Phase {
+            secs: 3.0,
+            pose: [dig, dig],
+            ext: [[-14000.0, w + 6000.0], [-14000.0, w + 6000.0]],
+        },
+        Phase {
+            secs: 3.0,
+            pose: [dig, carry],
+            ext: [[-14000.0, w + 6000.0], [0.0, w]],
+        },
+        Phase {
+            secs: 8.0,
+            pose: [carry, carry],
+            ext: [[0.0, w], [0.0, w]],
+        },
+        Phase {
+            secs: 2.0,
+            pose: [carry, dumped],
+            ext: [[0.0, w], [0.0, 0.0]],
+        },
+        Phase {
+            secs: 3.0,
+            pose: [dumped, dumped],
+            ext: [[0.0, 0.0], [0.0, 0.0]],
+        },
+    ]
+}
+
+#[test]
+fn a_log_with_a_known_load_gives_it_back_within_its_noise() {
+    let dir = tempdir();
+    // 2500 kg in the bucket; pressure noise 0.35 bar (std) on every channel (the
+    // synthetic campaign's default).
+    let load = 2500.0;
+    write_log(dir.path(), "cycle-synthetic", &cycle_phases(load), 0.35, 7);
+    let out = run_expect(
+        dir.path(),
+        &[
+            "payload",
+            "cycle-synthetic.csv",
+            "--format",
+            "json",
+            "--out",
+            "rep",
+        ],
+        0,
+    );
+    let v = json(&out);
+    assert_eq!(v["model"], "analytical");
+    assert_eq!(v["minor_masses"], false);
+    let cycles = v["cycles"].as_array().unwrap();
+    assert_eq!(cycles.len(), 1, "{v:#}");
+    let c = &cycles[0];
+    let (w, u) = (
+        c["payload_kg"].as_f64().unwrap(),
+        c["payload_u_kg"].as_f64().unwrap(),
+    );
+    // The uncertainty comes from 0.35 bar of noise averaged over ~160 samples: a few kg,
+    // not zero and not hundreds.
+    assert!(u > 0.1 && u < 50.0, "u = {u}");
+    assert!(
+        (w - load).abs() <= 4.0 * u,
+        "payload {w} kg +- {u}, expected {load}"
+    );
+    // The carry window lies within the 8 s hold (6-14 s) and the dump follows it.
+    let (s, e) = (c["start_s"].as_f64().unwrap(), c["end_s"].as_f64().unwrap());
+    assert!(s >= 5.9 && e <= 14.1 && e - s > 5.0, "window {s}-{e}");
+    let dump = c["dump_s"].as_f64().unwrap();
+    assert!(dump > e && dump < 16.1, "dump at {dump}");
+    // One contact (the dig) with its peak Fx near the pile's -14 kN.
+    assert_eq!(v["peaks"]["count"], 1);
+    let peak = v["peaks"]["fx_n"][0].as_f64().unwrap();
+    assert!((peak + 14000.0).abs() < 1500.0, "peak {peak}");
+    for f in [
+        "payload.csv",
+        "cycles.csv",
+        "payload.json",
+        "payload.png",
+        "payload.svg",
+    ] {
+        assert!(dir.path().join("rep").join(f).is_file(), "{f} missing");
+    }
+    // The per-sample CSV names its units.
+    let csv = std::fs::read_to_string(dir.path().join("rep/payload.csv")).unwrap();
+    assert!(csv.starts_with("time [s],"), "{}", &csv[..80]);
+    assert!(csv.lines().next().unwrap().contains("payload [kg]"));
+}
+
+#[test]
+fn without_noise_the_load_comes_back_to_round_off() {
+    // The log is written with 6 decimals of m and 4 of bar: that rounding is the
+    // only error left, far below a kilogram.
+    let dir = tempdir();
+    write_log(dir.path(), "exact-synthetic", &cycle_phases(3000.0), 0.0, 1);
+    let out = run_expect(
+        dir.path(),
+        &[
+            "payload",
+            "exact-synthetic.csv",
+            "--format",
+            "json",
+            "--out",
+            "rep",
+        ],
+        0,
+    );
+    let v = json(&out);
+    let w = v["cycles"][0]["payload_kg"].as_f64().unwrap();
+    assert!((w - 3000.0).abs() < 0.5, "payload {w}");
+}
+
+#[test]
+fn a_push_test_gives_three_peaks() {
+    // Three pushes against a rig at a fixed pose: Fx ramps to -20, -22, -21 kN and back.
+    let dir = tempdir();
+    let pose = [0.10, 0.42];
+    let mut phases = vec![Phase {
+        secs: 2.0,
+        pose: [pose, pose],
+        ext: [[0.0, 0.0], [0.0, 0.0]],
+    }];
+    for peak in [-20000.0, -22000.0, -21000.0] {
+        phases.push(Phase {
+            secs: 3.0,
+            pose: [pose, pose],
+            ext: [[0.0, 0.0], [peak, 0.0]],
+        });
+        phases.push(Phase {
+            secs: 2.0,
+            pose: [pose, pose],
+            ext: [[peak, 0.0], [0.0, 0.0]],
+        });
+        phases.push(Phase {
+            secs: 2.0,
+            pose: [pose, pose],
+            ext: [[0.0, 0.0], [0.0, 0.0]],
+        });
+    }
+    write_log(dir.path(), "push-synthetic", &phases, 0.5, 3);
+    let out = run_expect(
+        dir.path(),
+        &[
+            "payload",
+            "push-synthetic.csv",
+            "--format",
+            "json",
+            "--out",
+            "rep",
+        ],
+        0,
+    );
+    let v = json(&out);
+    assert_eq!(v["peaks"]["count"], 3, "{:#}", v["peaks"]);
+    let times: Vec<f64> = v["peaks"]["times_s"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t.as_f64().unwrap())
+        .collect();
+    // Peaks at the end of each push ramp: 2 + 3 = 5 s, then every 7 s.
+    for (t, want) in times.iter().zip([5.0, 12.0, 19.0]) {
+        assert!((t - want).abs() <= 0.15, "peak at {t} s, expected {want}");
+    }
+    // A peak is Fx averaged over 0.25 s: a rise at a N/s (peak / 3 s) and a fall at
+    // b N/s (peak / 2 s) lose about 0.125 s x ab / (a + b) = peak / 40 at the apex:
+    // 500, 550 and 525 N.
+    for (f, want) in v["peaks"]["fx_n"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip([-19500.0, -21450.0, -20475.0])
+    {
+        assert!(
+            (f.as_f64().unwrap() - want).abs() < 300.0,
+            "peak {f}, expected {want}"
+        );
+    }
+    // Fx starts and ends near zero: within 4 standard errors of its per-sample noise
+    // over the first and the last second (payload.csv, column 10 = Fx [N]).
+    let csv = std::fs::read_to_string(dir.path().join("rep/payload.csv")).unwrap();
+    let fx: Vec<f64> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(9).unwrap().parse().unwrap())
+        .collect();
+    for (key, part) in [
+        ("fx_start_n", &fx[..20]),
+        ("fx_end_n", &fx[fx.len() - 20..]),
+    ] {
+        let n = part.len() as f64;
+        let mean = part.iter().sum::<f64>() / n;
+        let sd = (part.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+        let got = v[key].as_f64().unwrap();
+        assert!(
+            (got - mean).abs() < 1e-6 * sd.max(1.0) + 1e-9,
+            "{key} {got} vs {mean}"
+        );
+        assert!(
+            got.abs() < 4.0 * sd / n.sqrt(),
+            "{key} = {got} N, noise {sd} N per sample"
+        );
+    }
+}
