@@ -261,6 +261,25 @@ fn by_phase(r: &Run, xs: &[f64], y: &[f64], idx: &[usize]) -> Vec<Series> {
     out
 }
 
+/// Dashed vertical lines from 0 to `top` at the phase boundaries (crowding ->
+/// filling -> rollback), as one series.
+fn phase_marks(s: &Summary, top: f64) -> Series {
+    let ph = &s.phases;
+    let mut times: Vec<f64> = [ph.filling, ph.rollback]
+        .iter()
+        .flatten()
+        .map(|sp| sp.start_s)
+        .collect();
+    times.dedup();
+    let mut pts = Vec::new();
+    for t in times {
+        pts.extend([(t, 0.0), (t, top), (f64::NAN, f64::NAN)]);
+    }
+    Series::line("phase boundaries", pts)
+        .with_style(SeriesStyle::Dashed)
+        .with_color(plot::color(7))
+}
+
 fn figures(p: &Params, r: &Run, out: &Path) -> anyhow::Result<Vec<PathBuf>> {
     let n = r.t.len();
     let idx = stride_indices(n);
@@ -396,6 +415,12 @@ fn figures(p: &Params, r: &Run, out: &Path) -> anyhow::Result<Vec<PathBuf>> {
         Series::line("F4 floor friction", pick(&kn(&r.f4))),
         Series::line("F5 passive", pick(&kn(&r.f5))),
     ];
+    let top = all
+        .iter()
+        .flat_map(|s| s.points.iter().map(|q| q.1))
+        .fold(0.0, f64::max);
+    let mut all = all;
+    all.push(phase_marks(&r.summary, top));
     let mut panel = Panel::new(time, "force [kN]", all);
     panel.legend = Legend::UpperRight;
     files.extend(plot::render(
