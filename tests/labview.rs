@@ -948,6 +948,82 @@ fn tdms_errors_name_file_segment_and_byte() {
     );
 }
 
+// ------------------------------------------- round trip (property, proptest)
+
+/// The numeric tdsDataType codes, for the round trip below.
+const NUMERIC_CODES: [u32; 11] = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 0x21];
+
+proptest::proptest! {
+    #![proptest_config(proptest::test_runner::Config::with_cases(64))]
+
+    /// Channels written by the test's own writer (any numeric types, either byte
+    /// order, interleaved or contiguous, several chunks, a second segment that
+    /// reuses the metadata) read back to exactly the values written.
+    #[test]
+    fn tdms_round_trip(
+        be in proptest::bool::ANY,
+        interleaved in proptest::bool::ANY,
+        chunks in 1usize..4,
+        n in 0usize..6,
+        types in proptest::collection::vec(0usize..NUMERIC_CODES.len(), 1..5),
+        seed in 0u64..1000,
+    ) {
+        // Value k of channel c: a small whole number, exact in every type,
+        // negative half the time for the signed and float types.
+        let value = |c: usize, k: usize, code: u32| {
+            let v = ((k as u64 * 37 + c as u64 * 11 + seed) % 100) as i64;
+            match code {
+                0x21 => (v % 2) as f64,
+                5..=8 => v as f64,
+                _ => (v - 50) as f64,
+            }
+        };
+        let codes: Vec<u32> = types.iter().map(|&t| NUMERIC_CODES[t]).collect();
+        let mut m = W::new(be);
+        m.u32(codes.len() as u32);
+        for (c, &code) in codes.iter().enumerate() {
+            m.str(&format!("/'g'/'c{c}'")).index(code, n as u64).u32(0);
+        }
+        let mut expected: Vec<Vec<f64>> = vec![Vec::new(); codes.len()];
+        let mut k = 0;
+        let mut data = || {
+            let mut d = W::new(be);
+            for _ in 0..chunks {
+                if interleaved {
+                    for i in 0..n {
+                        for (c, &code) in codes.iter().enumerate() {
+                            let v = value(c, k + i, code);
+                            d.val(code, v);
+                            expected[c].push(v);
+                        }
+                    }
+                } else {
+                    for (c, &code) in codes.iter().enumerate() {
+                        for i in 0..n {
+                            let v = value(c, k + i, code);
+                            d.val(code, v);
+                            expected[c].push(v);
+                        }
+                    }
+                }
+                k += n;
+            }
+            d.buf
+        };
+        let order = if be { BIG_ENDIAN } else { 0 } | if interleaved { INTERLEAVED } else { 0 };
+        let first = data();
+        let second = data();
+        let mut file = segment(META | NEW_LIST | RAW | order, &m.buf, &first, false);
+        file.extend(segment(RAW | order, &[], &second, false));
+        let log = read_tdms(&file, "round.tdms").unwrap();
+        for (c, want) in expected.iter().enumerate() {
+            let got = &channel(&log, Some("g"), &format!("c{c}")).values;
+            proptest::prop_assert_eq!(got, want, "channel c{} of type {}", c, codes[c]);
+        }
+        proptest::prop_assert!(log.warnings.is_empty(), "{:?}", log.warnings);
+    }
+}
+
 // ---------------------------------------------------- robustness (mutations)
 
 /// A small deterministic generator (xorshift64*), so failures reproduce.
