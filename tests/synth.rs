@@ -41,7 +41,7 @@ fn frame(path: &Path) -> Frame {
         .0
 }
 
-fn col<'a>(f: &'a Frame, role: Role) -> &'a [f64] {
+fn col(f: &Frame, role: Role) -> &[f64] {
     &f.require(&role).unwrap().values
 }
 
@@ -481,4 +481,86 @@ fn the_calibration_session_covers_the_sensor_range_of_every_other_log() {
             );
         }
     }
+}
+
+#[test]
+fn continuous_cycles_carry_the_friction_of_the_moving_cylinder() {
+    // Noise off, friction on: while the lift extends, the logged lift force exceeds the
+    // static model by at least the Coulomb friction (and at most Coulomb + viscous at
+    // the peak speed, pi/2 times the mean speed of a half-cosine move); while it
+    // retracts it falls short by the same; the tilt force, held, stays the model's.
+    let default = Truth::default_truth();
+    let mut truth = default.without_noise();
+    truth.effects.hydraulics = default.effects.hydraulics.clone();
+    let tmp = synth_with(&truth);
+    let real = truth.true_machine(&Machine::reference()).unwrap();
+    let fr = truth.effects.hydraulics.lift_friction;
+    let plan = &truth.campaign.lift_cycle;
+    let vmax = plan.speed_m_per_s * std::f64::consts::FRAC_PI_2;
+    let f = frame(&tmp.path().join("out").join(&plan.file));
+    let rec = recover(&truth, &real, &f);
+    let opts = Options { minor_masses: true };
+    let (mut up, mut down) = (0, 0);
+    for w in rec.windows(3) {
+        let (before, r, after) = (&w[0], &w[1], &w[2]);
+        let model =
+            model::forces(&real, RECOVER, opts, &r.pose, loadercal::math::v2(0.0, 0.0)).unwrap();
+        let diff = r.lift_per_actuator - model.lift_per_cylinder(&real);
+        let (rising, falling) = (
+            after.pose.l1ex > before.pose.l1ex + 1e-9,
+            after.pose.l1ex < before.pose.l1ex - 1e-9,
+        );
+        let band = fr.coulomb_n..=fr.coulomb_n + fr.viscous_n_s_per_m * vmax + 1e-6;
+        if rising && before.pose.l1ex < r.pose.l1ex && r.pose.l1ex < after.pose.l1ex {
+            up += 1;
+            assert!(
+                band.contains(&diff),
+                "extending at L1ex {:.4} m: friction {diff} N",
+                r.pose.l1ex
+            );
+        } else if falling && before.pose.l1ex > r.pose.l1ex && r.pose.l1ex > after.pose.l1ex {
+            down += 1;
+            assert!(
+                band.contains(&-diff),
+                "retracting at L1ex {:.4} m: friction {diff} N",
+                r.pose.l1ex
+            );
+        } else if (after.pose.l1ex - before.pose.l1ex).abs() < 1e-12 {
+            assert!(
+                diff.abs() <= 1e-6 * model.lift_total.abs(),
+                "still: {diff} N"
+            );
+        }
+        assert!(
+            (r.tilt - model.tilt).abs() <= 1e-6 * model.tilt.abs().max(1e3),
+            "tilt held"
+        );
+    }
+    assert!(up > 50 && down > 50, "moving samples: {up} up, {down} down");
+}
+
+#[test]
+fn another_machine_file_is_used_and_written_into_the_truth() {
+    // The same geometry with a heavier boom: the written truth carries that machine
+    // inline, and the real machine has the heavier boom too.
+    let tmp = tempdir();
+    let text = loadercal::machine::REFERENCE_TOML.replace("mass = 1420.0", "mass = 1500.0");
+    let mpath = tmp.path().join("heavy-boom.toml");
+    std::fs::write(&mpath, text).unwrap();
+    let out = tmp.path().join("o");
+    synth(&out, &["--machine", mpath.to_str().unwrap()]);
+    let truth = Truth::load(&out.join("truth.toml")).unwrap();
+    let nominal = truth.nominal_machine(None, Some(&out)).unwrap();
+    assert_eq!(nominal.boom.mass, 1500.0);
+    let real = Machine::load(&out.join(synth::campaign::TRUE_MACHINE_FILE)).unwrap();
+    assert_eq!(real.boom.mass, 1500.0);
+}
+
+#[test]
+fn fit_sensors_flag_writes_a_calibration_beside_the_logs() {
+    let tmp = tempdir();
+    let out = tmp.path().join("o");
+    synth(&out, &["--fit-sensors"]);
+    let cal = std::fs::read_to_string(out.join("calibration.toml")).unwrap();
+    assert!(cal.contains("sensor-calibration-synthetic.xlsx"), "{cal}");
 }
