@@ -46,6 +46,66 @@ const TRACE: RGBColor = RGBColor(190, 190, 190);
 const EXCLUDED: RGBColor = RGBColor(150, 150, 150);
 const MEASURED: RGBColor = RGBColor(0, 0, 0);
 
+/// Drops points of a dense trace that lie within `frac` of the data's span (in x
+/// and y) of the last kept point, so no two consecutive points fall on one pixel:
+/// zero-length segments of wide bitmap lines render as spikes. Blanks are kept
+/// (they break the line).
+pub fn thin(points: &[(f64, f64)], frac: f64) -> Vec<(f64, f64)> {
+    let span = |f: fn(&(f64, f64)) -> f64| {
+        let (lo, hi) = points
+            .iter()
+            .map(f)
+            .filter(|v| v.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(v), b.max(v))
+            });
+        if hi > lo { hi - lo } else { 1.0 }
+    };
+    let (dx, dy) = (frac * span(|p| p.0), frac * span(|p| p.1));
+    let mut out: Vec<(f64, f64)> = Vec::with_capacity(points.len());
+    for &p in points {
+        let keep = match out.last() {
+            Some(&q)
+                if p.0.is_finite() && p.1.is_finite() && q.0.is_finite() && q.1.is_finite() =>
+            {
+                (p.0 - q.0).abs() > dx || (p.1 - q.1).abs() > dy
+            }
+            _ => true,
+        };
+        if keep {
+            out.push(p);
+        }
+    }
+    out
+}
+
+/// Whether a curve ends lower than it starts (mean of its last third below its
+/// first third): then its upper right corner is free for the legend.
+fn falls(points: &[(f64, f64)]) -> bool {
+    let ys: Vec<f64> = points
+        .iter()
+        .map(|p| p.1)
+        .filter(|v| v.is_finite())
+        .collect();
+    let k = ys.len() / 3;
+    if k == 0 {
+        return false;
+    }
+    let mean = |s: &[f64]| s.iter().sum::<f64>() / s.len() as f64;
+    mean(&ys[ys.len() - k..]) < mean(&ys[..k])
+}
+
+/// Each segment of a line on its own (a blank after every segment), so a noisy trace
+/// that reverses sharply is drawn without joins: wide bitmap lines put long miter
+/// spikes on sharp joins.
+pub fn unjoined(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let mut out = Vec::with_capacity(3 * points.len());
+    for w in points.windows(2) {
+        out.extend([w[0], w[1], (f64::NAN, f64::NAN)]);
+    }
+    out
+}
+
 fn kn(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
     points.iter().map(|(x, y)| (*x, y / 1e3)).collect()
 }
@@ -56,7 +116,11 @@ impl ValidationFigure {
         let inside: Vec<&WindowPoint> = self.windows.iter().filter(|w| w.in_statistics).collect();
         let outside: Vec<&WindowPoint> = self.windows.iter().filter(|w| !w.in_statistics).collect();
         let mut main = vec![
-            Series::line("measured, continuous", kn(&self.trace)).with_color(TRACE),
+            Series::line(
+                "measured, continuous",
+                kn(&unjoined(&thin(&self.trace, 0.004))),
+            )
+            .with_color(TRACE),
             Series::line("analytical model (no minor masses)", kn(&self.analytical))
                 .with_color(color(0)),
             Series::line("numerical model (with minor masses)", kn(&self.numerical))
@@ -83,7 +147,11 @@ impl ValidationFigure {
             format!("{} [kN]", self.force_label),
             main,
         );
-        main.legend = Legend::LowerRight;
+        main.legend = if falls(&self.analytical) {
+            Legend::UpperRight
+        } else {
+            Legend::LowerRight
+        };
         let x_range = main.x_extent();
         let diff = vec![
             Series::line("", vec![(x_range.0, 0.0), (x_range.1, 0.0)])
@@ -110,6 +178,23 @@ impl ValidationFigure {
         ];
         let mut diff = Panel::new(self.x_label.clone(), "difference [kN]", diff);
         diff.legend = Legend::UpperLeft;
+        // Headroom above the points for the legend.
+        let (lo, hi) = crate::plot::padded_range(
+            inside.iter().flat_map(|w| {
+                let e = if w.spread.is_finite() { w.spread } else { 0.0 };
+                [
+                    w.diff_analytical - e,
+                    w.diff_analytical + e,
+                    w.diff_numerical - e,
+                    w.diff_numerical + e,
+                    0.0,
+                ]
+                .map(|v| v / 1e3)
+            }),
+            0.0,
+        );
+        let span = hi - lo;
+        diff.y_range = Some((lo - 0.1 * span, hi + 0.8 * span));
         LineChart::with_differences(self.title.clone(), main, diff)
     }
 
@@ -122,6 +207,23 @@ impl ValidationFigure {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn thinning_drops_near_duplicates_and_keeps_blanks() {
+        // Span 1 in x and y; frac 0.01: (0.005, 0.005) is within 0.01 of (0, 0).
+        let p = [
+            (0.0, 0.0),
+            (0.005, 0.005),
+            (0.5, 0.5),
+            (f64::NAN, 0.5),
+            (0.5, 0.5),
+            (1.0, 1.0),
+        ];
+        let t = thin(&p, 0.01);
+        assert_eq!(t.len(), 5);
+        assert_eq!(t[1], (0.5, 0.5));
+        assert!(t[2].0.is_nan());
+    }
 
     #[test]
     fn the_chart_carries_both_models_the_windows_and_the_differences_in_kn() {
