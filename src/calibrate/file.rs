@@ -187,7 +187,9 @@ impl Calibration {
                         a.scale
                     );
                 }
-                if !(a.valid_min <= a.valid_max) {
+                if !(a.valid_min.is_finite() && a.valid_max.is_finite())
+                    || a.valid_min > a.valid_max
+                {
                     bail!(
                         "{source}: [{key}] valid_min {} is above valid_max {}",
                         a.valid_min,

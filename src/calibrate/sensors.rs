@@ -293,7 +293,7 @@ pub fn fit_poly(x: &[Real], y: &[Real], degree: usize) -> anyhow::Result<PolyFit
         });
     let centre = 0.5 * (lo + hi);
     let scale = 0.5 * (hi - lo);
-    if !(scale > 0.0) {
+    if scale.is_nan() || scale <= 0.0 {
         bail!("the sensor output is the same ({lo}) at every pose");
     }
     let mut distinct: Vec<Real> = x.to_vec();
@@ -311,7 +311,7 @@ pub fn fit_poly(x: &[Real], y: &[Real], degree: usize) -> anyhow::Result<PolyFit
     let svd = a.clone().svd(true, true);
     let smax = svd.singular_values.max();
     let smin = svd.singular_values.min();
-    if !(smin > smax * 1e-10) {
+    if smin.is_nan() || smin <= smax * 1e-10 {
         bail!(
             "the fit of degree {degree} is singular (condition {:.3e}): too few different sensor outputs",
             smax / smin
@@ -353,7 +353,7 @@ pub fn fit_poly(x: &[Real], y: &[Real], degree: usize) -> anyhow::Result<PolyFit
                 return None;
             }
             let s2_i = (ssr - residuals[i] * residuals[i] / one_minus_h) / (dof - 1.0);
-            if !(s2_i > 0.0) {
+            if s2_i.is_nan() || s2_i <= 0.0 {
                 return None;
             }
             Some(residuals[i] / (s2_i.sqrt() * one_minus_h.sqrt()))
