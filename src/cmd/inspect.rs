@@ -140,7 +140,7 @@ fn inspect(data: &Log, path: &Path, map: Option<&Path>) -> anyhow::Result<Report
         })
         .collect();
     let explicit = map.is_some() || log::find_map(path, None).is_some();
-    let (frame, map_report) = match log::frame_of(data, path, map) {
+    let (frame, map_report) = match log::roles_of(data, path, map) {
         Ok((f, notes)) => {
             warnings.extend(
                 notes

@@ -50,27 +50,35 @@ pub struct ChannelStats {
 
 /// Statistics and the saturation check of one channel.
 pub fn channel_stats(values: &[f64]) -> ChannelStats {
-    let mut blanks = 0;
-    let mut first_blank = None;
-    let (mut min, mut max, mut sum) = (f64::INFINITY, f64::NEG_INFINITY, 0.0);
-    for (i, &v) in values.iter().enumerate() {
-        if v.is_nan() {
-            blanks += 1;
-            first_blank.get_or_insert(i);
-            continue;
-        }
+    // One branch-free pass for the moments (NaN: f64::min/max keep the other side).
+    let (mut min, mut max, mut sum, mut blanks) = (f64::INFINITY, f64::NEG_INFINITY, 0.0, 0usize);
+    for &v in values {
+        let nan = v.is_nan();
         min = min.min(v);
         max = max.max(v);
-        sum += v;
+        sum += if nan { 0.0 } else { v };
+        blanks += usize::from(nan);
     }
+    let first_blank = if blanks > 0 {
+        values.iter().position(|v| v.is_nan())
+    } else {
+        None
+    };
     let n = values.len() - blanks;
     let mut saturation = Vec::new();
     if n >= 2 * SATURATION_RUN && max > min {
         for (rail, value) in [(Rail::Min, min), (Rail::Max, max)] {
-            let (mut count, mut run, mut best, mut best_start, mut start) = (0, 0, 0, 0, 0);
+            // Cheap count first: most channels touch their extremes a few times only.
+            let count = values
+                .iter()
+                .map(|&v| usize::from(v == value))
+                .sum::<usize>();
+            if count < SATURATION_RUN || (count as f64) < SATURATION_SHARE * n as f64 {
+                continue;
+            }
+            let (mut run, mut best, mut best_start, mut start) = (0, 0, 0, 0);
             for (i, &v) in values.iter().enumerate() {
                 if v == value {
-                    count += 1;
                     if run == 0 {
                         start = i;
                     }
@@ -83,7 +91,7 @@ pub fn channel_stats(values: &[f64]) -> ChannelStats {
                     run = 0;
                 }
             }
-            if best >= SATURATION_RUN && count as f64 >= SATURATION_SHARE * n as f64 {
+            if best >= SATURATION_RUN {
                 saturation.push(Saturation {
                     rail,
                     value,

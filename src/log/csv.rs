@@ -468,20 +468,16 @@ fn parse_line(line: &[u8], ctx: &Ctx, row: usize, cols: &mut [&mut [f64]]) -> Re
     };
     match ctx.delim {
         Delim::Byte(d) => {
-            let mut rest = line;
-            loop {
-                match memchr::memchr(d, rest) {
-                    Some(i) => {
-                        put(k, &rest[..i])?;
-                        rest = &rest[i + 1..];
-                        k += 1;
-                    }
-                    None => {
-                        put(k, rest)?;
-                        break;
-                    }
+            // A plain byte loop: fields are short, so this beats a memchr call per field.
+            let mut from = 0;
+            for (i, &b) in line.iter().enumerate() {
+                if b == d {
+                    put(k, &line[from..i])?;
+                    from = i + 1;
+                    k += 1;
                 }
             }
+            put(k, &line[from..])?;
         }
         Delim::Whitespace => {
             for f in line

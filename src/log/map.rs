@@ -441,8 +441,24 @@ impl ChannelMap {
     /// Applies the map to a log: finds every column, converts to SI, builds time.
     /// `map_used` says where the map came from (kept in the frame for messages).
     pub fn apply(&self, log: &Log, map_used: &str) -> anyhow::Result<(Frame, Vec<String>)> {
+        self.apply_inner(log, map_used, true)
+    }
+
+    /// Like [`ChannelMap::apply`], with every check, but the role columns keep no
+    /// values (`values` empty): for `inspect`, which needs only the time and the roles.
+    pub fn apply_roles(&self, log: &Log, map_used: &str) -> anyhow::Result<(Frame, Vec<String>)> {
+        self.apply_inner(log, map_used, false)
+    }
+
+    fn apply_inner(
+        &self,
+        log: &Log,
+        map_used: &str,
+        with_values: bool,
+    ) -> anyhow::Result<(Frame, Vec<String>)> {
         let mut notes = Vec::new();
         let mut columns = BTreeMap::new();
+        let mut lens: BTreeMap<Role, usize> = BTreeMap::new();
         let mut first_x: Option<&XAxis> = None;
         for (role, spec) in &self.channels {
             let idx = find_channel(log, &spec.selector)?;
@@ -452,7 +468,12 @@ impl ChannelMap {
                 first_x = Some(&ch.x);
             }
             let f = unit.to_si();
-            let values = ch.values.iter().map(|v| v * f).collect();
+            let values = if with_values {
+                ch.values.iter().map(|v| v * f).collect()
+            } else {
+                Vec::new()
+            };
+            lens.insert(role.clone(), ch.values.len());
             columns.insert(
                 role.clone(),
                 Column {
@@ -465,7 +486,7 @@ impl ChannelMap {
         let mut start_time = log.start_time.clone();
         let time: Vec<f64> = match &self.time {
             TimeSpec::SampleRate(hz) => {
-                let n = columns.values().map(|c| c.values.len()).max().unwrap_or(0);
+                let n = lens.values().copied().max().unwrap_or(0);
                 (0..n).map(|i| i as f64 / hz).collect()
             }
             TimeSpec::Column(spec) => {
@@ -516,9 +537,9 @@ impl ChannelMap {
                             .map(|c| &c.x)
                             .find(|x| **x != XAxis::None)
                     });
-                    let n = columns
+                    let n = lens
                         .values()
-                        .map(|c| c.values.len())
+                        .copied()
                         .max()
                         .or_else(|| {
                             log.channels
@@ -542,22 +563,20 @@ impl ChannelMap {
         };
         let n = time.len();
         for (role, c) in columns.iter_mut() {
-            if c.values.len() < n {
+            let len = lens[role];
+            if len < n {
                 notes.push(format!(
-                    "{}: channel \"{}\" ({role}) has {} samples, time has {n}; the rest are blanks",
-                    log.source,
-                    c.column,
-                    c.values.len()
+                    "{}: channel \"{}\" ({role}) has {len} samples, time has {n}; the rest are blanks",
+                    log.source, c.column
                 ));
+            } else if len > n {
+                notes.push(format!(
+                    "{}: channel \"{}\" ({role}) has {len} samples, time has {n}; the extra ones are dropped",
+                    log.source, c.column
+                ));
+            }
+            if with_values {
                 c.values.resize(n, f64::NAN);
-            } else if c.values.len() > n {
-                notes.push(format!(
-                    "{}: channel \"{}\" ({role}) has {} samples, time has {n}; the extra ones are dropped",
-                    log.source,
-                    c.column,
-                    c.values.len()
-                ));
-                c.values.truncate(n);
             }
         }
         let frame = Frame {

@@ -276,6 +276,25 @@ pub fn frame_of(
     path: &Path,
     map: Option<&Path>,
 ) -> anyhow::Result<(Frame, Vec<String>)> {
+    frame_with(data, path, map, true)
+}
+
+/// Like [`frame_of`], with every check, but the role columns hold no values (see
+/// [`ChannelMap::apply_roles`]).
+pub fn roles_of(
+    data: &Log,
+    path: &Path,
+    map: Option<&Path>,
+) -> anyhow::Result<(Frame, Vec<String>)> {
+    frame_with(data, path, map, false)
+}
+
+fn frame_with(
+    data: &Log,
+    path: &Path,
+    map: Option<&Path>,
+    with_values: bool,
+) -> anyhow::Result<(Frame, Vec<String>)> {
     let mut notes = Vec::new();
     let (map, used) = match find_map(path, map) {
         Some(p) => {
@@ -294,7 +313,11 @@ pub fn frame_of(
             (m, "header names".to_string())
         }
     };
-    let (frame, n) = map.apply(data, &used)?;
+    let (frame, n) = if with_values {
+        map.apply(data, &used)?
+    } else {
+        map.apply_roles(data, &used)?
+    };
     notes.extend(n.into_iter().map(|w| format!("warning: {w}")));
     Ok((frame, notes))
 }
