@@ -451,7 +451,7 @@ fn convert_applies_the_calibration_beside_the_log_and_blanks_outputs_out_of_rang
     let e = String::from_utf8_lossy(&out.stderr);
     assert!(e.contains("found beside the log"), "{e}");
     assert!(
-        e.contains("1 of boom_angle samples outside the calibrated range")
+        e.contains("1 of 3 boom_angle samples outside the calibrated range")
             && e.contains("sample 3"),
         "{e}"
     );

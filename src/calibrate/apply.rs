@@ -61,8 +61,9 @@ impl RangeFlag {
     pub fn note(&self, source: &str, time: &[Real]) -> String {
         let t = time.get(self.first_sample).copied().unwrap_or(Real::NAN);
         format!(
-            "warning: {source}: {} of {} samples outside the calibrated range [{}, {}] {}, first at sample {} (t = {t:.3} s, {} {}): {}",
+            "warning: {source}: {} of {} {} samples outside the calibrated range [{}, {}] {}, first at sample {} (t = {t:.3} s, {} {}): {}",
             self.count,
+            time.len(),
             self.role,
             fmt_num(self.valid_min),
             fmt_num(self.valid_max),

@@ -52,7 +52,7 @@ pub struct Args {
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u8).range(1..=MAX_DEGREE as i64))]
     pub degree: Option<u8>,
     /// Standard error of one hand-measured extension in mm (tape measure), propagated
-    /// through the model into the angle of each pose. Default: 2 mm.
+    /// through the model into the angle of each pose.
     #[arg(long, value_name = "MM", default_value_t = 2.0)]
     pub tape_error_mm: f64,
     /// The calibration file to write. Default: calibrations/<session stem>.toml.
