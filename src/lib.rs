@@ -19,6 +19,7 @@ pub mod math;
 pub mod model;
 pub mod output;
 pub mod plot;
+pub mod report;
 pub mod synth;
 pub mod units;
 

@@ -1,0 +1,363 @@
+//! CAMPAIGN.toml: what a field campaign holds (machine, channel maps, the sessions and
+//! logs of each test, pile parameters) and the tolerances of its pass/fail summary.
+//! Every path is relative to the campaign file. Parsed into [`RawCampaign`] (serde,
+//! unknown keys refused), then resolved into [`Campaign`] (paths joined to the file's
+//! folder, names checked) once.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, bail};
+use serde::Deserialize;
+
+/// The file as written.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawCampaign {
+    /// Schema version: 1.
+    pub schema: u32,
+    /// The campaign's name (the report folder's name). Default: the file stem.
+    pub name: Option<String>,
+    /// A title for the pages. Default: the name.
+    pub title: Option<String>,
+    /// A paragraph shown on the index page.
+    pub description: Option<String>,
+    /// The inputs are synthetic (also assumed when any input file name contains
+    /// `synthetic`).
+    #[serde(default)]
+    pub synthetic: bool,
+    /// Machine file (TOML, schema 1). Default: the bundled reference machine.
+    pub machine: Option<String>,
+    /// An existing sensor calibration, used when there is no `[fit_sensors]` step.
+    pub calibration: Option<String>,
+    /// Channel maps by log path (as written in this file). Default: each step's own
+    /// search (`<stem>.map.toml`, `channels.toml` beside the log).
+    #[serde(default)]
+    pub maps: BTreeMap<String, String>,
+    pub fit_sensors: Option<RawFitSensors>,
+    pub validate: Option<RawValidate>,
+    pub fit_masses: Option<RawFitMasses>,
+    pub scale_test: Option<RawScaleTest>,
+    pub payload: Option<RawPayload>,
+    pub compare_models: Option<RawCompareModels>,
+    pub pile: Option<RawPile>,
+    #[serde(default)]
+    pub tolerances: Tolerances,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawFitSensors {
+    /// The calibration session log.
+    pub session: String,
+    pub pressure_spec: Option<String>,
+    pub degree: Option<u32>,
+    pub tape_error_mm: Option<f64>,
+    pub sheet: Option<String>,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawValidate {
+    /// Steady-state lift and tilt logs.
+    pub logs: Vec<String>,
+    /// Run validate again with the corrected machine from `[fit_masses]`. Default true.
+    pub again_with_corrected: Option<bool>,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawFitMasses {
+    /// Logs to fit. Default: the `[validate]` logs.
+    pub logs: Option<Vec<String>>,
+    /// `--params` (e.g. "bucket" or "bucket,minor").
+    pub params: Option<String>,
+    /// `--model`: analytical or numerical.
+    pub model: Option<String>,
+    pub mass_tolerance: Option<f64>,
+    pub cog_box_m: Option<f64>,
+}
+
+/// Which machine a step uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MachineChoice {
+    /// The campaign's `machine` (or the bundled reference).
+    Campaign,
+    /// The machine `fit-masses` corrected (the step is skipped without it).
+    Corrected,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawScaleTest {
+    /// The scale table (its `log` column is relative to the table).
+    pub table: String,
+    /// `--model` for the log estimates.
+    pub model: Option<String>,
+    #[serde(default)]
+    pub minor_masses: bool,
+    /// `--scale-accuracy`, e.g. "60 lb".
+    pub scale_accuracy: Option<String>,
+    /// Default: `corrected` when there is a `[fit_masses]` step.
+    pub machine: Option<MachineChoice>,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawPayload {
+    /// Continuous cycles.
+    #[serde(default)]
+    pub cycles: Vec<String>,
+    /// The push-test log.
+    pub push: Option<String>,
+    pub model: Option<String>,
+    #[serde(default)]
+    pub minor_masses: bool,
+    /// Default: `corrected` when there is a `[fit_masses]` step.
+    pub machine: Option<MachineChoice>,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawCompareModels {
+    /// Grid points per stroke (`--n`).
+    pub n: Option<u32>,
+    pub machine: Option<MachineChoice>,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawPile {
+    /// Pile parameters (TOML). Default: the bundled defaults.
+    pub params: Option<String>,
+    /// Edge path CSV. Default: the parabola of the parameters.
+    pub trajectory: Option<String>,
+    pub machine: Option<MachineChoice>,
+}
+
+/// The pass/fail limits of the summary: a check passes when its value is at most its
+/// tolerance. Checks without a tolerance are shown for information.
+#[derive(Debug, Clone, Default, Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tolerances {
+    /// RMS residual of each angle-sensor fit, deg.
+    pub sensor_fit_rms_deg: Option<f64>,
+    /// Validate RMS (measured - model) per model (`analytical`, `numerical`), N.
+    #[serde(default)]
+    pub validate_rms_n: BTreeMap<String, f64>,
+    /// Validate RMS per model, % of the measured force.
+    #[serde(default)]
+    pub validate_rms_pct: BTreeMap<String, f64>,
+    /// The same with the corrected machine, N.
+    #[serde(default)]
+    pub validate_corrected_rms_n: BTreeMap<String, f64>,
+    /// The same with the corrected machine, %.
+    #[serde(default)]
+    pub validate_corrected_rms_pct: BTreeMap<String, f64>,
+    /// fit-masses RMS residual after the correction (lift and tilt), N.
+    pub fit_masses_after_rms_n: Option<f64>,
+    /// Largest |error| of the scale test per estimator (e.g. `log`, `soa`), %.
+    #[serde(default)]
+    pub scale_test_max_abs_error_pct: BTreeMap<String, f64>,
+    /// Largest |numerical - analytical| angle difference, deg.
+    pub compare_models_max_abs_deg: Option<f64>,
+    /// Largest |numerical - analytical| force difference with the minor masses off, N.
+    pub compare_models_max_abs_n: Option<f64>,
+    /// Pile: relative difference of the payload check (F3 vs rho g V).
+    pub pile_payload_check_rel: Option<f64>,
+}
+
+/// A log or file of the campaign: the path as written and the resolved path.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Input {
+    pub written: String,
+    pub path: PathBuf,
+}
+
+/// The campaign, resolved (paths joined to the campaign file's folder).
+#[derive(Debug, Clone)]
+pub struct Campaign {
+    pub file: PathBuf,
+    pub name: String,
+    pub title: String,
+    pub description: Option<String>,
+    pub synthetic: bool,
+    pub machine: Option<Input>,
+    pub calibration: Option<Input>,
+    /// Channel map by log path as written.
+    pub maps: BTreeMap<String, Input>,
+    pub raw: RawCampaign,
+    pub tolerances: Tolerances,
+}
+
+const MODELS: [&str; 2] = ["analytical", "numerical"];
+
+impl Campaign {
+    /// Reads and resolves a campaign file.
+    pub fn load(file: &Path) -> anyhow::Result<Campaign> {
+        let text = std::fs::read_to_string(file)
+            .with_context(|| format!("cannot read the campaign '{}'", file.display()))?;
+        let raw: RawCampaign =
+            toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
+        Campaign::resolve(file, raw)
+    }
+
+    /// Checks `raw` and joins its paths to `file`'s folder.
+    pub fn resolve(file: &Path, raw: RawCampaign) -> anyhow::Result<Campaign> {
+        let f = file.display();
+        if raw.schema != 1 {
+            bail!("{f}: schema {} is not supported, expected 1", raw.schema);
+        }
+        let dir = file.parent().unwrap_or(Path::new("")).to_path_buf();
+        let input = |s: &str| Input {
+            written: s.to_string(),
+            path: dir.join(s),
+        };
+        let name = match &raw.name {
+            Some(n) => n.clone(),
+            None => file
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default(),
+        };
+        if name.is_empty()
+            || name.starts_with('.')
+            || name.contains(['/', '\\'])
+            || name.chars().any(char::is_control)
+        {
+            bail!(
+                "{f}: name {name:?} cannot name a folder; expected a plain name like \"site-2026\""
+            );
+        }
+        let t = &raw.tolerances;
+        for (key, map) in [
+            ("validate_rms_n", &t.validate_rms_n),
+            ("validate_rms_pct", &t.validate_rms_pct),
+            ("validate_corrected_rms_n", &t.validate_corrected_rms_n),
+            ("validate_corrected_rms_pct", &t.validate_corrected_rms_pct),
+        ] {
+            for k in map.keys() {
+                if !MODELS.contains(&k.as_str()) {
+                    bail!(
+                        "{f}: [tolerances] {key}: unknown model {k:?}, expected analytical or numerical"
+                    );
+                }
+            }
+        }
+        let mut logs: Vec<&String> = Vec::new();
+        if let Some(s) = &raw.fit_sensors {
+            logs.push(&s.session);
+        }
+        if let Some(v) = &raw.validate {
+            if v.logs.is_empty() {
+                bail!(
+                    "{f}: [validate] logs is empty; list the lift and tilt logs or leave the table out"
+                );
+            }
+            logs.extend(&v.logs);
+        }
+        if let Some(m) = &raw.fit_masses {
+            match (&m.logs, &raw.validate) {
+                (Some(l), _) if !l.is_empty() => logs.extend(l),
+                (None, Some(_)) => {}
+                _ => {
+                    bail!("{f}: [fit_masses] needs logs (or a [validate] table whose logs it fits)")
+                }
+            }
+        }
+        if let Some(p) = &raw.payload {
+            logs.extend(&p.cycles);
+            logs.extend(&p.push);
+            if p.cycles.is_empty() && p.push.is_none() {
+                bail!("{f}: [payload] names no log; give cycles = [...] or push = \"...\"");
+            }
+        }
+        for k in raw.maps.keys() {
+            if !logs.contains(&k) {
+                bail!(
+                    "{f}: [maps] {k:?} is not a log of this campaign (maps are keyed by the log path as written)"
+                );
+            }
+        }
+        if raw.calibration.is_some() && raw.fit_sensors.is_some() {
+            bail!(
+                "{f}: both calibration and [fit_sensors]; the report fits its own calibration, leave one out"
+            );
+        }
+        let mut all: Vec<&str> = logs.iter().map(|s| s.as_str()).collect();
+        all.extend(raw.scale_test.as_ref().map(|s| s.table.as_str()));
+        all.extend(raw.machine.as_deref());
+        let synthetic = raw.synthetic
+            || all
+                .iter()
+                .any(|p| p.to_ascii_lowercase().contains("synthetic"));
+        Ok(Campaign {
+            file: file.to_path_buf(),
+            title: raw.title.clone().unwrap_or_else(|| name.clone()),
+            name,
+            description: raw.description.clone(),
+            synthetic,
+            machine: raw.machine.as_deref().map(input),
+            calibration: raw.calibration.as_deref().map(input),
+            maps: raw
+                .maps
+                .iter()
+                .map(|(k, v)| (k.clone(), input(v)))
+                .collect(),
+            tolerances: raw.tolerances.clone(),
+            raw,
+        })
+    }
+
+    /// A path of this campaign (as written) resolved.
+    pub fn input(&self, written: &str) -> Input {
+        let dir = self.file.parent().unwrap_or(Path::new(""));
+        Input {
+            written: written.to_string(),
+            path: dir.join(written),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> anyhow::Result<Campaign> {
+        let raw: RawCampaign = toml::from_str(text).map_err(|e| anyhow::anyhow!("{e}"))?;
+        Campaign::resolve(Path::new("site/field-2026.toml"), raw)
+    }
+
+    #[test]
+    fn name_defaults_to_the_file_stem_and_paths_join_the_file_folder() {
+        let c = parse("schema = 1\n[validate]\nlogs = [\"lift.csv\"]\n").unwrap();
+        assert_eq!(c.name, "field-2026");
+        assert!(!c.synthetic);
+        assert_eq!(c.input("lift.csv").path, Path::new("site/lift.csv"));
+    }
+
+    #[test]
+    fn a_synthetic_file_name_marks_the_campaign_synthetic() {
+        let c = parse("schema = 1\n[validate]\nlogs = [\"lift-synthetic.csv\"]\n").unwrap();
+        assert!(c.synthetic);
+    }
+
+    #[test]
+    fn unknown_keys_models_and_maps_are_refused() {
+        let e = parse("schema = 1\nmachin = \"m.toml\"\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("unknown field `machin`"), "{e}");
+        let e = parse("schema = 1\n[tolerances]\nvalidate_rms_n = { analytic = 1.0 }\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("unknown model \"analytic\""), "{e}");
+        let e = parse("schema = 1\n[maps]\n\"lift.csv\" = \"lift.map.toml\"\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("not a log of this campaign"), "{e}");
+        let e = parse("schema = 2\n").unwrap_err().to_string();
+        assert!(e.contains("schema 2"), "{e}");
+    }
+}
