@@ -484,3 +484,116 @@ fn convert_applies_the_calibration_beside_the_log_and_blanks_outputs_out_of_rang
     let csv = std::fs::read_to_string(d.path().join("run-x.csv")).unwrap();
     assert!(column(&csv, "boom_angle [deg]")[2].is_finite());
 }
+
+#[test]
+fn a_mismeasured_pose_stands_out_by_its_studentized_residual() {
+    let d = tempdir();
+    let session = write_session(d.path(), "s", &L1, &L2, 4, 0.0005);
+    // Shift every bellcrank output of the 10th pose (rows 37-40) by 40 mV: about
+    // 1.6 deg, far beyond the 0.01 deg scatter of the others.
+    let csv = std::fs::read_to_string(d.path().join(&session)).unwrap();
+    let edited: String = csv
+        .lines()
+        .enumerate()
+        .map(|(i, l)| {
+            let mut f: Vec<String> = l.split(',').map(str::to_string).collect();
+            if (37..=40).contains(&i) {
+                f[4] = (f[4].parse::<f64>().unwrap() + 0.04).to_string();
+            }
+            format!("{}\n", f.join(","))
+        })
+        .collect();
+    std::fs::write(d.path().join(&session), edited).unwrap();
+    let out = run_expect(d.path(), &["fit-sensors", &session, "--degree", "3"], 0);
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        e.contains("bellcrank_angle: the pose at sample 37") && e.contains("stands out"),
+        "{e}"
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("pose 10 (sample 37"), "{text}");
+    let cal = load(d.path(), "calibrations/s.toml");
+    let flagged: Vec<usize> = cal
+        .bellcrank_angle
+        .as_ref()
+        .unwrap()
+        .points
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| p.stands_out)
+        .map(|(i, _)| i)
+        .collect();
+    assert_eq!(flagged, vec![9]);
+    assert!(
+        cal.boom_angle
+            .as_ref()
+            .unwrap()
+            .points
+            .iter()
+            .all(|p| !p.stands_out)
+    );
+}
+
+#[test]
+fn a_pressure_spec_with_a_zero_reading_maps_logged_currents() {
+    let d = tempdir();
+    let session = write_session(d.path(), "s", &L1, &L2, 2, 0.0);
+    std::fs::write(
+        d.path().join("spec.toml"),
+        "schema = 1\n[default]\noutput = [4.0, 20.0]\noutput_unit = \"mA\"\npressure = [0.0, 400.0]\npressure_unit = \"bar\"\nmargin = 0.0\n[sensors.p_lift_piston]\nzero_reading = 4.2\n",
+    )
+    .unwrap();
+    run_expect(
+        d.path(),
+        &[
+            "fit-sensors",
+            &session,
+            "--pressure-spec",
+            "spec.toml",
+            "--out",
+            "cal.toml",
+            "-q",
+        ],
+        0,
+    );
+    let cal = load(d.path(), "cal.toml");
+    let m = &cal.pressure["p_lift_piston"];
+    // 400 bar over 16 mA = 25 bar/mA; the zero reading 4.2 mA is 0 bar, so the offset
+    // is -105 bar instead of the spec's -100 bar.
+    assert!((m.gain_bar_per_unit - 25.0).abs() < 1e-12 && (m.offset_bar + 105.0).abs() < 1e-9);
+    assert!((cal.pressure["p_tilt_rod"].offset_bar + 100.0).abs() < 1e-9);
+    // A log with the lift piston in mA and extensions in mm: 12.2 mA is 200 bar; 3 mA
+    // lies below the 4-20 mA range (margin 0) and is left blank.
+    std::fs::write(
+        d.path().join("p.csv"),
+        "Time [s],L1ex [mm],L2ex [mm],Lift Piston [mA]\n0,400,300,12.2\n0.05,400,300,3\n",
+    )
+    .unwrap();
+    std::fs::write(
+        d.path().join("p.map.toml"),
+        "schema = 1\n[time]\ncolumn = \"Time\"\nunit = \"s\"\n[channels]\nl1ex = { column = \"L1ex\", unit = \"mm\" }\nl2ex = { column = \"L2ex\", unit = \"mm\" }\np_lift_piston = { column = \"Lift Piston\", unit = \"mA\" }\n",
+    )
+    .unwrap();
+    let out = run_expect(
+        d.path(),
+        &[
+            "convert",
+            "p.csv",
+            "--calibration",
+            "cal.toml",
+            "--to",
+            "p-out.csv",
+        ],
+        0,
+    );
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(e.contains("1 of 2 p_lift_piston samples outside"), "{e}");
+    let csv = std::fs::read_to_string(d.path().join("p-out.csv")).unwrap();
+    let p = column(&csv, "p_lift_piston [bar]");
+    assert!((p[0] - 200.0).abs() < 1e-9 && p[1].is_nan(), "{csv}");
+    // Extensions taken from the log; angles by forward kinematics.
+    let m = Machine::reference();
+    let pose = kinematics::forward(&m, 0.4, 0.3).unwrap();
+    assert!((column(&csv, "boom_angle [deg]")[0] - deg(pose.theta_boom)).abs() < 1e-9);
+    assert_eq!(column(&csv, "l1ex [m]")[1], 0.4);
+}
