@@ -59,7 +59,7 @@ fn synth_writes_a_campaign_and_refuses_a_non_empty_folder_without_force() {
         "lift-cycle-synthetic.csv",
         "tilt-cycle-synthetic.lvm",
         "scale-table-synthetic.csv",
-        "push-synthetic.lvm",
+        "push-synthetic.tdms",
         "truth.toml",
         "README.md",
     ] {

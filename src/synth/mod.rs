@@ -17,6 +17,7 @@
 pub mod campaign;
 pub mod csv;
 pub mod lvm;
+pub mod tdms;
 pub mod truth;
 pub mod xlsx;
 
@@ -125,6 +126,7 @@ pub enum FileFormat {
     Xlsx,
     Csv,
     Lvm,
+    Tdms,
 }
 
 impl FileFormat {
@@ -138,7 +140,10 @@ impl FileFormat {
             "xlsx" => Ok(FileFormat::Xlsx),
             "csv" => Ok(FileFormat::Csv),
             "lvm" => Ok(FileFormat::Lvm),
-            _ => anyhow::bail!("{name}: synth writes .xlsx, .csv or .lvm logs, not '.{ext}'"),
+            "tdms" => Ok(FileFormat::Tdms),
+            _ => {
+                anyhow::bail!("{name}: synth writes .xlsx, .csv, .lvm or .tdms logs, not '.{ext}'")
+            }
         }
     }
 }
@@ -182,26 +187,38 @@ impl Table {
             FileFormat::Xlsx => xlsx::write(self),
             FileFormat::Csv => Ok(csv::write(self)),
             FileFormat::Lvm => Ok(lvm::write(self)),
+            FileFormat::Tdms => tdms::write(self),
         }
     }
     /// The channel map (schema 1) for this log, as TOML text.
     pub fn map_toml(&self) -> String {
+        let format = FileFormat::from_name(&self.file).ok();
+        // Where a column is: `column = ".."` (xlsx, csv, lvm) or, for TDMS, its group
+        // and channel.
+        let place = |name: &str| match format {
+            Some(FileFormat::Tdms) => format!(
+                "group = {}, channel = {}",
+                toml_str(tdms::GROUP),
+                toml_str(name)
+            ),
+            _ => format!("column = {}", toml_str(name)),
+        };
         let time = &self.columns[0];
-        let time_col = match FileFormat::from_name(&self.file) {
-            Ok(FileFormat::Lvm) => lvm::X_NAME.to_string(),
-            _ => time.name.clone(),
+        let time_place = match format {
+            Some(FileFormat::Lvm) => place(lvm::X_NAME),
+            _ => place(&time.name),
         };
         let mut s = format!(
-            "# Channel map for {} (SYNTHETIC data made by loadercal synth)\nschema = 1\n\n[time]\ncolumn = {}\nunit = {}\n\n[channels]\n",
+            "# Channel map for {} (SYNTHETIC data made by loadercal synth)\nschema = 1\n\n[time]\n{}\nunit = {}\n\n[channels]\n",
             self.file,
-            toml_str(&time_col),
+            time_place.replace(", ", "\n"),
             toml_str(&time.unit)
         );
         for c in &self.columns[1..] {
             if let Some(role) = &c.role {
                 s.push_str(&format!(
-                    "{role} = {{ column = {}, unit = {} }}\n",
-                    toml_str(&c.name),
+                    "{role} = {{ {}, unit = {} }}\n",
+                    place(&c.name),
                     toml_str(&c.unit)
                 ));
             }
