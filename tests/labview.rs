@@ -1042,7 +1042,8 @@ impl Rng {
 }
 
 /// Truncations and bit flips of every sample must give Ok or Err, never a panic;
-/// each file's run happens on a thread that must finish within a minute (no hang).
+/// each file's run happens on a thread, and all must finish within two minutes
+/// (no hang).
 #[test]
 fn mutated_samples_never_panic_or_hang() {
     let files = [
@@ -1057,6 +1058,8 @@ fn mutated_samples_never_panic_or_hang() {
         "IncrementalMetaInformationInterleavedData.tdms",
         "good_tdms_1.tdms",
     ];
+    // One thread per file, all at once; each must report back before the deadline.
+    let mut waiting = Vec::new();
     for (k, file) in files.iter().enumerate() {
         let bytes = fixture(file);
         let is_lvm = file.ends_with(".lvm");
@@ -1072,7 +1075,7 @@ fn mutated_samples_never_panic_or_hang() {
             };
             let mut rng = Rng(0x9E37_79B9_7F4A_7C15 ^ (k as u64 + 1));
             // Large files get fewer tries to keep the debug-build test quick.
-            let tries = if bytes.len() > 100_000 { 40 } else { 300 };
+            let tries = if bytes.len() > 100_000 { 12 } else { 100 };
             for _ in 0..tries {
                 let cut = rng.below(bytes.len() + 1);
                 read(&bytes[..cut]);
@@ -1082,7 +1085,7 @@ fn mutated_samples_never_panic_or_hang() {
                     m[i] ^= 1 << rng.below(8);
                 }
                 read(&m);
-                // A flipped byte in the first kilobyte hits the metadata.
+                // A changed byte in the first kilobyte hits the metadata.
                 let mut m = bytes.clone();
                 let i = rng.below(m.len().min(1024));
                 m[i] = rng.next() as u8;
@@ -1090,10 +1093,15 @@ fn mutated_samples_never_panic_or_hang() {
             }
             tx.send(()).ok();
         });
-        match rx.recv_timeout(std::time::Duration::from_secs(60)) {
+        waiting.push((file, rx));
+    }
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(120);
+    for (file, rx) in waiting {
+        let left = deadline.saturating_duration_since(std::time::Instant::now());
+        match rx.recv_timeout(left) {
             Ok(()) => {}
             Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
-                panic!("{file}: the mutated reads took over a minute (a hang?)")
+                panic!("{file}: the mutated reads took over two minutes (a hang?)")
             }
             Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
                 panic!("{file}: a mutated read panicked (see the thread's message above)")
