@@ -564,3 +564,65 @@ fn fit_sensors_flag_writes_a_calibration_beside_the_logs() {
     let cal = std::fs::read_to_string(out.join("calibration.toml")).unwrap();
     assert!(cal.contains("sensor-calibration-synthetic.xlsx"), "{cal}");
 }
+
+#[test]
+fn sensor_noise_has_the_spread_the_truth_asks_for() {
+    // The same campaign with and without sensor noise (same times, same poses): the
+    // difference is noise plus quantisation, whose std is sqrt(std^2 + q^2 / 12).
+    let quiet = Truth::default_truth().without_noise();
+    let mut noisy = quiet.clone();
+    noisy.effects.sensor_noise = Truth::default_truth().effects.sensor_noise;
+    let m = Machine::reference();
+    let (a, b) = (
+        synth::campaign::tables(&quiet, &m, 1).unwrap(),
+        synth::campaign::tables(&noisy, &m, 1).unwrap(),
+    );
+    let n = &noisy.effects.sensor_noise;
+    for (unit, std, q) in [
+        ("bar", n.pressure_noise_bar, n.pressure_quantum_bar),
+        ("V", n.voltage_noise_v, n.voltage_quantum_v),
+    ] {
+        let mut d = Vec::new();
+        for (ta, tb) in a.iter().zip(&b) {
+            assert_eq!(ta.rows.len(), tb.rows.len());
+            for (c, col) in ta.columns.iter().enumerate() {
+                if col.unit != unit {
+                    continue;
+                }
+                d.extend(
+                    ta.rows
+                        .iter()
+                        .zip(&tb.rows)
+                        .map(|(ra, rb)| rb[c].unwrap() - ra[c].unwrap()),
+                );
+            }
+        }
+        let mean = d.iter().sum::<Real>() / d.len() as Real;
+        let sd =
+            (d.iter().map(|x| (x - mean).powi(2)).sum::<Real>() / (d.len() - 1) as Real).sqrt();
+        let want = (std * std + q * q / 12.0).sqrt();
+        // Thousands of samples: the sample std lies within 3 % (more than 4 standard errors).
+        assert!(
+            (sd / want - 1.0).abs() < 0.03,
+            "{unit}: std {sd}, expected {want} ({} samples)",
+            d.len()
+        );
+        assert!(mean.abs() < 0.1 * want, "{unit}: mean {mean}");
+    }
+}
+
+#[test]
+fn the_committed_demo_is_what_synth_makes_now() {
+    // data/demo is made by `cargo run -- synth --out data/demo --force --fit-sensors`;
+    // every file synth writes must equal what it writes today (calibration.toml and
+    // the fit's report come from fit-sensors and are not compared here).
+    let demo = crate::util::root().join("data/demo");
+    let out = synth::generate(&Truth::default_truth(), &Machine::reference(), 1).unwrap();
+    for (name, bytes) in &out.files {
+        let committed = std::fs::read(demo.join(name)).unwrap_or_default();
+        assert!(
+            &committed == bytes,
+            "data/demo/{name} is stale: run `cargo run -- synth --out data/demo --force --fit-sensors`"
+        );
+    }
+}
