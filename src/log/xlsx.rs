@@ -150,23 +150,6 @@ pub fn read(
     };
     let bad =
         |e: String| anyhow::anyhow!("{source}: not a readable {what} (corrupt or truncated?): {e}");
-    let sheets: Vec<(String, Range<Data>)> = match format {
-        LogFormat::Xls => all_sheets(
-            calamine::open_workbook_from_rs::<Xls<_>, _>(cur).map_err(|e| bad(e.to_string()))?,
-            opts,
-            source,
-        )?,
-        LogFormat::Ods => all_sheets(
-            calamine::open_workbook_from_rs::<Ods<_>, _>(cur).map_err(|e| bad(e.to_string()))?,
-            opts,
-            source,
-        )?,
-        _ => all_sheets(
-            calamine::open_workbook_from_rs::<Xlsx<_>, _>(cur).map_err(|e| bad(e.to_string()))?,
-            opts,
-            source,
-        )?,
-    };
     let mut log = Log {
         source: source.to_string(),
         format,
@@ -175,18 +158,23 @@ pub fn read(
         properties: BTreeMap::new(),
         warnings: Vec::new(),
     };
-    let names: Vec<String> = sheets.iter().map(|(n, _)| format!("\"{n}\"")).collect();
-    log.properties.insert("sheets".into(), names.join(", "));
-    let explicit = opts.sheet.is_some();
-    for (name, range) in &sheets {
-        match read_sheet(source, name, range, &mut log)? {
-            SheetResult::Read => {}
-            SheetResult::Empty(why) if explicit => bail!("{source}: sheet \"{name}\" {why}"),
-            SheetResult::Empty(why) => log
-                .warnings
-                .push(format!("{source}: sheet \"{name}\" {why}; skipped")),
+    let names = match format {
+        LogFormat::Xls => {
+            let wb = calamine::open_workbook_from_rs::<Xls<_>, _>(cur)
+                .map_err(|e| bad(e.to_string()))?;
+            ranges(wb, opts, source, &mut log)?
         }
-    }
+        LogFormat::Ods => {
+            let wb = calamine::open_workbook_from_rs::<Ods<_>, _>(cur)
+                .map_err(|e| bad(e.to_string()))?;
+            ranges(wb, opts, source, &mut log)?
+        }
+        _ => {
+            let wb = calamine::open_workbook_from_rs::<Xlsx<_>, _>(cur)
+                .map_err(|e| bad(e.to_string()))?;
+            streamed(wb, opts, source, &mut log)?
+        }
+    };
     if log.channels.is_empty() {
         bail!(
             "{source}: no data: no sheet holds a column of numbers (sheets: {})",
@@ -196,42 +184,247 @@ pub fn read(
     Ok(log)
 }
 
-fn all_sheets<R, RS>(
+/// The sheets to read: `--sheet` (which must exist) or every one.
+fn wanted(
+    names: &[String],
+    opts: &ReadOptions,
+    source: &str,
+    log: &mut Log,
+) -> anyhow::Result<Vec<String>> {
+    let list: Vec<String> = names.iter().map(|n| format!("\"{n}\"")).collect();
+    log.properties.insert("sheets".into(), list.join(", "));
+    match &opts.sheet {
+        Some(s) if !names.iter().any(|n| n == s) => {
+            bail!(
+                "{source}: no sheet \"{s}\" (the workbook has: {})",
+                list.join(", ")
+            )
+        }
+        Some(s) => Ok(vec![s.clone()]),
+        None => Ok(names.to_vec()),
+    }
+}
+
+fn empty_sheet(
+    source: &str,
+    name: &str,
+    why: &str,
+    opts: &ReadOptions,
+    log: &mut Log,
+) -> anyhow::Result<()> {
+    if opts.sheet.is_some() {
+        bail!("{source}: sheet \"{name}\" {why}");
+    }
+    log.warnings
+        .push(format!("{source}: sheet \"{name}\" {why}; skipped"));
+    Ok(())
+}
+
+/// Whole sheets as ranges (.xls, .ods).
+fn ranges<R, RS>(
     mut wb: R,
     opts: &ReadOptions,
     source: &str,
-) -> anyhow::Result<Vec<(String, Range<Data>)>>
+    log: &mut Log,
+) -> anyhow::Result<Vec<String>>
 where
     R: Reader<RS>,
     RS: std::io::Read + std::io::Seek,
     R::Error: std::fmt::Display,
 {
     let names = wb.sheet_names();
-    let wanted: Vec<String> = match &opts.sheet {
-        Some(s) => {
-            if !names.iter().any(|n| n == s) {
-                let list: Vec<String> = names.iter().map(|n| format!("\"{n}\"")).collect();
-                bail!(
-                    "{source}: no sheet \"{s}\" (the workbook has: {})",
-                    list.join(", ")
-                );
-            }
-            vec![s.clone()]
-        }
-        None => names,
-    };
-    let mut out = Vec::new();
-    for n in wanted {
+    for n in wanted(&names, opts, source, log)? {
         let r = wb.worksheet_range(&n).map_err(|e| {
             anyhow::anyhow!("{source}: sheet \"{n}\" cannot be read (corrupt?): {e}")
         })?;
-        out.push((n, r));
+        match read_sheet(source, &n, &r, log)? {
+            SheetResult::Read(sheet) => finish_sheet(log, &sheet, None),
+            SheetResult::Empty(why) => empty_sheet(source, &n, why, opts, log)?,
+        }
     }
-    Ok(out)
+    Ok(names)
+}
+
+/// Rows read as a range before the layout is fixed; the rest are streamed.
+const HEAD_ROWS: u32 = 200;
+
+/// .xlsx sheets cell by cell: the first rows as a range (header detection), the
+/// rest straight into the columns, so no whole-sheet range is held in memory.
+fn streamed<RS>(
+    mut wb: Xlsx<RS>,
+    opts: &ReadOptions,
+    source: &str,
+    log: &mut Log,
+) -> anyhow::Result<Vec<String>>
+where
+    RS: std::io::Read + std::io::Seek,
+{
+    let names = wb.sheet_names();
+    let corrupt = |n: &str, e: calamine::XlsxError| {
+        anyhow::anyhow!("{source}: sheet \"{n}\" cannot be read (corrupt?): {e}")
+    };
+    for n in wanted(&names, opts, source, log)? {
+        let mut cells = wb.worksheet_cells_reader(&n).map_err(|e| corrupt(&n, e))?;
+        let mut head: Vec<calamine::Cell<Data>> = Vec::new();
+        let mut pending = None;
+        let mut first_row = None;
+        while let Some(c) = cells.next_cell().map_err(|e| corrupt(&n, e))? {
+            let (r, _) = c.get_position();
+            let f = *first_row.get_or_insert(r);
+            let cell = calamine::Cell::new(c.get_position(), Data::from(c.get_value().clone()));
+            if r >= f + HEAD_ROWS {
+                pending = Some(cell);
+                break;
+            }
+            head.push(cell);
+        }
+        let range = Range::from_sparse(head)
+            .map_err(|e| anyhow::anyhow!("{source}: sheet \"{n}\": {e}"))?;
+        let sheet = match read_sheet(source, &n, &range, log)? {
+            SheetResult::Read(sheet) => sheet,
+            SheetResult::Empty(why) if pending.is_none() => {
+                empty_sheet(source, &n, why, opts, log)?;
+                continue;
+            }
+            SheetResult::Empty(_) => {
+                // No numbers in the first rows: read the whole sheet the plain way.
+                drop(cells);
+                let r = wb.worksheet_range(&n).map_err(|e| corrupt(&n, e))?;
+                match read_sheet(source, &n, &r, log)? {
+                    SheetResult::Read(sheet) => finish_sheet(log, &sheet, None),
+                    SheetResult::Empty(why) => empty_sheet(source, &n, why, opts, log)?,
+                }
+                continue;
+            }
+        };
+        drop(range);
+        // Stream the rest into the sheet's columns.
+        let index: BTreeMap<u32, usize> = sheet
+            .cols
+            .iter()
+            .enumerate()
+            .map(|(i, &c)| (c, sheet.first + i))
+            .collect();
+        let mut last = sheet.data_row + sheet.rows as u32;
+        let mut unheaded: Option<String> = None;
+        let mut next = pending;
+        while let Some(c) = next {
+            let (r, col) = c.get_position();
+            let v = match cell(c.get_value()) {
+                Cell::Blank => None,
+                Cell::Num(v) => Some(v),
+                Cell::Date { days, dated } => {
+                    if let Some(i) = index.get(&col) {
+                        sheet_dated(log, *i, dated);
+                    }
+                    Some(days * 86_400.0)
+                }
+                Cell::Bad(v) => {
+                    let name = index.get(&col).map_or_else(
+                        || format!("column {}", letters(col)),
+                        |&i| log.channels[i].name.clone(),
+                    );
+                    bail!(
+                        "{source}: sheet \"{n}\", cell {} (channel \"{name}\"): expected a number, found \"{v}\"",
+                        a1(r, col)
+                    );
+                }
+            };
+            if let Some(v) = v {
+                match index.get(&col) {
+                    Some(&i) => {
+                        let at = (r - sheet.data_row) as usize;
+                        let vals = &mut log.channels[i].values;
+                        if vals.len() < at {
+                            vals.resize(at, f64::NAN);
+                        }
+                        vals.push(v);
+                        last = last.max(r + 1);
+                    }
+                    None if unheaded.is_none() => unheaded = Some(a1(r, col)),
+                    None => {}
+                }
+            }
+            next = cells
+                .next_cell()
+                .map_err(|e| corrupt(&n, e))?
+                .map(|c| calamine::Cell::new(c.get_position(), Data::from(c.get_value().clone())));
+        }
+        if let Some(at) = unheaded {
+            log.warnings.push(format!(
+                "{source}: sheet \"{n}\": values from cell {at} on lie in a column with no header and no value in the first {HEAD_ROWS} rows; ignored"
+            ));
+        }
+        finish_sheet(log, &sheet, Some((last - sheet.data_row) as usize));
+    }
+    Ok(names)
+}
+
+/// What `read_sheet` added.
+struct Sheet {
+    /// Index of its first channel in `Log::channels`.
+    first: usize,
+    /// The absolute (0-based) column of each of its channels.
+    cols: Vec<u32>,
+    /// The absolute (0-based) row of the first sample.
+    data_row: u32,
+    /// Samples read so far (after trailing blank rows).
+    rows: usize,
+}
+
+/// Marks a channel as holding date-times (`dated`) or durations.
+fn sheet_dated(log: &mut Log, i: usize, dated: bool) {
+    log.channels[i]
+        .properties
+        .entry(DATED.into())
+        .or_insert_with(|| if dated { "1" } else { "0" }.into());
+}
+
+/// Internal property: the channel holds Excel dates (1) or durations (0).
+const DATED: &str = "\u{0}dated";
+
+/// Gives the sheet's channels one length (`rows`, if given) and turns date
+/// columns into seconds since their first value, keeping the start time.
+fn finish_sheet(log: &mut Log, sheet: &Sheet, rows: Option<usize>) {
+    for i in sheet.first..sheet.first + sheet.cols.len() {
+        let ch = &mut log.channels[i];
+        if let Some(n) = rows {
+            ch.values.resize(n, f64::NAN);
+        }
+        let Some(d) = ch.properties.remove(DATED) else {
+            continue;
+        };
+        let t0 = ch
+            .values
+            .iter()
+            .copied()
+            .find(|v| v.is_finite())
+            .unwrap_or(0.0);
+        let start = if d == "1" {
+            super::csv::iso(t0 - EXCEL_UNIX_DAYS * 86_400.0)
+        } else {
+            let ms = (t0 * 1000.0).round() as i64;
+            format!(
+                "{:02}:{:02}:{:02}.{:03}",
+                ms / 3_600_000,
+                ms / 60_000 % 60,
+                ms / 1000 % 60,
+                ms % 1000
+            )
+        };
+        for v in ch.values.iter_mut() {
+            *v -= t0;
+        }
+        ch.properties.insert("start_time".into(), start.clone());
+        ch.unit = Some("s".into());
+        if log.start_time.is_none() {
+            log.start_time = Some(start);
+        }
+    }
 }
 
 enum SheetResult {
-    Read,
+    Read(Sheet),
     Empty(&'static str),
 }
 
@@ -290,8 +483,13 @@ fn read_sheet(
         .rev()
         .find(|&i| rows[i].iter().any(|c| !matches!(cell(c), Cell::Blank)))
         .map_or(data, |i| i + 1);
-    let first_row = r0 + data as u32 + 1;
-    let mut made = 0;
+    let data_row = r0 + data as u32;
+    let mut out = Sheet {
+        first: log.channels.len(),
+        cols: Vec::new(),
+        data_row,
+        rows: end - data,
+    };
     for k in 0..w {
         let col = c0 + k as u32;
         let hname = header.map(|hr| text(&rows[hr][k])).unwrap_or_default();
@@ -324,9 +522,12 @@ fn read_sheet(
             values.push(v);
         }
         let mut properties = BTreeMap::new();
-        properties.insert("first_row".to_string(), first_row.to_string());
+        properties.insert("first_row".to_string(), (data_row + 1).to_string());
         properties.insert("column".to_string(), letters(col));
-        let mut unit = match units {
+        if let Some(d) = dated {
+            properties.insert(DATED.into(), if d { "1" } else { "0" }.into());
+        }
+        let unit = match units {
             Some(ur) => {
                 let s = text(&rows[ur][k]);
                 let s = s
@@ -338,33 +539,6 @@ fn read_sheet(
             }
             None => split_unit(&name).1.map(str::to_string),
         };
-        if let Some(d) = dated {
-            let t0 = values
-                .iter()
-                .copied()
-                .find(|v| v.is_finite())
-                .unwrap_or(0.0);
-            let start = if d {
-                super::csv::iso(t0 - EXCEL_UNIX_DAYS * 86_400.0)
-            } else {
-                let ms = (t0 * 1000.0).round() as i64;
-                format!(
-                    "{:02}:{:02}:{:02}.{:03}",
-                    ms / 3_600_000,
-                    ms / 60_000 % 60,
-                    ms / 1000 % 60,
-                    ms % 1000
-                )
-            };
-            for v in values.iter_mut() {
-                *v -= t0;
-            }
-            properties.insert("start_time".into(), start.clone());
-            if log.start_time.is_none() {
-                log.start_time = Some(start);
-            }
-            unit = Some("s".into());
-        }
         log.channels.push(Channel {
             name,
             group: Some(sheet.to_string()),
@@ -373,12 +547,12 @@ fn read_sheet(
             x: XAxis::None,
             properties,
         });
-        made += 1;
+        out.cols.push(col);
     }
-    if made == 0 {
+    if out.cols.is_empty() {
         return Ok(SheetResult::Empty("has no columns"));
     }
-    Ok(SheetResult::Read)
+    Ok(SheetResult::Read(out))
 }
 
 #[cfg(test)]
@@ -450,5 +624,38 @@ mod tests {
             e,
             "run03.xlsx: sheet \"Log\", cell D17 (channel \"Lift Piston\"): expected a number, found \"n/a\""
         );
+    }
+
+    #[test]
+    fn long_sheets_stream_past_the_head_rows_with_dates_blanks_and_cell_errors() {
+        // 500 samples (more than HEAD_ROWS): time as Excel date-times 0.1 s apart from
+        // 2024-05-01 12:00, P = i, a blank P at sample 300 and trailing blank rows.
+        let make = |bad: bool| {
+            book(|ws| {
+                let fmt = rust_xlsxwriter::Format::new().set_num_format("yyyy-mm-dd hh:mm:ss.000");
+                ws.write(0, 0, "Time").unwrap();
+                ws.write(0, 1, "P [bar]").unwrap();
+                for i in 0..500u32 {
+                    ws.write_number_with_format(i + 1, 0, 45413.5 + f64::from(i) * 0.1 / 86_400.0, &fmt).unwrap();
+                    if i != 300 {
+                        ws.write(i + 1, 1, f64::from(i)).unwrap();
+                    }
+                }
+                ws.write_blank(600, 1, &rust_xlsxwriter::Format::new().set_bold()).unwrap();
+                if bad {
+                    ws.write(451, 1, "over").unwrap();
+                }
+            })
+        };
+        let log = read(&make(false), "long.xlsx", LogFormat::Xlsx, &ReadOptions::default()).unwrap();
+        let (t, p) = (&log.channels[0].values, &log.channels[1].values);
+        assert_eq!((t.len(), p.len()), (500, 500));
+        assert!((t[499] - 49.9).abs() < 1e-6, "{}", t[499]);
+        assert_eq!(p[299], 299.0);
+        assert!(p[300].is_nan());
+        assert_eq!(p[499], 499.0);
+        assert_eq!(log.start_time.as_deref(), Some("2024-05-01T12:00:00.000"));
+        let e = read(&make(true), "long.xlsx", LogFormat::Xlsx, &ReadOptions::default()).unwrap_err().to_string();
+        assert_eq!(e, "long.xlsx: sheet \"Log\", cell B452 (channel \"P [bar]\"): expected a number, found \"over\"");
     }
 }
