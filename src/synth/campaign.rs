@@ -114,6 +114,21 @@ impl Path {
         self.now += dur;
         self.at = to;
     }
+    /// The still periods (start, end) in s between the moves, up to the path's end.
+    fn holds(&self) -> Vec<(Real, Real)> {
+        let mut out = Vec::new();
+        let mut from = 0.0;
+        for mv in &self.moves {
+            if mv.t0 > from {
+                out.push((from, mv.t0));
+            }
+            from = mv.t0 + mv.dur;
+        }
+        if self.now > from {
+            out.push((from, self.now));
+        }
+        out
+    }
     /// Position and velocity at time `t` (half-cosine speed profile per move).
     fn eval(&self, t: Real) -> ([Real; 2], [Real; 2]) {
         let mut pos = self.start;
@@ -178,6 +193,7 @@ impl Ctx<'_> {
             time: String::new(),
             sample_period_s: 1.0 / self.truth.effects.sample_rate_hz,
             seed: self.seed,
+            holds: Vec::new(),
         }
     }
 
@@ -215,6 +231,7 @@ impl Ctx<'_> {
         let e = &self.truth.effects;
         let mut noise = Noise::new(self.seed, file);
         let mut table = self.table(file, title, machine_columns());
+        table.holds = path.holds();
         let back = e.hydraulics.rod_back_pressure_bar * 1e5;
         let (pstd, pq) = (
             e.sensor_noise.pressure_noise_bar,
@@ -669,6 +686,23 @@ mod tests {
         assert_relative_eq!(x[0], 0.2, epsilon = 1e-12);
         assert_relative_eq!(v[0], 0.05 * std::f64::consts::FRAC_PI_2, epsilon = 1e-12);
         assert_eq!(p.eval(7.0).0, [0.3, 0.3]);
+        p.hold(1.5);
+        // Still for 2 s before the move and 1.5 s after it.
+        assert_eq!(p.holds(), vec![(0.0, 2.0), (6.0, 7.5)]);
+    }
+
+    #[test]
+    fn the_default_lift_sweep_holds_nine_times() {
+        // 0.02 -> 0.80 m in 0.10 m steps: 0.12, ..., 0.72, then 0.80 (8 moves), still
+        // before the first and after every move: 9 holds of still_s each.
+        let t = Truth::default_truth();
+        let path = sweep_path(&t.campaign.lift_sweep, true);
+        let holds = path.holds();
+        assert_eq!(holds.len(), 9);
+        for (a, b) in holds {
+            assert!((b - a - t.campaign.lift_sweep.still_s).abs() < 1e-9);
+        }
+        assert_eq!(path.at, [0.80, 0.37]);
     }
 
     #[test]

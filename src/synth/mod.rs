@@ -164,6 +164,10 @@ pub struct Table {
     pub sample_period_s: Real,
     /// The seed it was made with (for the file notes).
     pub seed: u64,
+    /// The commanded still periods (start, end) in s: both extensions constant (the
+    /// external load may still change, as in the push test). Empty for the
+    /// calibration session. Not written into the file; for tests of window finders.
+    pub holds: Vec<(Real, Real)>,
 }
 
 impl Table {
