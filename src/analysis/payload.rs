@@ -10,12 +10,15 @@
 //! ground), positive for a load in the bucket. SI inside: s, m, Pa, N, kg.
 //!
 //! Method:
-//! - pile contact: |Fx| above `contact_fx_n`, until it falls below
-//!   `release_fraction` of that (hysteresis); each such excursion is a contact (a dig,
-//!   or a push against the rig) with its peak;
-//! - carry windows: steady-state windows ([`crate::analysis::steady`]) of both
-//!   extensions and all four pressures, off the ground (mean L1ex >= `min_l1ex_m`)
-//!   and out of contact (mean |Fx| < `contact_fx_n`);
+//! - the out-of-contact Fx ("baseline"): the highest mean Fx of the steady-state
+//!   windows ([`crate::analysis::steady`]: both extensions and all four pressures
+//!   still); a pile or a rig only pushes the bucket back, and a model error leaves
+//!   a few kN even out of contact;
+//! - pile contact: the push (baseline - Fx, Fx smoothed) above `contact_fx_n`, until
+//!   it falls below `release_fraction` of that (hysteresis); each such excursion is a
+//!   contact (a dig, or a push against the rig) with its peak;
+//! - carry windows: steady windows off the ground (mean L1ex >= `min_l1ex_m`) and out
+//!   of contact (push < `contact_fx_n`);
 //! - a cycle: the first carry window after a contact (or after the log's start, when
 //!   the log starts with the bucket already out of the pile), before the next contact;
 //!   its payload is the window's mean; the dump is the first later sample whose
@@ -76,6 +79,9 @@ pub struct Settings {
     pub min_l1ex_m: f64,
     /// The dump: the payload falls below this fraction of the cycle's payload.
     pub dump_fraction: f64,
+    /// A carry window with less payload (kg) is no loading cycle (the payload command;
+    /// the scale test reads the empty bucket's window too).
+    pub min_cycle_payload_kg: f64,
     /// Steady state: largest |rate| of an extension (m/s) and of a pressure (bar/s).
     pub max_extension_rate_m_per_s: f64,
     pub max_pressure_rate_bar_per_s: f64,
@@ -191,8 +197,10 @@ pub struct Contact {
     pub start_s: f64,
     pub end_s: f64,
     pub peak_s: f64,
-    /// Fx at the peak of |Fx| (N, signed).
+    /// Fx at the peak (N, signed; the most negative Fx of the contact).
     pub peak_fx_n: f64,
+    /// How far the peak lies below the out-of-contact Fx (N).
+    pub peak_push_n: f64,
     pub duration_s: f64,
 }
 
@@ -227,44 +235,56 @@ pub fn smooth(time: &[f64], v: &[f64], width: f64) -> Vec<f64> {
     out
 }
 
-/// The excursions of the smoothed |Fx| above `contact_fx_n` (hysteresis: each ends
-/// below `release_fraction * contact_fx_n`; blanks neither start nor end one), at
-/// least `min_contact_s` long. The peak is that of Fx averaged over `peak_smooth_s`.
-pub fn contacts(time: &[f64], fx_raw: &[f64], st: &Settings) -> Vec<Contact> {
+/// Fx out of contact (N): the highest mean Fx of the steady windows (a pile or a
+/// rig only pushes the bucket back, Fx < 0, so the window with the highest Fx is the
+/// freest); 0 without windows. Not zero where the model misses something (masses,
+/// calibration): a diagnostic of its own.
+pub fn fx_baseline(est: &Series, windows: &[Window]) -> f64 {
+    let best = windows
+        .iter()
+        .map(|w| steady::stats(&est.fx_n[w.range()]).mean)
+        .filter(|v| v.is_finite())
+        .fold(f64::NEG_INFINITY, f64::max);
+    if best.is_finite() { best } else { 0.0 }
+}
+
+/// The contacts: excursions of the push `baseline - Fx` (Fx averaged over `smooth_s`)
+/// above `contact_fx_n`, each ending when the push falls below `release_fraction *
+/// contact_fx_n` (blanks neither start nor end one), at least `min_contact_s` long.
+/// The peak is the most negative Fx averaged over `peak_smooth_s`.
+pub fn contacts(time: &[f64], fx_raw: &[f64], baseline: f64, st: &Settings) -> Vec<Contact> {
     let fx = smooth(time, fx_raw, st.smooth_s);
     let fx_peak = smooth(time, fx_raw, st.peak_smooth_s);
     let on = st.contact_fx_n;
     let off = st.release_fraction * on;
     let mut out = Vec::new();
-    let mut cur: Option<(usize, usize, usize)> = None; // start, peak, last in contact
+    let mut cur: Option<(usize, usize)> = None; // start, last in contact
     for (i, &f) in fx.iter().enumerate() {
         if !f.is_finite() {
             continue;
         }
+        let push = baseline - f;
         match cur {
-            None if f.abs() > on => cur = Some((i, i, i)),
+            None if push > on => cur = Some((i, i)),
             None => {}
-            Some((s, pk, _)) if f.abs() >= off => {
-                let pk = if f.abs() > fx[pk].abs() { i } else { pk };
-                cur = Some((s, pk, i));
-            }
-            Some((s, _, last)) => {
-                out.push(contact(time, &fx_peak, s, last + 1));
+            Some((s, _)) if push >= off => cur = Some((s, i)),
+            Some((s, last)) => {
+                out.push(contact(time, &fx_peak, baseline, s, last + 1));
                 cur = None;
             }
         }
     }
-    if let Some((s, _, last)) = cur {
-        out.push(contact(time, &fx_peak, s, last + 1));
+    if let Some((s, last)) = cur {
+        out.push(contact(time, &fx_peak, baseline, s, last + 1));
     }
     out.retain(|c| c.duration_s >= st.min_contact_s);
     out
 }
 
-fn contact(time: &[f64], fx: &[f64], start: usize, end: usize) -> Contact {
+fn contact(time: &[f64], fx: &[f64], baseline: f64, start: usize, end: usize) -> Contact {
     let mut peak = start;
     for i in start..end {
-        if fx[i].is_finite() && (!fx[peak].is_finite() || fx[i].abs() > fx[peak].abs()) {
+        if fx[i].is_finite() && (!fx[peak].is_finite() || fx[i] < fx[peak]) {
             peak = i;
         }
     }
@@ -276,6 +296,7 @@ fn contact(time: &[f64], fx: &[f64], start: usize, end: usize) -> Contact {
         end_s: time[end - 1],
         peak_s: time[peak],
         peak_fx_n: fx[peak],
+        peak_push_n: baseline - fx[peak],
         duration_s: time[end - 1] - time[start],
     }
 }
@@ -432,7 +453,9 @@ pub fn sensitivities(
     })
 }
 
-/// The cycles of a log. `windows` are its steady-state windows.
+/// The cycles of a log: `windows` are its steady-state windows, `baseline` its Fx out
+/// of contact ([`fx_baseline`]); a carry window whose payload is below `min_payload_kg`
+/// (e.g. the holds between the pushes of a push test) is no cycle.
 pub fn cycles(
     m: &Machine,
     kind: ModelKind,
@@ -441,6 +464,8 @@ pub fn cycles(
     est: &Series,
     windows: &[Window],
     contacts: &[Contact],
+    baseline: f64,
+    min_payload_kg: f64,
     cal: &CalibrationUncertainty,
     st: &Settings,
 ) -> Vec<Cycle> {
@@ -452,7 +477,7 @@ pub fn cycles(
         .filter(|w| {
             let (l1, _, _) = mean_std(&s.l1ex[w.range()]);
             let (fx, _, nfx) = mean_std(&est.fx_n[w.range()]);
-            nfx > 0 && l1 >= st.min_l1ex_m && fx.abs() < st.contact_fx_n
+            nfx > 0 && l1 >= st.min_l1ex_m && baseline - fx < st.contact_fx_n
         })
         .collect();
     // Phases: after each contact until the next; a log without contacts (it starts
@@ -475,7 +500,12 @@ pub fn cycles(
             .collect()
     };
     for (from, until, dig) in phases {
-        let Some(w) = carry.iter().find(|w| w.start >= from && w.end <= until) else {
+        // The window's middle decides its phase: a contact's end (smoothed Fx) may lag
+        // the window's refined start by a fraction of the smoothing.
+        let Some(w) = carry.iter().find(|w| {
+            let mid = (w.start + w.end) / 2;
+            mid >= from && mid < until
+        }) else {
             continue;
         };
         let r = w.range();
@@ -488,6 +518,9 @@ pub fn cycles(
             })
             .collect();
         let (w_kg, w_sd, _) = mean_std(&est.payload_kg[r.clone()]);
+        if w_kg.is_nan() || w_kg < min_payload_kg {
+            continue;
+        }
         let (fx, _, _) = mean_std(&est.fx_n[r.clone()]);
         let (fz, _, _) = mean_std(&est.fz_n[r.clone()]);
         let pmean = [pm[0].0, pm[1].0, pm[2].0, pm[3].0];
@@ -587,8 +620,17 @@ pub fn cycles(
 mod tests {
     use super::*;
 
+    /// The defaults with a 3 kN contact threshold (release at 1.5 kN), so the numbers
+    /// below do not move with the bundled defaults.
     fn settings() -> Settings {
-        Defaults::bundled().payload
+        Settings {
+            contact_fx_n: 3000.0,
+            release_fraction: 0.5,
+            smooth_s: 0.5,
+            min_contact_s: 0.3,
+            peak_smooth_s: 0.25,
+            ..Defaults::bundled().payload
+        }
     }
 
     #[test]
@@ -624,7 +666,7 @@ mod tests {
                 -10_000.0 * a
             })
             .collect();
-        let c = contacts(&t, &fx, &settings());
+        let c = contacts(&t, &fx, 0.0, &settings());
         assert_eq!(c.len(), 1, "{c:?}");
         assert!((c[0].peak_fx_n + 10_000.0).abs() < 1e-6);
         assert!(c[0].peak_s >= 2.0 && c[0].peak_s <= 3.0);
@@ -653,11 +695,11 @@ mod tests {
         let mut fx = vec![0.0; 100];
         // One sample of -20 kN: the 0.5 s mean (11 samples) is -1.8 kN, below 3 kN.
         fx[50] = -20_000.0;
-        assert!(contacts(&t, &fx, &settings()).is_empty());
+        assert!(contacts(&t, &fx, 0.0, &settings()).is_empty());
         // Held for 1 s it is a contact.
         for v in &mut fx[40..60] {
             *v = -20_000.0;
         }
-        assert_eq!(contacts(&t, &fx, &settings()).len(), 1);
+        assert_eq!(contacts(&t, &fx, 0.0, &settings()).len(), 1);
     }
 }

@@ -53,8 +53,9 @@ pub struct Args {
     /// Include the link and cylinder masses (the thesis's model leaves them out).
     #[arg(long)]
     pub minor_masses: bool,
-    /// |Fx| in N above which the bucket is in contact with a pile or a rig.
-    /// Default: 3000 (src/analysis/payload-defaults.toml).
+    /// How far (N) Fx must fall below its out-of-contact level (the highest Fx of the
+    /// steady windows) for the bucket to be in contact with a pile or a rig.
+    /// Default: 5000 (src/analysis/payload-defaults.toml).
     #[arg(long, value_name = "N")]
     pub contact_fx: Option<f64>,
     /// Steady windows with a mean L1ex below this (m) may rest on the ground and are
@@ -72,6 +73,8 @@ pub struct Args {
 /// A log analysed.
 #[derive(Debug, Clone)]
 pub struct Analysis {
+    /// Fx out of contact (N): see [`pl::fx_baseline`].
+    pub fx_baseline_n: f64,
     pub series: Series,
     pub windows: Vec<Window>,
     /// Windows that qualify as carry windows (off the ground, out of contact).
@@ -137,24 +140,28 @@ pub fn load_samples(
 }
 
 /// Estimates, steady windows, contacts and cycles of a log.
+/// `min_payload_kg`: carry windows with less payload are no cycle (the payload
+/// command uses the defaults' `min_cycle_payload_kg`; the scale test takes every one).
 pub fn analyse(
     m: &Machine,
     kind: ModelKind,
     opts: Options,
     s: &Samples,
     st: &Settings,
+    min_payload_kg: f64,
 ) -> anyhow::Result<Analysis> {
     let series = pl::series(m, kind, opts, s);
     let found =
         pl::steady_windows(s, st).map_err(|e| anyhow::anyhow!("steady-state windows: {e}"))?;
-    let contacts = pl::contacts(&s.time, &series.fx_n, st);
+    let baseline = pl::fx_baseline(&series, &found.windows);
+    let contacts = pl::contacts(&s.time, &series.fx_n, baseline, st);
     let carry_windows = found
         .windows
         .iter()
         .filter(|w| {
             let l1 = crate::analysis::steady::stats(&s.l1ex[w.range()]).mean;
             let fx = crate::analysis::steady::stats(&series.fx_n[w.range()]).mean;
-            l1 >= st.min_l1ex_m && fx.abs() < st.contact_fx_n
+            l1 >= st.min_l1ex_m && baseline - fx < st.contact_fx_n
         })
         .count();
     let cycles = pl::cycles(
@@ -165,10 +172,13 @@ pub fn analyse(
         &series,
         &found.windows,
         &contacts,
+        baseline,
+        min_payload_kg,
         &CalibrationUncertainty::default(),
         st,
     );
     Ok(Analysis {
+        fx_baseline_n: baseline,
         series,
         windows: found.windows,
         carry_windows,
@@ -193,6 +203,9 @@ struct Summary<'a> {
     settings: &'a Settings,
     steady_windows: usize,
     carry_windows: usize,
+    /// Fx out of contact (N): the highest mean Fx of the steady windows; not zero
+    /// where the model misses something.
+    fx_baseline_n: f64,
     /// The horizontal-force peaks (pile contacts or pushes).
     peaks: Peaks<'a>,
     cycles: Vec<CycleOut<'a>>,
@@ -265,7 +278,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     if s.time.is_empty() {
         anyhow::bail!("{}: the log has no samples", args.log.display());
     }
-    let a = analyse(&m, args.model, opts, &s, &st)?;
+    let a = analyse(&m, args.model, opts, &s, &st, st.min_cycle_payload_kg)?;
     let src = args.log.display().to_string();
     if let Some((i, why)) = &a.series.first_failure {
         eprintln!(
@@ -301,6 +314,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         settings: &st,
         steady_windows: a.windows.len(),
         carry_windows: a.carry_windows,
+        fx_baseline_n: a.fx_baseline_n,
         peaks: Peaks {
             count: a.contacts.len(),
             times_s: a.contacts.iter().map(|c| c.peak_s).collect(),
@@ -331,13 +345,17 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     write_atomic(&out.join("cycles.csv"), cycles_csv(&a.cycles).as_bytes())?;
     write_atomic(&out.join("payload.json"), js.as_bytes())?;
     let title = format!(
-        "Payload: {}{} ({model_name} model, {} minor masses)",
+        "Payload: {}{} - {model_name} model{}",
         args.log
             .file_name()
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_default(),
-        if synthetic { ", SYNTHETIC data" } else { "" },
-        if args.minor_masses { "with" } else { "without" }
+        if synthetic { ", SYNTHETIC" } else { "" },
+        if args.minor_masses {
+            " with minor masses"
+        } else {
+            ""
+        }
     );
     crate::plot::render(
         &crate::plot::payload::figure(&s, &a, &title),
@@ -381,8 +399,8 @@ fn text(s: &Summary, model_name: &str) -> String {
         s.fx_start_n, s.fx_end_n
     );
     t += &format!(
-        "\nhorizontal-force peaks (|Fx| > {} N): {}\n",
-        s.settings.contact_fx_n, s.peaks.count
+        "\nFx out of contact (highest steady-window mean) {:.1} N\nhorizontal-force peaks (Fx more than {} N below it): {}\n",
+        s.fx_baseline_n, s.settings.contact_fx_n, s.peaks.count
     );
     for (k, c) in s.peaks.contacts.iter().enumerate() {
         t += &format!(

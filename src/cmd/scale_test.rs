@@ -369,15 +369,16 @@ fn log_estimate(
             eprintln!("loadercal: {n}");
         }
     }
-    let a = crate::cmd::payload::analyse(m, kind, opts, &samples, st)?;
+    let a = crate::cmd::payload::analyse(m, kind, opts, &samples, st, f64::NEG_INFINITY)?;
     let src = path.display();
     let c = match a.cycles.as_slice() {
         [] => bail!(
-            "no carry window: {} steady windows, {} of them off the ground (L1ex >= {} m) and out of contact (|Fx| < {} N), {} pile contacts; the payload is read in a still window after the bucket leaves the pile",
+            "no carry window: {} steady windows, {} of them off the ground (L1ex >= {} m) and out of contact (Fx less than {} N below its out-of-contact level {:.1} N), {} pile contacts; the payload is read in a still window after the bucket leaves the pile",
             a.windows.len(),
             a.carry_windows,
             st.min_l1ex_m,
             st.contact_fx_n,
+            a.fx_baseline_n,
             a.contacts.len()
         ),
         [c] => c,
