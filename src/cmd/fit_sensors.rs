@@ -131,8 +131,12 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         session_name: file_name(&args.session),
         map_name,
     };
-    let (cal, more) = fit_session(&frame, &m, &opts)?;
+    let (mut cal, more) = fit_session(&frame, &m, &opts)?;
     notes.extend(more);
+    if let Some(p) = &args.pressure_spec {
+        // The file name only, so the calibration's bytes do not depend on where the spec lay.
+        cal.pressure_spec = file_name(p);
+    }
     if args.pressure_spec.is_none() {
         notes.push(format!(
             "pressure maps from {} (0.5-4.5 V over 0-400 bar): pass --pressure-spec for your sensors",
