@@ -9,6 +9,7 @@ mod numerical;
 mod payload;
 mod pile;
 mod properties;
+mod report;
 mod scale_test;
 mod synth;
 mod util;

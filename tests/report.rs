@@ -1,0 +1,400 @@
+//! `loadercal report`: the demo campaign's report (pages, images, numbers from the
+//! steps' own JSON, determinism, a render in headless Chromium when installed), exit
+//! status 1 for a check that fails its tolerance, failed steps on their page.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde_json::Value as Json;
+
+use crate::util::{root, run_expect, tempdir};
+
+/// Every file under `dir`, relative, with its bytes.
+fn tree(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    let mut out = BTreeMap::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                let rel = p.strip_prefix(dir).unwrap().to_string_lossy().into_owned();
+                out.insert(rel, std::fs::read(&p).unwrap());
+            }
+        }
+    }
+    out
+}
+
+/// The values of every `attr="..."` in `html`, percent-decoded.
+fn attrs(html: &str, attr: &str) -> Vec<String> {
+    let pat = format!("{attr}=\"");
+    let mut out = Vec::new();
+    let mut rest = html;
+    while let Some(i) = rest.find(&pat) {
+        let after = &rest[i + pat.len()..];
+        let end = after.find('"').unwrap();
+        let raw = after[..end].replace("&amp;", "&");
+        let bytes = raw.as_bytes();
+        let mut dec = Vec::new();
+        let mut k = 0;
+        while k < bytes.len() {
+            if bytes[k] == b'%' && k + 2 < bytes.len() {
+                let h = std::str::from_utf8(&bytes[k + 1..k + 3]).unwrap();
+                dec.push(u8::from_str_radix(h, 16).unwrap());
+                k += 3;
+            } else {
+                dec.push(bytes[k]);
+                k += 1;
+            }
+        }
+        out.push(String::from_utf8(dec).unwrap());
+        rest = &after[end..];
+    }
+    out
+}
+
+fn read_json(p: &Path) -> Json {
+    serde_json::from_slice(&std::fs::read(p).unwrap())
+        .unwrap_or_else(|e| panic!("{}: not JSON: {e}", p.display()))
+}
+
+/// The largest number at `pointers` in `j`.
+fn max_at(j: &Json, pointers: &[Json]) -> Option<f64> {
+    let mut best: Option<f64> = None;
+    for p in pointers {
+        let v = j.pointer(p.as_str().unwrap())?.as_f64()?;
+        best = Some(best.map_or(v, |b| b.max(v)));
+    }
+    best
+}
+
+fn demo_report(out: &Path) -> Json {
+    let campaign = root().join("data/demo/campaign.toml");
+    let o = run_expect(
+        &root(),
+        &[
+            "report",
+            campaign.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ],
+        0,
+    );
+    assert!(
+        o.stderr.is_empty(),
+        "--quiet prints nothing on stderr: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    read_json(&out.join("report.json"))
+}
+
+/// Builds the demo report twice and checks pages, images, numbers and bytes.
+#[test]
+fn demo_report_pages_images_numbers_and_identical_reruns() {
+    let t1 = tempdir();
+    let t2 = tempdir();
+    let out = t1.path().join("report");
+    let rep = demo_report(&out);
+    let steps = rep["steps"].as_array().unwrap();
+    let ids: Vec<&str> = steps.iter().map(|s| s["step"].as_str().unwrap()).collect();
+    // The demo campaign names every step.
+    assert_eq!(
+        ids,
+        [
+            "fit-sensors",
+            "validate",
+            "fit-masses",
+            "validate-corrected",
+            "scale-test",
+            "payload",
+            "compare-models",
+            "pile"
+        ]
+    );
+    assert_eq!(rep["synthetic"], true);
+    for s in steps {
+        for r in s["runs"].as_array().unwrap() {
+            assert_eq!(
+                r["status"], "ok",
+                "{} {}: {}",
+                s["step"], r["key"], r["stderr"]
+            );
+        }
+    }
+    assert_eq!(rep["totals"]["checks_failed"], 0);
+    // Nothing outside the report folder: the calibration and the corrected machine are
+    // inside it.
+    assert!(out.join("calibration.toml").is_file());
+    assert!(out.join("corrected-machine.toml").is_file());
+
+    // Every page exists, says SYNTHETIC, needs no network, holds no absolute path, and
+    // every file it references exists.
+    let mut pages = vec!["index.html".to_string()];
+    pages.extend(
+        steps
+            .iter()
+            .map(|s| s["page"].as_str().unwrap().to_string()),
+    );
+    let mut images = 0;
+    for page in &pages {
+        let html =
+            std::fs::read_to_string(out.join(page)).unwrap_or_else(|e| panic!("{page}: {e}"));
+        assert!(html.contains("SYNTHETIC DATA"), "{page} says SYNTHETIC");
+        assert!(
+            !html.contains(out.to_str().unwrap()),
+            "{page}: absolute path"
+        );
+        let root = root();
+        for before in [" ", ">", "\""] {
+            let abs = format!("{before}{}", root.display());
+            assert!(!html.contains(&abs), "{page}: absolute path {abs}");
+        }
+        for src in attrs(&html, "src") {
+            assert!(!src.contains("://"), "{page}: network reference {src}");
+            assert!(!src.starts_with('/'), "{page}: absolute path {src}");
+            assert!(out.join(&src).is_file(), "{page}: image {src} is missing");
+            if src.ends_with(".png") {
+                images += 1;
+            }
+        }
+        for h in attrs(&html, "href") {
+            assert!(!h.contains("://"), "{page}: network reference {h}");
+            assert!(!h.starts_with('/'), "{page}: absolute path {h}");
+            assert!(out.join(&h).exists(), "{page}: link {h} is missing");
+        }
+    }
+    // Each step wrote at least one figure, shown on its page.
+    for s in steps {
+        let page = std::fs::read_to_string(out.join(s["page"].as_str().unwrap())).unwrap();
+        assert!(
+            attrs(&page, "src").iter().any(|x| x.ends_with(".png")),
+            "{} shows a figure",
+            s["step"]
+        );
+    }
+    assert!(images >= 8, "{images} figures");
+
+    // The summary's numbers are the steps' own: the stdout each step printed (kept
+    // verbatim in json/), the JSON files the steps wrote themselves where they hold
+    // the same key, and the number in index.html (full precision in its title).
+    let index = std::fs::read_to_string(out.join("index.html")).unwrap();
+    let checks = rep["checks"].as_array().unwrap();
+    assert!(checks.len() >= 10, "{} checks", checks.len());
+    let mut cross_checked = 0;
+    for c in checks {
+        let Some(v) = c["value"].as_f64() else {
+            panic!("check without a value: {c}");
+        };
+        let pointers = c["pointers"].as_array().unwrap();
+        let stdout = read_json(&out.join(c["json_file"].as_str().unwrap()));
+        assert_eq!(max_at(&stdout, pointers), Some(v), "{c}");
+        assert!(index.contains(&format!("title=\"{v}\"")), "index shows {v}");
+        let step = steps.iter().find(|s| s["step"] == c["step"]).unwrap();
+        let run = step["runs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["key"] == c["run"])
+            .unwrap();
+        for f in run["files"].as_array().unwrap() {
+            let f = f.as_str().unwrap();
+            if f.ends_with(".json")
+                && let Some(w) = max_at(&read_json(&out.join(f)), pointers)
+            {
+                assert_eq!(w, v, "{f}: {c}");
+                cross_checked += 1;
+            }
+        }
+        if c["step"] == "fit-sensors" {
+            // fit-sensors writes its numbers into the calibration file.
+            let cal: toml::Value =
+                toml::from_str(&std::fs::read_to_string(out.join("calibration.toml")).unwrap())
+                    .unwrap();
+            let p = pointers[0].as_str().unwrap();
+            let angle = p.split('/').nth(2).unwrap();
+            assert_eq!(cal[angle]["rms_residual_deg"].as_float(), Some(v), "{c}");
+            cross_checked += 1;
+        }
+    }
+    assert!(
+        cross_checked >= 8,
+        "{cross_checked} checks found in the steps' own files"
+    );
+
+    // A second run elsewhere gives the same bytes.
+    let out2 = t2.path().join("report");
+    demo_report(&out2);
+    let (a, b) = (tree(&out), tree(&out2));
+    assert_eq!(
+        a.keys().collect::<Vec<_>>(),
+        b.keys().collect::<Vec<_>>(),
+        "same files"
+    );
+    for (k, bytes) in &a {
+        assert!(bytes == &b[k], "{k} differs between two runs");
+    }
+
+    render_check(&out.join("index.html"), t1.path());
+}
+
+/// Renders `page` in headless Chromium (when installed) and checks the screenshot
+/// shows figures: many non-white pixels and many distinct colours (text alone is a
+/// few greys on white).
+fn render_check(page: &Path, tmp: &Path) {
+    let chromium = Path::new("/usr/bin/chromium");
+    if !chromium.exists() {
+        eprintln!("note: /usr/bin/chromium is absent; the render check is skipped");
+        return;
+    }
+    let shot = tmp.join("screenshot.png");
+    let profile = tmp.join("chromium-profile");
+    let status = std::process::Command::new(chromium)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+        ])
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .arg(format!("--screenshot={}", shot.display()))
+        .arg("--window-size=1200,2000")
+        .arg(format!("file://{}", page.display()))
+        .output()
+        .expect("chromium runs");
+    assert!(
+        shot.is_file(),
+        "chromium wrote no screenshot: {}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    let decoder = png::Decoder::new(std::fs::File::open(&shot).unwrap());
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    let channels = info.color_type.samples();
+    assert!(channels >= 3, "{:?}", info.color_type);
+    let px = &buf[..info.buffer_size()];
+    let mut colours = std::collections::BTreeSet::new();
+    let mut non_white = 0usize;
+    let n = px.len() / channels;
+    for p in px.chunks(channels) {
+        let (r, g, b) = (p[0], p[1], p[2]);
+        colours.insert((r, g, b));
+        if r < 235 || g < 235 || b < 235 {
+            non_white += 1;
+        }
+    }
+    assert_eq!((info.width, info.height), (1200, 2000));
+    // The figures (coloured curves, antialiased) give thousands of colours; a page of
+    // text on white has a few hundred at most.
+    assert!(colours.len() > 1000, "{} distinct colours", colours.len());
+    assert!(
+        non_white * 20 > n,
+        "{non_white} of {n} pixels are not white"
+    );
+}
+
+fn write_campaign(dir: &Path, text: &str) -> PathBuf {
+    let p = dir.join("field.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// A tolerance nobody can meet (a noisy sensor fit with RMS 0 deg) fails its check:
+/// exit status 1, the summary says FAIL.
+#[test]
+fn a_check_that_fails_its_tolerance_gives_exit_status_1() {
+    let t = tempdir();
+    let session = root().join("data/demo/sensor-calibration-synthetic.xlsx");
+    let c = write_campaign(
+        t.path(),
+        &format!(
+            "schema = 1\n[fit_sensors]\nsession = {:?}\n[tolerances]\nsensor_fit_rms_deg = 0.0\n",
+            session.to_str().unwrap()
+        ),
+    );
+    let o = run_expect(t.path(), &["report", c.to_str().unwrap(), "--quiet"], 1);
+    // Default folder: reports/<file stem>/ in the working folder.
+    let out = t.path().join("reports/field");
+    let rep = read_json(&out.join("report.json"));
+    assert_eq!(rep["campaign"], "field");
+    assert_eq!(rep["totals"]["checks_failed"], 2, "boom and bellcrank fits");
+    assert!(String::from_utf8_lossy(&o.stdout).contains("FAIL"));
+    let index = std::fs::read_to_string(out.join("index.html")).unwrap();
+    assert!(index.contains("badge fail"));
+    assert!(index.contains("SYNTHETIC DATA"), "file name says synthetic");
+}
+
+/// A step that fails gets its page with the error; the report still runs the others
+/// (exit 0) and exits 2 only when nothing could run.
+#[test]
+fn a_failed_step_has_its_page_and_nothing_run_is_exit_2() {
+    let t = tempdir();
+    let c = write_campaign(
+        t.path(),
+        "schema = 1\nname = \"broken <site>\"\n[validate]\nlogs = [\"no-such-log.csv\"]\n[pile]\n",
+    );
+    let out = t.path().join("r");
+    run_expect(
+        t.path(),
+        &["report", c.to_str().unwrap(), "--out", "r", "--quiet"],
+        0,
+    );
+    let rep = read_json(&out.join("report.json"));
+    assert_eq!(rep["totals"]["runs_failed"], 1);
+    assert_eq!(rep["steps"][0]["runs"][0]["status"], "failed");
+    assert_eq!(rep["steps"][0]["runs"][0]["exit_code"], 2);
+    let page = std::fs::read_to_string(out.join("validate.html")).unwrap();
+    assert!(page.contains("no-such-log.csv"), "the error names the log");
+    assert!(page.contains("class=\"error\""));
+    // The name is escaped wherever it appears.
+    let index = std::fs::read_to_string(out.join("index.html")).unwrap();
+    assert!(index.contains("broken &lt;site&gt;") && !index.contains("<site>"));
+    assert!(!index.contains("SYNTHETIC DATA"), "nothing says synthetic");
+
+    let c = write_campaign(
+        t.path(),
+        "schema = 1\n[validate]\nlogs = [\"no-such-log.csv\"]\n",
+    );
+    let o = run_expect(
+        t.path(),
+        &["report", c.to_str().unwrap(), "--out", "r2", "--quiet"],
+        2,
+    );
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no step of"));
+    assert!(t.path().join("r2/validate.html").is_file());
+}
+
+/// Bad campaigns: one line naming the file and the key; a folder that is not a report
+/// is never cleared.
+#[test]
+fn bad_campaigns_and_foreign_folders_are_refused() {
+    let t = tempdir();
+    let c = write_campaign(t.path(), "schema = 1\n[pile]\nparms = \"p.toml\"\n");
+    let o = run_expect(t.path(), &["report", c.to_str().unwrap()], 2);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("field.toml") && e.contains("unknown field `parms`"),
+        "{e}"
+    );
+
+    let c = write_campaign(t.path(), "schema = 1\n[pile]\n");
+    std::fs::create_dir(t.path().join("mine")).unwrap();
+    std::fs::write(t.path().join("mine/notes.txt"), "keep").unwrap();
+    let o = run_expect(
+        t.path(),
+        &["report", c.to_str().unwrap(), "--out", "mine"],
+        2,
+    );
+    assert!(String::from_utf8_lossy(&o.stderr).contains("not a loadercal report folder"));
+    assert_eq!(
+        std::fs::read_to_string(t.path().join("mine/notes.txt")).unwrap(),
+        "keep"
+    );
+}
