@@ -13,10 +13,12 @@
 //! 2. A sample is still when every signal's rate is finite and within its limit.
 //!    Runs of still samples are the cores of windows.
 //! 3. A core's edges are refined with the levels the core holds: samples at its
-//!    edges that leave the band `mean +- (4 std + 1e-12 |mean|)` of any signal are
+//!    edges that leave the band `mean +- (3 std + 1e-12 |mean|)` of any signal are
 //!    trimmed, then the window grows outwards over neighbours inside every band
-//!    (blanks do not stop it). This puts the edges on the true start and end of a
-//!    hold, where a centred slope window straddling a ramp cannot.
+//!    (blanks do not stop it; one sample outside, with the next one inside again, is
+//!    noise and crossed; two in a row end the window). This puts the edges on the
+//!    true start and end of a hold, where a centred slope window straddling a ramp
+//!    cannot.
 //! 4. Windows shorter than `min_duration` (time of last minus first sample) are dropped.
 
 use std::ops::Range;
@@ -272,7 +274,7 @@ fn runs(mask: &[bool]) -> Vec<Window> {
     out
 }
 
-/// The band (lo, hi) each signal holds over `w`: mean +- (4 std + 1e-12 |mean|).
+/// The band (lo, hi) each signal holds over `w`: mean +- (3 std + 1e-12 |mean|).
 fn bands(w: Window, signals: &[Signal<'_>]) -> Vec<(f64, f64)> {
     signals
         .iter()
@@ -281,7 +283,7 @@ fn bands(w: Window, signals: &[Signal<'_>]) -> Vec<(f64, f64)> {
             if st.n == 0 {
                 return (f64::NEG_INFINITY, f64::INFINITY);
             }
-            let tol = 4.0 * st.std + 1e-12 * st.mean.abs();
+            let tol = 3.0 * st.std + 1e-12 * st.mean.abs();
             (st.mean - tol, st.mean + tol)
         })
         .collect()
@@ -300,8 +302,8 @@ fn complete(i: usize, signals: &[Signal<'_>]) -> bool {
     signals.iter().all(|s| s.values[i].is_finite())
 }
 
-/// Trims a core's edges to its bands, then grows it over neighbours in its bands,
-/// within `left..right`; edges with blanks are trimmed. None if nothing is left.
+/// Trims a core's edges to its bands, then grows it over neighbours in its bands
+/// (crossing single outliers), within `left..right`; edges with blanks are trimmed. None if nothing is left.
 fn refine(core: Window, signals: &[Signal<'_>], left: usize, right: usize) -> Option<Window> {
     let b = bands(core, signals);
     let (mut s, mut e) = (core.start.max(left), core.end.min(right));
@@ -314,11 +316,25 @@ fn refine(core: Window, signals: &[Signal<'_>], left: usize, right: usize) -> Op
     if s == e {
         return None;
     }
-    while s > left && inside(s - 1, signals, &b) {
-        s -= 1;
+    // Grow over samples in the bands; a single sample out of them (noise) is
+    // crossed when the one beyond it is in again. Two in a row end the window.
+    loop {
+        if s > left && inside(s - 1, signals, &b) {
+            s -= 1;
+        } else if s > left + 1 && inside(s - 2, signals, &b) {
+            s -= 2;
+        } else {
+            break;
+        }
     }
-    while e < right && inside(e, signals, &b) {
-        e += 1;
+    loop {
+        if e < right && inside(e, signals, &b) {
+            e += 1;
+        } else if e + 1 < right && inside(e + 1, signals, &b) {
+            e += 2;
+        } else {
+            break;
+        }
     }
     while s < e && !complete(s, signals) {
         s += 1;
@@ -445,6 +461,35 @@ mod tests {
         );
         assert_eq!(f.windows[0].samples(), 80);
         assert!((f.windows[0].duration(&t) - 79.0 * 0.05).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_single_noise_spike_near_an_edge_does_not_cut_the_window() {
+        // Hold 50..130 at 1 +- 0.001 (alternating), one spike of +0.01 (about 10 std)
+        // at sample 52; ramps of 0.01 per sample outside. The spike is crossed
+        // because sample 51 is back in the band; the ramp (two out in a row) is not.
+        let t = t20(200);
+        let x: Vec<f64> = (0..200)
+            .map(|i| match i {
+                0..50 => 1.0 - 0.01 * (50 - i) as f64,
+                52 => 1.01,
+                50..130 => 1.0 + if i % 2 == 0 { 0.001 } else { -0.001 },
+                _ => 1.0 + 0.01 * (i - 129) as f64,
+            })
+            .collect();
+        let sig = [Signal {
+            name: "x",
+            values: &x,
+            max_rate: 0.05,
+        }];
+        let f = find(&t, &sig, &Options::default()).unwrap();
+        assert_eq!(
+            f.windows,
+            vec![Window {
+                start: 50,
+                end: 130
+            }]
+        );
     }
 
     #[test]
