@@ -351,3 +351,96 @@ fn a_log_with_no_still_period_says_so() {
     assert!(out.stdout.is_empty());
     assert!(!dir.path().join("reports").exists(), "nothing written");
 }
+
+/// The demo campaign's sweep plan from data/demo/truth.toml: the held extension and
+/// the levels of the swept one (from, from + step, ... below to, then to).
+fn demo_plan(table: &str) -> (f64, Vec<f64>) {
+    let text = std::fs::read_to_string(root().join("data/demo/truth.toml")).unwrap();
+    let truth: toml::Value = toml::from_str(&text).unwrap();
+    let s = &truth["campaign"][table];
+    let f = |k: &str| s[k].as_float().unwrap();
+    let (from, to, step) = (f("from_m"), f("to_m"), f("step_m"));
+    let mut levels = Vec::new();
+    let mut x = from;
+    while x < to - 1e-9 {
+        levels.push(x);
+        x += step;
+    }
+    levels.push(to);
+    (f("held_m"), levels)
+}
+
+#[test]
+fn the_demo_lift_and_tilt_logs_validate_with_no_other_argument() {
+    let dir = tempdir();
+    for (name, table, test) in [
+        ("lift", "lift_sweep", "lift"),
+        ("tilt", "tilt_sweep", "tilt"),
+    ] {
+        let log = root().join(format!("data/demo/{name}-synthetic.xlsx"));
+        let out = run_expect(dir.path(), &["validate", log.to_str().unwrap()], 0);
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            stdout.starts_with("SYNTHETIC"),
+            "the summary says the data is synthetic:\n{stdout}"
+        );
+        let report = dir
+            .path()
+            .join(format!("reports/validate/{name}-synthetic"));
+        let v: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(report.join("summary.json")).unwrap()).unwrap();
+        assert!(report.join("force.png").is_file() && report.join("windows.csv").is_file());
+        // One window per planned hold, at the planned extensions (within the
+        // sensor-calibration error of a few mm), the held extension as planned.
+        let (held, levels) = demo_plan(table);
+        assert_eq!(v["test"], test);
+        assert!(
+            (v["held_extension_m"].as_f64().unwrap() - held).abs() < 0.005,
+            "{}",
+            v["held_extension_m"]
+        );
+        let w = v["windows"].as_array().unwrap();
+        assert_eq!(
+            w.len(),
+            levels.len(),
+            "{name}: one window per hold of {levels:?}"
+        );
+        let key = if test == "lift" { "l1ex_m" } else { "l2ex_m" };
+        for (w, l) in w.iter().zip(&levels) {
+            assert!(
+                (w[key].as_f64().unwrap() - l).abs() < 0.01,
+                "{name}: window at {} m, hold at {l} m",
+                w[key]
+            );
+        }
+    }
+}
+
+#[test]
+fn with_the_true_machine_the_numerical_model_matches_the_demo_log() {
+    // synth made the demo logs from the numerical model with minor masses on the true
+    // machine (true-machine-synthetic.toml): validated against that machine, the
+    // numerical model must agree to the noise (lift: 0.35 bar on 0.0154 m^2 is about
+    // 540 N per sample, averaged over about 100 samples), friction excluded because
+    // the windows are still. The nominal machine misses the bucket's cutting edge.
+    let dir = tempdir();
+    let log = root().join("data/demo/lift-synthetic.xlsx");
+    let machine = root().join("data/demo/true-machine-synthetic.toml");
+    let args = [
+        "validate",
+        log.to_str().unwrap(),
+        "--machine",
+        machine.to_str().unwrap(),
+        "--format",
+        "json",
+    ];
+    let v = json(&run_expect(dir.path(), &args, 0));
+    let n = v["models"]["numerical"]["rms_n"].as_f64().unwrap();
+    let a = v["models"]["analytical"]["rms_n"].as_f64().unwrap();
+    assert!(n < 300.0, "numerical RMS {n} N with the true machine");
+    assert!(
+        a > 2000.0,
+        "the analytical model leaves out the minor masses: RMS {a} N"
+    );
+    assert_eq!(v["closer"], "numerical");
+}
