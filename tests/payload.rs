@@ -45,6 +45,27 @@ pub const ROD_BAR: f64 = 5.0;
 /// the four pressures from the analytical model without minor masses, and the map
 /// `<name>.map.toml` beside it.
 pub fn write_log(dir: &Path, name: &str, phases: &[Phase], noise_bar: f64, seed: u64) {
+    write_log_with(
+        dir,
+        name,
+        phases,
+        noise_bar,
+        seed,
+        ModelKind::Analytical,
+        Options::default(),
+    );
+}
+
+/// [`write_log`] with the pressures from another model.
+pub fn write_log_with(
+    dir: &Path,
+    name: &str,
+    phases: &[Phase],
+    noise_bar: f64,
+    seed: u64,
+    kind: ModelKind,
+    opts: Options,
+) {
     let m = Machine::reference();
     let mut rng = Noise::new(seed);
     let mut s = String::from(
@@ -65,9 +86,8 @@ pub fn write_log(dir: &Path, name: &str, phases: &[Phase], noise_bar: f64, seed:
                 lerp(ph.ext[0][0], ph.ext[1][0]),
                 lerp(ph.ext[0][1], ph.ext[1][1]),
             );
-            let pose = model::pose(&m, ModelKind::Analytical, l1, l2).expect("reachable test pose");
-            let f =
-                model::forces(&m, ModelKind::Analytical, Options::default(), &pose, ext).unwrap();
+            let pose = model::pose(&m, kind, l1, l2).expect("reachable test pose");
+            let f = model::forces(&m, kind, opts, &pose, ext).unwrap();
             // F_cyl = p_piston A_piston - p_rod A_annulus, per cylinder.
             let rod = ROD_BAR * 1e5;
             let plp = (f.lift_total / m.lift.count as f64 + rod * m.lift.annulus_area())
@@ -310,4 +330,95 @@ fn a_push_test_gives_three_peaks() {
             "{key} = {got} N, noise {sd} N per sample"
         );
     }
+}
+
+#[test]
+fn the_numerical_model_with_minor_masses_reads_its_own_log() {
+    // Pressures from the numerical model with the link and cylinder masses: the same
+    // model recovers 1800 kg to round-off of the written digits; the thesis's model
+    // (analytical, no minor masses) reads the masses' extra lift force as payload.
+    let dir = tempdir();
+    let opts = Options { minor_masses: true };
+    write_log_with(
+        dir.path(),
+        "num-synthetic",
+        &cycle_phases(1800.0),
+        0.0,
+        1,
+        ModelKind::Numerical,
+        opts,
+    );
+    let out = run_expect(
+        dir.path(),
+        &[
+            "payload",
+            "num-synthetic.csv",
+            "--model",
+            "numerical",
+            "--minor-masses",
+            "--format",
+            "json",
+            "--out",
+            "rep",
+        ],
+        0,
+    );
+    let v = json(&out);
+    assert_eq!(v["model"], "numerical");
+    assert_eq!(v["minor_masses"], true);
+    let w = v["cycles"][0]["payload_kg"].as_f64().unwrap();
+    assert!((w - 1800.0).abs() < 0.5, "payload {w}");
+    let out = run_expect(
+        dir.path(),
+        &[
+            "payload",
+            "num-synthetic.csv",
+            "--format",
+            "json",
+            "--out",
+            "rep2",
+        ],
+        0,
+    );
+    let w_thesis = json(&out)["cycles"][0]["payload_kg"].as_f64().unwrap();
+    assert!(
+        (w_thesis - 1800.0).abs() > 10.0,
+        "the minor masses matter: {w_thesis}"
+    );
+}
+
+#[test]
+fn two_cycles_give_two_payloads_and_two_dumps() {
+    let dir = tempdir();
+    let mut phases = cycle_phases(1200.0);
+    phases.extend(cycle_phases(2600.0));
+    write_log(dir.path(), "two-synthetic", &phases, 0.2, 5);
+    let out = run_expect(
+        dir.path(),
+        &[
+            "payload",
+            "two-synthetic.csv",
+            "--format",
+            "json",
+            "--out",
+            "rep",
+        ],
+        0,
+    );
+    let v = json(&out);
+    let cycles = v["cycles"].as_array().unwrap();
+    assert_eq!(cycles.len(), 2, "{v:#}");
+    // Each cycle lasts 19 s: the second carry window lies 19 s after the first.
+    for (c, want) in cycles.iter().zip([1200.0, 2600.0]) {
+        let (w, u) = (
+            c["payload_kg"].as_f64().unwrap(),
+            c["payload_u_kg"].as_f64().unwrap(),
+        );
+        assert!((w - want).abs() <= 4.0 * u, "{w} +- {u}, expected {want}");
+        assert!(c["dump_s"].as_f64().unwrap() > c["end_s"].as_f64().unwrap());
+    }
+    let s0 = cycles[0]["start_s"].as_f64().unwrap();
+    let s1 = cycles[1]["start_s"].as_f64().unwrap();
+    assert!((s1 - s0 - 19.0).abs() < 1.0, "{s0} {s1}");
+    assert_eq!(v["peaks"]["count"], 2);
 }

@@ -274,3 +274,52 @@ fn model_estimates_come_from_the_logs() {
     );
     assert!(f(&v["rows"][0]["model_kn"]).abs() <= 4.0 * f(&v["rows"][0]["model_u_kn"]));
 }
+
+#[test]
+fn a_spreadsheet_table_reads_like_the_csv() {
+    // tests/data/scale/four-point.csv written as an .xlsx (numbers as numbers): the
+    // same rows come out.
+    let dir = tempdir();
+    let csv = std::fs::read_to_string(root().join("tests/data/scale/four-point.csv")).unwrap();
+    let mut wb = rust_xlsxwriter::Workbook::new();
+    let ws = wb.add_worksheet();
+    for (i, line) in csv.lines().enumerate() {
+        for (j, cell) in line.split(',').enumerate() {
+            match cell.parse::<f64>() {
+                Ok(v) if i > 0 => ws.write_number(i as u32, j as u16, v).map(|_| ()).unwrap(),
+                _ => ws
+                    .write_string(i as u32, j as u16, cell)
+                    .map(|_| ())
+                    .unwrap(),
+            }
+        }
+    }
+    wb.save(dir.path().join("four-point.xlsx")).unwrap();
+    let a = json(&run_expect(
+        dir.path(),
+        &[
+            "scale-test",
+            "four-point.xlsx",
+            "--format",
+            "json",
+            "--out",
+            "x",
+        ],
+        0,
+    ));
+    let table = root().join("tests/data/scale/four-point.csv");
+    let b = json(&run_expect(
+        dir.path(),
+        &[
+            "scale-test",
+            table.to_str().unwrap(),
+            "--format",
+            "json",
+            "--out",
+            "c",
+        ],
+        0,
+    ));
+    assert_eq!(a["rows"], b["rows"]);
+    assert_eq!(a["summary"], b["summary"]);
+}
