@@ -24,7 +24,7 @@ pub const STUDENTIZED_LIMIT: Real = 3.0;
 /// A degree whose leave-one-out RMS is within this factor of the best is preferred
 /// when it is lower (parsimony: a higher degree must earn its coefficient).
 pub const LOO_PARSIMONY: Real = 1.05;
-/// Two hand-measured extensions closer than this (m) are the same pose.
+/// Hand-measured extensions that agree to this resolution (m) are the same pose.
 pub const SAME_POSE_M: Real = 1e-9;
 /// Step of the numerical derivative of an angle w.r.t. an extension (m).
 const DERIVATIVE_STEP_M: Real = 1e-5;
@@ -82,22 +82,29 @@ pub struct PoseGroup {
 /// appearance. Rows with a blank extension are skipped (their count is returned).
 pub fn group_poses(l1ex: &[Real], l2ex: &[Real]) -> (Vec<PoseGroup>, usize) {
     let mut groups: Vec<PoseGroup> = Vec::new();
+    let mut index: std::collections::BTreeMap<(i64, i64), usize> =
+        std::collections::BTreeMap::new();
     let mut skipped = 0;
     for (i, (&a, &b)) in l1ex.iter().zip(l2ex).enumerate() {
         if !(a.is_finite() && b.is_finite()) {
             skipped += 1;
             continue;
         }
-        match groups
-            .iter_mut()
-            .find(|g| (g.l1ex - a).abs() <= SAME_POSE_M && (g.l2ex - b).abs() <= SAME_POSE_M)
-        {
-            Some(g) => g.rows.push(i),
-            None => groups.push(PoseGroup {
-                l1ex: a,
-                l2ex: b,
-                rows: vec![i],
-            }),
+        // Keyed by the extensions in units of SAME_POSE_M (a map, so a long log stays fast).
+        let key = (
+            (a / SAME_POSE_M).round() as i64,
+            (b / SAME_POSE_M).round() as i64,
+        );
+        match index.get(&key) {
+            Some(&k) => groups[k].rows.push(i),
+            None => {
+                index.insert(key, groups.len());
+                groups.push(PoseGroup {
+                    l1ex: a,
+                    l2ex: b,
+                    rows: vec![i],
+                });
+            }
         }
     }
     (groups, skipped)
