@@ -577,6 +577,47 @@ mod tests {
         assert!(c.diff.is_nan());
     }
 
+    /// A tilt test at L1ex 0.7 m with holds at L2ex 0.0 (beyond the dump stop: the
+    /// pose is unreachable) and 0.3 m, 3 s each, 20 Hz, 2 s ramp between.
+    #[test]
+    fn an_unreachable_window_is_listed_with_the_reason_and_left_out_of_the_rms() {
+        let m = Machine::reference();
+        let n = 60 + 40 + 60;
+        let time: Vec<f64> = (0..n).map(|i| i as f64 * 0.05).collect();
+        let l2: Vec<f64> = (0..n)
+            .map(|i| match i {
+                0..60 => 0.0,
+                60..100 => 0.3 * (i - 59) as f64 / 41.0,
+                _ => 0.3,
+            })
+            .collect();
+        let l1 = vec![0.7; n];
+        let p = |v: f64| vec![v; n];
+        let (pp, pr) = (p(40e5), p(2e5));
+        let (tp, tr): (Vec<f64>, Vec<f64>) = l2.iter().map(|x| (20e5 + 1e6 * x, 1e5)).unzip();
+        let s = Samples {
+            time: &time,
+            l1ex: &l1,
+            l2ex: &l2,
+            p_lift_piston: &pp,
+            p_lift_rod: &pr,
+            p_tilt_piston: &tp,
+            p_tilt_rod: &tr,
+        };
+        let v = validate(&m, &s, &Config::default()).unwrap();
+        assert_eq!(v.test, Test::Tilt);
+        assert_eq!(v.windows.len(), 2);
+        let e = v.windows[0].analytical.model.clone().unwrap_err();
+        assert!(e.contains("dump stop"), "{e}");
+        assert!(v.windows[0].numerical.model.is_err());
+        assert!(v.windows[1].analytical.model.is_ok());
+        assert_eq!((v.analytical.windows, v.numerical.windows), (1, 1));
+        // Window 2's measured tilt force: 23 bar x piston area - 1 bar x annulus.
+        let f = m.tilt.force_from_pressures(23e5, 1e5);
+        assert!((v.windows[1].measured.mean - f).abs() < 1e-6);
+        assert!((v.analytical.rms_n - v.windows[1].analytical.diff.abs()).abs() < 1e-9);
+    }
+
     #[test]
     fn per_actuator_model_force_is_the_total_over_the_count() {
         let m = Machine::reference();
