@@ -525,3 +525,14 @@ fn cycles_csv(cs: &[Cycle]) -> String {
     }
     t
 }
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_help_texts_name_the_bundled_defaults() {
+        // `--contact-fx` and `--min-l1ex` say "Default: 5000" and "Default: 0.05".
+        let d = crate::analysis::payload::Defaults::bundled().payload;
+        assert_eq!(d.contact_fx_n, 5000.0);
+        assert_eq!(d.min_l1ex_m, 0.05);
+    }
+}

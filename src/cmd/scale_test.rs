@@ -156,7 +156,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
             .unwrap_or_default(),
         if synthetic { " (SYNTHETIC data)" } else { "" }
     );
-    let ctx = Context_ {
+    let ctx = Page {
         title: &title,
         source: &raw.source,
         model: model_note.as_deref(),
@@ -204,7 +204,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
 }
 
 /// What the renderers need besides the result.
-struct Context_<'a> {
+struct Page<'a> {
     title: &'a str,
     source: &'a str,
     model: Option<&'a str>,
@@ -411,7 +411,7 @@ fn opt(v: Option<f64>, d: usize) -> String {
     v.map(|v| format!("{v:.d$}")).unwrap_or_else(|| "-".into())
 }
 
-fn header_lines(r: &ScaleResult, c: &Context_) -> Vec<String> {
+fn header_lines(r: &ScaleResult, c: &Page) -> Vec<String> {
     let s = &r.summary;
     let mut v = vec![
         format!("table: {}", c.source),
@@ -468,7 +468,7 @@ fn summary_lines(r: &ScaleResult) -> Vec<String> {
 }
 
 /// The table as text.
-fn text_table(r: &ScaleResult, c: &Context_) -> String {
+fn text_table(r: &ScaleResult, c: &Page) -> String {
     let mut cols: Vec<(String, Vec<String>)> = vec![
         (
             "test".into(),
@@ -582,7 +582,7 @@ fn text_table(r: &ScaleResult, c: &Context_) -> String {
 }
 
 /// The table as Markdown.
-fn markdown_table(r: &ScaleResult, c: &Context_) -> String {
+fn markdown_table(r: &ScaleResult, c: &Page) -> String {
     let mut s = format!("# {}\n\n", c.title);
     for l in header_lines(r, c) {
         s += &format!("- {l}\n");
@@ -700,7 +700,7 @@ fn csv_table(r: &ScaleResult) -> String {
 }
 
 /// The JSON document: `rows` and `summary` (keys with unit suffixes).
-fn json_out(r: &ScaleResult, c: &Context_) -> Json {
+fn json_out(r: &ScaleResult, c: &Page) -> Json {
     let rows: Vec<Json> = r
         .rows
         .iter()
