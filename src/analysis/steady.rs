@@ -92,13 +92,14 @@ pub enum SteadyError {
         len: usize,
         expected: usize,
     },
-    #[error("time goes backwards at sample {index} ({before} s, then {after} s)")]
+    /// `index` counts from 0; the message counts samples from 1.
+    #[error("time goes backwards at sample {} ({before} s, then {after} s)", index + 1)]
     Backwards {
         index: usize,
         before: f64,
         after: f64,
     },
-    #[error("time stamp {index} is blank")]
+    #[error("the time stamp of sample {} is blank", index + 1)]
     BlankTime { index: usize },
     #[error("{what} must be a positive number of seconds, not {value}")]
     Option { what: &'static str, value: f64 },
@@ -561,7 +562,7 @@ mod tests {
         let e = find(&t, &sig, &Options::default()).unwrap_err();
         assert_eq!(
             e.to_string(),
-            "time goes backwards at sample 2 (0.1 s, then 0.05 s)"
+            "time goes backwards at sample 3 (0.1 s, then 0.05 s)"
         );
         let short = vec![0.0; 2];
         let sig = [Signal {

@@ -133,13 +133,29 @@ fn load(args: &Args, m: &Machine) -> anyhow::Result<Loaded> {
         m,
         &opts,
     )?;
+    let mut notes = notes;
     let [a, b, c, d] = cal.pressures()?;
-    let p = [a.to_vec(), b.to_vec(), c.to_vec(), d.to_vec()];
+    // Samples without a time stamp cannot be placed in time: dropped, with a warning.
+    let keep: Vec<usize> = (0..cal.time.len())
+        .filter(|&i| cal.time[i].is_finite())
+        .collect();
+    if keep.len() < cal.time.len() {
+        let first = (0..cal.time.len())
+            .find(|&i| !cal.time[i].is_finite())
+            .unwrap_or(0);
+        notes.push(format!(
+            "warning: {}: {} samples have a blank time stamp and are left out (the first is sample {})",
+            cal.source,
+            cal.time.len() - keep.len(),
+            first + 1
+        ));
+    }
+    let pick = |v: &[f64]| keep.iter().map(|&i| v[i]).collect::<Vec<f64>>();
     Ok(Loaded {
-        time: cal.time,
-        l1ex: cal.l1ex,
-        l2ex: cal.l2ex,
-        p,
+        time: pick(&cal.time),
+        l1ex: pick(&cal.l1ex),
+        l2ex: pick(&cal.l2ex),
+        p: [pick(a), pick(b), pick(c), pick(d)],
         notes,
     })
 }
