@@ -323,3 +323,40 @@ fn a_spreadsheet_table_reads_like_the_csv() {
     assert_eq!(a["rows"], b["rows"]);
     assert_eq!(a["summary"], b["summary"]);
 }
+
+#[test]
+fn a_model_value_that_disagrees_with_its_log_is_flagged() {
+    // The loaded log carries 2000 kg = 19.62 kN; the table's model column says 25.00 kN
+    // for it (flagged, with what it would be) and nothing for the empty row.
+    let dir = tempdir();
+    write_log(dir.path(), "empty-synthetic", &cycle_phases(0.0), 0.2, 21);
+    write_log(dir.path(), "load-synthetic", &cycle_phases(2000.0), 0.2, 22);
+    std::fs::write(
+        dir.path().join("t.csv"),
+        "test,scale [kg],model [kN],log\nempty,16000,,empty-synthetic.csv\nloaded,18000,25.00,load-synthetic.csv\n",
+    )
+    .unwrap();
+    let out = run_expect(
+        dir.path(),
+        &["scale-test", "t.csv", "--format", "json", "--out", "rep"],
+        0,
+    );
+    let v = json(&out);
+    assert!(
+        v["rows"][0]["flags"].as_array().unwrap().is_empty(),
+        "{}",
+        v["rows"][0]
+    );
+    let flags = v["rows"][1]["flags"].as_array().unwrap();
+    assert_eq!(flags.len(), 1, "{flags:?}");
+    let msg = flags[0].as_str().unwrap();
+    assert!(
+        msg.contains(
+            "model [kN] 25.00 disagrees with the estimate from the log load-synthetic.csv"
+        ),
+        "{msg}"
+    );
+    assert!(msg.contains("it would be 19.6"), "{msg}");
+    // The estimate used is the log's.
+    assert!((f(&v["rows"][1]["model_kn"]) - 19.62).abs() < 0.1);
+}

@@ -666,10 +666,23 @@ pub fn evaluate(
             ));
         }
         if i != tare && s < 0.0 {
-            flags.push(format!(
+            let mut msg = format!(
                 "scale payload {s:.2} kN is negative: the reading is below the empty row's (\"{}\")",
                 t.rows[tare].test
-            ));
+            );
+            // A reading written in another unit than its column's?
+            let v = &r.scale[0];
+            for u in [Unit::Lb, Unit::Kg, Unit::KN, Unit::N] {
+                let p = conv.to_kn(v.value, u) - tare_kn;
+                if u != v.unit && p >= 0.0 && p <= 1.5 * full {
+                    msg += &format!(
+                        "; read as {u} ({} {u}) it would be a payload of {p:.2} kN",
+                        fmt_num(v.value, v.decimals)
+                    );
+                    break;
+                }
+            }
+            flags.push(msg);
         }
         if i != tare && is_empty_name(&r.test) {
             flags.push(format!(
@@ -994,6 +1007,16 @@ mod tests {
         assert!(f.contains("scale payload") && f.contains("negative"), "{f}");
         assert!(f.contains("soa payload") && f.contains("negative"), "{f}");
         assert!(r.rows[2].flags.is_empty());
+        // 20000 written in a lb column for a machine of 35000 lb: as kg it is 44092 lb,
+        // a payload of (20000 x 9.81 - 35000 x 0.4536 x 9.81) / 1000 = 40.456 kN.
+        let t = parse(&raw("test,scale [lb]\nempty,35000\nkg,20000\nfull,44900\n")).unwrap();
+        let r = evaluate(&t, &BTreeMap::new(), Conventions::default(), &settings());
+        let r = r.unwrap();
+        let f = r.rows[1].flags.join(" | ");
+        assert!(
+            f.contains("read as kg (20000 kg) it would be a payload of 40.46 kN"),
+            "{f}"
+        );
     }
 
     #[test]
