@@ -329,6 +329,25 @@ fn a_check_that_fails_its_tolerance_gives_exit_status_1() {
     let index = std::fs::read_to_string(out.join("index.html")).unwrap();
     assert!(index.contains("badge fail"));
     assert!(index.contains("SYNTHETIC DATA"), "file name says synthetic");
+
+    // --format json: the totals and checks on stdout, nothing else.
+    let o = run_expect(
+        t.path(),
+        &[
+            "report",
+            c.to_str().unwrap(),
+            "--out",
+            "r3",
+            "--quiet",
+            "--format",
+            "json",
+        ],
+        1,
+    );
+    let j = crate::util::json(&o);
+    assert_eq!(j["totals"]["checks_failed"], 2);
+    assert_eq!(j["checks"][0]["verdict"], "fail");
+    assert_eq!(j["checks"][0]["tolerance"], 0.0);
 }
 
 /// A step that fails gets its page with the error; the report still runs the others

@@ -204,17 +204,15 @@ pub fn checks(steps: &[StepOutcome], t: &Tolerances) -> Vec<Check> {
                         out.push(c);
                     }
                 }
-                "payload" => {
-                    if r.json.pointer("/peaks/count").is_some() || !r.ran() {
-                        out.push(check(
-                            s,
-                            r,
-                            format!("{}: contact peaks of Fx", r.spec.label),
-                            "",
-                            vec!["/peaks/count".into()],
-                            None,
-                        ));
-                    }
+                "payload" if r.json.pointer("/peaks/count").is_some() || !r.ran() => {
+                    out.push(check(
+                        s,
+                        r,
+                        format!("{}: contact peaks of Fx", r.spec.label),
+                        "",
+                        vec!["/peaks/count".into()],
+                        None,
+                    ));
                 }
                 "compare-models" => {
                     let diffs = match r.json.pointer("/differences") {

@@ -84,7 +84,9 @@ fn json_scalar(v: &Json) -> String {
         }
         Json::String(s) => s.clone(),
         Json::Array(a) => {
-            if a.len() <= 12 {
+            if a.is_empty() {
+                "none".into()
+            } else if a.len() <= 12 {
                 a.iter().map(json_scalar).collect::<Vec<_>>().join(", ")
             } else {
                 format!("[{} values]", a.len())
