@@ -50,15 +50,29 @@ pub struct ChannelStats {
 
 /// Statistics and the saturation check of one channel.
 pub fn channel_stats(values: &[f64]) -> ChannelStats {
-    // One branch-free pass for the moments (NaN: f64::min/max keep the other side).
-    let (mut min, mut max, mut sum, mut blanks) = (f64::INFINITY, f64::NEG_INFINITY, 0.0, 0usize);
-    for &v in values {
+    // One branch-free pass for the moments: comparisons with NaN are false, so
+    // blanks drop out of min/max; four partial sums in a fixed order (deterministic).
+    let (mut min, mut max, mut blanks) = (f64::INFINITY, f64::NEG_INFINITY, 0usize);
+    let mut sums = [0.0f64; 4];
+    let mut chunks = values.chunks_exact(4);
+    for c in &mut chunks {
+        for j in 0..4 {
+            let v = c[j];
+            let nan = v.is_nan();
+            min = if v < min { v } else { min };
+            max = if v > max { v } else { max };
+            sums[j] += if nan { 0.0 } else { v };
+            blanks += usize::from(nan);
+        }
+    }
+    for &v in chunks.remainder() {
         let nan = v.is_nan();
-        min = min.min(v);
-        max = max.max(v);
-        sum += if nan { 0.0 } else { v };
+        min = if v < min { v } else { min };
+        max = if v > max { v } else { max };
+        sums[0] += if nan { 0.0 } else { v };
         blanks += usize::from(nan);
     }
+    let sum = (sums[0] + sums[1]) + (sums[2] + sums[3]);
     let first_blank = if blanks > 0 {
         values.iter().position(|v| v.is_nan())
     } else {
@@ -67,12 +81,11 @@ pub fn channel_stats(values: &[f64]) -> ChannelStats {
     let n = values.len() - blanks;
     let mut saturation = Vec::new();
     if n >= 2 * SATURATION_RUN && max > min {
-        for (rail, value) in [(Rail::Min, min), (Rail::Max, max)] {
-            // Cheap count first: most channels touch their extremes a few times only.
-            let count = values
-                .iter()
-                .map(|&v| usize::from(v == value))
-                .sum::<usize>();
+        let (at_min, at_max) = values.iter().fold((0usize, 0usize), |(a, b), &v| {
+            (a + usize::from(v == min), b + usize::from(v == max))
+        });
+        for (rail, value, count) in [(Rail::Min, min, at_min), (Rail::Max, max, at_max)] {
+            // Most channels touch their extremes a few times only: no run scan then.
             if count < SATURATION_RUN || (count as f64) < SATURATION_SHARE * n as f64 {
                 continue;
             }

@@ -500,6 +500,83 @@ fn parse_region(
     ctx: &Ctx,
     cols: &mut [&mut [f64]],
 ) -> Result<usize, (usize, LineErr)> {
+    let Delim::Byte(d) = ctx.delim else {
+        return parse_lines(region, base, ctx, cols);
+    };
+    let n = cols.len();
+    let len = region.len();
+    let (mut pos, mut row) = (0, 0);
+    while pos < len {
+        let b0 = region[pos];
+        // Lines that start unusually (blank, comment, leading blank) take the general path.
+        if matches!(b0, b'\n' | b'\r' | b'#' | b'%' | b'/' | b' ' | b'\t') {
+            let end = memchr::memchr(b'\n', &region[pos..]).map_or(len, |i| pos + i);
+            let mut line = &region[pos..end];
+            if line.last() == Some(&b'\r') {
+                line = &line[..line.len() - 1];
+            }
+            let t = trim(line);
+            if !t.is_empty() && !is_comment(t) {
+                parse_line(line, ctx, row, cols).map_err(|e| (base + pos, e))?;
+                row += 1;
+            }
+            pos = end + 1;
+            continue;
+        }
+        // One pass over the line: split at the delimiter, parse numbers directly.
+        let start = pos;
+        let mut k = 0;
+        let mut from = pos;
+        loop {
+            let mut i = from;
+            while i < len && region[i] != d && region[i] != b'\n' {
+                i += 1;
+            }
+            let at_end = i >= len || region[i] == b'\n';
+            let mut f = &region[from..i];
+            if at_end && f.last() == Some(&b'\r') {
+                f = &f[..f.len() - 1];
+            }
+            if k < n {
+                let kind = ctx.kinds[k];
+                let fast = if kind == Kind::Number {
+                    fast_float2::parse::<f64, _>(f).ok()
+                } else {
+                    None
+                };
+                cols[k][row] = match fast {
+                    Some(v) => v,
+                    None => match classify(f, ctx.comma, kind) {
+                        Field::Blank => f64::NAN,
+                        Field::Num(v) | Field::Clock(v) => v,
+                        Field::Bad => {
+                            let value = String::from_utf8_lossy(trim(f)).into_owned();
+                            return Err((base + start, LineErr::Bad { col: k, value }));
+                        }
+                    },
+                };
+            } else if !trim(f).is_empty() {
+                return Err((base + start, LineErr::TooMany { found: k + 1 }));
+            }
+            k += 1;
+            from = i + 1;
+            if at_end {
+                break;
+            }
+        }
+        row += 1;
+        pos = from;
+    }
+    Ok(row)
+}
+
+/// The general line-by-line path (whitespace-separated fields).
+fn parse_lines(
+    region: &[u8],
+    base: usize,
+    ctx: &Ctx,
+    cols: &mut [&mut [f64]],
+) -> Result<usize, (usize, LineErr)> {
     let mut start = 0;
     let mut row = 0;
     while start < region.len() {
