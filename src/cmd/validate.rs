@@ -371,6 +371,26 @@ impl Report {
                 }
             }
         }
+        s += "\nspread (std) within each window; pressures mean / std [bar]\n";
+        let _ = writeln!(
+            s,
+            "{:>3} {:>9} {:>9} {:>13} {:>13} {:>13} {:>13}",
+            "#", "L1ex [mm]", "L2ex [mm]", "lift piston", "lift rod", "tilt piston", "tilt rod"
+        );
+        for (i, w) in v.windows.iter().enumerate() {
+            let p = |st: &steady::Stats| format!("{:.2} / {:.2}", st.mean / 1e5, st.std / 1e5);
+            let _ = writeln!(
+                s,
+                "{:>3} {:>9.2} {:>9.2} {:>13} {:>13} {:>13} {:>13}",
+                i + 1,
+                w.l1ex.std * 1e3,
+                w.l2ex.std * 1e3,
+                p(&w.p_lift_piston),
+                p(&w.p_lift_rod),
+                p(&w.p_tilt_piston),
+                p(&w.p_tilt_rod)
+            );
+        }
         let _ = writeln!(
             s,
             "\nmodel       windows    RMS [N]  max |diff| [N]   mean [N]  RMS [%]"
