@@ -485,7 +485,11 @@ fn check_alts(conv: &Conventions, first: &Value, alts: &[Value], flags: &mut Vec
     for alt in alts {
         let convert = |c: &Conventions| c.from_kn(c.to_kn(first.value, first.unit), alt.unit);
         let want = convert(conv);
-        let tol = alt.rounding() + 1e-9 * want.abs().max(1.0);
+        // Both values are rounded as written: half a last digit of each.
+        let first_rounding = conv
+            .from_kn(conv.to_kn(first.rounding(), first.unit), alt.unit)
+            .abs();
+        let tol = alt.rounding() + first_rounding + 1e-9 * want.abs().max(1.0);
         if (want - alt.value).abs() <= tol {
             continue;
         }
