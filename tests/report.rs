@@ -97,7 +97,20 @@ fn demo_report_pages_images_numbers_and_identical_reruns() {
     let t1 = tempdir();
     let t2 = tempdir();
     let out = t1.path().join("report");
+    let inputs_before = (
+        tree(&root().join("data/demo")),
+        tree(&root().join("calibrations")),
+    );
     let rep = demo_report(&out);
+    // Never writes into an input folder or under calibrations/.
+    let inputs_after = (
+        tree(&root().join("data/demo")),
+        tree(&root().join("calibrations")),
+    );
+    assert!(
+        inputs_before == inputs_after,
+        "data/demo or calibrations/ changed"
+    );
     let steps = rep["steps"].as_array().unwrap();
     let ids: Vec<&str> = steps.iter().map(|s| s["step"].as_str().unwrap()).collect();
     // The demo campaign names every step.
