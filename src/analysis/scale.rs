@@ -353,11 +353,13 @@ pub fn parse(raw: &RawTable) -> anyhow::Result<Table> {
     })
 }
 
-/// A payload estimated from a log: a weight in kN with its standard uncertainty.
+/// A payload estimated from a log: a mass (kg, the model's -Fz / g with the machine
+/// file's g) with its standard uncertainty. It is compared as a weight through the
+/// same `g` convention as the scale's masses, so the errors do not depend on `--g`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct LogEstimate {
-    pub kn: f64,
-    pub u_kn: f64,
+    pub kg: f64,
+    pub u_kg: f64,
 }
 
 /// Detection settings of the scale test (from the bundled defaults file).
@@ -560,7 +562,11 @@ pub fn evaluate(
         if name == "model"
             && let Some(l) = logs.get(&i)
         {
-            return Some((l.kn, Some(l.u_kn), "log"));
+            return Some((
+                conv.to_kn(l.kg, Unit::Kg),
+                Some(conv.to_kn(l.u_kg, Unit::Kg)),
+                "log",
+            ));
         }
         t.rows[i]
             .estimates

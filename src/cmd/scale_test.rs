@@ -38,7 +38,8 @@ pub enum TableFormat {
 /// `test`, `scale [UNIT]` (the whole machine on the truck scale) and optionally
 /// `soa [UNIT]` (the machine's own payload system), `model [UNIT]` (a payload
 /// estimate), `log` (a log, relative to the table, from which loadercal estimates the
-/// payload in the steady window after the bucket leaves the pile), `scale_accuracy
+/// payload in the steady window after the bucket leaves the pile, as a mass turned
+/// into a weight with --g like the scale's), `scale_accuracy
 /// [UNIT]` (the scale's +- per reading) and `level` (rows of one load level). UNIT is
 /// lb, kg, N or kN. A second column of a quantity in another unit (e.g. `scale [kN]`
 /// beside `scale [lb]`) is checked against the first.
@@ -392,10 +393,9 @@ fn log_estimate(
             c
         }
     };
-    let w = m.gravity_vector().norm() / 1000.0;
     Ok(LogEstimate {
-        kn: c.payload_kg * w,
-        u_kn: c.uncertainty.total_kg * w,
+        kg: c.payload_kg,
+        u_kg: c.uncertainty.total_kg,
     })
 }
 
