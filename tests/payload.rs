@@ -188,6 +188,16 @@ fn a_log_with_a_known_load_gives_it_back_within_its_noise() {
     // The uncertainty comes from 0.35 bar of noise averaged over ~160 samples: a few kg,
     // not zero and not hundreds.
     assert!(u > 0.1 && u < 50.0, "u = {u}");
+    // Two independent routes to the noise term agree (white noise, exact poses): the
+    // pressures' spreads times the sensitivities, and the payload samples' own spread,
+    // each over sqrt(effective samples).
+    let un = c["uncertainty"]["pressure_noise_kg"].as_f64().unwrap();
+    let direct =
+        c["payload_spread_kg"].as_f64().unwrap() / c["effective_samples"].as_f64().unwrap().sqrt();
+    assert!(un / direct > 0.75 && un / direct < 1.33, "{un} vs {direct}");
+    // No pose noise in the log (extensions written exactly) and no calibration.
+    assert!(c["uncertainty"]["pose_noise_kg"].as_f64().unwrap() < 0.05 * un);
+    assert!(c["uncertainty"]["calibration_pose_kg"].is_null());
     assert!(
         (w - load).abs() <= 4.0 * u,
         "payload {w} kg +- {u}, expected {load}"
