@@ -245,6 +245,35 @@ impl Campaign {
                 }
             }
         }
+        let mut tols: Vec<(String, f64)> = [
+            ("sensor_fit_rms_deg", t.sensor_fit_rms_deg),
+            ("fit_masses_after_rms_n", t.fit_masses_after_rms_n),
+            ("compare_models_max_abs_deg", t.compare_models_max_abs_deg),
+            ("compare_models_max_abs_n", t.compare_models_max_abs_n),
+            ("pile_payload_check_rel", t.pile_payload_check_rel),
+        ]
+        .into_iter()
+        .filter_map(|(k, v)| v.map(|v| (k.to_string(), v)))
+        .collect();
+        for (key, map) in [
+            ("validate_rms_n", &t.validate_rms_n),
+            ("validate_rms_pct", &t.validate_rms_pct),
+            ("validate_corrected_rms_n", &t.validate_corrected_rms_n),
+            ("validate_corrected_rms_pct", &t.validate_corrected_rms_pct),
+            (
+                "scale_test_max_abs_error_pct",
+                &t.scale_test_max_abs_error_pct,
+            ),
+        ] {
+            tols.extend(map.iter().map(|(k, v)| (format!("{key}.{k}"), *v)));
+        }
+        for (k, v) in tols {
+            if !(v.is_finite() && v >= 0.0) {
+                bail!(
+                    "{f}: [tolerances] {k} = {v}: expected a number >= 0 (a check passes when its value is at most its tolerance)"
+                );
+            }
+        }
         let mut logs: Vec<&String> = Vec::new();
         if let Some(s) = &raw.fit_sensors {
             logs.push(&s.session);
@@ -357,6 +386,11 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("not a log of this campaign"), "{e}");
+        let e =
+            parse("schema = 1\n[tolerances]\nscale_test_max_abs_error_pct = { model = -1.0 }\n")
+                .unwrap_err()
+                .to_string();
+        assert!(e.contains("scale_test_max_abs_error_pct.model = -1"), "{e}");
         let e = parse("schema = 2\n").unwrap_err().to_string();
         assert!(e.contains("schema 2"), "{e}");
     }

@@ -182,11 +182,17 @@ pub fn build(c: &Campaign, o: &Options) -> anyhow::Result<Report> {
             0
         },
     };
+    // Synthetic when the campaign says so or any step found its inputs synthetic.
+    let synthetic = c.synthetic
+        || done
+            .iter()
+            .flat_map(|s| &s.runs)
+            .any(|r| r.json.pointer("/synthetic") == Some(&serde_json::Value::Bool(true)));
     let report = Report {
         campaign: c.name.clone(),
         title: c.title.clone(),
         description: c.description.clone(),
-        synthetic: c.synthetic,
+        synthetic,
         campaign_file: run::slash(&run::relative_to(&c.file, out)),
         totals,
         tolerances: c.tolerances.clone(),
