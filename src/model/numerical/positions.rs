@@ -161,14 +161,18 @@ fn close(
     let tol = TOLERANCE * (d + r + len);
     let (mut x, mut y) = start;
     let mut res = Real::INFINITY;
+    let mut polished = false;
     for it in 0..=MAX_ITERATIONS {
         let rs = rotate(s, x);
         let uy = unit(y);
         let f = p1 + uy * len - p0 - rs;
         res = f.norm();
-        if res <= tol {
+        // Within tolerance: one more (quadratically convergent) step takes the
+        // residual to round-off, then stop.
+        if res <= tol && (polished || res == 0.0 || it == MAX_ITERATIONS) {
             return Ok((x, y, it));
         }
+        polished |= res <= tol;
         if it == MAX_ITERATIONS {
             break;
         }
