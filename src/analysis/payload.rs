@@ -19,15 +19,17 @@
 //!   contact (a dig, or a push against the rig) with its peak;
 //! - carry windows: steady windows off the ground (mean L1ex >= `min_l1ex_m`) and out
 //!   of contact (push < `contact_fx_n`);
-//! - a cycle: the first carry window after a contact (or after the log's start, when
-//!   the log starts with the bucket already out of the pile), before the next contact;
-//!   its payload is the window's mean; the dump is the first later sample whose
-//!   payload falls below `dump_fraction` of it;
+//! - a cycle: the first carry window after a contact (or anywhere, when the log has
+//!   no contact: it starts with the bucket already out of the pile), before the next
+//!   contact, with at least `min_cycle_payload_kg`; its payload is the window's mean;
+//!   the dump is the first later sample whose payload falls below `dump_fraction` of it;
 //! - uncertainty (standard, kg): the pressure noise (each pressure's window spread /
 //!   sqrt(effective samples), times the payload's sensitivity to it; the samples are
 //!   reduced for the payload's lag-1 autocorrelation), the pose noise (the same
 //!   for L1ex and L2ex), and, where the calibration carries them, the calibration's
-//!   standard uncertainties of the pressures and extensions; combined in quadrature.
+//!   standard uncertainties of the pressures and of the angles (the fit's coefficient
+//!   covariance at the window's sensor output, through the inverse kinematics; not
+//!   reduced by averaging); combined in quadrature.
 //!   Sensitivities are central differences of the model's estimate.
 
 use serde::Serialize;
