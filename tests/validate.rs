@@ -288,12 +288,10 @@ fn a_tilt_test_is_told_by_the_moving_tilt_extension_and_test_overrides_it() {
     let dir = tempdir();
     let text = std::fs::read_to_string(root().join("tests/data/validate/two_windows.csv")).unwrap();
     let mut lines = text.lines();
-    let mut s = String::from(
-        lines
-            .next()
-            .unwrap()
-            .replace("l1ex [m],l2ex [m]", "l2ex [m],l1ex [m]"),
-    );
+    let mut s = lines
+        .next()
+        .unwrap()
+        .replace("l1ex [m],l2ex [m]", "l2ex [m],l1ex [m]");
     s.push('\n');
     for l in lines {
         s += l;

@@ -414,8 +414,8 @@ mod tests {
     fn slopes_use_the_real_time_stamps() {
         // Jittered time stamps, x = 2 t: the slope stays 2 because it is fitted
         // against t, not against the sample index.
-        let t: Vec<f64> = (0..60)
-            .map(|i| i as f64 * 0.05 + if i % 3 == 0 { 0.01 } else { -0.004 })
+        let t: Vec<f64> = (0..60usize)
+            .map(|i| i as f64 * 0.05 + if i.is_multiple_of(3) { 0.01 } else { -0.004 })
             .collect();
         let x: Vec<f64> = t.iter().map(|t| 2.0 * t).collect();
         for s in slopes(&t, &x, 0.5) {
@@ -470,11 +470,11 @@ mod tests {
         // at sample 52; ramps of 0.01 per sample outside. The spike is crossed
         // because sample 51 is back in the band; the ramp (two out in a row) is not.
         let t = t20(200);
-        let x: Vec<f64> = (0..200)
+        let x: Vec<f64> = (0..200usize)
             .map(|i| match i {
                 0..50 => 1.0 - 0.01 * (50 - i) as f64,
                 52 => 1.01,
-                50..130 => 1.0 + if i % 2 == 0 { 0.001 } else { -0.001 },
+                50..130 => 1.0 + if i.is_multiple_of(2) { 0.001 } else { -0.001 },
                 _ => 1.0 + 0.01 * (i - 129) as f64,
             })
             .collect();
