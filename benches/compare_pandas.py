@@ -13,7 +13,6 @@ of the loadercal process (max RSS of the children), and the f64 size of the data
 
 import argparse
 import os
-import resource
 import statistics
 import subprocess
 import sys
@@ -34,10 +33,20 @@ def timed(fn, runs):
     return min(times), statistics.median(times)
 
 
+PEAK = {}
+
+
 def run_loadercal(path):
-    out = subprocess.run([BIN, "inspect", path, "--format", "json", "--quiet"], capture_output=True)
+    # /usr/bin/time reports the peak RSS of loadercal itself (getrusage of the
+    # children would count the forked Python process's pages too).
+    cmd = [BIN, "inspect", path, "--format", "json", "--quiet"]
+    timed_cmd = ["/usr/bin/time", "-f", "%M"] + cmd if os.path.exists("/usr/bin/time") else cmd
+    out = subprocess.run(timed_cmd, capture_output=True)
     if out.returncode != 0:
         sys.exit(f"loadercal failed on {path}: {out.stderr.decode()}")
+    if timed_cmd is not cmd:
+        kb = int(out.stderr.decode().strip().splitlines()[-1])
+        PEAK[path] = max(PEAK.get(path, 0), kb / 1024)
 
 
 def main():
@@ -58,24 +67,27 @@ def main():
     rows = []
     # CSV: the file has a comment line first, then the header.
     lb, lm = timed(lambda: run_loadercal(csv), args.runs)
-    rss_csv = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    rss_csv = PEAK.get(csv, float("nan"))
     pb, pm = timed(lambda: pd.read_csv(csv, comment="#"), args.runs)
     df = pd.read_csv(csv, comment="#")
     rows.append(("csv 1M x 8", os.path.getsize(csv), df.shape, lb, lm, pb, pm, "read_csv", rss_csv))
 
     lb, lm = timed(lambda: run_loadercal(xlsx), args.runs)
-    rss_xlsx = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    rss_xlsx = PEAK.get(xlsx, float("nan"))
     pb, pm = timed(lambda: pd.read_excel(xlsx, header=1, engine="openpyxl"), args.xlsx_runs)
     dfx = pd.read_excel(xlsx, header=1, engine="openpyxl")
     rows.append(("xlsx 100k x 8", os.path.getsize(xlsx), dfx.shape, lb, lm, pb, pm, "read_excel(openpyxl)", rss_xlsx))
 
-    print(f"pandas {pd.__version__}; loadercal {BIN}")
+    base = subprocess.run(["/usr/bin/time", "-f", "%M", BIN, "--version"], capture_output=True)
+    base_mb = int(base.stderr.decode().strip().splitlines()[-1]) / 1024 if base.returncode == 0 else float("nan")
+    print(f"pandas {pd.__version__}; loadercal {BIN}; load average {os.getloadavg()[0]:.1f}")
+    print(f"loadercal baseline RSS (--version): {base_mb:.0f} MiB")
     for name, size, shape, lb, lm, pb, pm, what, rss in rows:
         f64_mb = shape[0] * shape[1] * 8 / 2**20
         print(
             f"{name}: {size / 2**20:.1f} MiB file, {shape[0]} rows x {shape[1]} columns ({f64_mb:.1f} MiB as f64)\n"
-            f"  loadercal inspect: best {lb:.3f} s, median {lm:.3f} s; peak RSS so far {rss:.0f} MiB "
-            f"({rss / f64_mb:.2f}x the f64 data)\n"
+            f"  loadercal inspect: best {lb:.3f} s, median {lm:.3f} s; peak RSS {rss:.0f} MiB "
+            f"({rss / f64_mb:.2f}x the f64 data; {(rss - base_mb) / f64_mb:.2f}x above the baseline)\n"
             f"  pandas.{what}: best {pb:.3f} s, median {pm:.3f} s\n"
             f"  speed-up (best/best): {pb / lb:.1f}x"
         )

@@ -100,7 +100,7 @@ pub fn xlsx_file(rows: usize) -> PathBuf {
 }
 
 fn label(rows: usize) -> String {
-    if rows % 1_000_000 == 0 {
+    if rows.is_multiple_of(1_000_000) {
         format!("{}m", rows / 1_000_000)
     } else {
         format!("{}k", rows / 1000)

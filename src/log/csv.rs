@@ -84,7 +84,7 @@ fn split_quoted(line: &[u8], d: Delim) -> Vec<Vec<u8>> {
         return line
             .split(|b| *b == b' ' || *b == b'\t')
             .filter(|f| !f.is_empty())
-            .map(|f| unquote(f))
+            .map(unquote)
             .collect();
     }
     let Delim::Byte(delim) = d else {

@@ -107,8 +107,19 @@ pub fn read(path: &Path, opts: &ReadOptions) -> anyhow::Result<Log> {
         ),
         other => bail!("{source}: unknown log format `.{other}` (expected {EXTENSIONS})"),
     };
-    let bytes = std::fs::read(path).with_context(|| format!("cannot read the log '{source}'"))?;
-    let mut log = read_bytes(&bytes, &source, format, opts)?;
+    let mut log = if matches!(format, LogFormat::Xlsx | LogFormat::Xls | LogFormat::Ods) {
+        // Spreadsheets are read from the file (zip members are inflated as needed).
+        let file =
+            std::fs::File::open(path).with_context(|| format!("cannot read the log '{source}'"))?;
+        if file.metadata().map(|m| m.len() == 0).unwrap_or(false) {
+            bail!("{source}: the file is empty");
+        }
+        xlsx::read_from(std::io::BufReader::new(file), &source, format, opts)?
+    } else {
+        let bytes =
+            std::fs::read(path).with_context(|| format!("cannot read the log '{source}'"))?;
+        read_bytes(&bytes, &source, format, opts)?
+    };
     if let Some(sheet) = &opts.sheet
         && matches!(format, LogFormat::Lvm | LogFormat::Tdms)
     {

@@ -142,7 +142,16 @@ pub fn read(
     format: LogFormat,
     opts: &ReadOptions,
 ) -> anyhow::Result<Log> {
-    let cur = Cursor::new(bytes);
+    read_from(Cursor::new(bytes), source, format, opts)
+}
+
+/// Reads a workbook from a seekable reader (a file: the workbook is not held in memory).
+pub fn read_from<RS: std::io::Read + std::io::Seek>(
+    cur: RS,
+    source: &str,
+    format: LogFormat,
+    opts: &ReadOptions,
+) -> anyhow::Result<Log> {
     let what = match format {
         LogFormat::Xls => "xls workbook",
         LogFormat::Ods => "ods spreadsheet",
@@ -636,18 +645,31 @@ mod tests {
                 ws.write(0, 0, "Time").unwrap();
                 ws.write(0, 1, "P [bar]").unwrap();
                 for i in 0..500u32 {
-                    ws.write_number_with_format(i + 1, 0, 45413.5 + f64::from(i) * 0.1 / 86_400.0, &fmt).unwrap();
+                    ws.write_number_with_format(
+                        i + 1,
+                        0,
+                        45413.5 + f64::from(i) * 0.1 / 86_400.0,
+                        &fmt,
+                    )
+                    .unwrap();
                     if i != 300 {
                         ws.write(i + 1, 1, f64::from(i)).unwrap();
                     }
                 }
-                ws.write_blank(600, 1, &rust_xlsxwriter::Format::new().set_bold()).unwrap();
+                ws.write_blank(600, 1, &rust_xlsxwriter::Format::new().set_bold())
+                    .unwrap();
                 if bad {
                     ws.write(451, 1, "over").unwrap();
                 }
             })
         };
-        let log = read(&make(false), "long.xlsx", LogFormat::Xlsx, &ReadOptions::default()).unwrap();
+        let log = read(
+            &make(false),
+            "long.xlsx",
+            LogFormat::Xlsx,
+            &ReadOptions::default(),
+        )
+        .unwrap();
         let (t, p) = (&log.channels[0].values, &log.channels[1].values);
         assert_eq!((t.len(), p.len()), (500, 500));
         assert!((t[499] - 49.9).abs() < 1e-6, "{}", t[499]);
@@ -655,7 +677,17 @@ mod tests {
         assert!(p[300].is_nan());
         assert_eq!(p[499], 499.0);
         assert_eq!(log.start_time.as_deref(), Some("2024-05-01T12:00:00.000"));
-        let e = read(&make(true), "long.xlsx", LogFormat::Xlsx, &ReadOptions::default()).unwrap_err().to_string();
-        assert_eq!(e, "long.xlsx: sheet \"Log\", cell B452 (channel \"P [bar]\"): expected a number, found \"over\"");
+        let e = read(
+            &make(true),
+            "long.xlsx",
+            LogFormat::Xlsx,
+            &ReadOptions::default(),
+        )
+        .unwrap_err()
+        .to_string();
+        assert_eq!(
+            e,
+            "long.xlsx: sheet \"Log\", cell B452 (channel \"P [bar]\"): expected a number, found \"over\""
+        );
     }
 }
