@@ -41,35 +41,20 @@ pub struct Global {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Pose of the implement from cylinder extensions, or extensions from the two angle sensors.
     Pose(cmd::pose::Args),
-    /// Static cylinder forces, hinge reactions and holding pressures at a pose.
     Forces(cmd::forces::Args),
-    /// External force (Fx, Fz) on the bucket and payload from cylinder forces or pressures.
     Estimate(cmd::estimate::Args),
-    /// What a log holds: channels, units, samples, rate, blanks, gaps, flags.
     Inspect(cmd::inspect::Args),
-    /// Convert a log to CSV or Parquet with one column per mapped role in loadercal's units.
     Convert(cmd::convert::Args),
-    /// Analytical vs numerical model: comparison figures, their data and a summary.
     CompareModels(cmd::compare_models::Args),
-    /// Evaluate the whole N x N grid of extensions (a check and the benchmark entry point).
     Sweep(cmd::sweep::Args),
-    /// Generate a SYNTHETIC field campaign (logs, maps, scale table) from a known truth.
     Synth(cmd::synth::Args),
-    /// Fit angle-sensor curves (and pressure-sensor maps) from a calibration session.
     FitSensors(cmd::fit_sensors::Args),
-    /// Compare steady-state lift/tilt cylinder forces of a log with both models.
     Validate(cmd::validate::Args),
-    /// Correct model masses and centres of gravity by (constrained) least squares.
     FitMasses(cmd::fit_masses::Args),
-    /// Four-point truck-scale test: payload error tables and figure.
     ScaleTest(cmd::scale_test::Args),
-    /// Per-sample external force and payload of a log; cycles and push-test peaks.
     Payload(cmd::payload::Args),
-    /// Work-pile digging-force simulation (MODEL.md 15).
     Pile(cmd::pile::Args),
-    /// Run a whole field campaign and write its report pages.
     Report(cmd::report::Args),
 }
 
