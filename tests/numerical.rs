@@ -469,3 +469,147 @@ fn minor_masses_change_the_tilt_force_by_minus_0_7_to_plus_1_1_kn() {
     let tilt = |o| numerical::forces(&m, &pose, Vec2::zeros(), o).unwrap().tilt;
     assert!(tilt(ON) < tilt(OFF), "lower at full tilt extension");
 }
+
+#[test]
+fn sweep_prints_the_statistics_of_both_models_identically_run_to_run() {
+    // The JSON keys the issue names; the numerical model sweeps to the same numbers
+    // (same physics); two runs give the same bytes (fixed-order reductions).
+    let dir = crate::util::tempdir();
+    let args = ["sweep", "--n", "40", "--format", "json"];
+    let a = crate::util::run_expect(dir.path(), &args, 0);
+    let b = crate::util::run_expect(dir.path(), &args, 0);
+    assert_eq!(a.stdout, b.stdout, "same output run to run");
+    let v = crate::util::json(&a);
+    let num = crate::util::json(&crate::util::run_expect(
+        dir.path(),
+        &[
+            "sweep",
+            "--n",
+            "40",
+            "--format",
+            "json",
+            "--model",
+            "numerical",
+        ],
+        0,
+    ));
+    // 40 x 40 grid minus the dump-stop corner (high lift, tilt retracted).
+    let reachable = v["reachable"].as_u64().unwrap();
+    assert!(reachable > 1500 && reachable < 1600, "{reachable}");
+    assert_eq!(num["reachable"], v["reachable"]);
+    for key in ["theta_bkt_deg", "lift_total_n", "tilt_n"] {
+        for s in ["min", "max", "mean"] {
+            let (x, y) = (v[key][s].as_f64().unwrap(), num[key][s].as_f64().unwrap());
+            assert!(
+                (x - y).abs() <= 1e-6 * x.abs().max(1.0),
+                "{key}.{s}: {x} vs {y}"
+            );
+        }
+    }
+    // The vectors' corner case (0, 0): theta_bkt -95.036 deg is the grid's minimum.
+    assert!((v["theta_bkt_deg"]["min"].as_f64().unwrap() + 95.03599965582286).abs() < 1e-9);
+    let on = crate::util::json(&crate::util::run_expect(
+        dir.path(),
+        &["sweep", "--n", "40", "--format", "json", "--minor-masses"],
+        0,
+    ));
+    let d =
+        on["lift_total_n"]["mean"].as_f64().unwrap() - v["lift_total_n"]["mean"].as_f64().unwrap();
+    assert!(
+        d > 7_100.0 && d < 8_300.0,
+        "the minor masses add {d} N on average"
+    );
+}
+
+#[test]
+fn sweep_refuses_a_grid_of_one_point() {
+    let dir = crate::util::tempdir();
+    let out = crate::util::run_expect(dir.path(), &["sweep", "--n", "1"], 2);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--n 1: expected at least 2 grid points per stroke"),
+        "{err}"
+    );
+}
+
+#[test]
+fn compare_models_writes_figures_data_and_a_summary() {
+    let dir = crate::util::tempdir();
+    let out = crate::util::run_expect(
+        dir.path(),
+        &[
+            "compare-models",
+            "--n",
+            "25",
+            "--out",
+            "cmp",
+            "--format",
+            "json",
+        ],
+        0,
+    );
+    let v = crate::util::json(&out);
+    assert_eq!(v["reach_disagreements"], 0);
+    for stem in [
+        "boom-angle",
+        "bucket-angle",
+        "bucket-angle-difference",
+        "lift-force",
+        "tilt-force",
+    ] {
+        for ext in ["png", "svg"] {
+            let p = dir.path().join("cmp").join(format!("{stem}.{ext}"));
+            assert!(
+                std::fs::metadata(&p)
+                    .map(|m| m.len() > 1000)
+                    .unwrap_or(false),
+                "{}",
+                p.display()
+            );
+        }
+    }
+    for csv in [
+        "boom-angle",
+        "bucket-angle",
+        "lift-force",
+        "tilt-force",
+        "differences",
+    ] {
+        assert!(
+            dir.path().join("cmp").join(format!("{csv}.csv")).exists(),
+            "{csv}.csv"
+        );
+    }
+    // Same physics: round-off; the minor masses add 7.1-8.3 kN of lift (MODEL.md 8).
+    for d in v["differences"].as_array().unwrap() {
+        let (models, max_abs) = (
+            d["models"].as_str().unwrap(),
+            d["max_abs"].as_f64().unwrap(),
+        );
+        if models.contains("with minor masses") {
+            if d["quantity"].as_str().unwrap().starts_with("lift") {
+                assert!(
+                    d["min"].as_f64().unwrap() > 7_000.0 && max_abs < 8_400.0,
+                    "{d}"
+                );
+            }
+        } else {
+            assert!(max_abs < 1e-6, "{d}");
+        }
+    }
+    // The lift CSV has one row per grid point plus the header.
+    let lift = std::fs::read_to_string(dir.path().join("cmp/lift-force.csv")).unwrap();
+    assert_eq!(lift.lines().count(), 26);
+    assert!(lift.starts_with("l2ex [m],l1ex [m],lift force total analytical [N]"));
+    // A fixed extension outside the stroke is refused with the flag and the range.
+    let bad = crate::util::run_expect(
+        dir.path(),
+        &["compare-models", "--l1ex-fixed", "0.2,0.9"],
+        2,
+    );
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        err.contains("--l1ex-fixed 0.9: expected lift extensions in m within [0, 0.828]"),
+        "{err}"
+    );
+}

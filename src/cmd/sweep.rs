@@ -4,12 +4,10 @@
 //! Grid point (i, j) is L1ex = i/(N-1) of the lift stroke, L2ex = j/(N-1) of the tilt
 //! stroke. Rows (one L1ex each) run in parallel (rayon); the boom is solved once per
 //! row ([`kinematics::solve_boom`]); the analytical linkage of each row runs through
-//! a trigonometry-free form of the same triangles (`linkage`, tested against
+//! a trigonometry-free form of the same triangles (`model::linkage_row`, tested against
 //! [`kinematics::solve_linkage`]) and the forces through [`statics::forces`]. Each row's statistics are kept in grid order and the rows are combined in
 //! index order, so the output is the same bytes on every run and any thread count.
 //! Units: angles in deg, forces in N (no external load).
-
-mod linkage;
 
 use std::process::ExitCode;
 
@@ -21,7 +19,7 @@ use crate::cmd::load_machine;
 use crate::machine::Machine;
 use crate::math::{Real, Vec2, deg};
 use crate::model::numerical::{self, Start};
-use crate::model::{ModelError, ModelKind, Options, kinematics, statics};
+use crate::model::{ModelError, ModelKind, Options, kinematics, linkage_row, statics};
 use crate::output::{Format, print_stdout, to_json};
 
 /// Evaluate the whole N x N grid of extensions over both strokes.
@@ -146,12 +144,12 @@ fn analytical_row(m: &Machine, opts: Options, n: usize, i: usize) -> Row {
     let Some(boom) = kinematics::solve_boom(m, grid(i, n, m.lift.stroke)) else {
         return row;
     };
-    let linkage = linkage::Row::new(m, boom);
+    let linkage = linkage_row::Row::new(m, boom);
     for j in 0..n {
         let Some(pose) = linkage.pose(grid(j, n, m.tilt.stroke)) else {
             continue;
         };
-        if !linkage::within_stops(m, &pose) {
+        if !linkage_row::within_stops(m, &pose) {
             continue;
         }
         let f = statics::forces(m, &pose, Vec2::zeros(), opts);

@@ -6,6 +6,7 @@
 //! - [`numerical`]: the independent numerical cross-check (constraint solver + virtual work, MODEL.md 8)
 
 pub mod kinematics;
+pub mod linkage_row;
 pub mod numerical;
 pub mod statics;
 

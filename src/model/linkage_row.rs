@@ -69,7 +69,7 @@ impl<'a> Row<'a> {
         let l2 = m.tilt.length(l2ex);
         let a = (self.ed2 - l2 * l2 + self.ec_d * self.ec_d) / (2.0 * self.ec_d);
         let h2 = self.ed2 - a * a;
-        if !(h2 >= 0.0) {
+        if h2.is_nan() || h2 < 0.0 {
             return None;
         }
         let d = b.e + self.ec_u * a - self.ec_n * h2.sqrt();
@@ -81,7 +81,7 @@ impl<'a> Row<'a> {
         let hf_d = hf_d2.sqrt();
         let a = (self.hg2 - self.link2 + hf_d2) / (2.0 * hf_d);
         let h2 = self.hg2 - a * a;
-        if !(h2 >= 0.0) {
+        if h2.is_nan() || h2 < 0.0 {
             return None;
         }
         let u = hf / hf_d;
