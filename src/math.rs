@@ -81,6 +81,14 @@ pub fn circle_intersection(c1: Vec2, r1: Real, c2: Vec2, r2: Real, ccw: bool) ->
     Some(c1 + r1 * v2(dir.cos(), dir.sin()))
 }
 
+/// Grid point `i` of `n` (n >= 2) on [0, `span`]: `span * i/(n-1)`, the fraction
+/// formed first so that the last point is `span` exactly (a grid's end must not
+/// fall one ulp outside a stroke).
+#[inline]
+pub fn grid_point(span: Real, i: usize, n: usize) -> Real {
+    span * (i as Real / (n - 1) as Real)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -113,5 +121,15 @@ mod tests {
         let down = circle_intersection(v2(0.0, 0.0), 3.0, v2(5.0, 0.0), 4.0, false).unwrap();
         assert_relative_eq!(down.y, -2.4, epsilon = 1e-12);
         assert!(circle_intersection(v2(0.0, 0.0), 1.0, v2(5.0, 0.0), 1.0, true).is_none());
+    }
+
+    #[test]
+    fn a_grid_ends_exactly_on_its_span() {
+        // 0.828 * 39 / 39 is 0.8280000000000001 in f64: one ulp past the lift stroke
+        // of the reference machine, which made the analytical sweep's last row unreachable.
+        assert!(0.828 * 39.0 / 39.0 > 0.828);
+        assert_eq!(grid_point(0.828, 39, 40), 0.828);
+        assert_eq!(grid_point(0.828, 0, 40), 0.0);
+        assert_relative_eq!(grid_point(0.828, 13, 40), 0.828 / 3.0, epsilon = 1e-15);
     }
 }

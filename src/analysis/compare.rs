@@ -102,7 +102,7 @@ pub struct Comparison {
 
 fn grid(n: usize, stroke: Real) -> Vec<Real> {
     (0..n)
-        .map(|i| stroke * i as Real / (n - 1) as Real)
+        .map(|i| crate::math::grid_point(stroke, i, n))
         .collect()
 }
 

@@ -17,7 +17,7 @@ use rayon::prelude::*;
 use crate::cli::Global;
 use crate::cmd::load_machine;
 use crate::machine::Machine;
-use crate::math::{Real, Vec2, deg};
+use crate::math::{Real, Vec2, deg, grid_point};
 use crate::model::numerical::{self, Start};
 use crate::model::{ModelError, ModelKind, Options, kinematics, linkage_row, statics};
 use crate::output::{Format, print_stdout, to_json};
@@ -136,7 +136,7 @@ pub struct Summary {
 
 #[inline]
 fn grid(i: usize, n: usize, stroke: Real) -> Real {
-    stroke * i as Real / (n - 1) as Real
+    grid_point(stroke, i, n)
 }
 
 fn analytical_row(m: &Machine, opts: Options, n: usize, i: usize) -> Row {
