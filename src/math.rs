@@ -127,7 +127,8 @@ mod tests {
     fn a_grid_ends_exactly_on_its_span() {
         // 0.828 * 39 / 39 is 0.8280000000000001 in f64: one ulp past the lift stroke
         // of the reference machine, which made the analytical sweep's last row unreachable.
-        assert!(0.828 * 39.0 / 39.0 > 0.828);
+        let (span, last) = (0.828, 39.0);
+        assert!(span * last / last > span);
         assert_eq!(grid_point(0.828, 39, 40), 0.828);
         assert_eq!(grid_point(0.828, 0, 40), 0.0);
         assert_relative_eq!(grid_point(0.828, 13, 40), 0.828 / 3.0, epsilon = 1e-15);
