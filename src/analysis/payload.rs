@@ -90,6 +90,10 @@ pub struct Settings {
     /// Regression window for the rates (s) and the shortest steady window (s).
     pub fit_window_s: f64,
     pub min_duration_s: f64,
+    /// Samples whose conditioning figure |obs| (MODEL.md 7) is below this are left
+    /// blank: near the line O-H the inverse problem is singular and pressure noise
+    /// or friction turns into Fx/Fz spikes that would look like contacts.
+    pub min_obs: f64,
 }
 
 /// The bundled defaults: `[scale]` and `[payload]`.
@@ -130,6 +134,10 @@ pub struct Series {
     /// the first one (index and reason).
     pub failed: usize,
     pub first_failure: Option<(usize, String)>,
+    /// Samples left NaN because |obs| < `min_obs` (near the singular curve), with
+    /// the first one.
+    pub near_singular: usize,
+    pub first_near_singular: Option<usize>,
 }
 
 /// The external force from the pose and the four pressures (Pa).
@@ -151,8 +159,9 @@ pub fn estimate_at(
     ))
 }
 
-/// The estimate at every sample (NaN where a value is blank or the pose unreachable).
-pub fn series(m: &Machine, kind: ModelKind, opts: Options, s: &Samples) -> Series {
+/// The estimate at every sample (NaN where a value is blank, the pose unreachable,
+/// or |obs| < `min_obs`; obs and the cylinder forces are kept there).
+pub fn series(m: &Machine, kind: ModelKind, opts: Options, s: &Samples, min_obs: f64) -> Series {
     let n = s.time.len();
     let mut out = Series {
         fx_n: vec![f64::NAN; n],
@@ -171,12 +180,17 @@ pub fn series(m: &Machine, kind: ModelKind, opts: Options, s: &Samples) -> Serie
         }
         match estimate_at(m, kind, opts, s.l1ex[i], s.l2ex[i], p) {
             Ok((e, lift, tilt)) => {
-                out.fx_n[i] = e.force.x;
-                out.fz_n[i] = e.force.y;
-                out.payload_kg[i] = e.payload_kg(m);
                 out.obs[i] = e.obs;
                 out.lift_n[i] = lift;
                 out.tilt_n[i] = tilt;
+                if e.obs.abs() < min_obs {
+                    out.near_singular += 1;
+                    out.first_near_singular.get_or_insert(i);
+                    continue;
+                }
+                out.fx_n[i] = e.force.x;
+                out.fz_n[i] = e.force.y;
+                out.payload_kg[i] = e.payload_kg(m);
             }
             Err(err) => {
                 out.failed += 1;

@@ -187,19 +187,21 @@ pub struct ModelSummary {
     pub max_abs_n: f64,
     /// mean(diff) (N), the bias: positive = measured above the model.
     pub mean_n: f64,
-    /// sqrt(mean(diff_pct^2)) (%).
+    /// The RMS difference in % of the RMS measured force over the same windows,
+    /// 100 rms(diff) / rms(measured): a mean of per-window % would blow up where
+    /// the measured force crosses zero (a tilt test's far end).
     pub rms_pct: f64,
 }
 
 impl ModelSummary {
     fn of(windows: &[WindowResult], pick: impl Fn(&WindowResult) -> &Comparison) -> ModelSummary {
         let mut d = Vec::new();
-        let mut p = Vec::new();
+        let mut measured_sq = 0.0;
         for w in windows.iter().filter(|w| w.in_statistics) {
             let c = pick(w);
             if c.model.is_ok() && c.diff.is_finite() {
                 d.push(c.diff);
-                p.push(c.diff_pct);
+                measured_sq += w.measured.mean * w.measured.mean;
             }
         }
         let n = d.len();
@@ -216,11 +218,11 @@ impl ModelSummary {
         let rms_n = (d.iter().map(|x| x * x).sum::<f64>() / nf).sqrt();
         let max_abs_n = d.iter().fold(0.0, |a: f64, x| a.max(x.abs()));
         let mean_n = d.iter().sum::<f64>() / nf;
-        let pf: Vec<f64> = p.into_iter().filter(|x| x.is_finite()).collect();
-        let rms_pct = if pf.is_empty() {
-            f64::NAN
+        let measured_rms = (measured_sq / nf).sqrt();
+        let rms_pct = if measured_rms > 0.0 {
+            100.0 * rms_n / measured_rms
         } else {
-            (pf.iter().map(|x| x * x).sum::<f64>() / pf.len() as f64).sqrt()
+            f64::NAN
         };
         ModelSummary {
             windows: n,

@@ -62,6 +62,11 @@ pub struct Args {
     /// not carry windows. Default: 0.05.
     #[arg(long, value_name = "M")]
     pub min_l1ex: Option<f64>,
+    /// Samples whose conditioning figure |obs| (the sine of the angle between O->H
+    /// and H->P) is below this get no Fx/Fz/payload: near the line O-H the estimate
+    /// is singular. 0 keeps every sample. Default: 0.05.
+    #[arg(long, value_name = "OBS")]
+    pub min_obs: Option<f64>,
     /// Output folder. Default: reports/payload/<log file stem>/.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
@@ -150,7 +155,7 @@ pub fn analyse(
     st: &Settings,
     min_payload_kg: f64,
 ) -> anyhow::Result<Analysis> {
-    let series = pl::series(m, kind, opts, s);
+    let series = pl::series(m, kind, opts, s, st.min_obs);
     let found =
         pl::steady_windows(s, st).map_err(|e| anyhow::anyhow!("steady-state windows: {e}"))?;
     let baseline = pl::fx_baseline(&series, &found.windows);
@@ -199,6 +204,8 @@ struct Summary<'a> {
     duration_s: f64,
     blank_samples: usize,
     failed_samples: usize,
+    /// Samples left blank because |obs| < settings.min_obs.
+    near_singular_samples: usize,
     first_failure: Option<String>,
     settings: &'a Settings,
     steady_windows: usize,
@@ -260,6 +267,12 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     if let Some(l) = args.min_l1ex {
         st.min_l1ex_m = l;
     }
+    if let Some(o) = args.min_obs {
+        if !(0.0..1.0).contains(&o) {
+            anyhow::bail!("--min-obs {o}: expected a conditioning figure in [0, 1)");
+        }
+        st.min_obs = o;
+    }
     let opts = Options {
         minor_masses: args.minor_masses,
     };
@@ -288,6 +301,17 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
             s.time[*i]
         );
     }
+    if let Some(i) = a.series.first_near_singular
+        && !g.quiet
+    {
+        eprintln!(
+            "loadercal: warning: {src}: {} samples left blank near the singular curve (|obs| < {}: the bucket tip P near the line O-H), first at sample {} (t = {:.3} s)",
+            a.series.near_singular,
+            st.min_obs,
+            i + 1,
+            s.time[i]
+        );
+    }
     let model_name = match args.model {
         ModelKind::Analytical => "analytical",
         ModelKind::Numerical => "numerical",
@@ -306,6 +330,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         duration_s: t1 - t0,
         blank_samples: a.series.blank,
         failed_samples: a.series.failed,
+        near_singular_samples: a.series.near_singular,
         first_failure: a
             .series
             .first_failure
@@ -386,11 +411,13 @@ fn text(s: &Summary, model_name: &str) -> String {
         s.machine
     );
     t += &format!(
-        "samples: {} over {:.2} s ({} blank, {} without an estimate); {} steady windows, {} carry windows\n",
+        "samples: {} over {:.2} s ({} blank, {} without an estimate, {} near the singular curve |obs| < {}); {} steady windows, {} carry windows\n",
         s.samples,
         s.duration_s,
         s.blank_samples,
         s.failed_samples,
+        s.near_singular_samples,
+        s.settings.min_obs,
         s.steady_windows,
         s.carry_windows
     );

@@ -66,9 +66,15 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
             if r.synthetic {
                 s.push_str("SYNTHETIC campaign (generated inputs, not measurements)\n");
             }
+            let (sw, cw) = r.checks.iter().fold((4, 5), |(a, b), ch| {
+                (
+                    a.max(ch.step.chars().count()),
+                    b.max(ch.label.chars().count()),
+                )
+            });
             let _ = writeln!(
                 s,
-                "{:<20} {:<62} {:>12} {:>12} {:<4} result",
+                "{:<sw$} {:<cw$} {:>12} {:>12} {:<4} result",
                 "step", "check", "value", "tolerance", "unit"
             );
             for ch in &r.checks {
@@ -82,7 +88,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
                 };
                 let _ = writeln!(
                     s,
-                    "{:<20} {:<62} {v:>12} {t:>12} {:<4} {verdict}",
+                    "{:<sw$} {:<cw$} {v:>12} {t:>12} {:<4} {verdict}",
                     ch.step, ch.label, ch.unit
                 );
             }

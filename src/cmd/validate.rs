@@ -406,6 +406,7 @@ impl Report {
                 num(Some(m.rms_pct), 2)
             );
         }
+        s += "RMS [%]: the RMS difference in % of the RMS measured force over the same windows\n";
         match v.closer {
             Some(k) => {
                 let _ = writeln!(

@@ -147,7 +147,10 @@ pub fn checks(steps: &[StepOutcome], t: &Tolerances) -> Vec<Check> {
                         out.push(check(
                             s,
                             r,
-                            format!("{}: {m} RMS (measured - model)", r.spec.label),
+                            format!(
+                                "{}: {m} RMS (measured - model) / RMS measured",
+                                r.spec.label
+                            ),
                             "%",
                             vec![format!("/models/{m}/rms_pct")],
                             tp.get(&m).copied(),
