@@ -432,3 +432,61 @@ fn two_cycles_give_two_payloads_and_two_dumps() {
     assert!((s1 - s0 - 19.0).abs() < 1.0, "{s0} {s1}");
     assert_eq!(v["peaks"]["count"], 2);
 }
+
+#[test]
+fn samples_near_the_singular_curve_get_no_estimate_and_are_counted() {
+    // A tilt sweep at a held L1ex crosses the curve where P lies on the line O-H
+    // (obs = 0): there the inverse problem has no answer and rounding alone makes
+    // Fx spikes. Every sample with |obs| < 0.05 (the default) must be blank and
+    // counted; every other sample gives the 2 t load back (no noise).
+    let dir = tempdir();
+    let w = -2000.0 * Machine::reference().gravity;
+    let sweep = vec![Phase {
+        secs: 20.0,
+        pose: [[0.44, 0.05], [0.44, 0.55]],
+        ext: [[0.0, w], [0.0, w]],
+    }];
+    write_log(dir.path(), "singular-synthetic", &sweep, 0.0, 1);
+    let args = [
+        "payload",
+        "singular-synthetic.csv",
+        "--format",
+        "json",
+        "--out",
+        "rep",
+    ];
+    let out = run_expect(dir.path(), &args, 0);
+    let err = String::from_utf8_lossy(&out.stderr);
+    let v = json(&out);
+    let csv = std::fs::read_to_string(dir.path().join("rep/payload.csv")).unwrap();
+    let (mut near, mut far) = (0, 0);
+    for line in csv.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let obs: f64 = f[12].parse().unwrap();
+        if obs.abs() < 0.05 {
+            near += 1;
+            assert_eq!((f[9], f[10], f[11]), ("", "", ""), "blank at obs {obs}");
+        } else {
+            far += 1;
+            let kg: f64 = f[11].parse().unwrap();
+            // Rounding of the log (1e-6 m, 1e-4 bar) grows as 1/obs near the curve.
+            assert!(
+                (kg - 2000.0).abs() < 2.0 / obs.abs(),
+                "{kg} kg at obs {obs}"
+            );
+        }
+    }
+    assert!(
+        near > 0 && far > 300,
+        "the sweep crosses the curve: {near} near, {far} far"
+    );
+    assert_eq!(v["near_singular_samples"].as_u64(), Some(near));
+    assert!(err.contains("near the singular curve"), "{err}");
+    // --min-obs 0 keeps them all.
+    let mut all = args[..4].to_vec();
+    all.extend(["--min-obs", "0", "--out", "rep0"]);
+    let v0 = json(&run_expect(dir.path(), &all, 0));
+    assert_eq!(v0["near_singular_samples"].as_u64(), Some(0));
+    let bad = run_expect(dir.path(), &[&args[..], &["--min-obs", "1.5"]].concat(), 2);
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--min-obs 1.5: expected"));
+}

@@ -23,6 +23,24 @@
 
 use std::ops::Range;
 
+/// The channels of a log in SI, all as long as `time`: what validate and
+/// fit-masses read their steady-state windows from.
+#[derive(Debug, Clone, Copy)]
+pub struct Samples<'a> {
+    /// s, non-decreasing.
+    pub time: &'a [f64],
+    /// m
+    pub l1ex: &'a [f64],
+    /// m
+    pub l2ex: &'a [f64],
+    /// Pa, one lift cylinder.
+    pub p_lift_piston: &'a [f64],
+    pub p_lift_rod: &'a [f64],
+    /// Pa
+    pub p_tilt_piston: &'a [f64],
+    pub p_tilt_rod: &'a [f64],
+}
+
 /// One signal that must be still, with the largest rate (its unit per s) that still counts.
 #[derive(Debug, Clone, Copy)]
 pub struct Signal<'a> {

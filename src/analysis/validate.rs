@@ -63,22 +63,7 @@ impl Test {
     }
 }
 
-/// The channels of a log in SI, all as long as `time`.
-#[derive(Debug, Clone, Copy)]
-pub struct Samples<'a> {
-    /// s, non-decreasing.
-    pub time: &'a [f64],
-    /// m
-    pub l1ex: &'a [f64],
-    /// m
-    pub l2ex: &'a [f64],
-    /// Pa, one lift cylinder.
-    pub p_lift_piston: &'a [f64],
-    pub p_lift_rod: &'a [f64],
-    /// Pa
-    pub p_tilt_piston: &'a [f64],
-    pub p_tilt_rod: &'a [f64],
-}
+pub use crate::analysis::steady::Samples;
 
 /// What the validation is asked to do.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -18,6 +18,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::analysis::steady::Samples;
 use crate::machine::Machine;
 use crate::math::{Real, Vec2, v2};
 use crate::model::{self, ModelError, ModelKind, Options, Pose};
@@ -707,22 +708,6 @@ pub fn residual_after(
     &reg.residual0 - &reg.phi * d
 }
 
-/// The channels of a log in SI for [`window_samples`], all as long as `time`.
-#[derive(Debug, Clone, Copy)]
-pub struct LogArrays<'a> {
-    /// s
-    pub time: &'a [Real],
-    /// m
-    pub l1ex: &'a [Real],
-    pub l2ex: &'a [Real],
-    /// Pa, one lift cylinder (the sensors sit on one of them).
-    pub p_lift_piston: &'a [Real],
-    pub p_lift_rod: &'a [Real],
-    /// Pa
-    pub p_tilt_piston: &'a [Real],
-    pub p_tilt_rod: &'a [Real],
-}
-
 /// One steady-state window turned into a regression sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WindowSample {
@@ -754,7 +739,7 @@ pub struct WindowRules {
 /// Windows with mean L1ex below `min_l1ex` are marked excluded.
 pub fn window_samples(
     m: &Machine,
-    a: &LogArrays<'_>,
+    a: &Samples<'_>,
     rules: &WindowRules,
 ) -> Result<Vec<WindowSample>, crate::analysis::steady::SteadyError> {
     use crate::analysis::steady::{self, Signal};

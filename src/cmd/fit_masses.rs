@@ -13,7 +13,7 @@ use std::process::ExitCode;
 use anyhow::{Context, bail};
 
 use crate::calibrate::masses::{
-    self, Bounds, LogArrays, Param, Regression, ResidualStats, Sample, WindowRules, WindowSample,
+    self, Bounds, Param, Regression, ResidualStats, Sample, WindowRules, WindowSample,
 };
 use crate::cli::Global;
 use crate::cmd::{LogArgs, SteadyArgs, load_machine};
@@ -176,7 +176,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     for log in &args.logs {
         let cal = args.log.load(log, &nominal, g)?;
         let [plp, plr, ptp, ptr] = cal.pressures()?;
-        let arrays = LogArrays {
+        let arrays = crate::analysis::steady::Samples {
             time: &cal.time,
             l1ex: &cal.l1ex,
             l2ex: &cal.l2ex,

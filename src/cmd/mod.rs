@@ -274,12 +274,16 @@ impl LogArgs {
             m,
             &opts,
         )?;
-        if !g.quiet {
-            for n in notes {
-                eprintln!("loadercal: {n}");
-            }
-        }
+        print_notes(&notes, g.quiet);
         Ok(cal)
+    }
+}
+
+/// Prints a reader's or calibration's notes on stderr; `quiet` drops the
+/// informational ones, never the warnings.
+pub fn print_notes(notes: &[String], quiet: bool) {
+    for n in notes.iter().filter(|n| !quiet || n.starts_with("warning")) {
+        eprintln!("loadercal: {n}");
     }
 }
 

@@ -283,11 +283,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         &m,
         args.allow_extrapolation,
     )?;
-    if !g.quiet {
-        for n in &notes {
-            eprintln!("loadercal: {n}");
-        }
-    }
+    crate::cmd::print_notes(&notes, g.quiet);
     if s.time.is_empty() {
         anyhow::bail!("{}: the log has no samples", args.log.display());
     }

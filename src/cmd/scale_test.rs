@@ -365,11 +365,7 @@ fn log_estimate(
     quiet: bool,
 ) -> anyhow::Result<LogEstimate> {
     let (samples, notes) = crate::cmd::payload::load_samples(path, None, calibration, m, false)?;
-    if !quiet {
-        for n in notes {
-            eprintln!("loadercal: {n}");
-        }
-    }
+    crate::cmd::print_notes(&notes, quiet);
     let a = crate::cmd::payload::analyse(m, kind, opts, &samples, st, f64::NEG_INFINITY)?;
     let src = path.display();
     let c = match a.cycles.as_slice() {

@@ -16,10 +16,10 @@ use crate::analysis::steady;
 use crate::analysis::validate::{
     Config, Samples, Test, TestSource, Validation, WindowResult, model_curve, validate,
 };
-use crate::calibrate::{ApplyOptions, load_calibrated};
+
 use crate::cli::Global;
-use crate::cmd::load_machine;
-use crate::log::ReadOptions;
+use crate::cmd::{LogArgs, SteadyArgs, load_machine};
+
 use crate::machine::Machine;
 use crate::model::ModelKind;
 use crate::output::{Format, print_stdout, to_json, write_atomic};
@@ -43,47 +43,14 @@ pub struct Args {
     /// The log (.xlsx, .xls, .ods, .csv, .tsv, .txt, .lvm, .tdms).
     #[arg(value_name = "LOG")]
     pub log: PathBuf,
-    /// Channel map (TOML). Default: `<log stem>.map.toml`, then `channels.toml`
-    /// beside the log, then header names matching role names.
-    #[arg(long, value_name = "MAP")]
-    pub map: Option<PathBuf>,
-    /// Sensor calibration (from `loadercal fit-sensors`). Default: `calibration.toml`
-    /// beside the log, when the log holds sensor outputs (V, mA).
-    #[arg(long, value_name = "FILE")]
-    pub calibration: Option<PathBuf>,
-    /// Only this sheet (spreadsheets) or group (TDMS). Default: every one.
-    #[arg(long, value_name = "NAME")]
-    pub sheet: Option<String>,
-    /// Keep sensor outputs outside the calibrated range (extrapolate) instead of
-    /// treating them as blanks.
-    #[arg(long)]
-    pub allow_extrapolation: bool,
+    #[command(flatten)]
+    pub input: LogArgs,
     /// The test: `lift` (tilt held, lift swept) or `tilt` (lift held, tilt swept).
     /// Default: told from which extension moves more.
     #[arg(long, value_enum)]
     pub test: Option<Test>,
-    /// Largest extension rate, in m/s, that counts as still (both extensions).
-    #[arg(long, value_name = "M/S", default_value_t = 0.005)]
-    pub max_extension_rate: f64,
-    /// Largest pressure rate, in bar/s, that counts as still (all four pressures).
-    #[arg(long, value_name = "BAR/S", default_value_t = 5.0)]
-    pub max_pressure_rate: f64,
-    /// Length, in s, of the sliding window over which each rate is fitted as a
-    /// least-squares slope (1 s = 21 samples at 20 Hz).
-    #[arg(long, value_name = "S", default_value_t = 1.0)]
-    pub fit_window: f64,
-    /// Shortest still period, in s (last minus first time stamp), that counts as a window.
-    #[arg(long, value_name = "S", default_value_t = 2.0)]
-    pub min_duration: f64,
-    /// Windows whose mean L1ex is below this, in m, are listed but left out of the
-    /// statistics (the bucket may rest on the ground).
-    #[arg(
-        long,
-        value_name = "M",
-        default_value_t = 0.05,
-        allow_negative_numbers = true
-    )]
-    pub min_l1ex: f64,
+    #[command(flatten)]
+    pub steady: SteadyArgs,
     /// Output folder. Default: reports/validate/<log stem>/.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
@@ -118,22 +85,9 @@ impl Loaded {
     }
 }
 
-fn load(args: &Args, m: &Machine) -> anyhow::Result<Loaded> {
-    let opts = ApplyOptions {
-        allow_extrapolation: args.allow_extrapolation,
-        read: ReadOptions {
-            sheet: args.sheet.clone(),
-            ..Default::default()
-        },
-    };
-    let (cal, notes) = load_calibrated(
-        &args.log,
-        args.map.as_deref(),
-        args.calibration.as_deref(),
-        m,
-        &opts,
-    )?;
-    let mut notes = notes;
+fn load(args: &Args, m: &Machine, g: &Global) -> anyhow::Result<Loaded> {
+    let cal = args.input.load(&args.log, m, g)?;
+    let mut notes = Vec::new();
     let [a, b, c, d] = cal.pressures()?;
     // Samples without a time stamp cannot be placed in time: dropped, with a warning.
     let keep: Vec<usize> = (0..cal.time.len())
@@ -163,20 +117,15 @@ fn load(args: &Args, m: &Machine) -> anyhow::Result<Loaded> {
 pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     let m = load_machine(g)?;
     let cfg = Config {
-        steady: steady::Options {
-            fit_window: args.fit_window,
-            min_duration: args.min_duration,
-        },
-        max_extension_rate: args.max_extension_rate,
-        max_pressure_rate: args.max_pressure_rate * 1e5,
-        min_l1ex: args.min_l1ex,
+        steady: args.steady.steady(),
+        max_extension_rate: args.steady.max_extension_rate,
+        max_pressure_rate: args.steady.max_pressure_rate_pa(),
+        min_l1ex: args.steady.min_l1ex,
         test: args.test,
     };
-    let loaded = load(args, &m)?;
-    if !g.quiet {
-        for n in &loaded.notes {
-            eprintln!("{n}");
-        }
+    let loaded = load(args, &m, g)?;
+    for n in &loaded.notes {
+        eprintln!("loadercal: {n}");
     }
     let source = args.log.display().to_string();
     let s = loaded.samples();
