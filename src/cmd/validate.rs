@@ -16,10 +16,8 @@ use crate::analysis::steady;
 use crate::analysis::validate::{
     Config, Samples, Test, TestSource, Validation, WindowResult, model_curve, validate,
 };
-
 use crate::cli::Global;
 use crate::cmd::{LogArgs, SteadyArgs, load_machine};
-
 use crate::machine::Machine;
 use crate::model::ModelKind;
 use crate::output::{Format, print_stdout, to_json, write_atomic};
