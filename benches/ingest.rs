@@ -8,8 +8,10 @@
 //!
 //! Run: `cargo bench --bench ingest`.
 //!
-//! Figures on the 2-core development machine (see the issue 3 notes):
-//! CSV read ~0.1 s, xlsx read ~0.5 s (release, criterion means).
+//! Figures on the 2-core development machine (2026-12-15, criterion means):
+//! CSV read 173 ms, inspect 223 ms; xlsx read 430 ms, inspect 387 ms.
+//! compare_pandas.py, whole processes: inspect CSV 0.21 s vs pandas.read_csv 0.35 s;
+//! inspect xlsx 0.32 s vs pandas.read_excel (openpyxl) 5.5 s.
 
 use std::hint::black_box;
 use std::path::{Path, PathBuf};

@@ -1041,7 +1041,8 @@ impl Rng {
     }
 }
 
-/// Truncations and bit flips of every sample must give Ok or Err, never a panic;
+/// Truncations and bit flips of every sample (and of the CSV/TSV/TXT logs of
+/// `tests/data/logs` and `tests/data/validate`) must give Ok or Err, never a panic;
 /// each file's run happens on a thread, and all must finish within two minutes
 /// (no hang).
 #[test]
@@ -1057,20 +1058,28 @@ fn mutated_samples_never_panic_or_hang() {
         "big_endian.tdms",
         "IncrementalMetaInformationInterleavedData.tdms",
         "good_tdms_1.tdms",
+        "../logs/good.csv",
+        "../logs/flags.csv",
+        "../logs/roles.tsv",
+        "../logs/noheader.txt",
+        "../validate/two_windows.csv",
     ];
     // One thread per file, all at once; each must report back before the deadline.
     let mut waiting = Vec::new();
     for (k, file) in files.iter().enumerate() {
         let bytes = fixture(file);
-        let is_lvm = file.ends_with(".lvm");
         let (tx, rx) = std::sync::mpsc::channel();
         let name = file.to_string();
         std::thread::spawn(move || {
             let read = |b: &[u8]| {
-                if is_lvm {
+                if name.ends_with(".lvm") {
                     let _ = read_lvm(b, &name);
-                } else {
+                } else if name.ends_with(".tdms") {
                     let _ = read_tdms(b, &name);
+                } else if let Ok(log) = loadercal::log::csv::read(b, &name, &Default::default()) {
+                    // Every column of a table is as long as the table.
+                    let n = log.channels.first().map_or(0, |c| c.values.len());
+                    assert!(log.channels.iter().all(|c| c.values.len() == n), "{name}");
                 }
             };
             let mut rng = Rng(0x9E37_79B9_7F4A_7C15 ^ (k as u64 + 1));
