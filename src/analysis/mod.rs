@@ -1,8 +1,10 @@
-//! Analyses over calibrated logs: steady-state windows, validation against the models.
+//! Analyses over calibrated logs (steady-state windows, validation, payload, scale
+//! test) and over the models (sweep, model comparison, pile).
 
 pub mod compare;
 pub mod payload;
 pub mod pile;
 pub mod scale;
 pub mod steady;
+pub mod sweep;
 pub mod validate;
