@@ -125,7 +125,8 @@ fn sweep(c: &mut Criterion) {
         g.throughput(Throughput::Elements((n * n) as u64));
         g.bench_function(format!("{kind:?} {n} x {n} (rayon, all cores)"), |b| {
             b.iter(|| {
-                loadercal::analysis::sweep::sweep(&m, kind, Options::default(), black_box(n)).unwrap()
+                loadercal::analysis::sweep::sweep(&m, kind, Options::default(), black_box(n))
+                    .unwrap()
             })
         });
     }

@@ -218,6 +218,11 @@ pub struct Contact {
     /// How far the peak lies below the out-of-contact Fx (N).
     pub peak_push_n: f64,
     pub duration_s: f64,
+    /// The smallest |obs| over the contact (NaN when not known). Near the singular
+    /// curve a cylinder-force error (friction of a moving cylinder, which the
+    /// quasi-static models leave out) reads as Fx amplified by about 1/|obs|, so a
+    /// "contact" with a small |obs| and no pile may be that error.
+    pub min_abs_obs: f64,
 }
 
 /// Centred moving mean of the finite values within `width / 2` of each sample (NaN
@@ -314,7 +319,20 @@ fn contact(time: &[f64], fx: &[f64], baseline: f64, start: usize, end: usize) ->
         peak_fx_n: fx[peak],
         peak_push_n: baseline - fx[peak],
         duration_s: time[end - 1] - time[start],
+        min_abs_obs: f64::NAN,
     }
+}
+
+/// [`contacts`] of an estimated series, each with the smallest |obs| it crosses.
+pub fn contacts_of(time: &[f64], est: &Series, baseline: f64, st: &Settings) -> Vec<Contact> {
+    let mut out = contacts(time, &est.fx_n, baseline, st);
+    for c in &mut out {
+        c.min_abs_obs = est.obs[c.start..c.end]
+            .iter()
+            .filter(|o| o.is_finite())
+            .fold(f64::NAN, |a, o| a.min(o.abs()));
+    }
+    out
 }
 
 /// The steady-state windows of a log: both extensions and all pressures still.
@@ -717,5 +735,24 @@ mod tests {
             *v = -20_000.0;
         }
         assert_eq!(contacts(&t, &fx, 0.0, &settings()).len(), 1);
+    }
+
+    #[test]
+    fn a_contact_carries_the_smallest_obs_it_crosses() {
+        // Held -20 kN over samples 40..60; obs falls linearly to 0.1 at sample 50 and
+        // is blank (NaN, skipped) at sample 45.
+        let t: Vec<f64> = (0..100).map(|i| i as f64 * 0.05).collect();
+        let mut est = Series {
+            fx_n: vec![0.0; 100],
+            obs: (0..100)
+                .map(|i| 0.1 + 0.01 * (i as f64 - 50.0).abs())
+                .collect(),
+            ..Default::default()
+        };
+        est.fx_n[40..60].fill(-20_000.0);
+        est.obs[45] = f64::NAN;
+        let c = contacts_of(&t, &est, 0.0, &settings());
+        assert_eq!(c.len(), 1, "{c:?}");
+        assert!((c[0].min_abs_obs - 0.1).abs() < 1e-12, "{c:?}");
     }
 }

@@ -159,7 +159,7 @@ pub fn analyse(
     let found =
         pl::steady_windows(s, st).map_err(|e| anyhow::anyhow!("steady-state windows: {e}"))?;
     let baseline = pl::fx_baseline(&series, &found.windows);
-    let contacts = pl::contacts(&s.time, &series.fx_n, baseline, st);
+    let contacts = pl::contacts_of(&s.time, &series, baseline, st);
     let carry_windows = found
         .windows
         .iter()
@@ -215,6 +215,8 @@ struct Summary<'a> {
     fx_baseline_n: f64,
     /// The horizontal-force peaks (pile contacts or pushes).
     peaks: Peaks<'a>,
+    /// Loading cycles found (the length of `cycles`).
+    cycle_count: usize,
     cycles: Vec<CycleOut<'a>>,
     /// Fx over the first and the last second of the log (N): near zero out of contact.
     fx_start_n: f64,
@@ -342,6 +344,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
             fx_n: a.contacts.iter().map(|c| c.peak_fx_n).collect(),
             contacts: &a.contacts,
         },
+        cycle_count: a.cycles.len(),
         cycles: a
             .cycles
             .iter()
@@ -427,12 +430,13 @@ fn text(s: &Summary, model_name: &str) -> String {
     );
     for (k, c) in s.peaks.contacts.iter().enumerate() {
         t += &format!(
-            "  {:>2}  peak Fx {:>10.1} N at {:>8.2} s (contact {:.2}-{:.2} s)\n",
+            "  {:>2}  peak Fx {:>10.1} N at {:>8.2} s (contact {:.2}-{:.2} s, smallest |obs| {:.3})\n",
             k + 1,
             c.peak_fx_n,
             c.peak_s,
             c.start_s,
-            c.end_s
+            c.end_s,
+            c.min_abs_obs
         );
     }
     t += &format!("\ncycles: {}\n", s.cycles.len());

@@ -7,7 +7,7 @@ use serde::Serialize;
 use serde_json::Value as Json;
 
 use super::campaign::Tolerances;
-use super::run::{RunOutcome, StepOutcome};
+use super::run::{PUSH_RUN, RunOutcome, StepOutcome};
 
 /// The verdict of one check.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -208,12 +208,20 @@ pub fn checks(steps: &[StepOutcome], t: &Tolerances) -> Vec<Check> {
                     }
                 }
                 "payload" if r.json.pointer("/peaks/count").is_some() || !r.ran() => {
+                    // A push test is about its peaks; continuous cycles about the
+                    // loads they carry (their Fx "peaks" may be friction read near
+                    // the singular curve, see the run's page).
+                    let (what, pointer) = if r.spec.label.ends_with(&format!("({PUSH_RUN})")) {
+                        ("contact peaks of Fx", "/peaks/count")
+                    } else {
+                        ("loading cycles found", "/cycle_count")
+                    };
                     out.push(check(
                         s,
                         r,
-                        format!("{}: contact peaks of Fx", r.spec.label),
+                        format!("{}: {what}", r.spec.label),
                         "",
-                        vec!["/peaks/count".into()],
+                        vec![pointer.into()],
                         None,
                     ));
                 }

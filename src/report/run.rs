@@ -49,6 +49,11 @@ pub enum Need {
     Corrected,
 }
 
+/// What a payload run looks at, the tail of its label: continuous loading cycles
+/// (checked by the cycles found) or a push test (by its horizontal-force peaks).
+pub const CYCLES_RUN: &str = "continuous cycles";
+pub const PUSH_RUN: &str = "push test";
+
 /// One invocation of a step.
 #[derive(Debug, Clone, Serialize)]
 pub struct RunSpec {
@@ -404,8 +409,8 @@ pub fn plan(
         let logs: Vec<(&String, &str)> = p
             .cycles
             .iter()
-            .map(|l| (l, "continuous cycles"))
-            .chain(p.push.iter().map(|l| (l, "push test")))
+            .map(|l| (l, CYCLES_RUN))
+            .chain(p.push.iter().map(|l| (l, PUSH_RUN)))
             .collect();
         for (written, what) in logs {
             let key = key_of(written, &keys);
