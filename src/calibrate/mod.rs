@@ -5,7 +5,7 @@
 //!   a polynomial from output (V, mA) to angle (deg), with its statistics.
 //! - [`pressure`]: pressure sensors: output range onto pressure range, zero offset.
 //! - [`session`]: a whole calibration session (a log) -> a [`Calibration`].
-//! - [`file`]: the calibration file (TOML) and the machine's geometry hash.
+//! - [`file`](mod@file): the calibration file (TOML) and the machine's geometry hash.
 //! - [`apply`]: a log through a calibration into angles (rad), extensions (m) and
 //!   pressures (Pa): [`load_calibrated`], the one path every command uses.
 //! - [`masses`]: mass and CoG corrections (fit-masses, MODEL.md 12).

@@ -207,7 +207,7 @@ fn resolve(
 pub struct PressureMap {
     /// The sensor output's unit (V, mV, mA).
     pub input_unit: String,
-    /// p [bar] = offset_bar + gain_bar_per_unit * x.
+    /// p \[bar\] = offset_bar + gain_bar_per_unit * x.
     pub gain_bar_per_unit: Real,
     pub offset_bar: Real,
     /// The spec's output range (input unit) and pressure range (bar).

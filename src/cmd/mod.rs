@@ -1,6 +1,11 @@
 //! One file per subcommand: resolve inputs into a plan, run it, write the results.
 //! Commands hold no equations: they call `model`, `calibrate` and `analysis`.
 
+// The Args doc comments are the commands' --help texts, which write units in
+// brackets (`p [bar]`) and placeholders in angle brackets (`<log stem>`): rustdoc
+// would read them as links and HTML, clap prints them as written.
+#![allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_html_tags)]
+
 pub mod compare_models;
 pub mod convert;
 pub mod estimate;
