@@ -79,12 +79,18 @@ impl Series {
 /// Where a panel's legend goes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Legend {
-    UpperLeft,
+    /// The corner that covers the fewest data points (upper right on a tie; see
+    /// [`auto_corner`]).
     #[default]
+    Auto,
+    UpperLeft,
     UpperRight,
     LowerLeft,
     LowerRight,
     MiddleRight,
+    MiddleLeft,
+    UpperMiddle,
+    LowerMiddle,
     None,
 }
 
@@ -122,14 +128,20 @@ impl Panel {
         }
     }
 
-    /// The x range the panel will use (fixed, or from its data).
+    /// The x range the panel will use (fixed, or from its data). Lines run to the
+    /// edges; a panel with markers gets 3 % either side, so that a marker (and its
+    /// error bar) at the first or last x is drawn whole.
     pub fn x_extent(&self) -> (f64, f64) {
+        let markers = self.series.iter().any(|s| {
+            matches!(s.style, SeriesStyle::Points | SeriesStyle::LineWithPoints)
+                && !s.points.is_empty()
+        });
         self.x_range.unwrap_or_else(|| {
             padded_range(
                 self.series
                     .iter()
                     .flat_map(|s| s.points.iter().map(|p| p.0)),
-                0.0,
+                if markers { 0.03 } else { 0.0 },
             )
         })
     }
@@ -240,6 +252,62 @@ impl Figure for LineChart {
         }
         Ok(Vec::new())
     }
+}
+
+/// The legend place of a panel that covers the fewest of its data points (lines
+/// sampled 8 times per segment, so a line crossing a corner counts): the four
+/// corners first (upper right, upper left, lower right, lower left), then the
+/// middles of the sides, the first on a tie. The legend box is
+/// estimated from its entries (rows of the tick font) and its longest label.
+pub fn auto_corner(p: &Panel, x: (f64, f64), y: (f64, f64), plot_px: (f64, f64)) -> Legend {
+    let named: Vec<&Series> = p.series.iter().filter(|s| !s.name.is_empty()).collect();
+    let longest = named
+        .iter()
+        .map(|s| s.name.chars().count())
+        .max()
+        .unwrap_or(0);
+    let bw = ((longest as f64 * 0.55 * TICK_PX + 50.0) / plot_px.0.max(1.0)).min(1.0);
+    let bh = ((named.len() as f64 * (TICK_PX + 6.0) + 16.0) / plot_px.1.max(1.0)).min(1.0);
+    // Points in panel fractions (0..1 each way).
+    let mut pts: Vec<(f64, f64)> = Vec::new();
+    for s in &p.series {
+        let frac = |q: &(f64, f64)| ((q.0 - x.0) / (x.1 - x.0), (q.1 - y.0) / (y.1 - y.0));
+        pts.extend(s.points.iter().map(frac));
+        if !matches!(s.style, SeriesStyle::Points) {
+            for w in s.points.windows(2) {
+                let (a, b) = (frac(&w[0]), frac(&w[1]));
+                pts.extend((1..8).map(|k| {
+                    let t = f64::from(k) / 8.0;
+                    (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1))
+                }));
+            }
+        }
+    }
+    // Where a box of size `b` lies along one axis: 0 = low end, 1 = middle, 2 = high end.
+    let span = |at: u8, b: f64| match at {
+        0 => (0.0, b),
+        1 => (0.5 - 0.5 * b, 0.5 + 0.5 * b),
+        _ => (1.0 - b, 1.0),
+    };
+    let count = |ax: u8, ay: u8| {
+        let ((u0, u1), (v0, v1)) = (span(ax, bw), span(ay, bh));
+        pts.iter()
+            .filter(|(u, v)| (u0..=u1).contains(u) && (v0..=v1).contains(v))
+            .count()
+    };
+    [
+        (Legend::UpperRight, 2, 2),
+        (Legend::UpperLeft, 0, 2),
+        (Legend::LowerRight, 2, 0),
+        (Legend::LowerLeft, 0, 0),
+        (Legend::MiddleRight, 2, 1),
+        (Legend::MiddleLeft, 0, 1),
+        (Legend::UpperMiddle, 1, 2),
+        (Legend::LowerMiddle, 1, 0),
+    ]
+    .into_iter()
+    .min_by_key(|&(_, ax, ay)| count(ax, ay))
+    .map_or(Legend::UpperRight, |c| c.0)
 }
 
 const MARGIN: u32 = 14;
@@ -373,11 +441,21 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> a
         }
     }
     if labelled && p.legend != Legend::None {
-        let pos = match p.legend {
+        let legend = match p.legend {
+            Legend::Auto => {
+                let (w, h) = chart.plotting_area().dim_in_pixel();
+                auto_corner(p, (x0, x1), (y0, y1), (f64::from(w), f64::from(h)))
+            }
+            other => other,
+        };
+        let pos = match legend {
             Legend::UpperLeft => SeriesLabelPosition::UpperLeft,
             Legend::LowerLeft => SeriesLabelPosition::LowerLeft,
             Legend::LowerRight => SeriesLabelPosition::LowerRight,
             Legend::MiddleRight => SeriesLabelPosition::MiddleRight,
+            Legend::MiddleLeft => SeriesLabelPosition::MiddleLeft,
+            Legend::UpperMiddle => SeriesLabelPosition::UpperMiddle,
+            Legend::LowerMiddle => SeriesLabelPosition::LowerMiddle,
             _ => SeriesLabelPosition::UpperRight,
         };
         chart
@@ -487,5 +565,44 @@ mod tests {
             (f64::INFINITY, 0.0),
         ]);
         assert_eq!(s, vec![vec![(0.0, 1.0)], vec![(2.0, 1.0), (3.0, 2.0)]]);
+    }
+
+    #[test]
+    fn the_automatic_legend_avoids_the_data_and_markers_get_room_at_the_edges() {
+        // A rising line fills the lower left and upper right corners: the legend
+        // goes to the upper left, the first free corner after upper right.
+        let rising = Panel::new(
+            "x [m]",
+            "y [N]",
+            vec![Series::line("rising", vec![(0.0, 0.0), (1.0, 1.0)])],
+        );
+        let (x, y) = (rising.x_extent(), rising.y_extent());
+        assert_eq!(x, (0.0, 1.0), "a line runs to the edges");
+        assert_eq!(
+            auto_corner(&rising, x, y, (800.0, 400.0)),
+            Legend::UpperLeft
+        );
+        // A falling line leaves the upper right free.
+        let falling = Panel::new(
+            "x [m]",
+            "y [N]",
+            vec![Series::line("falling", vec![(0.0, 1.0), (1.0, 0.0)])],
+        );
+        let (x, y) = (falling.x_extent(), falling.y_extent());
+        assert_eq!(
+            auto_corner(&falling, x, y, (800.0, 400.0)),
+            Legend::UpperRight
+        );
+        // Markers at x = 0 and 2 get 3 % of the span either side.
+        let pts = Panel::new(
+            "x [m]",
+            "y [N]",
+            vec![Series::points("p", vec![(0.0, 1.0), (2.0, 3.0)])],
+        );
+        let (a, b) = pts.x_extent();
+        assert!(
+            (a + 0.06).abs() < 1e-12 && (b - 2.06).abs() < 1e-12,
+            "{a} {b}"
+        );
     }
 }
