@@ -8,7 +8,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::{
-    FONT, Figure, LABEL_PX, MASKED, Raster, SIZE, TICK_PX, TITLE_PX, drawing, padded_range, tick,
+    FONT, Figure, LABEL_PX, MASKED, Raster, SIZE, TICK_PX, TITLE_PX, drawing, padded_range, tick_on,
 };
 
 /// Colour scale.
@@ -188,8 +188,8 @@ impl Figure for HeatMap {
             .disable_mesh()
             .x_desc(self.x_label.as_str())
             .y_desc(self.y_label.as_str())
-            .x_label_formatter(&|v| tick(*v))
-            .y_label_formatter(&|v| tick(*v))
+            .x_label_formatter(&|v| tick_on(*v, (x0, x1)))
+            .y_label_formatter(&|v| tick_on(*v, (y0, y1)))
             .label_style((FONT, TICK_PX))
             .axis_desc_style((FONT, LABEL_PX))
             .draw()
@@ -269,7 +269,7 @@ fn draw_colorbar<DB: DrawingBackend>(
         .disable_mesh()
         .disable_x_axis()
         .y_desc(map.z_label.as_str())
-        .y_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| tick_on(*v, (z0, z1)))
         .label_style((FONT, TICK_PX))
         .axis_desc_style((FONT, LABEL_PX))
         .draw()

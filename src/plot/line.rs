@@ -7,7 +7,7 @@ use plotters::prelude::*;
 
 use super::{
     FONT, Figure, LABEL_PX, LINE_PX, POINT_PX, Raster, SIZE, TICK_PX, TITLE_PX, color, drawing,
-    padded_range, tick,
+    padded_range, tick_on,
 };
 
 /// How a series is drawn.
@@ -346,8 +346,8 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> a
         .configure_mesh()
         .x_desc(p.x_label.as_str())
         .y_desc(p.y_label.as_str())
-        .x_label_formatter(&|v| tick(*v))
-        .y_label_formatter(&|v| tick(*v))
+        .x_label_formatter(&|v| tick_on(*v, (x0, x1)))
+        .y_label_formatter(&|v| tick_on(*v, (y0, y1)))
         .label_style((FONT, TICK_PX))
         .axis_desc_style((FONT, LABEL_PX))
         .bold_line_style(super::GRID)

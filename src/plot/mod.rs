@@ -254,6 +254,16 @@ pub fn padded_range(values: impl IntoIterator<Item = f64>, pad: f64) -> (f64, f6
     (lo - pad * span, hi + pad * span)
 }
 
+/// Tick label on an axis spanning `range`: [`tick`], with the round-off of a
+/// tick computed as a multiple of its step (-1.11e-16 where the axis crosses
+/// zero) shown as 0.
+pub fn tick_on(v: f64, range: (f64, f64)) -> String {
+    if v.abs() <= 1e-9 * (range.1 - range.0).abs() {
+        return "0".into();
+    }
+    tick(v)
+}
+
 /// Tick label: up to 6 significant digits, no trailing zeros, exponent for very
 /// large or small magnitudes.
 pub fn tick(v: f64) -> String {
@@ -299,6 +309,14 @@ mod tests {
         assert_eq!(base64(b"foob"), "Zm9vYg==");
         assert_eq!(base64(b"fooba"), "Zm9vYmE=");
         assert_eq!(base64(b"foobar"), "Zm9vYmFy");
+    }
+
+    #[test]
+    fn a_tick_one_ulp_off_zero_reads_zero_unless_the_axis_is_that_small() {
+        assert_eq!(tick_on(-1.11e-16, (-0.5, 0.5)), "0");
+        assert_eq!(tick_on(0.25, (-0.5, 0.5)), "0.25");
+        // An axis of differences at round-off keeps its tiny ticks.
+        assert_eq!(tick_on(2e-13, (-5e-13, 5e-13)), tick(2e-13));
     }
 
     #[test]
