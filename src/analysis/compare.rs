@@ -8,6 +8,8 @@
 //! masses). Units: extensions in m, angles in deg, forces in N (figures in kN).
 //! Grid points are i/(n-1) of each stroke; unreachable points are NaN (masked).
 
+use rayon::prelude::*;
+
 use crate::machine::Machine;
 use crate::math::{Real, Vec2, deg};
 use crate::model::numerical::{self, Start};
@@ -158,7 +160,35 @@ pub fn compare(m: &Machine, plan: &Plan) -> Result<Comparison, ModelError> {
         );
     }
 
-    // Bucket angle over the grid, numerical rows warm-started along L2ex.
+    // Bucket angle over the grid, numerical rows warm-started along L2ex. Rows (one
+    // L1ex each) run in parallel and are placed by index: the same numbers on any
+    // thread count.
+    type Column = (Vec<(Real, Real)>, usize);
+    let columns: Vec<Column> = l1
+        .par_iter()
+        .map(|&x| -> Result<Column, ModelError> {
+            let mut start = Start::Nominal;
+            let mut out = vec![(Real::NAN, Real::NAN); n];
+            let mut disagreements = 0;
+            for (j, &y) in l2.iter().enumerate() {
+                let a = kinematics::forward(m, x, y).ok();
+                let b = match numerical::solve(m, x, y, start) {
+                    Ok(s) => {
+                        start = Start::From(s.angles);
+                        Some(s)
+                    }
+                    Err(ModelError::Unreachable(_)) => None,
+                    Err(e) => return Err(e),
+                };
+                match (a, b) {
+                    (Some(a), Some(b)) => out[j] = (deg(a.theta_bkt), deg(b.pose.theta_bkt)),
+                    (None, None) => {}
+                    _ => disagreements += 1,
+                }
+            }
+            Ok((out, disagreements))
+        })
+        .collect::<Result<_, _>>()?;
     let mut bucket = BucketSurface {
         l1ex: l1.clone(),
         l2ex: l2.clone(),
@@ -166,27 +196,12 @@ pub fn compare(m: &Machine, plan: &Plan) -> Result<Comparison, ModelError> {
         numerical_deg: vec![Real::NAN; n * n],
         reach_disagreements: 0,
     };
-    for (i, &x) in l1.iter().enumerate() {
-        let mut start = Start::Nominal;
-        for (j, &y) in l2.iter().enumerate() {
-            let a = kinematics::forward(m, x, y).ok();
-            let b = match numerical::solve(m, x, y, start) {
-                Ok(s) => {
-                    start = Start::From(s.angles);
-                    Some(s)
-                }
-                Err(ModelError::Unreachable(_)) => None,
-                Err(e) => return Err(e),
-            };
-            match (a, b) {
-                (Some(a), Some(b)) => {
-                    bucket.analytical_deg[j * n + i] = deg(a.theta_bkt);
-                    bucket.numerical_deg[j * n + i] = deg(b.pose.theta_bkt);
-                }
-                (None, None) => {}
-                _ => bucket.reach_disagreements += 1,
-            }
+    for (i, (col, disagreements)) in columns.into_iter().enumerate() {
+        for (j, (a, b)) in col.into_iter().enumerate() {
+            bucket.analytical_deg[j * n + i] = a;
+            bucket.numerical_deg[j * n + i] = b;
         }
+        bucket.reach_disagreements += disagreements;
     }
 
     let lift = ForceCurve {
