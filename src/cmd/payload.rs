@@ -299,11 +299,9 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
             s.time[*i]
         );
     }
-    if let Some(i) = a.series.first_near_singular
-        && !g.quiet
-    {
+    if let Some(i) = a.series.first_near_singular {
         eprintln!(
-            "loadercal: warning: {src}: {} samples left blank near the singular curve (|obs| < {}: the bucket tip P near the line O-H), first at sample {} (t = {:.3} s)",
+            "loadercal: warning: {src}: {} samples left blank near the singular curve (|obs| < {}: P near the line O-H, where a force along O-H loads only pin O and the estimate is singular), first at sample {} (t = {:.3} s)",
             a.series.near_singular,
             st.min_obs,
             i + 1,

@@ -79,8 +79,8 @@ impl Series {
 /// Where a panel's legend goes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Legend {
-    /// The corner that covers the fewest data points (upper right on a tie; see
-    /// [`auto_corner`]).
+    /// Where it covers the fewest data points: a corner, else the middle of a side
+    /// (upper right on a tie; see [`auto_corner`]).
     #[default]
     Auto,
     UpperLeft,
