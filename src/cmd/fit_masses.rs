@@ -485,8 +485,11 @@ fn summary_text(s: &Summary) -> String {
     let _ = writeln!(t, "corrected machine: {}", s.corrected_machine);
     let _ = writeln!(
         t,
-        "windows: {} used, {} excluded (L1ex below the ground-contact limit); {} distinct poses; model {:?} with link and cylinder masses",
-        s.windows_used, s.windows_excluded, s.distinct_poses, s.model
+        "windows: {} used, {} excluded (L1ex below the ground-contact limit); {} distinct poses; model {} with link and cylinder masses",
+        s.windows_used,
+        s.windows_excluded,
+        s.distinct_poses,
+        s.model.name()
     );
     let _ = writeln!(t, "parameterisation: {}", s.parameterisation);
     let _ = writeln!(

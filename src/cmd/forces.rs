@@ -58,9 +58,9 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         Format::Json => print_stdout(&to_json(&out))?,
         Format::Text => {
             let mut s = format!(
-                "machine: {}\nmodel: {:?}{}\npose: L1ex {:.4} m, L2ex {:.4} m; external force at P ({:.1}, {:.1}) N\n\n",
+                "machine: {}\nmodel: {}{}\npose: L1ex {:.4} m, L2ex {:.4} m; external force at P ({:.1}, {:.1}) N\n\n",
                 m.name,
-                kind,
+                kind.name(),
                 if opts.minor_masses {
                     " with link and cylinder masses"
                 } else {

@@ -308,10 +308,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
             s.time[i]
         );
     }
-    let model_name = match args.model {
-        ModelKind::Analytical => "analytical",
-        ModelKind::Numerical => "numerical",
-    };
+    let model_name = args.model.name();
     let synthetic = src.to_ascii_lowercase().contains("synthetic");
     let gw = m.gravity_vector().norm();
     let t0 = s.time[0];

@@ -138,10 +138,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     let model_note = if machine.is_some() {
         Some(format!(
             "model: {} ({} minor masses) on {}",
-            match args.model {
-                ModelKind::Analytical => "analytical",
-                ModelKind::Numerical => "numerical",
-            },
+            args.model.name(),
             if args.minor_masses { "with" } else { "without" },
             machine.as_ref().map(|m| m.name.as_str()).unwrap_or("")
         ))

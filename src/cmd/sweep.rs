@@ -42,10 +42,7 @@ fn text(m: &Machine, s: &Summary) -> String {
     let mut t = format!("machine: {}\n", m.name);
     t += &format!(
         "model: {} (minor masses {})\n",
-        match s.model {
-            ModelKind::Analytical => "analytical",
-            ModelKind::Numerical => "numerical",
-        },
+        s.model.name(),
         if s.minor_masses { "on" } else { "off" }
     );
     t += &format!(

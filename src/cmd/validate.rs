@@ -359,7 +359,7 @@ impl Report {
                 let _ = writeln!(
                     s,
                     "closer to the measurement: {} model (smaller RMS difference)",
-                    kind_name(k)
+                    k.name()
                 );
             }
             None => {
@@ -414,16 +414,9 @@ impl Report {
                 "analytical": model(&v.analytical, false),
                 "numerical": model(&v.numerical, true),
             },
-            "closer": v.closer.map(kind_name),
+            "closer": v.closer.map(ModelKind::name),
             "files": self.files,
         })
-    }
-}
-
-fn kind_name(k: ModelKind) -> &'static str {
-    match k {
-        ModelKind::Analytical => "analytical",
-        ModelKind::Numerical => "numerical",
     }
 }
 

@@ -26,6 +26,16 @@ pub enum ModelKind {
     Numerical,
 }
 
+impl ModelKind {
+    /// The name on the command line and in outputs.
+    pub fn name(self) -> &'static str {
+        match self {
+            ModelKind::Analytical => "analytical",
+            ModelKind::Numerical => "numerical",
+        }
+    }
+}
+
 /// What a static analysis carries besides the three main bodies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Options {
