@@ -130,6 +130,50 @@ fn unquote(f: &[u8]) -> Vec<u8> {
     }
 }
 
+/// Powers of ten that are exact in f64.
+const POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// The common field `[-]digits[.digits]` by Clinger's fast path: with at most 15
+/// significant digits (so the mantissa m < 2^53 is exact) and at most 22 decimals
+/// (10^e exact), m / 10^e is one correctly rounded division: the same f64 as a
+/// full parser gives. `None` for anything else (exponents, signs `+`, spaces,
+/// longer mantissas), which the full parser then reads.
+#[inline]
+fn decimal(f: &[u8]) -> Option<f64> {
+    let (neg, digits) = match f.first() {
+        Some(b'-') => (true, &f[1..]),
+        _ => (false, f),
+    };
+    let (mut m, mut sig, mut frac, mut dot, mut any) = (0u64, 0u32, 0usize, false, false);
+    for &c in digits {
+        match c {
+            b'0'..=b'9' => {
+                any = true;
+                if m != 0 || c != b'0' {
+                    sig += 1;
+                }
+                m = m * 10 + u64::from(c - b'0');
+                if dot {
+                    frac += 1;
+                }
+                if sig > 15 || frac > 22 {
+                    return None;
+                }
+            }
+            b'.' if !dot => dot = true,
+            _ => return None,
+        }
+    }
+    if !any {
+        return None;
+    }
+    let v = m as f64 / POW10[frac];
+    Some(if neg { -v } else { v })
+}
+
 /// Parses a number, with `,` as the decimal mark if `comma`.
 #[inline]
 fn number(f: &[u8], comma: bool) -> Option<f64> {
@@ -540,7 +584,7 @@ fn parse_region(
             if k < n {
                 let kind = ctx.kinds[k];
                 let fast = if kind == Kind::Number {
-                    fast_float2::parse::<f64, _>(f).ok()
+                    decimal(f).or_else(|| fast_float2::parse::<f64, _>(f).ok())
                 } else {
                     None
                 };
@@ -932,6 +976,67 @@ fn parse_quoted(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_decimal_fast_path_gives_the_bits_of_a_full_parse() {
+        // Fixed cases at the edges of the fast path, then 200k generated decimals
+        // (xorshift: 1..=17 digits, the dot anywhere or nowhere, signs): every
+        // accepted field must equal str::parse bit for bit; refused ones go to
+        // the full parser.
+        for (t, ok) in [
+            ("0", true),
+            ("-0", true),
+            ("5.", true),
+            (".5", true),
+            ("-12.345", true),
+            ("999999999999999", true),
+            ("9999999999999999", false),
+            ("0.0000000000000000000001", true),
+            ("0.00000000000000000000001", false),
+            ("1e3", false),
+            ("+1", false),
+            (" 1", false),
+            ("-", false),
+            (".", false),
+            ("1.2.3", false),
+        ] {
+            let got = decimal(t.as_bytes());
+            assert_eq!(got.is_some(), ok, "{t}");
+            if let Some(v) = got {
+                assert_eq!(v.to_bits(), t.parse::<f64>().unwrap().to_bits(), "{t}");
+            }
+        }
+        let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        let mut accepted = 0;
+        for _ in 0..200_000 {
+            let digits = 1 + (next() % 17) as usize;
+            let dot = (next() % (digits as u64 + 2)) as usize;
+            let mut t = String::new();
+            if next() % 2 == 0 {
+                t.push('-');
+            }
+            for i in 0..digits {
+                if i == dot {
+                    t.push('.');
+                }
+                t.push(char::from(b'0' + (next() % 10) as u8));
+            }
+            if let Some(v) = decimal(t.as_bytes()) {
+                accepted += 1;
+                assert_eq!(v.to_bits(), t.parse::<f64>().unwrap().to_bits(), "{t}");
+            }
+        }
+        assert!(
+            accepted > 100_000,
+            "the fast path takes most fields: {accepted}"
+        );
+    }
 
     fn rd(text: &str) -> Log {
         read(text.as_bytes(), "t.csv", &ReadOptions::default()).unwrap()
