@@ -16,7 +16,7 @@ use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use loadercal::machine::Machine;
-use loadercal::math::{Real, Vec2, v2};
+use loadercal::math::{Real, Vec2, grid_point, v2};
 use loadercal::model::numerical::{self, Start};
 use loadercal::model::{ModelKind, Options, kinematics, statics};
 
@@ -27,8 +27,8 @@ fn poses(m: &Machine) -> Vec<(Real, Real)> {
     for i in 0..n {
         for j in 0..n {
             let (a, b) = (
-                m.lift.stroke * i as Real / (n - 1) as Real,
-                m.tilt.stroke * j as Real / (n - 1) as Real,
+                grid_point(m.lift.stroke, i, n),
+                grid_point(m.tilt.stroke, j, n),
             );
             if kinematics::forward(m, a, b).is_ok() && v.len() < 100 {
                 v.push((a, b));

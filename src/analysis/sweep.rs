@@ -105,22 +105,17 @@ pub struct Summary {
     pub tilt_n: Stat,
 }
 
-#[inline]
-fn grid(i: usize, n: usize, stroke: Real) -> Real {
-    grid_point(stroke, i, n)
-}
-
 fn analytical_row(m: &Machine, opts: Options, n: usize, i: usize) -> Row {
     let mut row = Row::EMPTY;
-    let Some(boom) = kinematics::solve_boom(m, grid(i, n, m.lift.stroke)) else {
+    let Some(boom) = kinematics::solve_boom(m, grid_point(m.lift.stroke, i, n)) else {
         return row;
     };
     let linkage = linkage_row::Row::new(m, boom);
     for j in 0..n {
-        let Some(pose) = linkage.pose(grid(j, n, m.tilt.stroke)) else {
+        let Some(pose) = linkage.pose(grid_point(m.tilt.stroke, j, n)) else {
             continue;
         };
-        if !linkage_row::within_stops(m, &pose) {
+        if !kinematics::within_stops(m, &pose) {
             continue;
         }
         let f = statics::forces(m, &pose, Vec2::zeros(), opts);
@@ -132,10 +127,10 @@ fn analytical_row(m: &Machine, opts: Options, n: usize, i: usize) -> Row {
 /// A numerical row: each point starts Newton from its neighbour's solution.
 fn numerical_row(m: &Machine, opts: Options, n: usize, i: usize) -> Result<Row, ModelError> {
     let mut row = Row::EMPTY;
-    let l1ex = grid(i, n, m.lift.stroke);
+    let l1ex = grid_point(m.lift.stroke, i, n);
     let mut start = Start::Nominal;
     for j in 0..n {
-        let sol = match numerical::solve(m, l1ex, grid(j, n, m.tilt.stroke), start) {
+        let sol = match numerical::solve(m, l1ex, grid_point(m.tilt.stroke, j, n), start) {
             Ok(s) => s,
             Err(ModelError::Unreachable(_)) => continue,
             Err(e) => return Err(e),

@@ -1,7 +1,7 @@
 //! The analytical linkage of MODEL.md 4 (steps 2 and 3) for one boom pose and many
 //! tilt extensions, without trigonometry: each triangle is the algebraic
 //! circle-circle intersection (same cosine-law condition, same branches as
-//! [`kinematics::solve_linkage`]) and each body rotation is the unit complex
+//! [`kinematics::solve_linkage`](crate::model::kinematics::solve_linkage)) and each body rotation is the unit complex
 //! number that maps its body-frame pin onto the solved pin. One `atan2` per pose
 //! gives theta_bkt. The result is the same [`Pose`] to round-off (a unit test
 //! checks it), at a fraction of the cost; the sweep runs it 2.56 M times.
@@ -9,7 +9,7 @@
 use crate::machine::Machine;
 use crate::math::{Real, Vec2, v2};
 use crate::model::Pose;
-use crate::model::kinematics::{self, BoomPose};
+use crate::model::kinematics::BoomPose;
 
 /// A rotation as (cos, sin).
 #[derive(Debug, Clone, Copy)]
@@ -110,15 +110,10 @@ impl<'a> Row<'a> {
     }
 }
 
-/// Whether the pose passes the stops (the bucket angle relative to the boom).
-#[inline]
-pub fn within_stops(m: &Machine, pose: &Pose) -> bool {
-    kinematics::within_stops(m, pose)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::kinematics;
 
     #[test]
     fn same_pose_as_the_triangle_solution_over_a_grid() {
