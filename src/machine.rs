@@ -3,7 +3,7 @@
 //! converted into a [`Machine`] that is valid by construction.
 //!
 //! Every point is given in its own body's frame (metres); masses in kg; angles in
-//! the file are degrees and are converted to radians here. See `MODEL.md` 3.
+//! the file are degrees and are converted to radians here. See `docs/model.md` §3.
 
 use std::path::Path;
 

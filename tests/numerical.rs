@@ -1,7 +1,7 @@
 //! The numerical model (Newton loop closure + virtual work) against the analytical
 //! model, the independent vectors' `numerical_with_masses` entries, a physical
 //! identity with the minor masses, Newton's convergence from the nominal start over
-//! the whole reachable grid, and the trends MODEL.md 8 states for the reference machine.
+//! the whole reachable grid, and the trends docs/model.md §8 states for the reference machine.
 
 use loadercal::machine::Machine;
 use loadercal::math::{Real, Vec2, v2};
@@ -82,7 +82,7 @@ fn without_minor_masses_numerical_equals_analytical_over_the_reachable_grid() {
             let fa = statics::forces(&m, &pa, ext, OFF);
             let ea = statics::estimate(&m, &pa, fa.lift_total, fa.tilt, OFF);
             let en = numerical::estimate_at(&m, &sol, fa.lift_total, fa.tilt, OFF).unwrap();
-            // Round-off of the 6 x 6 inverse grows as 1e-16 |F| / |obs| (MODEL.md 7).
+            // Round-off of the 6 x 6 inverse grows as 1e-16 |F| / |obs| (docs/model.md §7).
             let tol_f = (1e-6 * ext.norm()).max(1e-3 / ea.obs.abs().min(1.0));
             assert!(
                 (en.force - ea.force).norm() <= tol_f,
@@ -180,7 +180,7 @@ fn with_minor_masses_both_models_match_the_vectors() {
 
 #[test]
 fn with_minor_masses_the_chassis_carries_every_weight_and_the_load() {
-    // Vertical identity (MODEL.md 6): O_z + A_z + C_z = weight of boom, bellcrank,
+    // Vertical identity (docs/model.md §6): O_z + A_z + C_z = weight of boom, bellcrank,
     // bucket, link and all cylinder cases and rods, plus the downward external load.
     let m = machine();
     let total_kg = m.boom.mass
@@ -345,7 +345,7 @@ fn tilt_curve(m: &Machine, l1: Real, opts: Options, steps: usize) -> Vec<(Real, 
 
 #[test]
 fn tilt_force_at_l1ex_0_5_rises_to_a_peak_near_l2ex_0_126_then_falls() {
-    // MODEL.md 8: at L1ex = 0.5 the tilt force is 21.1 kN at L2ex = 0, peaks at
+    // docs/model.md §8: at L1ex = 0.5 the tilt force is 21.1 kN at L2ex = 0, peaks at
     // 29.6 kN at L2ex = 0.126 m (within 0.10-0.15 m) and ends near -0.4 kN. The
     // figures are given to 0.1 kN and 1 mm: tolerances 0.1 kN and 2 mm.
     let m = machine();
@@ -377,7 +377,7 @@ fn tilt_force_at_l1ex_0_5_rises_to_a_peak_near_l2ex_0_126_then_falls() {
 
 #[test]
 fn with_l2ex_0_the_boom_rises_to_l1ex_0_58() {
-    // MODEL.md 8: with the tilt cylinder retracted the dump stop binds above
+    // docs/model.md §8: with the tilt cylinder retracted the dump stop binds above
     // L1ex ~ 0.58 m. Bisect the numerical model's reachability; 0.58 is given to
     // 0.01 m, so the tolerance is 0.005 m.
     let m = machine();
@@ -401,7 +401,7 @@ fn with_l2ex_0_the_boom_rises_to_l1ex_0_58() {
 
 #[test]
 fn lift_force_at_l2ex_0_4_rises_from_84_1_to_107_2_kn() {
-    // MODEL.md 8: at L2ex = 0.4 the lift force rises from 84.1 to 107.2 kN over the
+    // docs/model.md §8: at L2ex = 0.4 the lift force rises from 84.1 to 107.2 kN over the
     // stroke (figures to 0.1 kN), towards a semi-plateau.
     let m = machine();
     let lift = |l1: Real| {
@@ -446,7 +446,7 @@ fn minor_mass_effect(m: &Machine, pick: fn(&loadercal::model::Forces) -> Real) -
 
 #[test]
 fn minor_masses_add_7_1_to_8_3_kn_to_the_lift_force() {
-    // MODEL.md 8: with the link and cylinder masses the lift force is 7.1-8.3 kN
+    // docs/model.md §8: with the link and cylinder masses the lift force is 7.1-8.3 kN
     // higher (over the reachable workspace; figures to 0.1 kN).
     let (lo, hi) = minor_mass_effect(&machine(), |f| f.lift_total);
     assert!(
@@ -457,7 +457,7 @@ fn minor_masses_add_7_1_to_8_3_kn_to_the_lift_force() {
 
 #[test]
 fn minor_masses_change_the_tilt_force_by_minus_0_7_to_plus_1_1_kn() {
-    // MODEL.md 8: with the masses the tilt force is -0.7 to +1.1 kN different
+    // docs/model.md §8: with the masses the tilt force is -0.7 to +1.1 kN different
     // (over the reachable workspace, figures to 0.1 kN), lower at large tilt extensions.
     let m = machine();
     let (lo, hi) = minor_mass_effect(&m, |f| f.tilt);
@@ -580,7 +580,7 @@ fn compare_models_writes_figures_data_and_a_summary() {
             "{csv}.csv"
         );
     }
-    // Same physics: round-off; the minor masses add 7.1-8.3 kN of lift (MODEL.md 8).
+    // Same physics: round-off; the minor masses add 7.1-8.3 kN of lift (docs/model.md §8).
     for d in v["differences"].as_array().unwrap() {
         let (models, max_abs) = (
             d["models"].as_str().unwrap(),

@@ -1,4 +1,4 @@
-//! `loadercal pile` and `analysis::pile` (MODEL.md 15): hand-calculated values of
+//! `loadercal pile` and `analysis::pile` (docs/model.md §15): hand-calculated values of
 //! the default run, the payload check, Coulomb's K_p against Rankine and a textbook
 //! value, and the named errors for bad parameters and trajectories.
 

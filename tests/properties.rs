@@ -132,7 +132,7 @@ proptest! {
 
 #[test]
 fn zero_load_estimate_is_zero_to_round_off() {
-    // MODEL.md 7's consistency check: the thesis saw +-2 N; double precision allows far less.
+    // docs/model.md §7's consistency check: the thesis saw +-2 N; double precision allows far less.
     let m = Machine::reference();
     let mut worst: f64 = 0.0;
     for i in 0..=20 {

@@ -216,7 +216,7 @@ struct Recovered {
 
 /// The model that recovers the truth: the analytical one with minor masses. The truth
 /// comes from `synth::TRUTH_MODEL` (the numerical model), the same physics solved
-/// independently, which agrees to round-off (MODEL.md 8); the analytical model is fast.
+/// independently, which agrees to round-off (docs/model.md §8); the analytical model is fast.
 const RECOVER: ModelKind = ModelKind::Analytical;
 
 fn recover(truth: &Truth, m: &Machine, f: &Frame) -> Vec<Recovered> {

@@ -1,5 +1,5 @@
 //! The shared independent vectors (tests/data/vectors/reference-16t.json, from a
-//! separate numpy implementation of MODEL.md): every case, every point, angle, force
+//! separate numpy implementation of docs/model.md): every case, every point, angle, force
 //! and reaction of the analytical model; the pressure cases; the unreachable cases.
 
 use loadercal::machine::Machine;

@@ -1,4 +1,4 @@
-//! Analytical vs numerical model: the thesis's comparison (MODEL.md 8) as data and
+//! Analytical vs numerical model: the thesis's comparison (docs/model.md §8) as data and
 //! figures. No files here: the command writes the CSVs and renders the figures.
 //!
 //! Angles compare the same kinematics (both models must agree to round-off). Forces
@@ -676,7 +676,7 @@ mod tests {
             assert!(row.max_abs < tol, "{row:?}");
             assert!(row.points > 0);
         }
-        // MODEL.md 8: the minor masses raise the lift force by 7.1-8.3 kN.
+        // docs/model.md §8: the minor masses raise the lift force by 7.1-8.3 kN.
         let lift = d
             .iter()
             .find(|r| r.models == MASSES && r.quantity.starts_with("lift"))

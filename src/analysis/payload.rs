@@ -1,4 +1,4 @@
-//! Payload over time (MODEL.md 7, 13, 14): the external force (Fx, Fz) at the bucket
+//! Payload over time (docs/model.md §7, §13, §14): the external force (Fx, Fz) at the bucket
 //! CoG P and the payload it stands for at every sample of a calibrated log, the
 //! loading cycles (the load settled after the bucket leaves the pile, then the dump)
 //! with a payload per cycle and its uncertainty, and the horizontal-force peaks of a
@@ -90,7 +90,7 @@ pub struct Settings {
     /// Regression window for the rates (s) and the shortest steady window (s).
     pub fit_window_s: f64,
     pub min_duration_s: f64,
-    /// Samples whose conditioning figure |obs| (MODEL.md 7) is below this are left
+    /// Samples whose conditioning figure |obs| (docs/model.md §7) is below this are left
     /// blank: near the line O-H the inverse problem is singular and pressure noise
     /// or friction turns into Fx/Fz spikes that would look like contacts.
     pub min_obs: f64,

@@ -1,4 +1,4 @@
-//! The work-pile digging-force model (MODEL.md 15): the bucket's cutting edge
+//! The work-pile digging-force model (docs/model.md §15): the bucket's cutting edge
 //! moves through a linear pile along a trajectory (t, x, z, tilt) and five forces
 //! act on the bucket: F1 penetration at the tip (Bekker, and the empirical formula
 //! with K tuned to Bekker's peak), F2 under the floor (neglected), F3 = M(t) g the
@@ -13,7 +13,7 @@
 //! Parameters come from a TOML file; the defaults are `calibrations/pile-default.toml`
 //! (embedded), and a user file overrides any of its keys.
 //!
-//! Phases (MODEL.md names them; the boundaries are ours): crowding from entering the
+//! Phases (docs/model.md names them; the boundaries are ours): crowding from entering the
 //! pile to the sinkage-depth peak (the edge penetrates), filling from that peak until
 //! the tilt command stops rising (the bucket tilts while moving through), rollback
 //! from there until the edge leaves the pile upwards.
@@ -584,7 +584,7 @@ impl Trajectory {
         let duration = p.pile_depth / p.speed;
         let steps = ((duration / p.sample) - 1e-9).ceil().max(1.0) as usize;
         let mut tr = Trajectory {
-            source: "default parabola toe -> crest (MODEL.md 15)".into(),
+            source: "default parabola toe -> crest (docs/model.md §15)".into(),
             t: Vec::with_capacity(steps + 1),
             x: Vec::with_capacity(steps + 1),
             z: Vec::with_capacity(steps + 1),

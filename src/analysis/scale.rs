@@ -1,4 +1,4 @@
-//! The four-point truck-scale test (MODEL.md 13): a table of weighings, each a truck
+//! The four-point truck-scale test (docs/model.md §13): a table of weighings, each a truck
 //! scale reading of the WHOLE machine and the payload that one or more estimators
 //! (`soa`: the machine's own payload system; `model`: loadercal's estimate, given in the
 //! table or made from a log) gave for the same load.
@@ -955,7 +955,7 @@ mod tests {
 
     #[test]
     fn lb_to_kn_is_the_thesis_conversion() {
-        // W = 0.4536 * lb * g / 1000 (MODEL.md 13): 1000 lb = 4.449816 kN.
+        // W = 0.4536 * lb * g / 1000 (docs/model.md §13): 1000 lb = 4.449816 kN.
         let c = Conventions::default();
         assert!((c.to_kn(1000.0, Unit::Lb) - 4.449816).abs() < 1e-12);
         assert!((c.to_kn(1000.0, Unit::Kg) - 9.81).abs() < 1e-12);

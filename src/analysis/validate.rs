@@ -1,4 +1,4 @@
-//! Steady-state force validation (MODEL.md 9, 11): the tested cylinder's force,
+//! Steady-state force validation (docs/model.md §9, §11): the tested cylinder's force,
 //! measured from its pressures while the implement is still, against the analytical
 //! model (no minor masses, as the thesis) and the numerical model (link and cylinder
 //! masses) at the same pose.

@@ -1,6 +1,6 @@
 //! Applying a calibration to a log: sensor outputs become angles (rad) and
 //! pressures (Pa), then the cylinder extensions follow by inverse kinematics
-//! (MODEL.md 5). Every command that reads a log goes through [`load_calibrated`]
+//! (docs/model.md §5). Every command that reads a log goes through [`load_calibrated`]
 //! (or [`calibrate_frame`] for a frame already in memory).
 //!
 //! - Angles: a channel already in deg/rad is taken as it is; one in V/mV/mA goes

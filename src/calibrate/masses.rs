@@ -1,4 +1,4 @@
-//! Mass and centre-of-gravity corrections by (constrained) least squares (MODEL.md 12).
+//! Mass and centre-of-gravity corrections by (constrained) least squares (docs/model.md §12).
 //!
 //! With the pose known, the quasi-static cylinder forces are linear in each body's
 //! mass m and first moment m*c (CoG times mass, in the body frame): the weight m g
@@ -356,7 +356,7 @@ pub struct Fit {
 }
 
 /// Which of two aliased parameters the fit keeps: the bucket first (its nominal mass is
-/// known to be off, MODEL.md 11-12), then the force offsets, the bellcrank, the boom,
+/// known to be off, docs/model.md §11-12), then the force offsets, the bellcrank, the boom,
 /// and the lumped minor masses last.
 fn keep_priority(p: Param) -> u8 {
     match p {

@@ -1,14 +1,14 @@
 //! Calibrations: least-squares fits that turn raw sensor outputs into physics, and
 //! applying them to every log.
 //!
-//! - [`sensors`]: angle sensors (MODEL.md 10): hand-measured poses -> model angles ->
+//! - [`sensors`]: angle sensors (docs/model.md §10): hand-measured poses -> model angles ->
 //!   a polynomial from output (V, mA) to angle (deg), with its statistics.
 //! - [`pressure`]: pressure sensors: output range onto pressure range, zero offset.
 //! - [`session`]: a whole calibration session (a log) -> a [`Calibration`].
 //! - [`file`](mod@file): the calibration file (TOML) and the machine's geometry hash.
 //! - [`apply`]: a log through a calibration into angles (rad), extensions (m) and
 //!   pressures (Pa): [`load_calibrated`], the one path every command uses.
-//! - [`masses`]: mass and CoG corrections (fit-masses, MODEL.md 12).
+//! - [`masses`]: mass and CoG corrections (fit-masses, docs/model.md §12).
 
 pub mod apply;
 pub mod file;

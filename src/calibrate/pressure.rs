@@ -1,4 +1,4 @@
-//! Pressure-sensor maps (MODEL.md 10): a sensor's output range (V or mA) normalised
+//! Pressure-sensor maps (docs/model.md §10): a sensor's output range (V or mA) normalised
 //! onto its pressure range, with an optional zero reading at atmospheric pressure
 //! that corrects the offset (gauge pressure 0 at the zero reading).
 //!

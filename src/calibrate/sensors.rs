@@ -1,4 +1,4 @@
-//! Angle-sensor calibration (MODEL.md 10): hand-measured poses -> true angles by the
+//! Angle-sensor calibration (docs/model.md §10): hand-measured poses -> true angles by the
 //! model -> a least-squares polynomial from sensor output to angle.
 //!
 //! Samples that share one hand-measured pose (the same L1ex and L2ex) are averaged

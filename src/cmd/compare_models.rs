@@ -1,5 +1,5 @@
 //! `loadercal compare-models`: the thesis's comparison of the analytical and the
-//! numerical model (MODEL.md 8) as figures (PNG + SVG), the data of each figure as
+//! numerical model (docs/model.md §8) as figures (PNG + SVG), the data of each figure as
 //! CSV, and a summary of the largest differences on stdout.
 
 use std::path::{Path, PathBuf};

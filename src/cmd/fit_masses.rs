@@ -1,5 +1,5 @@
 //! `loadercal fit-masses LOG...`: correct the model's masses and centres of gravity
-//! by least squares from steady-state windows of empty-bucket logs (MODEL.md 12).
+//! by least squares from steady-state windows of empty-bucket logs (docs/model.md §12).
 //!
 //! Plan: read every log (map, calibration) -> steady windows averaged into samples ->
 //! regression from the model (link and cylinder masses included) -> unbounded fit

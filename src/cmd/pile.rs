@@ -1,4 +1,4 @@
-//! `loadercal pile`: the work-pile digging-force simulation (MODEL.md 15). Loads the
+//! `loadercal pile`: the work-pile digging-force simulation (docs/model.md §15). Loads the
 //! parameters and the edge trajectory, runs [`crate::analysis::pile::simulate`], and
 //! writes the series (CSV), the figures (PNG + SVG) and a summary (text or JSON).
 
@@ -14,7 +14,7 @@ use crate::cli::Global;
 use crate::output::{Format, print_stdout, to_json, write_atomic};
 use crate::plot::{self, Legend, LineChart, Panel, Series, SeriesStyle};
 
-/// Work-pile digging forces along a bucket-edge path (MODEL.md 15).
+/// Work-pile digging forces along a bucket-edge path (docs/model.md §15).
 ///
 /// The edge moves through a linear pile (toe at x = 0, crest at (l_p, h_p), level
 /// top beyond). Per sample: sinkage depth H, F1 penetration (Bekker, and the

@@ -1,4 +1,4 @@
-//! `loadercal scale-test TABLE`: the four-point truck-scale test (MODEL.md 13). Reads
+//! `loadercal scale-test TABLE`: the four-point truck-scale test (docs/model.md §13). Reads
 //! the table (CSV or a spreadsheet), estimates the payload from the logs it names,
 //! tares and converts, and writes the error table (text, Markdown, CSV, JSON) and the
 //! figure to `--out`; prints the table in `--format` on stdout.

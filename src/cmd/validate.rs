@@ -1,5 +1,5 @@
 //! `loadercal validate LOG`: steady-state lift or tilt cylinder forces of a log
-//! against the analytical and numerical models (MODEL.md 9, 11).
+//! against the analytical and numerical models (docs/model.md §9, §11).
 //!
 //! Plan: read the log through its channel map and calibration (angles and pressures,
 //! extensions by inverse kinematics) -> find the still windows -> compare each with

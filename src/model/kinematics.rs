@@ -1,4 +1,4 @@
-//! Analytical forward and inverse kinematics (MODEL.md 4 and 5).
+//! Analytical forward and inverse kinematics (docs/model.md §4 and §5).
 //!
 //! Forward: every step is a triangle solved as a circle-circle intersection on the
 //! branch the mechanism assembles in (B counter-clockwise of O->A, D clockwise of
@@ -204,7 +204,7 @@ pub fn solve_linkage(m: &Machine, boom: &BoomPose, l2ex: Real) -> Result<Pose, &
     })
 }
 
-/// Forward kinematics with every reachability check (MODEL.md 4).
+/// Forward kinematics with every reachability check (docs/model.md §4).
 ///
 /// ```
 /// use loadercal::{machine::Machine, model::kinematics};
@@ -274,7 +274,7 @@ pub fn within_stops(m: &Machine, pose: &Pose) -> bool {
     rel >= m.dump_stop && rel <= m.rollback_stop
 }
 
-/// Cylinder extensions (m) from the two angle sensors (MODEL.md 5).
+/// Cylinder extensions (m) from the two angle sensors (docs/model.md §5).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Extensions {
     pub l1ex: Real,

@@ -1,4 +1,4 @@
-//! The analytical linkage of MODEL.md 4 (steps 2 and 3) for one boom pose and many
+//! The analytical linkage of docs/model.md §4 (steps 2 and 3) for one boom pose and many
 //! tilt extensions, without trigonometry: each triangle is the algebraic
 //! circle-circle intersection (same cosine-law condition, same branches as
 //! [`kinematics::solve_linkage`](crate::model::kinematics::solve_linkage)) and each body rotation is the unit complex

@@ -1,9 +1,9 @@
 //! The implement models. They know nothing of files or the command line.
 //!
-//! - [`kinematics`]: analytical forward and inverse kinematics (MODEL.md 4, 5)
+//! - [`kinematics`]: analytical forward and inverse kinematics (docs/model.md §4, §5)
 //! - [`statics`]: analytical static forces, hinge reactions, the external-force
-//!   estimate, optionally with the link and cylinder masses in closed form (MODEL.md 6, 7, 9)
-//! - [`numerical`]: the independent numerical cross-check (constraint solver + virtual work, MODEL.md 8)
+//!   estimate, optionally with the link and cylinder masses in closed form (docs/model.md §6, §7, §9)
+//! - [`numerical`]: the independent numerical cross-check (constraint solver + virtual work, docs/model.md §8)
 
 pub mod kinematics;
 pub mod linkage_row;
@@ -19,10 +19,10 @@ pub use kinematics::{Pose, Unreachable};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ModelKind {
-    /// Closed-form triangles and body-by-body statics (MODEL.md 4-7).
+    /// Closed-form triangles and body-by-body statics (docs/model.md §4-7).
     #[default]
     Analytical,
-    /// Newton constraint solver and virtual work (MODEL.md 8).
+    /// Newton constraint solver and virtual work (docs/model.md §8).
     Numerical,
 }
 
@@ -44,7 +44,7 @@ pub struct Options {
 }
 
 /// The reaction at every hinge (N, chassis frame): the force that the body on the
-/// chassis side of the pin applies to the body on the bucket side (MODEL.md 6).
+/// chassis side of the pin applies to the body on the bucket side (docs/model.md §6).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Reactions {
     /// chassis -> boom
@@ -117,7 +117,7 @@ impl Forces {
     }
 }
 
-/// The external force at P found from the cylinder forces (MODEL.md 7).
+/// The external force at P found from the cylinder forces (docs/model.md §7).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Estimate {
     /// External force (Fx, Fz) at P (N), in addition to the bucket's weight.

@@ -1,4 +1,4 @@
-//! The numerical model (MODEL.md 8): an independent cross-check of the analytical
+//! The numerical model (docs/model.md §8): an independent cross-check of the analytical
 //! model that also carries the link and the cylinders' masses.
 //!
 //! Positions: Newton iteration on the loop-closure equations from a good start
@@ -6,7 +6,7 @@
 //! (strokes, loops that cannot close, dump/rollback stops) checked here.
 //! Statics: all eight bodies' equilibrium together, `Phi_q^T lambda = -Q`, with the
 //! 24 x 24 constraint Jacobian of the Cartesian model ([`system`]); the Lagrange
-//! multipliers are the hinge reactions (MODEL.md 6 convention) and the hydraulic
+//! multipliers are the hinge reactions (docs/model.md §6 convention) and the hydraulic
 //! cylinder forces. The inverse problem (external force at P from the cylinder
 //! forces) solves the same equations with the cylinder forces known and (Fx, Fz) unknown.
 //!

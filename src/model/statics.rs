@@ -1,6 +1,6 @@
-//! Analytical quasi-static forces (MODEL.md 6), the external-force estimate
-//! (MODEL.md 7), and the link and cylinder masses in closed form (the thesis's
-//! future work, MODEL.md 16.2).
+//! Analytical quasi-static forces (docs/model.md §6), the external-force estimate
+//! (docs/model.md §7), and the link and cylinder masses in closed form (the thesis's
+//! future work, docs/model.md §16.2).
 //!
 //! Body by body, each a 3 x 3 system solved by moments about its pivot: bucket
 //! (about H) -> bellcrank (about E) -> boom (about O). Signs: cylinder forces push
@@ -159,7 +159,7 @@ pub fn observability(pose: &Pose) -> Real {
 }
 
 /// The external force (Fx, Fz) at P from the total lift force and the tilt force (N)
-/// (MODEL.md 7): bellcrank first, then boom and bucket together.
+/// (docs/model.md §7): bellcrank first, then boom and bucket together.
 pub fn estimate(m: &Machine, pose: &Pose, lift_total: Real, tilt: Real, opts: Options) -> Estimate {
     let minor = opts.minor_masses;
     let gv = m.gravity_vector();

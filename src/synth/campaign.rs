@@ -1,6 +1,6 @@
 //! The test plan of a truth turned into logs: sensor-calibration session, steady-state
 //! lift and tilt sweeps, continuous cycles, four scale-test loads with their table,
-//! and a push test (MODEL.md 10, 11, 13, 14).
+//! and a push test (docs/model.md §10, §11, §13, §14).
 //!
 //! Motions are smooth (a half-cosine speed profile per move); the physics is
 //! quasi-static: at every sample the pose comes from forward kinematics of the
@@ -418,7 +418,7 @@ fn push_log(ctx: &Ctx) -> anyhow::Result<Table> {
     let (k, beta) = (p.stiffness_n_per_m, p.damping_n_s_per_m);
     let ext = move |t: Real| {
         let ([x, _], [xdot, _]) = travel.eval(t);
-        // One-way spring-damper (MODEL.md 14), pushing the bucket back (-x).
+        // One-way spring-damper (docs/model.md §14), pushing the bucket back (-x).
         let f = if x >= 0.0 && xdot >= 0.0 {
             k * x + beta * xdot
         } else {

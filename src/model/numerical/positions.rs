@@ -57,7 +57,7 @@ pub enum Loop {
 }
 
 impl Loop {
-    /// The triangle the loop closes, as MODEL.md 4 names it.
+    /// The triangle the loop closes, as docs/model.md §4 names it.
     pub fn triangle(self) -> &'static str {
         match self {
             Loop::Lift => "O-A-B",

@@ -8,7 +8,7 @@
 //! and rod (origin D); cylinder frames have x along base -> rod end. The lift bodies
 //! carry all `count` cylinders. Joints: revolute pins written as
 //! `Phi = r_X(bucket-side body) - r_X(chassis-side body)`, so each multiplier pair is
-//! the force the chassis-side body applies to the bucket-side one (MODEL.md 6);
+//! the force the chassis-side body applies to the bucket-side one (docs/model.md §6);
 //! each cylinder is a translational joint (same rotation, no offset across the axis)
 //! plus a driving constraint `u . (r_rod - r_case) = L`, whose multiplier is the
 //! hydraulic force between case and rod (N, positive = push).
