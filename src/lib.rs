@@ -8,6 +8,10 @@
 //! -> `analysis` (steady-state windows, validation, scale test, payload, pile)
 //! -> `plot` / `report` (figures and pages). `cmd` holds one file per subcommand
 //! and is the only place that touches both files and models.
+//!
+//! The mechanics (frames, signs, units, every equation, and where we depart from
+//! the thesis) are written up in `docs/model.md` in the repository; comments cite
+//! it as "docs/model.md §n".
 
 pub mod analysis;
 pub mod calibrate;
