@@ -8,3 +8,4 @@ pub mod scale;
 pub mod steady;
 pub mod sweep;
 pub mod validate;
+pub mod weighing;

@@ -361,9 +361,10 @@ fn log_estimate(
     st: &pl::Settings,
     quiet: bool,
 ) -> anyhow::Result<LogEstimate> {
-    let (samples, notes) = crate::cmd::payload::load_samples(path, None, calibration, m, false)?;
+    let (samples, notes) =
+        crate::analysis::weighing::load_samples(path, None, calibration, m, false)?;
     crate::cmd::print_notes(&notes, quiet);
-    let a = crate::cmd::payload::analyse(m, kind, opts, &samples, st, f64::NEG_INFINITY)?;
+    let a = crate::analysis::weighing::analyse(m, kind, opts, &samples, st, f64::NEG_INFINITY)?;
     let src = path.display();
     let c = match a.cycles.as_slice() {
         [] => bail!(

@@ -3,7 +3,7 @@
 //! its uncertainty at its carry window, (3) the cylinder extensions in m.
 
 use crate::analysis::payload::Samples;
-use crate::cmd::payload::Analysis;
+use crate::analysis::weighing::Analysis;
 use crate::plot::{Legend, LineChart, Panel, Series, SeriesStyle, color};
 
 /// The figure of a payload analysis.
