@@ -4,6 +4,7 @@
 pub mod compare;
 pub mod payload;
 pub mod pile;
+pub mod rainflow;
 pub mod scale;
 pub mod steady;
 pub mod sweep;
