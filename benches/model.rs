@@ -133,5 +133,36 @@ fn sweep(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, per_pose, sweep);
+/// Per-sample cost of the CoG-independent weighing (docs/model.md §17), both models: the
+/// pose is known (as in `payload`, from the angle sensors), the estimate builds the
+/// sensitivity S, the empty-bucket forces and solves the 2 x 2 system.
+fn weighing(c: &mut Criterion) {
+    let m = Machine::reference();
+    let on = Options { minor_masses: true };
+    let poses: Vec<_> = poses(&m)
+        .iter()
+        .map(|&(a, b)| kinematics::forward(&m, a, b).unwrap())
+        .collect();
+    let mut g = c.benchmark_group("weigh per sample (100 poses per iteration)");
+    g.throughput(Throughput::Elements(poses.len() as u64));
+    for kind in [ModelKind::Analytical, ModelKind::Numerical] {
+        g.bench_function(
+            format!("{}: weigh (m, dx) from two forces", kind.name()),
+            |b| {
+                b.iter(|| {
+                    let mut s = 0.0;
+                    for p in &poses {
+                        s += loadercal::model::weigh(&m, kind, black_box(p), 2.0e5, 5.0e4, on)
+                            .unwrap()
+                            .mass;
+                    }
+                    s
+                })
+            },
+        );
+    }
+    g.finish();
+}
+
+criterion_group!(benches, per_pose, sweep, weighing);
 criterion_main!(benches);

@@ -15,3 +15,4 @@ mod synth;
 mod util;
 mod validate;
 mod vectors;
+mod weigh;

@@ -4,16 +4,20 @@
 //! - [`statics`]: analytical static forces, hinge reactions, the external-force
 //!   estimate, optionally with the link and cylinder masses in closed form (docs/model.md §6, §7, §9)
 //! - [`numerical`]: the independent numerical cross-check (constraint solver + virtual work, docs/model.md §8)
+//! - [`weigh`]: the payload mass and its horizontal offset from the two cylinder
+//!   forces, without the load-at-P assumption (docs/model.md §17), both models
 
 pub mod kinematics;
 pub mod linkage_row;
 pub mod numerical;
 pub mod statics;
+pub mod weigh;
 
 use crate::machine::Machine;
 use crate::math::{Real, Vec2};
 
 pub use kinematics::{Pose, Unreachable};
+pub use weigh::{Weighing, forces_with_point_load, weigh};
 
 /// Which model answers a question.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum, serde::Serialize)]

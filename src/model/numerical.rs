@@ -187,6 +187,18 @@ pub fn forces_at(
     ext: Vec2,
     opts: Options,
 ) -> Result<Forces, ModelError> {
+    forces_with_load_at(m, sol, ext, sol.pose.p - sol.pose.h, opts)
+}
+
+/// Static forces from already solved positions with an external force `ext` (N)
+/// on the bucket at `arm` (m, chassis-frame axes) from the bucket pin H.
+pub fn forces_with_load_at(
+    m: &Machine,
+    sol: &Solution,
+    ext: Vec2,
+    arm: Vec2,
+    opts: Options,
+) -> Result<Forces, ModelError> {
     let s = system::build(
         m,
         &sol.angles,
@@ -194,7 +206,7 @@ pub fn forces_at(
         m.tilt.length(sol.pose.l2ex),
         opts.minor_masses,
     );
-    let (fx, fz) = system::load_columns(&s);
+    let (fx, fz) = system::load_columns_at(arm);
     let q = system::weights(&s) + fx * ext.x + fz * ext.y;
     let lambda = system::jacobian_t(m, &s)
         .lu()

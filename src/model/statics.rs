@@ -84,6 +84,13 @@ fn weights(m: &Machine, minor: bool) -> Weights {
 /// Static cylinder forces and every hinge reaction at `pose`, with an external
 /// force `ext` (N) at P in addition to the bucket's weight.
 pub fn forces(m: &Machine, pose: &Pose, ext: Vec2, opts: Options) -> Forces {
+    forces_load_at(m, pose, ext, pose.p, opts)
+}
+
+/// Static cylinder forces and every hinge reaction at `pose`, with an external
+/// force `ext` (N) acting on the bucket at the chassis-frame point `at` (m), in
+/// addition to the bucket's weight (which stays at P).
+pub fn forces_load_at(m: &Machine, pose: &Pose, ext: Vec2, at: Vec2, opts: Options) -> Forces {
     let minor = opts.minor_masses;
     let gv = m.gravity_vector();
     let w = weights(m, minor);
@@ -92,7 +99,8 @@ pub fn forces(m: &Machine, pose: &Pose, ext: Vec2, opts: Options) -> Forces {
     let (u_gf, off_g) = link_offset(m, pose.f, pose.g, gv, minor);
     let load = w.bucket + ext;
     let gh = pose.g - pose.h;
-    let link_tension = -(cross(gh, off_g) + cross(pose.p - pose.h, load)) / cross(gh, u_gf);
+    let moment = cross(pose.p - pose.h, w.bucket) + cross(at - pose.h, ext);
+    let link_tension = -(cross(gh, off_g) + moment) / cross(gh, u_gf);
     let r_g = u_gf * link_tension + off_g;
     let r_h = -(r_g + load);
     // Link: r_F - r_G + W_link = 0.

@@ -256,7 +256,12 @@ pub fn weights(s: &System) -> Vector {
 
 /// The generalised-force columns of an external force (Fx, Fz) at the bucket CoG P.
 pub fn load_columns(s: &System) -> (Vector, Vector) {
-    let arm = rotate(s.bodies[BUCKET].cog, s.bodies[BUCKET].theta);
+    load_columns_at(rotate(s.bodies[BUCKET].cog, s.bodies[BUCKET].theta))
+}
+
+/// The generalised-force columns of an external force (Fx, Fz) on the bucket at
+/// `arm` (m, chassis-frame axes) from the bucket's origin H.
+pub fn load_columns_at(arm: Vec2) -> (Vector, Vector) {
     let c = 3 * BUCKET;
     let mut fx = Vector::zeros();
     let mut fz = Vector::zeros();
