@@ -20,7 +20,8 @@ pub const REFERENCE_PATH: &str = "calibrations/reference-16t.toml (built in)";
 /// An error in a machine file: the file, the key and the value.
 #[derive(Debug, thiserror::Error)]
 pub enum MachineError {
-    #[error("{file}: {message}")]
+    /// A TOML syntax or type error; `message` names the file, line and column.
+    #[error("{message}")]
     Parse { file: String, message: String },
     #[error("{file}: key `{key}` = {value}: {expected}")]
     Invalid {
@@ -29,12 +30,9 @@ pub enum MachineError {
         value: String,
         expected: String,
     },
-    #[error("{file}: cannot read the machine file: {source}")]
-    Io {
-        file: String,
-        #[source]
-        source: std::io::Error,
-    },
+    /// The file could not be read (the message names it).
+    #[error("{message}")]
+    Io { file: String, message: String },
 }
 
 // ---------------------------------------------------------------------------
@@ -235,10 +233,11 @@ impl Machine {
     /// Reads and validates a machine file.
     pub fn load(path: &Path) -> Result<Machine, MachineError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| MachineError::Io {
-            file: file.clone(),
-            source,
-        })?;
+        let text =
+            crate::input::read_text(path, "the machine file").map_err(|e| MachineError::Io {
+                file: file.clone(),
+                message: e.to_string(),
+            })?;
         Machine::from_toml_str(&text, &file)
     }
 
@@ -254,7 +253,7 @@ impl Machine {
     pub fn from_toml_str(text: &str, file: &str) -> Result<Machine, MachineError> {
         let raw: RawMachine = toml::from_str(text).map_err(|e| MachineError::Parse {
             file: file.to_string(),
-            message: e.to_string().trim_end().to_string(),
+            message: crate::input::toml_error(text, file, &e),
         })?;
         Machine::from_raw(raw, file)
     }

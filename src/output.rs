@@ -1,5 +1,8 @@
-//! Writing results: atomic file writes (temporary file, then rename), refusing to
-//! overwrite what must not be overwritten, and the text/json output switch.
+//! Writing results: atomic file writes (an exclusive temporary file with an
+//! unpredictable name, then a rename), refusing to write onto an input of the run
+//! (see [`crate::input`]) or to overwrite what must not be overwritten, and the
+//! text/json output switch. Every file a command writes goes through
+//! [`write_atomic`], [`write_new`] or [`write_toml`].
 
 use std::io::Write;
 use std::path::Path;
@@ -16,41 +19,138 @@ pub enum Format {
     Json,
 }
 
-/// Writes `bytes` to `path` atomically: a temporary file in the same folder, then a
-/// rename, so a reader never sees half a file. Creates the parent folders.
+/// The end of every temporary file's name (`.<name>.~<pid>.<random>.loadercal-tmp`).
+const TMP_SUFFIX: &str = ".loadercal-tmp";
+
+/// Writes `bytes` to `path` atomically: an exclusively created temporary file with
+/// an unpredictable name in the same folder, then a rename over `path` (a symlink
+/// at `path` is replaced, never followed), so a reader never sees half a file and
+/// a kill leaves no half file under the final name. Creates the parent folders.
+/// Refuses a `path` that is an input of this run ([`crate::input`]), after
+/// symlinks and hard links, whatever `--force` says. Temporary files left by a
+/// killed earlier run in that folder are removed.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    refuse_input(path)?;
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
     std::fs::create_dir_all(dir)
         .with_context(|| format!("cannot create the folder '{}'", dir.display()))?;
+    clean_stale(dir);
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
+    let mut builder = tempfile::Builder::new();
+    let prefix = format!(".{name}.~{}.", std::process::id());
+    builder.prefix(&prefix).suffix(TMP_SUFFIX);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(std::fs::Permissions::from_mode(0o644));
     }
-    result.with_context(|| format!("failed to write '{}'", path.display()))
+    let result = (|| {
+        let mut tmp = builder.tempfile_in(dir)?;
+        tmp.write_all(bytes)?;
+        tmp.as_file().sync_all()?;
+        tmp.persist(path).map_err(|e| e.error)?;
+        Ok::<(), std::io::Error>(())
+    })();
+    result.with_context(|| format!("failed to write '{}'", path.display()))?;
+    crate::input::record_written(path);
+    Ok(())
 }
 
-/// Like [`write_atomic`], but refuses to replace an existing file unless `force`.
+/// Like [`write_atomic`], but refuses to replace an existing file (or symlink)
+/// unless `force`.
 pub fn write_new(path: &Path, bytes: &[u8], force: bool) -> anyhow::Result<()> {
-    if path.exists() && !force {
+    refuse_input(path)?;
+    if std::fs::symlink_metadata(path).is_ok() && !force {
         bail!(
             "{} exists already; pass --force to overwrite it",
             path.display()
         );
     }
     write_atomic(path, bytes)
+}
+
+/// Writes a TOML output (a calibration, a corrected machine): its name must end in
+/// `.toml`; an existing file is replaced only with `force`.
+pub fn write_toml(path: &Path, text: &str, force: bool) -> anyhow::Result<()> {
+    check_toml_name(path)?;
+    write_new(path, text.as_bytes(), force)
+}
+
+/// Refuses a TOML output not named `.toml` (`--out log.xlsx` would bury a log).
+pub fn check_toml_name(path: &Path) -> anyhow::Result<()> {
+    let ext = path.extension().map(|e| e.to_ascii_lowercase());
+    if ext.as_deref() != Some(std::ffi::OsStr::new("toml")) {
+        bail!(
+            "{}: this output is TOML, so its name must end in .toml",
+            path.display()
+        );
+    }
+    Ok(())
+}
+
+/// Refuses `path` if it resolves (after symlinks; same device and inode) to a file
+/// this run read. Call it early to fail before the work; the writers call it too.
+pub fn refuse_input(path: &Path) -> anyhow::Result<()> {
+    if let Some(input) = crate::input::input_at(path) {
+        if input == path {
+            bail!(
+                "{}: refusing to write onto an input of this command (--force does not change that)",
+                path.display()
+            );
+        }
+        bail!(
+            "{}: refusing to write onto an input of this command, '{}' (the same file; --force does not change that)",
+            path.display(),
+            input.display()
+        );
+    }
+    Ok(())
+}
+
+/// Whether a file name is one of our temporary files.
+pub fn is_temporary(name: &str) -> bool {
+    name.starts_with('.') && name.ends_with(TMP_SUFFIX)
+}
+
+/// Removes the temporary files in `dir` whose writer is gone (a killed run): the
+/// pid in the name is not a live process. Once per folder and run.
+fn clean_stale(dir: &Path) {
+    static CLEANED: std::sync::Mutex<Vec<std::path::PathBuf>> = std::sync::Mutex::new(Vec::new());
+    let mut cleaned = CLEANED.lock().unwrap_or_else(|p| p.into_inner());
+    if cleaned.iter().any(|d| d == dir) {
+        return;
+    }
+    cleaned.push(dir.to_path_buf());
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if is_temporary(&name) && writer_gone(&name) {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
+}
+
+/// Whether the process named in a temporary file's name has ended (Linux: no
+/// /proc/<pid>; elsewhere the file is left alone).
+fn writer_gone(name: &str) -> bool {
+    let pid = name
+        .split(".~")
+        .nth(1)
+        .and_then(|rest| rest.split('.').next())
+        .and_then(|p| p.parse::<u32>().ok());
+    let Some(pid) = pid else {
+        return false;
+    };
+    let proc = Path::new("/proc");
+    proc.join("self").exists() && pid != std::process::id() && !proc.join(pid.to_string()).exists()
 }
 
 /// Serialises `value` as pretty JSON with a final newline.
@@ -82,5 +182,53 @@ mod tests {
         assert_eq!(std::fs::read(&p).unwrap(), b"one");
         write_new(&p, b"two", true).unwrap();
         assert_eq!(std::fs::read(&p).unwrap(), b"two");
+    }
+
+    #[test]
+    fn a_symlink_at_the_target_is_replaced_not_followed() {
+        let dir = tempfile::tempdir().unwrap();
+        let victim = dir.path().join("victim.txt");
+        std::fs::write(&victim, "precious").unwrap();
+        let out = dir.path().join("out.csv");
+        std::os::unix::fs::symlink(&victim, &out).unwrap();
+        write_atomic(&out, b"a,b\n").unwrap();
+        assert_eq!(std::fs::read(&victim).unwrap(), b"precious");
+        assert!(!std::fs::symlink_metadata(&out).unwrap().is_symlink());
+        assert_eq!(std::fs::read(&out).unwrap(), b"a,b\n");
+        let left: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .flatten()
+            .filter(|e| is_temporary(&e.file_name().to_string_lossy()))
+            .collect();
+        assert!(left.is_empty(), "{left:?}");
+    }
+
+    #[test]
+    fn an_input_is_never_an_output_even_through_a_symlink() {
+        let dir = tempfile::tempdir().unwrap();
+        let input = dir.path().join("in.toml");
+        std::fs::write(&input, "x = 1").unwrap();
+        crate::input::read_text(&input, "the file").unwrap();
+        let link = dir.path().join("link.toml");
+        std::os::unix::fs::symlink(&input, &link).unwrap();
+        for p in [&input, &link] {
+            let err = write_toml(p, "y = 2", true).unwrap_err().to_string();
+            assert!(err.contains("refusing to write onto an input"), "{err}");
+        }
+        assert_eq!(std::fs::read(&input).unwrap(), b"x = 1");
+        let err = write_toml(&dir.path().join("cal.xlsx"), "y", true)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("must end in .toml"), "{err}");
+    }
+
+    #[test]
+    fn stale_temporaries_of_a_dead_writer_are_removed() {
+        let dir = tempfile::tempdir().unwrap();
+        // pid 0 is never a live process's pid in /proc.
+        let stale = dir.path().join(format!(".a.csv.~0.xyz{TMP_SUFFIX}"));
+        std::fs::write(&stale, "half").unwrap();
+        write_atomic(&dir.path().join("b.csv"), b"b").unwrap();
+        assert!(!stale.exists());
     }
 }

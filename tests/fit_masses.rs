@@ -160,5 +160,7 @@ fn the_nominal_machine_file_is_never_the_output() {
         ],
         2,
     );
-    assert!(String::from_utf8_lossy(&out.stderr).contains("nominal machine"));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("m.toml: refusing to write onto an input")
+    );
 }

@@ -3,6 +3,7 @@
 mod cli;
 mod fit_masses;
 mod fit_sensors;
+mod hostile;
 mod ingest;
 mod labview;
 mod numerical;

@@ -36,7 +36,8 @@ pub const SURFACE_TOL_M: Real = 1e-6;
 pub enum PileError {
     #[error("{file}: {message}")]
     Parse { file: String, message: String },
-    #[error("{file}: cannot read it: {message}")]
+    /// The file could not be read (the message names it).
+    #[error("{message}")]
     Io { file: String, message: String },
     #[error("{file}: missing key `{key}`")]
     Missing { file: String, key: String },
@@ -226,9 +227,11 @@ impl Params {
             None => Params::from_toml(None),
             Some(p) => {
                 let file = p.display().to_string();
-                let text = std::fs::read_to_string(p).map_err(|e| PileError::Io {
-                    file: file.clone(),
-                    message: e.to_string(),
+                let text = crate::input::read_text(p, "the pile parameters").map_err(|e| {
+                    PileError::Io {
+                        file: file.clone(),
+                        message: e.to_string(),
+                    }
                 })?;
                 Params::from_toml(Some((&text, &file)))
             }
@@ -242,11 +245,11 @@ impl Params {
             // toml's message with line and column.
             toml::from_str::<RawParams>(text).map_err(|e| PileError::Parse {
                 file: file.into(),
-                message: e.to_string(),
+                message: crate::input::toml_error(text, "", &e),
             })?;
             toml::from_str::<toml::Table>(text).map_err(|e| PileError::Parse {
                 file: file.into(),
-                message: e.to_string(),
+                message: crate::input::toml_error(text, "", &e),
             })
         };
         let mut table = parse(DEFAULT_TOML, DEFAULT_PATH)?;

@@ -9,7 +9,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use anyhow::{Context, bail};
+use anyhow::bail;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
@@ -154,15 +154,13 @@ impl Calibration {
 
     /// Reads and checks a calibration file; errors name the file.
     pub fn load(path: &Path) -> anyhow::Result<Calibration> {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read the calibration '{}'", path.display()))?;
+        let text = crate::input::read_text(path, "the calibration")?;
         Calibration::from_toml(&text, &path.display().to_string())
     }
 
     /// Parses and checks calibration TOML; `source` names it in errors.
     pub fn from_toml(text: &str, source: &str) -> anyhow::Result<Calibration> {
-        let cal: Calibration = toml::from_str(text)
-            .map_err(|e| anyhow::anyhow!("{source}: {}", e.to_string().trim_end()))?;
+        let cal: Calibration = crate::input::parse_toml(text, source)?;
         if cal.schema != SCHEMA {
             bail!(
                 "{source}: schema = {}: expected {SCHEMA} (the only schema this version reads)",

@@ -19,7 +19,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use anyhow::{Context, bail};
+use anyhow::bail;
 use serde::{Deserialize, Serialize};
 
 use crate::math::Real;
@@ -81,15 +81,13 @@ impl PressureSpec {
     }
 
     pub fn load(path: &Path) -> anyhow::Result<PressureSpec> {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read the pressure spec '{}'", path.display()))?;
+        let text = crate::input::read_text(path, "the pressure spec")?;
         PressureSpec::from_toml(&text, &path.display().to_string())
     }
 
     /// Parses and validates a spec; `source` names it in errors.
     pub fn from_toml(text: &str, source: &str) -> anyhow::Result<PressureSpec> {
-        let raw: RawSpec = toml::from_str(text)
-            .map_err(|e| anyhow::anyhow!("{source}: {}", e.to_string().trim_end()))?;
+        let raw: RawSpec = crate::input::parse_toml(text, source)?;
         if raw.schema != 1 {
             bail!(
                 "{source}: schema = {}: expected 1 (the only schema this version reads)",

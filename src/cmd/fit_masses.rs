@@ -19,7 +19,7 @@ use crate::cli::Global;
 use crate::cmd::{LogArgs, SteadyArgs, load_machine};
 use crate::machine::Machine;
 use crate::model::ModelKind;
-use crate::output::{Format, print_stdout, to_json, write_atomic, write_new};
+use crate::output::{Format, print_stdout, to_json, write_atomic, write_toml};
 use crate::plot::{self, LineChart, Panel, Series};
 
 /// Fit masses and centres of gravity to steady-state cylinder forces.
@@ -149,14 +149,10 @@ struct Summary {
 pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     let nominal = load_machine(g)?;
     let params = parse_params(&args.params)?;
-    if let Some(mpath) = &g.machine
-        && same_file(mpath, &args.out)
-    {
-        bail!(
-            "--out {} is the nominal machine file: write the corrected machine to a new file",
-            args.out.display()
-        );
-    }
+    crate::output::check_toml_name(&args.out)?;
+    crate::input::distinct(&args.logs, "log")?;
+    // The machine is an input: never the output (also through a link).
+    crate::output::refuse_input(&args.out)?;
     if args.out.exists() && !args.force {
         bail!(
             "{} exists already; pass --force to overwrite it",
@@ -310,7 +306,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     );
 
     // Write: the machine, then the report.
-    write_new(&args.out, text.as_bytes(), args.force)?;
+    write_toml(&args.out, &text, args.force)?;
     let dir = args.report_dir.clone().unwrap_or_else(|| {
         PathBuf::from("reports/fit-masses").join(args.out.file_stem().unwrap_or_default())
     });
@@ -327,13 +323,6 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         Format::Text => print_stdout(&summary_text(&summary))?,
     }
     Ok(ExitCode::SUCCESS)
-}
-
-fn same_file(a: &Path, b: &Path) -> bool {
-    match (a.canonicalize(), b.canonicalize()) {
-        (Ok(x), Ok(y)) => x == y,
-        _ => a == b,
-    }
 }
 
 fn parse_params(list: &[String]) -> anyhow::Result<Vec<Param>> {

@@ -15,7 +15,7 @@ use crate::calibrate::session::{SessionOptions, fit_session};
 use crate::cli::Global;
 use crate::cmd::load_machine;
 use crate::log::{self, ReadOptions};
-use crate::output::{Format, print_stdout, to_json, write_atomic, write_new};
+use crate::output::{Format, print_stdout, to_json, write_atomic, write_toml};
 use crate::plot::{self, LineChart, Panel, Series, SeriesStyle};
 
 /// Fit angle-sensor curves (and pressure-sensor maps) from a calibration session.
@@ -94,15 +94,10 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("calibrations").join(format!("{stem}.toml")));
+    crate::output::check_toml_name(&out)?;
     if out.exists() && !args.force {
         bail!(
             "{} exists already; pass --force to overwrite it",
-            out.display()
-        );
-    }
-    if same_file(&out, &args.session) {
-        bail!(
-            "{}: the output is the session log; choose another --out",
             out.display()
         );
     }
@@ -148,7 +143,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
             eprintln!("loadercal: {n}");
         }
     }
-    write_new(&out, cal.to_toml().as_bytes(), args.force)?;
+    write_toml(&out, &cal.to_toml(), args.force)?;
     let mut files = vec![out.display().to_string()];
     let report = write_report(&cal, &report_dir)?;
     files.extend(report.iter().map(|p| p.display().to_string()));
@@ -172,10 +167,6 @@ fn file_name(p: &Path) -> String {
     p.file_name()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| p.display().to_string())
-}
-
-fn same_file(a: &Path, b: &Path) -> bool {
-    matches!((std::fs::canonicalize(a), std::fs::canonicalize(b)), (Ok(x), Ok(y)) if x == y)
 }
 
 /// The text summary.

@@ -6,7 +6,6 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use anyhow::Context;
 use serde::Serialize;
 
 use crate::analysis::pile::{self, Params, Phase, Run, Summary, Trajectory};
@@ -69,8 +68,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         None => Trajectory::default_for(&params),
         Some(path) => {
             let file = path.display().to_string();
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("{file}: cannot read the trajectory"))?;
+            let text = crate::input::read_text(path, "the trajectory")?;
             Trajectory::from_csv(&text, &file)?
         }
     };

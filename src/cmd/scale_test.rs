@@ -250,8 +250,7 @@ pub fn read_table(path: &Path, sheet: Option<&str>) -> anyhow::Result<RawTable> 
         .unwrap_or_default();
     let grid: Vec<Vec<Cell>> = match ext.as_str() {
         "csv" | "tsv" | "txt" => {
-            let bytes = std::fs::read(path)
-                .with_context(|| format!("cannot read the scale table '{source}'"))?;
+            let bytes = crate::input::read(path, "the scale table", crate::input::MAX_TEXT_BYTES)?;
             let text = String::from_utf8(bytes)
                 .map_err(|_| anyhow::anyhow!("{source}: not UTF-8 text"))?;
             let delim = if ext == "tsv"

@@ -232,15 +232,13 @@ fn unit(what: &str, u: Option<String>) -> anyhow::Result<Option<Unit>> {
 impl ChannelMap {
     /// Reads and validates a map file.
     pub fn load(path: &Path) -> anyhow::Result<ChannelMap> {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read the channel map '{}'", path.display()))?;
+        let text = crate::input::read_text(path, "the channel map")?;
         ChannelMap::from_toml(&text).with_context(|| format!("{}", path.display()))
     }
 
     /// Parses and validates map text (errors name the key; the caller adds the file).
     pub fn from_toml(text: &str) -> anyhow::Result<ChannelMap> {
-        let raw: RawMap =
-            toml::from_str(text).map_err(|e| anyhow::anyhow!("{}", e.to_string().trim_end()))?;
+        let raw: RawMap = crate::input::parse_toml(text, "")?;
         if raw.schema != 1 {
             bail!(
                 "schema {} is not supported (expected schema = 1)",

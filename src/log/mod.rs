@@ -15,7 +15,7 @@ pub mod xlsx;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, bail};
+use anyhow::bail;
 
 pub use map::{ChannelMap, Column, Frame, Role};
 
@@ -109,15 +109,13 @@ pub fn read(path: &Path, opts: &ReadOptions) -> anyhow::Result<Log> {
     };
     let mut log = if matches!(format, LogFormat::Xlsx | LogFormat::Xls | LogFormat::Ods) {
         // Spreadsheets are read from the file (zip members are inflated as needed).
-        let file =
-            std::fs::File::open(path).with_context(|| format!("cannot read the log '{source}'"))?;
-        if file.metadata().map(|m| m.len() == 0).unwrap_or(false) {
+        let (file, len) = crate::input::open(path, "the log", crate::input::MAX_LOG_BYTES)?;
+        if len == 0 {
             bail!("{source}: the file is empty");
         }
         xlsx::read_from(std::io::BufReader::new(file), &source, format, opts)?
     } else {
-        let bytes =
-            std::fs::read(path).with_context(|| format!("cannot read the log '{source}'"))?;
+        let bytes = crate::input::read(path, "the log", crate::input::MAX_LOG_BYTES)?;
         read_bytes(&bytes, &source, format, opts)?
     };
     if let Some(sheet) = &opts.sheet

@@ -7,7 +7,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, bail};
+use anyhow::bail;
 use serde::Deserialize;
 
 /// The file as written.
@@ -196,10 +196,8 @@ const MODELS: [&str; 2] = ["analytical", "numerical"];
 impl Campaign {
     /// Reads and resolves a campaign file.
     pub fn load(file: &Path) -> anyhow::Result<Campaign> {
-        let text = std::fs::read_to_string(file)
-            .with_context(|| format!("cannot read the campaign '{}'", file.display()))?;
-        let raw: RawCampaign =
-            toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
+        let text = crate::input::read_text(file, "the campaign")?;
+        let raw: RawCampaign = crate::input::parse_toml(&text, &file.display().to_string())?;
         Campaign::resolve(file, raw)
     }
 
@@ -354,7 +352,7 @@ mod tests {
     use super::*;
 
     fn parse(text: &str) -> anyhow::Result<Campaign> {
-        let raw: RawCampaign = toml::from_str(text).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let raw: RawCampaign = crate::input::parse_toml(text, "")?;
         Campaign::resolve(Path::new("site/field-2026.toml"), raw)
     }
 

@@ -363,16 +363,14 @@ impl Truth {
 
     /// Parses and checks a truth file's text; `file` names it in errors.
     pub fn from_toml_str(text: &str, file: &str) -> anyhow::Result<Truth> {
-        let truth: Truth = toml::from_str(text)
-            .map_err(|e| anyhow::anyhow!("{file}: {}", e.to_string().trim_end()))?;
+        let truth: Truth = crate::input::parse_toml(text, file)?;
         truth.check().with_context(|| file.to_string())?;
         Ok(truth)
     }
 
     /// Reads a truth file.
     pub fn load(path: &Path) -> anyhow::Result<Truth> {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("{}: cannot read the truth file", path.display()))?;
+        let text = crate::input::read_text(path, "the truth file")?;
         Truth::from_toml_str(&text, &path.display().to_string())
     }
 

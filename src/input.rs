@@ -1,0 +1,330 @@
+//! Reading input files. Every file a run reads (logs, channel maps, calibrations,
+//! machines, campaigns, tables, parameter files) goes through [`open`], [`read`] or
+//! [`read_text`], which
+//! - read only regular files: a FIFO, a device (`/dev/zero`) or a folder is refused
+//!   before a byte is read, also through a symlink;
+//! - bound the size ([`MAX_LOG_BYTES`], [`MAX_TEXT_BYTES`]), checked before
+//!   allocating, with the limit and the size in the error;
+//! - record the file (device and inode, after symlinks) as an input of this run, so
+//!   that [`crate::output`] refuses to write onto it, with or without `--force`.
+//!
+//! Files this run wrote itself and reads back (a report's calibration step feeding
+//! its validation step) are products, not inputs: they are not recorded.
+//!
+//! [`parse_toml`] turns a TOML error into one line naming the file, line and column.
+
+use std::fs::File;
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use anyhow::bail;
+
+/// The largest log file read (bytes): 2 GiB.
+pub const MAX_LOG_BYTES: u64 = 2 << 30;
+/// The largest text input read (TOML, CSV tables, trajectories): 64 MiB.
+pub const MAX_TEXT_BYTES: u64 = 64 << 20;
+
+/// A file's identity: device and inode (the canonical path where there are none).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) enum FileId {
+    #[cfg(unix)]
+    Inode(u64, u64),
+    #[cfg_attr(unix, allow(dead_code))]
+    Path(PathBuf),
+}
+
+impl FileId {
+    /// The identity of the file `path` resolves to (after symlinks), if it exists.
+    pub(crate) fn of(path: &Path) -> Option<FileId> {
+        let meta = std::fs::metadata(path).ok()?;
+        Some(FileId::from_meta(path, &meta))
+    }
+
+    #[cfg_attr(unix, allow(unused_variables))]
+    fn from_meta(path: &Path, meta: &std::fs::Metadata) -> FileId {
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::MetadataExt;
+            FileId::Inode(meta.dev(), meta.ino())
+        }
+        #[cfg(not(unix))]
+        {
+            FileId::Path(std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf()))
+        }
+    }
+}
+
+struct Registry {
+    inputs: Vec<(FileId, PathBuf)>,
+    written: Vec<FileId>,
+}
+
+static REGISTRY: Mutex<Registry> = Mutex::new(Registry {
+    inputs: Vec::new(),
+    written: Vec::new(),
+});
+
+fn registry() -> std::sync::MutexGuard<'static, Registry> {
+    REGISTRY.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+fn record_input(id: FileId, path: &Path) {
+    let mut r = registry();
+    if !r.written.contains(&id) && !r.inputs.iter().any(|(i, _)| *i == id) {
+        r.inputs.push((id, path.to_path_buf()));
+    }
+}
+
+/// Records a file this run wrote (so reading it back does not make it an input).
+pub(crate) fn record_written(path: &Path) {
+    if let Ok(meta) = std::fs::symlink_metadata(path) {
+        let id = FileId::from_meta(path, &meta);
+        let mut r = registry();
+        r.inputs.retain(|(i, _)| *i != id);
+        r.written.push(id);
+    }
+}
+
+/// The input of this run that `path` resolves to (after symlinks), if any.
+pub fn input_at(path: &Path) -> Option<PathBuf> {
+    let id = FileId::of(path)?;
+    registry()
+        .inputs
+        .iter()
+        .find(|(i, _)| *i == id)
+        .map(|(_, p)| p.clone())
+}
+
+/// Records `path` as an input without reading it (a file another library opens).
+pub fn register(path: &Path) {
+    if let Ok(meta) = std::fs::metadata(path) {
+        record_input(FileId::from_meta(path, &meta), path);
+    }
+}
+
+/// Refuses a list of inputs (`what`: "log") naming one file twice (after symlinks
+/// and hard links): a log listed twice would count its samples twice.
+pub fn distinct(paths: &[PathBuf], what: &str) -> anyhow::Result<()> {
+    let mut seen: Vec<(FileId, &PathBuf)> = Vec::new();
+    for p in paths {
+        if let Some(id) = FileId::of(p) {
+            if let Some((_, first)) = seen.iter().find(|(i, _)| *i == id) {
+                if first == &p {
+                    bail!("{}: this {what} is listed twice", p.display());
+                }
+                bail!(
+                    "{}: this {what} is the same file as '{}', listed before",
+                    p.display(),
+                    first.display()
+                );
+            }
+            seen.push((id, p));
+        }
+    }
+    Ok(())
+}
+
+/// Opens `path` (`what`: "the log", "the channel map", ... for messages) for
+/// reading: a regular file of at most `limit` bytes, recorded as an input. Returns
+/// the file and its size.
+pub fn open(path: &Path, what: &str, limit: u64) -> anyhow::Result<(File, u64)> {
+    let shown = path.display();
+    let cannot = |e: std::io::Error| anyhow::anyhow!("cannot read {what} '{shown}': {e}");
+    // Look before opening: opening a FIFO blocks until someone writes to it.
+    regular(path, what, &std::fs::metadata(path).map_err(cannot)?)?;
+    let file = File::open(path).map_err(cannot)?;
+    let meta = file.metadata().map_err(cannot)?;
+    regular(path, what, &meta)?;
+    if meta.len() > limit {
+        bail!(
+            "{shown}: {what} is {} bytes, more than the limit of {limit} bytes",
+            meta.len()
+        );
+    }
+    record_input(FileId::from_meta(path, &meta), path);
+    Ok((file, meta.len()))
+}
+
+fn regular(path: &Path, what: &str, meta: &std::fs::Metadata) -> anyhow::Result<()> {
+    if !meta.is_file() {
+        let kind = kind_of(meta);
+        bail!(
+            "{}: {what} is {kind}, not a regular file; only regular files are read",
+            path.display()
+        );
+    }
+    Ok(())
+}
+
+fn kind_of(meta: &std::fs::Metadata) -> &'static str {
+    if meta.is_dir() {
+        return "a folder";
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        let t = meta.file_type();
+        if t.is_fifo() {
+            return "a FIFO (named pipe)";
+        }
+        if t.is_char_device() || t.is_block_device() {
+            return "a device";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+    }
+    "not a regular file"
+}
+
+/// Reads the whole of `path` (see [`open`]).
+pub fn read(path: &Path, what: &str, limit: u64) -> anyhow::Result<Vec<u8>> {
+    let (file, len) = open(path, what, limit)?;
+    let mut bytes = Vec::with_capacity(len as usize);
+    // The file may grow while it is read: never past the limit.
+    file.take(limit + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| anyhow::anyhow!("cannot read {what} '{}': {e}", path.display()))?;
+    if bytes.len() as u64 > limit {
+        bail!(
+            "{}: {what} grew past the limit of {limit} bytes while it was read",
+            path.display()
+        );
+    }
+    Ok(bytes)
+}
+
+/// Reads a UTF-8 text input of at most [`MAX_TEXT_BYTES`] (a BOM is dropped); a
+/// UTF-16 file gets a hint to save it as UTF-8.
+pub fn read_text(path: &Path, what: &str) -> anyhow::Result<String> {
+    let bytes = read(path, what, MAX_TEXT_BYTES)?;
+    let shown = path.display();
+    if bytes.starts_with(&[0xFF, 0xFE]) || bytes.starts_with(&[0xFE, 0xFF]) {
+        bail!("{shown}: {what} is UTF-16 text; save it as UTF-8");
+    }
+    let body = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(&bytes);
+    match std::str::from_utf8(body) {
+        Ok(s) => Ok(s.to_string()),
+        Err(e) => bail!(
+            "{shown}: {what} is not UTF-8 text (byte {} is not valid UTF-8); save it as UTF-8",
+            e.valid_up_to() + (bytes.len() - body.len())
+        ),
+    }
+}
+
+/// Parses TOML; an error is one line: `source: line L, column C: message`.
+pub fn parse_toml<T: serde::de::DeserializeOwned>(text: &str, source: &str) -> anyhow::Result<T> {
+    toml::from_str(text).map_err(|e| anyhow::anyhow!("{}", toml_error(text, source, &e)))
+}
+
+/// One line for a TOML error: the file (`source`, left out when empty), line and
+/// column, and the parser's message.
+pub fn toml_error(text: &str, source: &str, e: &toml::de::Error) -> String {
+    let msg = one_line(e.message());
+    match e.span() {
+        Some(span) => {
+            let start = span.start.min(text.len());
+            let before = &text.as_bytes()[..start];
+            let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
+            let line_start = before
+                .iter()
+                .rposition(|&b| b == b'\n')
+                .map_or(0, |i| i + 1);
+            let col = String::from_utf8_lossy(&before[line_start..])
+                .chars()
+                .count()
+                + 1;
+            format!("{source}{}line {line}, column {col}: {msg}", sep(source))
+        }
+        None => format!("{source}{}{msg}", sep(source)),
+    }
+}
+
+fn sep(source: &str) -> &'static str {
+    if source.is_empty() { "" } else { ": " }
+}
+
+/// A message on one line: newlines and control characters become spaces, runs of
+/// spaces one space.
+pub fn one_line(msg: &str) -> String {
+    let mut out = String::with_capacity(msg.len());
+    for c in msg.chars() {
+        let c = if c.is_control() { ' ' } else { c };
+        if c == ' ' && (out.is_empty() || out.ends_with(' ')) {
+            continue;
+        }
+        out.push(c);
+    }
+    out.trim_end().to_string()
+}
+
+/// `text` quoted for a message: at most 80 characters (then `...`), control
+/// characters escaped.
+pub fn quote(text: &str) -> String {
+    let mut out = String::from("\"");
+    for (n, c) in text.chars().enumerate() {
+        if n == 80 {
+            out.push_str("...");
+            break;
+        }
+        if c.is_control() {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    out.push('"');
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_fifo_and_a_device_are_refused_before_reading() {
+        let err = read(Path::new("/dev/zero"), "the log", MAX_LOG_BYTES)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("a device"), "{err}");
+        let dir = tempfile::tempdir().unwrap();
+        let err = read(dir.path(), "the log", MAX_LOG_BYTES)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("a folder"), "{err}");
+    }
+
+    #[test]
+    fn a_file_read_is_an_input_also_through_a_hard_link() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("log.csv");
+        std::fs::write(&p, "a\n1\n").unwrap();
+        let link = dir.path().join("other.csv");
+        std::fs::hard_link(&p, &link).unwrap();
+        assert_eq!(input_at(&link), None);
+        read(&p, "the log", 100).unwrap();
+        assert_eq!(input_at(&link), Some(p.clone()));
+        let err = read(&p, "the log", 3).unwrap_err().to_string();
+        assert!(
+            err.contains("4 bytes, more than the limit of 3 bytes"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn toml_errors_are_one_line_with_line_and_column() {
+        let text = "a = 1\nb = = 2\n";
+        let e = toml::from_str::<toml::Table>(text).unwrap_err();
+        let line = toml_error(text, "m.toml", &e);
+        assert!(line.starts_with("m.toml: line 2, column "), "{line}");
+        assert!(!line.contains('\n'), "{line}");
+    }
+
+    #[test]
+    fn quotes_are_short_and_escaped() {
+        let long = "x".repeat(200);
+        assert_eq!(quote(&long).chars().count(), 80 + 5);
+        assert_eq!(quote("a\0b"), "\"a\\u{0}b\"");
+    }
+}
