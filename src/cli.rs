@@ -54,6 +54,7 @@ pub enum Command {
     FitMasses(cmd::fit_masses::Args),
     ScaleTest(cmd::scale_test::Args),
     Payload(cmd::payload::Args),
+    Chassis(cmd::chassis::Args),
     Pile(cmd::pile::Args),
     Report(cmd::report::Args),
 }
@@ -87,6 +88,7 @@ where
         Command::FitMasses(a) => cmd::fit_masses::run(a, g),
         Command::ScaleTest(a) => cmd::scale_test::run(a, g),
         Command::Payload(a) => cmd::payload::run(a, g),
+        Command::Chassis(a) => cmd::chassis::run(a, g),
         Command::Pile(a) => cmd::pile::run(a, g),
         Command::Report(a) => cmd::report::run(a, g),
     }

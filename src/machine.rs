@@ -65,6 +65,10 @@ pub struct RawChassis {
     pub O: [Real; 2],
     pub A: [Real; 2],
     pub C: [Real; 2],
+    /// Optional: the front axle's centre (m, chassis frame), for the front-frame
+    /// moment about it (`loadercal chassis`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub front_axle: Option<[Real; 2]>,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -196,6 +200,8 @@ pub struct Machine {
     pub o: Vec2,
     pub a: Vec2,
     pub c: Vec2,
+    /// The front axle's centre (chassis frame), if the file gives it.
+    pub front_axle: Option<Vec2>,
     /// Boom frame: origin O, x along O->H.
     pub boom_b: Vec2,
     pub boom_e: Vec2,
@@ -312,6 +318,15 @@ impl Machine {
                 ));
             }
         }
+        if let Some(x) = raw.chassis.front_axle
+            && !(x[0].is_finite() && x[1].is_finite() && x[0].hypot(x[1]) <= 50.0)
+        {
+            return Err(bad(
+                "chassis.front_axle",
+                format!("{x:?}"),
+                "expected [x, z] in m, the front axle's centre in the chassis frame (origin O), within 50 m of O",
+            ));
+        }
         let positive = [
             ("boom.mass", raw.boom.mass),
             ("bellcrank.mass", raw.bellcrank.mass),
@@ -385,6 +400,7 @@ impl Machine {
             o: p(raw.chassis.O),
             a: p(raw.chassis.A),
             c: p(raw.chassis.C),
+            front_axle: raw.chassis.front_axle.map(p),
             boom_b: p(raw.boom.B),
             boom_e: p(raw.boom.E),
             boom_h: p(raw.boom.H),

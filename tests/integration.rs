@@ -1,5 +1,6 @@
 //! The one integration-test binary; each module below is one area.
 
+mod chassis;
 mod cli;
 mod fit_masses;
 mod fit_sensors;

@@ -1,6 +1,7 @@
 //! Analyses over calibrated logs (steady-state windows, validation, payload, scale
 //! test) and over the models (sweep, model comparison, pile).
 
+pub mod chassis;
 pub mod compare;
 pub mod payload;
 pub mod pile;

@@ -6,6 +6,7 @@
 // would read them as links and HTML, clap prints them as written.
 #![allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_html_tags)]
 
+pub mod chassis;
 pub mod compare_models;
 pub mod convert;
 pub mod estimate;

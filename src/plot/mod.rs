@@ -24,6 +24,7 @@
 //! Write the data behind a figure as CSV beside it; tests compare that data, never
 //! the image bytes.
 
+pub mod chassis;
 pub mod heatmap;
 pub mod line;
 pub mod payload;
