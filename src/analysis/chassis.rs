@@ -13,9 +13,10 @@
 //! the sense that lifts the front (a hanging implement gives M_O < 0 ahead of O).
 //!
 //! The external load (which one is recorded per sample, [`ExternalLoad`]): in
-//! contact, and until the CoG-independent weighing lands out of contact too, the
-//! (Fx, Fz) estimate at the bucket CoG P (§7); its 6 x 6 solution gives the pin
-//! reactions with it. Load states come from the payload analysis
+//! contact the (Fx, Fz) estimate at the bucket CoG P (§7), whose 6 x 6 solution
+//! gives the pin reactions with it; out of contact the CoG-independent weighing
+//! (§17): a vertical point load m g at P + dx, m and dx from the two cylinder
+//! forces, then forward statics with that load (every reaction). Load states come from the payload analysis
 //! ([`crate::analysis::weighing::analyse`]): contact (a pile or rig excursion of Fx),
 //! carry (a steady window off the ground and out of contact), rest (another steady
 //! window: the bucket low, it may rest on the ground), moving (the rest), blank (a
@@ -31,7 +32,7 @@ use crate::analysis::steady;
 use crate::analysis::weighing::Analysis;
 use crate::machine::Machine;
 use crate::math::{Real, Vec2, cross};
-use crate::model::{ModelError, ModelKind, Options, Reactions};
+use crate::model::{self, ModelError, ModelKind, Options, Reactions};
 
 /// A sample's load state.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -92,26 +93,30 @@ impl BlankReason {
 pub enum ExternalLoad {
     /// The (Fx, Fz) estimate at the bucket CoG P (docs/model.md §7).
     FxFzAtP,
+    /// The CoG-independent weighing: a vertical point load m g at P + dx, m and dx
+    /// from the two cylinder forces (docs/model.md §17).
+    WeighedAtPDx,
 }
 
 impl ExternalLoad {
     pub fn name(self) -> &'static str {
         match self {
             ExternalLoad::FxFzAtP => "fx_fz_at_p",
+            ExternalLoad::WeighedAtPDx => "weighed_at_p_dx",
         }
     }
 }
 
-/// The one place the external-load model is chosen per sample. Out of contact the
-/// CoG-independent weighing (§17) is to take over when the model offers it; until
-/// then every state uses the (Fx, Fz) estimate at P.
+/// The one place the external-load model is chosen per sample: in contact the
+/// (Fx, Fz) estimate at P (a pile or a rig pushes back), out of contact (carry,
+/// rest, moving) the CoG-independent weighing, whose vertical load at an unknown
+/// point also covers the bucket resting on level ground.
 pub fn external_load(state: LoadState) -> ExternalLoad {
     match state {
-        LoadState::Contact
-        | LoadState::Carry
-        | LoadState::Rest
-        | LoadState::Moving
-        | LoadState::Blank => ExternalLoad::FxFzAtP,
+        LoadState::Contact => ExternalLoad::FxFzAtP,
+        LoadState::Carry | LoadState::Rest | LoadState::Moving | LoadState::Blank => {
+            ExternalLoad::WeighedAtPDx
+        }
     }
 }
 
@@ -119,9 +124,12 @@ pub fn external_load(state: LoadState) -> ExternalLoad {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PinSample {
     pub reactions: Reactions,
-    /// The external load used, and its force (N; at P for [`ExternalLoad::FxFzAtP`]).
+    /// The external load used, and its force (N; at P, or at P + dx when weighed).
     pub load: ExternalLoad,
     pub external: Vec2,
+    /// The weighed load's offset from P (m; NaN for [`ExternalLoad::FxFzAtP`] or an
+    /// empty bucket).
+    pub dx: Real,
     pub obs: Real,
 }
 
@@ -143,7 +151,24 @@ pub fn pins_at(
                 reactions: e.reactions,
                 load,
                 external: e.force,
+                dx: Real::NAN,
                 obs: e.obs,
+            })
+        }
+        ExternalLoad::WeighedAtPDx => {
+            let lift = m.lift.force_from_pressures(p[0], p[1]) * m.lift.count as Real;
+            let tilt = m.tilt.force_from_pressures(p[2], p[3]) * m.tilt.count as Real;
+            let pose = model::pose(m, kind, l1ex, l2ex)?;
+            let w = model::weigh(m, kind, &pose, lift, tilt, opts)?;
+            // m dx is defined for any mass; with no mass the point does not matter.
+            let dx = if w.dx.is_finite() { w.dx } else { 0.0 };
+            let f = model::forces_with_point_load(m, kind, &pose, w.mass, dx, opts)?;
+            Ok(PinSample {
+                reactions: f.reactions,
+                load,
+                external: m.gravity_vector() * w.mass,
+                dx: w.dx,
+                obs: crate::model::statics::observability(&pose),
             })
         }
     }
@@ -410,8 +435,10 @@ pub struct StateCounts {
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
     pub states: StateCounts,
-    /// External loads used: samples with the (Fx, Fz) estimate at P.
+    /// External loads used: samples with the (Fx, Fz) estimate at P, and with the
+    /// weighed vertical load at P + dx.
     pub external_fx_fz_at_p: usize,
+    pub external_weighed_at_p_dx: usize,
     pub implement_mass_kg: f64,
     pub reference_cycles: f64,
     pub pins: Vec<PinSummary>,
@@ -605,6 +632,11 @@ pub fn summarise(
             .load
             .iter()
             .filter(|l| **l == Some(ExternalLoad::FxFzAtP))
+            .count(),
+        external_weighed_at_p_dx: ps
+            .load
+            .iter()
+            .filter(|l| **l == Some(ExternalLoad::WeighedAtPDx))
             .count(),
         implement_mass_kg: implement_mass(m, opts),
         reference_cycles,

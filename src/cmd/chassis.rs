@@ -20,8 +20,9 @@ use crate::output::{Format, print_stdout, to_json, write_atomic};
 ///
 /// The log is read through its channel map and calibration (as every command does).
 /// Per sample, from the pressures (lift: one cylinder's, times the count) and the
-/// pose: the external load on the bucket (the (Fx, Fz) estimate at the bucket CoG P;
-/// the column external_load says which per sample), then every hinge reaction O..H
+/// pose: the external load on the bucket (in contact the (Fx, Fz) estimate at the
+/// bucket CoG P; out of contact the CoG-independent weighing, a vertical load m g at
+/// P + dx; the column external_load says which per sample), then every hinge reaction O..H
 /// in the chassis frame, in N: the force the body on the chassis side of the pin
 /// applies to the body on the bucket side (O chassis -> boom, A chassis -> lift
 /// cylinders, C chassis -> tilt cylinder). The front frame's load from the
@@ -302,8 +303,8 @@ fn text(o: &Out) -> String {
         st.blank_near_singular
     );
     t += &format!(
-        "external load: the (Fx, Fz) estimate at P on {} samples; implement mass {:.1} kg\n\n",
-        s.external_fx_fz_at_p, s.implement_mass_kg
+        "external load: the (Fx, Fz) estimate at P on {} samples (contact), the weighed vertical load at P + dx on {} (out of contact); implement mass {:.1} kg\n\n",
+        s.external_fx_fz_at_p, s.external_weighed_at_p_dx, s.implement_mass_kg
     );
     t += "pin           peak [kN]   at [s]   state    L1ex [m] L2ex [m]  dir [deg]  p50 [kN]  p95 [kN]  p99 [kN]  mean dir [deg] (p05..p95 rel)\n";
     for p in s.pins.iter().chain(&s.front_frame) {
