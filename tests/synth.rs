@@ -626,3 +626,58 @@ fn the_committed_demo_is_what_synth_makes_now() {
         );
     }
 }
+
+#[test]
+fn synth_loading_cycles_writes_a_log_its_map_and_truth_that_read_back() {
+    // Two cycles, noise off, as an .lvm: the log's angles at the middle of each carry
+    // give back the truth's carry extensions through inverse kinematics.
+    let tmp = tempdir();
+    let spec = tmp.path().join("spec.toml");
+    std::fs::write(
+        &spec,
+        "cycles = 2\nfile = \"lc-synthetic.lvm\"\nangle_noise_deg = 0.0\nangle_quantum_deg = 0.0\ntime_jitter_s = 0.0\ncarry_drift_m = 0.0\n",
+    )
+    .unwrap();
+    let dir = tmp.path().join("out");
+    let args = ["--loading-spec", spec.to_str().unwrap(), "--seed", "5"];
+    synth(&dir, &args);
+    let names = files(&dir);
+    let keys: Vec<&String> = names.keys().collect();
+    assert_eq!(
+        keys,
+        [
+            "lc-synthetic.lvm",
+            "lc-synthetic.map.toml",
+            "lc-synthetic.truth.toml"
+        ]
+    );
+    let text = String::from_utf8_lossy(&names["lc-synthetic.truth.toml"]).into_owned();
+    let truth: synth::cycles::LoadingTruth =
+        toml::from_str(&text).unwrap_or_else(|e| panic!("{e}\n{text}"));
+    assert!(text.starts_with("# SYNTHETIC"));
+    assert_eq!(truth.cycles.len(), 2);
+    let f = frame(&dir.join("lc-synthetic.lvm"));
+    let (t, boom, bc) = (
+        &f.time,
+        col(&f, Role::BoomAngle),
+        col(&f, Role::BellcrankAngle),
+    );
+    let m = Machine::reference();
+    for c in &truth.cycles {
+        let mid = 0.5 * (c.carry_start_s + c.carry_end_s);
+        let i = t.iter().position(|&x| x >= mid).unwrap();
+        let ext = kinematics::inverse(&m, boom[i], bc[i]);
+        assert!(
+            (ext.l1ex - c.carry_l1ex_m).abs() < 1e-9,
+            "{} {}",
+            ext.l1ex,
+            c.carry_l1ex_m
+        );
+        assert!((ext.l2ex - c.carry_l2ex_m).abs() < 1e-9);
+        assert!(c.load_dx_m.abs() < 0.2 && c.mass_kg <= 4485.0);
+    }
+    // The same seed again: the same bytes.
+    let again = tmp.path().join("again");
+    synth(&again, &args);
+    assert_eq!(files(&again), names);
+}

@@ -18,6 +18,13 @@ use crate::synth::{self, Truth};
 /// `<stem>.map.toml`; plus `truth.toml` (the effective truth, machine inline),
 /// `true-machine-synthetic.toml` (the real masses) and a README.md. Every file name
 /// says "synthetic". The same seed gives byte-identical files.
+///
+/// With --loading-cycles it writes only a multi-cycle loading log instead (dig into a
+/// pile with a contact force at the cutting edge rising to breakout, carry, lift,
+/// dump, lower; loads with their CoG away from the bucket's), its channel map and its
+/// truth `<stem>.truth.toml` (per cycle: mass_kg, the load point in the bucket frame,
+/// load_dx_m at the carry pose, the phase times). The machine is --machine (or the
+/// reference) as it is; with --truth, the truth's real machine and sensor curves.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Truth file (TOML: [machine], [effects], [campaign]). Default: the bundled
@@ -41,6 +48,18 @@ pub struct Args {
     /// DIR/fit-sensors/, so the logs can be read with a calibration beside them.
     #[arg(long)]
     pub fit_sensors: bool,
+    /// Write only a multi-cycle loading log (default plan: 8 cycles, loads 0-4485 kg,
+    /// CoG offsets up to 0.15 m, carry heights 0.10-0.55 m of lift extension, 0.5 bar
+    /// pressure and 0.02 deg angle noise, angles in deg, no friction) with its map and
+    /// truth, instead of the campaign.
+    #[arg(long, conflicts_with = "fit_sensors")]
+    pub loading_cycles: bool,
+    /// The loading log's plan (TOML; its keys replace those of the bundled
+    /// calibrations/loading-cycles-default.toml, which lists and explains every key:
+    /// cycles, load_kg, cog_offset_x_m, carry_l1ex_m, pressure_offset_bar,
+    /// lift_friction, angle_unit, ...). Implies --loading-cycles.
+    #[arg(long, value_name = "PATH")]
+    pub loading_spec: Option<PathBuf>,
 }
 
 pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
@@ -67,6 +86,9 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
                 args.out.display()
             );
         }
+    }
+    if args.loading_cycles || args.loading_spec.is_some() {
+        return loading_cycles(args, &truth, &machine, seed);
     }
     let out = synth::generate(&truth, &machine, seed)?;
     for (name, bytes) in &out.files {
@@ -126,5 +148,49 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         }
         return crate::cli::run(argv);
     }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `--loading-cycles`: the loading log, its map and truth on the truth's real machine.
+fn loading_cycles(
+    args: &Args,
+    truth: &Truth,
+    nominal: &crate::machine::Machine,
+    seed: u64,
+) -> anyhow::Result<ExitCode> {
+    let spec = match &args.loading_spec {
+        Some(p) => synth::cycles::LoadingSpec::load(p)?,
+        None => synth::cycles::LoadingSpec::default_spec(),
+    };
+    // The machine as given unless a truth file says how the real one differs.
+    let real = match args.truth {
+        Some(_) => truth.true_machine(nominal)?,
+        None => nominal.clone(),
+    };
+    let curves = [&truth.effects.boom_sensor, &truth.effects.bellcrank_sensor];
+    let log = synth::cycles::generate(&spec, &real, Some(curves), seed)?;
+    log.write(&args.out)?;
+    let mut text = format!(
+        "SYNTHETIC loading log (seed {seed}, machine {}) written to {}\n{} ({} samples, {:.1} s), {}, {}\n{:>5} {:>9} {:>10} {:>9} {:>13}\n",
+        real.name,
+        args.out.display(),
+        log.table.file,
+        log.table.rows.len(),
+        log.table.rows.last().and_then(|r| r[0]).unwrap_or(0.0),
+        log.table.map_file(),
+        log.truth_file(),
+        "cycle",
+        "mass [kg]",
+        "dx [m]",
+        "L1ex [m]",
+        "carry [s]"
+    );
+    for c in &log.truth.cycles {
+        text.push_str(&format!(
+            "{:>5} {:>9.1} {:>10.4} {:>9.3} {:>6.1}-{:<6.1}\n",
+            c.cycle, c.mass_kg, c.load_dx_m, c.carry_l1ex_m, c.carry_start_s, c.carry_end_s
+        ));
+    }
+    output::print_stdout(&text)?;
     Ok(ExitCode::SUCCESS)
 }

@@ -78,15 +78,15 @@ struct Move {
 
 /// A commanded path of (L1ex, L2ex) (or any two coordinates) over time.
 #[derive(Debug, Clone)]
-struct Path {
+pub(super) struct Path {
     start: [Real; 2],
     moves: Vec<Move>,
-    now: Real,
-    at: [Real; 2],
+    pub(super) now: Real,
+    pub(super) at: [Real; 2],
 }
 
 impl Path {
-    fn new(start: [Real; 2]) -> Path {
+    pub(super) fn new(start: [Real; 2]) -> Path {
         Path {
             start,
             moves: Vec::new(),
@@ -94,17 +94,17 @@ impl Path {
             at: start,
         }
     }
-    fn hold(&mut self, s: Real) {
+    pub(super) fn hold(&mut self, s: Real) {
         self.now += s;
     }
     /// Moves to `to` at mean speed `speed` (m/s) along the larger of the two changes.
-    fn go(&mut self, to: [Real; 2], speed: Real) {
+    pub(super) fn go(&mut self, to: [Real; 2], speed: Real) {
         let d = (to[0] - self.at[0]).abs().max((to[1] - self.at[1]).abs());
         if d > 0.0 {
             self.go_in(to, d / speed);
         }
     }
-    fn go_in(&mut self, to: [Real; 2], dur: Real) {
+    pub(super) fn go_in(&mut self, to: [Real; 2], dur: Real) {
         self.moves.push(Move {
             t0: self.now,
             dur,
@@ -115,7 +115,7 @@ impl Path {
         self.at = to;
     }
     /// The still periods (start, end) in s between the moves, up to the path's end.
-    fn holds(&self) -> Vec<(Real, Real)> {
+    pub(super) fn holds(&self) -> Vec<(Real, Real)> {
         let mut out = Vec::new();
         let mut from = 0.0;
         for mv in &self.moves {
@@ -130,7 +130,7 @@ impl Path {
         out
     }
     /// Position and velocity at time `t` (half-cosine speed profile per move).
-    fn eval(&self, t: Real) -> ([Real; 2], [Real; 2]) {
+    pub(super) fn eval(&self, t: Real) -> ([Real; 2], [Real; 2]) {
         let mut pos = self.start;
         for mv in &self.moves {
             if t < mv.t0 {

@@ -16,6 +16,8 @@
 
 pub mod campaign;
 pub mod csv;
+pub mod cycles;
+pub mod heap;
 pub mod lvm;
 pub mod tdms;
 pub mod truth;

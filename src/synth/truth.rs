@@ -181,7 +181,7 @@ pub struct Hydraulics {
 }
 
 /// Friction of one actuator while it moves: coulomb_n sign(v) + viscous_n_s_per_m v.
-#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Friction {
     #[serde(default)]
