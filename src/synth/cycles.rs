@@ -13,8 +13,7 @@
 //! treat the heap as part of the bucket body (combined mass and CoG in the bucket
 //! frame) in the numerical model with the link and cylinder masses (docs/model.md §8),
 //! so they do not use the estimator's derivative formula. The digging contact is a
-//! force at the cutting edge (superposed: the forces of the edge load alone are those
-//! of a body with its CoG at the edge, minus its weight). The carry is never exactly
+//! force at the cutting edge. The carry is never exactly
 //! still (a slow drift of the lift); friction (optional) holds a fraction of the last
 //! motion's Coulomb force at rest. Sensors: angle noise and quantisation (in deg, or in
 //! V through the truth's nonlinear sensor curves), pressure noise, quantisation, offsets
@@ -536,40 +535,36 @@ fn plan(
     Ok((path, plans))
 }
 
-/// The machine's bodies for the truth forces: the bucket carrying the heap, and a
-/// body with its CoG at the cutting edge (for the contact force by superposition).
+/// The machine for the truth forces, its bucket carrying the heap.
 struct Bodies {
     loaded: Machine,
-    at_edge: Machine,
     bucket: (Real, Vec2),
 }
 
 impl Bodies {
     fn new(m: &Machine) -> Bodies {
-        let mut at_edge = m.clone();
-        at_edge.bucket.cog = m.bkt_edge;
         Bodies {
             loaded: m.clone(),
-            at_edge,
             bucket: (m.bucket.mass, m.bucket.cog),
         }
     }
 
-    /// The cylinder forces (N) with `load` in the bucket and `contact` at the edge.
+    /// The cylinder forces (N) with `load` in the bucket (part of the bucket body) and
+    /// `contact` at the cutting edge.
     fn forces(&mut self, sol: &Solution, load: Load, contact: Vec2) -> anyhow::Result<Forces> {
         let opts = Options { minor_masses: true };
         let (mb, cb) = self.bucket;
         let total = mb + load.mass;
         self.loaded.bucket.mass = total;
         self.loaded.bucket.cog = (cb * mb + load.cog * load.mass) / total;
-        let mut f = numerical::forces_at(&self.loaded, sol, Vec2::zeros(), opts)?;
-        if contact != Vec2::zeros() {
-            let with = numerical::forces_at(&self.at_edge, sol, contact, opts)?;
-            let without = numerical::forces_at(&self.at_edge, sol, Vec2::zeros(), opts)?;
-            f.lift_total += with.lift_total - without.lift_total;
-            f.tilt += with.tilt - without.tilt;
-        }
-        Ok(f)
+        let arm = sol.pose.edge - sol.pose.h;
+        Ok(numerical::forces_with_load_at(
+            &self.loaded,
+            sol,
+            contact,
+            arm,
+            opts,
+        )?)
     }
 }
 
