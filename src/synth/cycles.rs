@@ -125,10 +125,8 @@ impl LoadingSpec {
     /// Reads a spec file (keys replacing the bundled ones).
     pub fn load(path: &FsPath) -> anyhow::Result<LoadingSpec> {
         let name = path.display().to_string();
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("{name}: cannot read the loading spec"))?;
-        let table: toml::Table = toml::from_str(&text)
-            .map_err(|e| anyhow::anyhow!("{name}: {}", e.to_string().trim_end()))?;
+        let text = crate::input::read_text(path, "the loading spec")?;
+        let table: toml::Table = crate::input::parse_toml(&text, &name)?;
         LoadingSpec::with_overrides(&table, &name)
     }
 
