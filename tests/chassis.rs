@@ -325,3 +325,45 @@ fn the_front_axle_key_moves_the_moment_and_is_checked() {
         "{e}"
     );
 }
+
+#[test]
+fn on_the_demo_cycle_logs_each_carry_window_carries_the_true_implement() {
+    // The demo's continuous cycles run with an empty bucket (synth: no external
+    // load), so with the true machine (the SYNTHETIC truth's masses) every carry
+    // window's O + A + C carries the implement's own weight; measured -0.35 % at worst.
+    let dir = tempdir();
+    let truth = root().join("data/demo/true-machine-synthetic.toml");
+    let m = Machine::load(&truth).unwrap();
+    let own = ch::implement_mass(&m, MINOR);
+    for log in ["lift-cycle-synthetic.csv", "tilt-cycle-synthetic.lvm"] {
+        let out = dir.path().join(log);
+        let path = root().join("data/demo").join(log);
+        let o = run_expect(
+            dir.path(),
+            &[
+                "--machine",
+                truth.to_str().unwrap(),
+                "chassis",
+                path.to_str().unwrap(),
+                "--minor-masses",
+                "--out",
+                out.to_str().unwrap(),
+                "--format",
+                "json",
+                "-q",
+            ],
+            0,
+        );
+        let js = crate::util::json(&o);
+        let carry = js["carry"].as_array().unwrap();
+        assert!(carry.len() >= 3, "{log}: {carry:?}");
+        for c in carry {
+            let kg = c["carried_kg"].as_f64().unwrap();
+            assert!(
+                ((kg - own) / own).abs() < 0.005,
+                "{log}: {c} against {own} kg"
+            );
+            assert!(c["sum_x_n"].as_f64().unwrap().abs() < 1e-6, "{log}: {c}");
+        }
+    }
+}
