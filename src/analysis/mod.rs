@@ -1,8 +1,10 @@
 //! Analyses over calibrated logs (steady-state windows, validation, payload, scale
 //! test) and over the models (sweep, model comparison, pile).
 
+pub mod carry;
 pub mod chassis;
 pub mod compare;
+pub mod loading;
 pub mod payload;
 pub mod pile;
 pub mod rainflow;

@@ -10,30 +10,21 @@
 //! ground), positive for a load in the bucket. SI inside: s, m, Pa, N, kg.
 //!
 //! Method:
-//! - the out-of-contact Fx ("baseline"): the highest mean Fx of the steady-state
-//!   windows ([`crate::analysis::steady`]: both extensions and all four pressures
-//!   still); a pile or a rig only pushes the bucket back, and a model error leaves
-//!   a few kN even out of contact;
+//! - the out-of-contact Fx ("baseline"): the median of the mean Fx of the
+//!   steady-state windows out of contact ([`crate::analysis::steady`]: both
+//!   extensions and all four pressures still); a model error leaves a few kN even
+//!   out of contact;
 //! - pile contact: the push (baseline - Fx, Fx smoothed) above `contact_fx_n`, until
 //!   it falls below `release_fraction` of that (hysteresis); each such excursion is a
 //!   contact (a dig, or a push against the rig) with its peak;
-//! - carry windows: steady windows off the ground (mean L1ex >= `min_l1ex_m`) and out
-//!   of contact (push < `contact_fx_n`);
-//! - a cycle: the first carry window after a contact (or anywhere, when the log has
-//!   no contact: it starts with the bucket already out of the pile), before the next
-//!   contact, with at least `min_cycle_payload_kg`; its payload is the window's mean;
-//!   the dump is the first later sample whose payload falls below `dump_fraction` of it;
-//! - uncertainty (standard, kg): the pressure noise (each pressure's window spread /
-//!   sqrt(effective samples), times the payload's sensitivity to it; the samples are
-//!   reduced for the payload's lag-1 autocorrelation), the pose noise (the same
-//!   for L1ex and L2ex), and, where the calibration carries them, the calibration's
-//!   standard uncertainties of the pressures and of the angles (the fit's coefficient
-//!   covariance at the window's sensor output, through the inverse kinematics; not
-//!   reduced by averaging); combined in quadrature.
-//!   Sensitivities are central differences of the model's estimate.
+//! - the loading cycles, their carry windows and payloads, and the uncertainty
+//!   budget: [`crate::analysis::carry`], on the CoG-independent estimate of
+//!   [`crate::analysis::loading`] (docs/model.md §17); the contacts above are kept
+//!   only where that estimate flags a contact (never on Fx at P alone).
 
 use serde::Serialize;
 
+use crate::analysis::carry::{Budget, Carry, LoadingCycle};
 use crate::analysis::steady::{self, Signal, Window};
 use crate::machine::Machine;
 use crate::model::{self, Estimate, ModelError, ModelKind, Options};
@@ -57,6 +48,9 @@ pub struct Samples {
     /// Standard uncertainty (rad) of each angle from its calibration fit (the fit's
     /// coefficient covariance at the sample's sensor output), if the calibration has one.
     pub angle_u: Option<[Vec<f64>; 2]>,
+    /// Standard uncertainty (Pa, k = 1) of each pressure sensor from the calibration's
+    /// pressure spec `accuracy`, if it gives one for all four.
+    pub pressure_u: Option<[f64; 4]>,
 }
 
 /// Detection and steadiness settings (defaults in `payload-defaults.toml`).
@@ -101,6 +95,7 @@ pub struct Settings {
 #[serde(deny_unknown_fields)]
 pub struct Defaults {
     pub payload: Settings,
+    pub weigh: crate::analysis::loading::WeighSettings,
     pub scale: crate::analysis::scale::ScaleSettings,
 }
 
@@ -109,13 +104,6 @@ impl Defaults {
     pub fn bundled() -> Defaults {
         toml::from_str(DEFAULTS_TOML).expect("the bundled payload defaults parse")
     }
-}
-
-/// Standard uncertainties a calibration carries (None: not known).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
-pub struct CalibrationUncertainty {
-    /// Per pressure channel (Pa), [`PRESSURES`] order.
-    pub pressure_pa: Option<[f64; 4]>,
 }
 
 /// The estimate at every sample.
@@ -256,17 +244,26 @@ pub fn smooth(time: &[f64], v: &[f64], width: f64) -> Vec<f64> {
     out
 }
 
-/// Fx out of contact (N): the highest mean Fx of the steady windows (a pile or a
-/// rig only pushes the bucket back, Fx < 0, so the window with the highest Fx is the
-/// freest); 0 without windows. Not zero where the model misses something (masses,
-/// calibration): a diagnostic of its own.
+/// Fx out of contact (N): the median of the steady windows' mean Fx (give the
+/// windows out of contact); 0 without windows. A robust statistic: one window in
+/// a pile does not move it. Not zero where the model misses something (masses,
+/// calibration, a load off P): a diagnostic of its own.
 pub fn fx_baseline(est: &Series, windows: &[Window]) -> f64 {
-    let best = windows
+    let mut v: Vec<f64> = windows
         .iter()
         .map(|w| steady::stats(&est.fx_n[w.range()]).mean)
         .filter(|v| v.is_finite())
-        .fold(f64::NEG_INFINITY, f64::max);
-    if best.is_finite() { best } else { 0.0 }
+        .collect();
+    if v.is_empty() {
+        return 0.0;
+    }
+    v.sort_by(f64::total_cmp);
+    let k = v.len() / 2;
+    if v.len() % 2 == 1 {
+        v[k]
+    } else {
+        0.5 * (v[k - 1] + v[k])
+    }
 }
 
 /// The contacts: excursions of the push `baseline - Fx` (Fx averaged over `smooth_s`)
@@ -367,29 +364,20 @@ pub fn steady_windows(s: &Samples, st: &Settings) -> Result<steady::Found, stead
     )
 }
 
-/// How the payload responds to its inputs at a pose (central differences).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Sensitivities {
-    /// kg per bar of each pressure ([`PRESSURES`] order).
-    pub kg_per_bar: [f64; 4],
-    /// kg per mm of L1ex and of L2ex.
-    pub kg_per_mm: [f64; 2],
-}
-
-/// The uncertainty of one cycle's payload (standard uncertainties, kg).
+/// The uncertainty of one cycle's payload (standard uncertainties, kg, k = 1); the
+/// full budget is [`Cycle::payload_budget`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Uncertainty {
-    /// From the pressures' spread over the window (spread / sqrt(effective samples)).
+    /// Pressure and angle noise over the window (spread / sqrt(effective samples)).
     pub pressure_noise_kg: f64,
-    /// From the extensions' spread over the window.
-    pub pose_noise_kg: f64,
-    /// From the calibration's pressure uncertainties (None: the calibration has none).
+    /// The pressure sensors' accuracy (the pressure spec's `accuracy`).
     pub calibration_pressure_kg: Option<f64>,
-    /// From the calibration's angle-fit uncertainties (systematic: not reduced by averaging).
+    /// The angle calibration's fit uncertainty (systematic: not reduced by averaging).
     pub calibration_pose_kg: Option<f64>,
+    /// The holding-friction band at rest (rectangular +-F_c).
+    pub holding_friction_kg: f64,
     /// All of the above in quadrature.
     pub total_kg: f64,
-    pub sensitivities: Sensitivities,
 }
 
 /// One loading cycle.
@@ -398,16 +386,17 @@ pub struct Cycle {
     /// The contact (dig) before it, if the log shows one.
     pub dig_start_s: Option<f64>,
     pub dig_end_s: Option<f64>,
-    /// The carry window.
+    /// The carry window (the longest of the cycle's).
     pub window: Window,
     pub start_s: f64,
     pub end_s: f64,
     pub samples: usize,
     pub l1ex_m: f64,
     pub l2ex_m: f64,
+    /// The (Fx, Fz)-at-P estimate over the window (N).
     pub fx_n: f64,
     pub fz_n: f64,
-    /// The window's mean payload and the standard deviation of its samples.
+    /// The window's mean CoG-independent payload and the standard deviation of its samples.
     pub payload_kg: f64,
     pub payload_spread_kg: f64,
     /// Samples the noise terms average over: the window's samples reduced for the
@@ -416,13 +405,14 @@ pub struct Cycle {
     pub uncertainty: Uncertainty,
     /// sin of the angle O->H to H->P at the window's mean pose.
     pub obs: f64,
-    /// First sample after the window with the payload below `dump_fraction` of it.
+    /// The dump: the payload fell to the empty level while the bucket rotated forward.
     pub dump_s: Option<f64>,
-}
-
-fn mean_std(v: &[f64]) -> (f64, f64, usize) {
-    let st = steady::stats(v);
-    (st.mean, st.std, st.n)
+    /// The budget of `uncertainty.total_kg` (`payload_u_kg`), term by term.
+    pub payload_budget: Budget,
+    /// The load's horizontal offset from P (m); None when the payload < 3 u.
+    pub load_dx_m: Option<f64>,
+    /// The (Fx, Fz)-at-P payload minus this one (kg).
+    pub at_p_error_kg: f64,
 }
 
 /// n (1 - rho) / (1 + rho) for the lag-1 autocorrelation rho of the finite values
@@ -447,207 +437,39 @@ pub fn effective_samples(v: &[f64]) -> f64 {
     }
 }
 
-/// Sensitivities of the payload at the mean pose and pressures.
-pub fn sensitivities(
-    m: &Machine,
-    kind: ModelKind,
-    opts: Options,
-    l: [f64; 2],
-    p: [f64; 4],
-) -> Result<Sensitivities, ModelError> {
-    let w = |l: [f64; 2], p: [f64; 4]| -> Result<f64, ModelError> {
-        Ok(estimate_at(m, kind, opts, l[0], l[1], p)?.0.payload_kg(m))
-    };
-    let dp = 1e5; // 1 bar
-    let mut kg_per_bar = [0.0; 4];
-    for k in 0..4 {
-        let (mut hi, mut lo) = (p, p);
-        hi[k] += dp;
-        lo[k] -= dp;
-        kg_per_bar[k] = (w(l, hi)? - w(l, lo)?) / 2.0;
-    }
-    let dl = 1e-4; // 0.1 mm, small against the curvature, large against round-off
-    let mut kg_per_mm = [0.0; 2];
-    for k in 0..2 {
-        let (mut hi, mut lo) = (l, l);
-        hi[k] += dl;
-        lo[k] -= dl;
-        // One-sided at a stroke end or a stop.
-        let d = match (w(hi, p), w(lo, p)) {
-            (Ok(a), Ok(b)) => (a - b) / (2.0 * dl),
-            (Ok(a), Err(_)) => (a - w(l, p)?) / dl,
-            (Err(_), Ok(b)) => (w(l, p)? - b) / dl,
-            (Err(e), Err(_)) => return Err(e),
-        };
-        kg_per_mm[k] = d * 1e-3;
-    }
-    Ok(Sensitivities {
-        kg_per_bar,
-        kg_per_mm,
-    })
-}
-
-/// The cycles of a log: `windows` are its steady-state windows, `baseline` its Fx out
-/// of contact ([`fx_baseline`]); a carry window whose payload is below `min_payload_kg`
-/// (e.g. the holds between the pushes of a push test) is no cycle.
-pub fn cycles(
-    m: &Machine,
-    kind: ModelKind,
-    opts: Options,
-    s: &Samples,
-    est: &Series,
-    windows: &[Window],
-    contacts: &[Contact],
-    baseline: f64,
-    min_payload_kg: f64,
-    cal: &CalibrationUncertainty,
-    st: &Settings,
-) -> Vec<Cycle> {
-    let mut out = Vec::new();
-    // Carry windows: off the ground and out of contact, with a payload.
-    let carry: Vec<Window> = windows
-        .iter()
-        .copied()
-        .filter(|w| {
-            let (l1, _, _) = mean_std(&s.l1ex[w.range()]);
-            let (fx, _, nfx) = mean_std(&est.fx_n[w.range()]);
-            nfx > 0 && l1 >= st.min_l1ex_m && baseline - fx < st.contact_fx_n
-        })
-        .collect();
-    // Phases: after each contact until the next; a log without contacts (it starts
-    // with the bucket out of the pile) is one phase. A window before the first of
-    // several contacts belongs to an unseen dig and is left out.
-    let n = s.time.len();
-    let phases: Vec<(usize, usize, Option<&Contact>)> = if contacts.is_empty() {
-        vec![(0, n, None)]
-    } else {
-        contacts
-            .iter()
-            .enumerate()
-            .map(|(k, c)| {
-                (
-                    c.end,
-                    contacts.get(k + 1).map_or(n, |next| next.start),
-                    Some(c),
-                )
-            })
-            .collect()
-    };
-    for (from, until, dig) in phases {
-        // The window's middle decides its phase: a contact's end (smoothed Fx) may lag
-        // the window's refined start by a fraction of the smoothing.
-        let Some(w) = carry.iter().find(|w| {
-            let mid = (w.start + w.end) / 2;
-            mid >= from && mid < until
-        }) else {
-            continue;
-        };
-        let r = w.range();
-        let (l1, sl1, n) = mean_std(&s.l1ex[r.clone()]);
-        let (l2, sl2, _) = mean_std(&s.l2ex[r.clone()]);
-        let pm: Vec<(f64, f64)> = (0..4)
-            .map(|k| {
-                let (a, b, _) = mean_std(&s.p[k][r.clone()]);
-                (a, b)
-            })
-            .collect();
-        let (w_kg, w_sd, _) = mean_std(&est.payload_kg[r.clone()]);
-        if w_kg.is_nan() || w_kg < min_payload_kg {
-            continue;
-        }
-        let (fx, _, _) = mean_std(&est.fx_n[r.clone()]);
-        let (fz, _, _) = mean_std(&est.fz_n[r.clone()]);
-        let pmean = [pm[0].0, pm[1].0, pm[2].0, pm[3].0];
-        let Ok(sens) = sensitivities(m, kind, opts, [l1, l2], pmean) else {
-            continue;
-        };
-        let obs = estimate_at(m, kind, opts, l1, l2, pmean)
-            .map(|e| e.0.obs)
-            .unwrap_or(f64::NAN);
-        // Correlated noise averages down more slowly: n_eff from the payload's lag-1
-        // autocorrelation, n (1 - rho) / (1 + rho), within [1, n].
-        let n_eff = effective_samples(&est.payload_kg[r.clone()]).min(n as f64);
-        let rn = n_eff.sqrt();
-        let quad = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
-        let pressure_noise = quad(
-            &(0..4)
-                .map(|k| sens.kg_per_bar[k] * pm[k].1 / 1e5 / rn)
-                .collect::<Vec<_>>(),
-        );
-        let pose_noise = quad(&[
-            sens.kg_per_mm[0] * sl1 * 1e3 / rn,
-            sens.kg_per_mm[1] * sl2 * 1e3 / rn,
-        ]);
-        let cal_p = cal.pressure_pa.map(|u| {
-            quad(
-                &(0..4)
-                    .map(|k| sens.kg_per_bar[k] * u[k] / 1e5)
-                    .collect::<Vec<_>>(),
-            )
-        });
-        let cal_l = match (&s.angles, &s.angle_u) {
-            (Some(a), Some(u)) => {
-                let (th, _, _) = mean_std(&a[0][r.clone()]);
-                let (ps, _, _) = mean_std(&a[1][r.clone()]);
-                let (uth, _, _) = mean_std(&u[0][r.clone()]);
-                let (ups, _, _) = mean_std(&u[1][r.clone()]);
-                // d(L1ex, L2ex)/d(angles) by central differences of the inverse kinematics.
-                let h = 1e-6;
-                let ik = |t: f64, p: f64| crate::model::kinematics::inverse(m, t, p);
-                let (a1, b1) = (ik(th + h, ps), ik(th - h, ps));
-                let (a2, b2) = (ik(th, ps + h), ik(th, ps - h));
-                let kg_per_m = [sens.kg_per_mm[0] * 1e3, sens.kg_per_mm[1] * 1e3];
-                let dw_dth = kg_per_m[0] * (a1.l1ex - b1.l1ex) / (2.0 * h)
-                    + kg_per_m[1] * (a1.l2ex - b1.l2ex) / (2.0 * h);
-                let dw_dps = kg_per_m[0] * (a2.l1ex - b2.l1ex) / (2.0 * h)
-                    + kg_per_m[1] * (a2.l2ex - b2.l2ex) / (2.0 * h);
-                let v = quad(&[dw_dth * uth, dw_dps * ups]);
-                v.is_finite().then_some(v)
-            }
-            _ => None,
-        };
-        let total = quad(&[
-            pressure_noise,
-            pose_noise,
-            cal_p.unwrap_or(0.0),
-            cal_l.unwrap_or(0.0),
-        ]);
-        let dump_s = if w_kg > 0.0 {
-            (w.end..until)
-                .find(|&i| {
-                    est.payload_kg[i].is_finite() && est.payload_kg[i] < st.dump_fraction * w_kg
-                })
-                .map(|i| s.time[i])
-        } else {
-            None
-        };
-        out.push(Cycle {
-            dig_start_s: dig.map(|c| c.start_s),
-            dig_end_s: dig.map(|c| c.end_s),
-            window: *w,
-            start_s: w.start_time(&s.time),
-            end_s: w.end_time(&s.time),
-            samples: w.samples(),
-            l1ex_m: l1,
-            l2ex_m: l2,
-            fx_n: fx,
-            fz_n: fz,
-            payload_kg: w_kg,
-            payload_spread_kg: w_sd,
-            effective_samples: n_eff,
+impl Cycle {
+    /// A weighed loading cycle as the scale test, the figure and the outputs read it:
+    /// its carry `k` with the CoG-independent payload (docs/model.md §17).
+    pub fn of_carry(c: &LoadingCycle, k: &Carry) -> Cycle {
+        let b = &k.payload_budget;
+        Cycle {
+            dig_start_s: c.dig_start_s,
+            dig_end_s: c.dig_end_s,
+            window: k.window,
+            start_s: k.start_s,
+            end_s: k.end_s,
+            samples: k.window.samples(),
+            l1ex_m: k.l1ex_m,
+            l2ex_m: k.l2ex_m,
+            fx_n: k.fx_at_p_n,
+            fz_n: k.fz_at_p_n,
+            payload_kg: k.payload_kg,
+            payload_spread_kg: k.payload_spread_kg,
+            effective_samples: k.effective_samples,
             uncertainty: Uncertainty {
-                pressure_noise_kg: pressure_noise,
-                pose_noise_kg: pose_noise,
-                calibration_pressure_kg: cal_p,
-                calibration_pose_kg: cal_l,
-                total_kg: total,
-                sensitivities: sens,
+                pressure_noise_kg: b.noise_kg,
+                calibration_pressure_kg: Some(b.pressure_accuracy_kg),
+                calibration_pose_kg: b.angle_calibration_kg,
+                holding_friction_kg: b.holding_friction_kg,
+                total_kg: k.payload_u_kg,
             },
-            obs,
-            dump_s,
-        });
+            obs: k.obs,
+            dump_s: c.dump_s,
+            payload_budget: *b,
+            load_dx_m: k.load_dx_m,
+            at_p_error_kg: k.at_p_error_kg,
+        }
     }
-    out
 }
 
 #[cfg(test)]

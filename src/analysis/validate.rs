@@ -1,7 +1,7 @@
 //! Steady-state force validation (docs/model.md §9, §11): the tested cylinder's force,
 //! measured from its pressures while the implement is still, against the analytical
-//! model (no minor masses, as the thesis) and the numerical model (link and cylinder
-//! masses) at the same pose.
+//! and the numerical model at the same pose, both with the link and cylinder masses
+//! unless `Config::minor_masses` is off (the thesis's massless-link model).
 //!
 //! Inputs are SI arrays: time s, extensions m, pressures Pa. Forces are in N, positive
 //! when the cylinder pushes, always per actuator: the lift pressures come from ONE of
@@ -78,6 +78,9 @@ pub struct Config {
     pub min_l1ex: f64,
     /// The test kind; None: told from which extension moves.
     pub test: Option<Test>,
+    /// Both models with the link and cylinder masses (the default, `--no-minor-masses`
+    /// for the thesis's massless-link model).
+    pub minor_masses: bool,
 }
 
 impl Default for Config {
@@ -89,6 +92,7 @@ impl Default for Config {
             max_pressure_rate: 5e5,
             min_l1ex: 0.05,
             test: None,
+            minor_masses: true,
         }
     }
 }
@@ -277,24 +281,18 @@ pub enum ValidateError {
     NoSweep { l1: f64, l2: f64 },
 }
 
-/// The analytical model carries no minor masses (the thesis's); the numerical one does.
-pub fn options_of(kind: ModelKind) -> Options {
-    Options {
-        minor_masses: kind == ModelKind::Numerical,
-    }
-}
-
 /// The model's force of the tested cylinder per actuator (N) at (l1ex, l2ex), no
 /// external load.
 pub fn model_force(
     m: &Machine,
     kind: ModelKind,
+    opts: Options,
     test: Test,
     l1ex: Real,
     l2ex: Real,
 ) -> Result<f64, ModelError> {
     let pose = model::pose(m, kind, l1ex, l2ex)?;
-    let f = model::forces(m, kind, options_of(kind), &pose, Vec2::zeros())?;
+    let f = model::forces(m, kind, opts, &pose, Vec2::zeros())?;
     Ok(match test {
         Test::Lift => f.lift_total / f64::from(m.lift.count),
         Test::Tilt => f.tilt / f64::from(m.tilt.count),
@@ -306,6 +304,7 @@ pub fn model_force(
 pub fn model_curve(
     m: &Machine,
     kind: ModelKind,
+    opts: Options,
     test: Test,
     held: Real,
     n: usize,
@@ -315,7 +314,10 @@ pub fn model_curve(
         .map(|i| {
             let x = stroke * i as f64 / n.max(1) as f64;
             let (l1, l2) = test.pose_of(x, held);
-            (x, model_force(m, kind, test, l1, l2).unwrap_or(f64::NAN))
+            (
+                x,
+                model_force(m, kind, opts, test, l1, l2).unwrap_or(f64::NAN),
+            )
         })
         .collect()
 }
@@ -448,8 +450,12 @@ pub fn validate(m: &Machine, s: &Samples<'_>, cfg: &Config) -> Result<Validation
         let l1ex = stats(&s.l1ex[r.clone()]);
         let l2ex = stats(&s.l2ex[r.clone()]);
         let measured = stats(&measured_trace[r.clone()]);
-        let model_at =
-            |kind| model_force(m, kind, test, l1ex.mean, l2ex.mean).map_err(|e| e.to_string());
+        let opts = Options {
+            minor_masses: cfg.minor_masses,
+        };
+        let model_at = |kind| {
+            model_force(m, kind, opts, test, l1ex.mean, l2ex.mean).map_err(|e| e.to_string())
+        };
         let numerical = model_at(ModelKind::Numerical);
         if numerical.is_err() {
             numerical_errors += 1;
@@ -617,7 +623,15 @@ mod tests {
             Vec2::zeros(),
         )
         .unwrap();
-        let per = model_force(&m, ModelKind::Analytical, Test::Lift, 0.3, 0.37).unwrap();
+        let per = model_force(
+            &m,
+            ModelKind::Analytical,
+            Options::default(),
+            Test::Lift,
+            0.3,
+            0.37,
+        )
+        .unwrap();
         assert!((per * f64::from(m.lift.count) - f.lift_total).abs() < 1e-9);
     }
 }

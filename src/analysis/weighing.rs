@@ -6,10 +6,11 @@
 
 use std::path::Path;
 
-use crate::analysis::payload::{
-    self as pl, CalibrationUncertainty, Contact, Cycle, Samples, Series, Settings,
-};
+use crate::analysis::carry::{self, LoadingCycle};
+use crate::analysis::loading::{self, PressureAccuracy, WeighSeries, WeighSettings};
+use crate::analysis::payload::{self as pl, Contact, Cycle, Defaults, Samples, Series, Settings};
 use crate::analysis::steady::Window;
+use crate::calibrate::pressure::PressureSpec;
 use crate::calibrate::sensors::AngleSensor;
 use crate::calibrate::{ApplyOptions, Calibration, load_calibrated};
 use crate::log::Role;
@@ -26,8 +27,14 @@ pub struct Analysis {
     pub windows: Vec<Window>,
     /// Windows that qualify as carry windows (off the ground, out of contact).
     pub carry_windows: usize,
+    /// Horizontal-force peaks (Fx at P) where the bucket is in contact.
     pub contacts: Vec<Contact>,
+    /// The weighed cycles (their longest carry each).
     pub cycles: Vec<Cycle>,
+    /// The CoG-independent weighing at every sample.
+    pub weigh: WeighSeries,
+    /// Loaded stretches ending in a dump without a weighed carry, with the reason.
+    pub rejected: Vec<LoadingCycle>,
 }
 
 /// Reads a log into [`Samples`] (calibrated; angle uncertainties from the calibration's
@@ -46,8 +53,21 @@ pub fn load_samples(
     let (c, notes) = load_calibrated(path, map, calibration, m, &opts)?;
     let p = c.pressures()?;
     let mut angle_u = None;
+    let mut pressure_u = None;
     if let Some(cp) = &c.calibration {
         let cal = Calibration::load(cp)?;
+        let u: Vec<Option<f64>> = pl::PRESSURES
+            .iter()
+            .map(|r| {
+                cal.pressure
+                    .get(*r)
+                    .and_then(|p| p.accuracy_u_bar)
+                    .map(|b| b * 1e5)
+            })
+            .collect();
+        if u.iter().all(|v| v.is_some()) {
+            pressure_u = Some([0, 1, 2, 3].map(|k| u[k].unwrap_or(0.0)));
+        }
         let mut u = [vec![0.0; c.len()], vec![0.0; c.len()]];
         let mut any = false;
         for (k, (sensor, role)) in [
@@ -81,14 +101,14 @@ pub fn load_samples(
             p: p.map(|v| v.to_vec()),
             angles: Some([c.boom_angle.clone(), c.bellcrank_angle.clone()]),
             angle_u,
+            pressure_u,
         },
         notes,
     ))
 }
 
-/// Estimates, steady windows, contacts and cycles of a log.
-/// `min_payload_kg`: carry windows with less payload are no cycle (the payload
-/// command uses the defaults' `min_cycle_payload_kg`; the scale test takes every one).
+/// Estimates, steady windows, contacts and cycles of a log, with the bundled
+/// `[weigh]` settings (see [`analyse_with`]).
 pub fn analyse(
     m: &Machine,
     kind: ModelKind,
@@ -97,33 +117,96 @@ pub fn analyse(
     st: &Settings,
     min_payload_kg: f64,
 ) -> anyhow::Result<Analysis> {
-    let series = pl::series(m, kind, opts, s, st.min_obs);
-    let found =
-        pl::steady_windows(s, st).map_err(|e| anyhow::anyhow!("steady-state windows: {e}"))?;
-    let baseline = pl::fx_baseline(&series, &found.windows);
-    let contacts = pl::contacts_of(&s.time, &series, baseline, st);
-    let carry_windows = found
-        .windows
-        .iter()
-        .filter(|w| {
-            let l1 = crate::analysis::steady::stats(&s.l1ex[w.range()]).mean;
-            let fx = crate::analysis::steady::stats(&series.fx_n[w.range()]).mean;
-            l1 >= st.min_l1ex_m && baseline - fx < st.contact_fx_n
-        })
-        .count();
-    let cycles = pl::cycles(
+    analyse_with(
         m,
         kind,
         opts,
         s,
-        &series,
-        &found.windows,
-        &contacts,
-        baseline,
-        min_payload_kg,
-        &CalibrationUncertainty::default(),
         st,
+        &Defaults::bundled().weigh,
+        min_payload_kg,
+    )
+}
+
+/// Estimates, steady windows, contacts and cycles of a log.
+/// `min_payload_kg`: above 0, the loading cycles (a loaded stretch that ends in a
+/// dump, [`carry::loading_cycles`]); at or below 0 (the scale test), every carry
+/// window is weighed as its own cycle, the empty bucket's too.
+/// The payload is the CoG-independent estimate (docs/model.md §17); the
+/// (Fx, Fz)-at-P estimate stays beside it and gives the push-test peaks, kept only
+/// where the CoG-independent contact test flags a contact.
+pub fn analyse_with(
+    m: &Machine,
+    kind: ModelKind,
+    opts: Options,
+    s: &Samples,
+    st: &Settings,
+    wst: &WeighSettings,
+    min_payload_kg: f64,
+) -> anyhow::Result<Analysis> {
+    let series = pl::series(m, kind, opts, s, st.min_obs);
+    let found =
+        pl::steady_windows(s, st).map_err(|e| anyhow::anyhow!("steady-state windows: {e}"))?;
+    // Short still windows too: a carry too short is listed with that reason.
+    let short = pl::steady_windows(
+        s,
+        &Settings {
+            min_duration_s: st.fit_window_s,
+            ..*st
+        },
+    )
+    .map_err(|e| anyhow::anyhow!("steady-state windows: {e}"))?;
+    let acc = s.pressure_u.unwrap_or_else(bundled_accuracy);
+    let weigh = loading::weigh_series(
+        m,
+        kind,
+        opts,
+        s,
+        wst,
+        &acc,
+        st.smooth_s,
+        &short.windows,
+        &short.still,
     );
+    let free: Vec<Window> = found
+        .windows
+        .iter()
+        .copied()
+        .filter(|w| !weigh.contact[w.range()].iter().any(|c| *c))
+        .collect();
+    let baseline = pl::fx_baseline(&series, &free);
+    let contacts: Vec<Contact> = pl::contacts_of(&s.time, &series, baseline, st)
+        .into_iter()
+        .filter(|c| weigh.contact[c.start..c.end].iter().any(|f| *f))
+        .collect();
+    let carry_windows = free
+        .iter()
+        .filter(|w| crate::analysis::steady::stats(&s.l1ex[w.range()]).mean >= st.min_l1ex_m)
+        .count();
+    let cx = carry::Context {
+        m,
+        kind,
+        opts,
+        st,
+        wst,
+        acc: &acc,
+        at_p: &series,
+        windows: &short.windows,
+    };
+    let loading = if min_payload_kg > 0.0 {
+        carry::loading_cycles(&cx, s, &weigh)
+    } else {
+        carry::every_carry(&cx, s, &weigh)
+    };
+    let cycles = loading
+        .iter()
+        .filter_map(|c| c.main_carry().map(|k| pl::Cycle::of_carry(c, k)))
+        .collect();
+    let rejected = loading
+        .iter()
+        .filter(|c| c.rejected.is_some())
+        .cloned()
+        .collect();
     Ok(Analysis {
         fx_baseline_n: baseline,
         series,
@@ -131,5 +214,19 @@ pub fn analyse(
         carry_windows,
         contacts,
         cycles,
+        weigh,
+        rejected,
+    })
+}
+
+/// The bundled pressure spec's standard uncertainties (Pa), [`pl::PRESSURES`] order
+/// (0 where it gives no accuracy): for logs whose pressures come in bar already.
+pub fn bundled_accuracy() -> PressureAccuracy {
+    let spec = PressureSpec::bundled();
+    pl::PRESSURES.map(|r| {
+        spec.sensors
+            .get(r)
+            .and_then(|s| s.accuracy_u_pa)
+            .unwrap_or(0.0)
     })
 }

@@ -11,10 +11,17 @@
 //! pressure = [0.0, 400.0]   # the pressures at the two ends, in pressure_unit
 //! pressure_unit = "bar"
 //! margin = 0.05             # outputs up to this fraction of the span beyond the range still count as valid
+//! accuracy = { value = 0.25, unit = "%FS", distribution = "rectangular" }
 //! [sensors.p_lift_piston]
 //! zero_reading = 0.512      # output at atmospheric pressure (optional)
 //! ```
 //! A map is `p [bar] = offset_bar + gain_bar_per_unit * x`, x in the output unit.
+//!
+//! `accuracy` (optional): the sensor's accuracy, `value` in `unit` (a pressure unit,
+//! or `%FS` of the pressure span) with its `distribution`: `rectangular` (value =
+//! the +- limit, u = value / sqrt 3) or `normal` (value = one standard uncertainty,
+//! k = 1). The calibration file keeps the standard uncertainty (`accuracy_u_bar`);
+//! the payload budget carries it as a systematic term (docs/model.md §17).
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -42,6 +49,18 @@ pub struct RawSensorSpec {
     pub pressure_unit: Option<String>,
     pub margin: Option<Real>,
     pub zero_reading: Option<Real>,
+    pub accuracy: Option<RawAccuracy>,
+}
+
+/// A sensor's accuracy as the spec writes it.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawAccuracy {
+    pub value: Real,
+    /// A pressure unit, or `%FS` (of the pressure span).
+    pub unit: String,
+    /// `rectangular` (value = +- limit) or `normal` (value = standard uncertainty).
+    pub distribution: String,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -63,6 +82,8 @@ pub struct SensorSpec {
     pub margin: Real,
     /// Output at atmospheric pressure (output unit).
     pub zero_reading: Option<Real>,
+    /// Standard uncertainty (Pa, k = 1) from the spec's `accuracy`.
+    pub accuracy_u_pa: Option<Real>,
 }
 
 /// A spec file: one validated spec per pressure role.
@@ -190,13 +211,52 @@ fn resolve(
     {
         bail!("{source}: [{table}] zero_reading = {z}: expected a finite output");
     }
+    let pressure_pa = [pressure[0] * punit.to_si(), pressure[1] * punit.to_si()];
+    let accuracy_u_pa = match o.accuracy.as_ref().or(d.accuracy.as_ref()) {
+        Some(a) => Some(accuracy_u(a, pressure_pa, source, table)?),
+        None => None,
+    };
     Ok(SensorSpec {
         output,
         output_unit,
-        pressure_pa: [pressure[0] * punit.to_si(), pressure[1] * punit.to_si()],
+        pressure_pa,
         margin,
         zero_reading,
+        accuracy_u_pa,
     })
+}
+
+/// The standard uncertainty (Pa, k = 1) of an `accuracy` entry.
+fn accuracy_u(a: &RawAccuracy, span: [Real; 2], source: &str, table: &str) -> anyhow::Result<Real> {
+    if !(a.value.is_finite() && a.value >= 0.0) {
+        bail!(
+            "{source}: [{table}] accuracy.value = {}: expected a non-negative number",
+            a.value
+        );
+    }
+    let unit = a.unit.replace(' ', "");
+    let limit = if unit.eq_ignore_ascii_case("%FS") {
+        a.value / 100.0 * (span[1] - span[0]).abs()
+    } else {
+        let u: Unit = a
+            .unit
+            .parse()
+            .map_err(|e| anyhow::anyhow!("{source}: [{table}] accuracy.unit: {e}"))?;
+        if u.quantity() != Quantity::Pressure {
+            bail!(
+                "{source}: [{table}] accuracy.unit = \"{}\": expected %FS or a pressure unit (bar, psi, kPa, ...)",
+                a.unit
+            );
+        }
+        a.value * u.to_si()
+    };
+    match a.distribution.as_str() {
+        "rectangular" => Ok(limit / 3f64.sqrt()),
+        "normal" => Ok(limit),
+        other => bail!(
+            "{source}: [{table}] accuracy.distribution = \"{other}\": expected \"rectangular\" (value = +- limit) or \"normal\" (value = standard uncertainty)"
+        ),
+    }
 }
 
 /// A linear pressure map as the calibration file stores it.
@@ -220,6 +280,9 @@ pub struct PressureMap {
     pub zero_reading: Option<Real>,
     /// How far the zero reading moved the map (bar; 0 without one).
     pub offset_correction_bar: Real,
+    /// The sensor's standard uncertainty (bar, k = 1) from the spec's `accuracy`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub accuracy_u_bar: Option<Real>,
 }
 
 impl PressureMap {
@@ -245,6 +308,7 @@ impl PressureMap {
             valid_max: o0.max(o1) + spec.margin * span,
             zero_reading: spec.zero_reading,
             offset_correction_bar: offset - nominal,
+            accuracy_u_bar: spec.accuracy_u_pa.map(|u| u / bar),
         }
     }
 

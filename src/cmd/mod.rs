@@ -37,6 +37,31 @@ use crate::math::{Vec2, deg};
 use crate::model::{Estimate, Forces, ModelKind, Options, Pose, Reactions};
 use crate::output::Format;
 
+/// The link and cylinder masses: in by default in every command (docs/model.md §8);
+/// `--no-minor-masses` gives the thesis's massless-link model for comparison.
+#[derive(Debug, Clone, Copy, Default, clap::Args)]
+pub struct MinorMassArgs {
+    /// Leave out the link mass and the cylinders' case and rod masses: the thesis's
+    /// massless-link model. Default: they are in (the real machine carries them).
+    #[arg(long)]
+    pub no_minor_masses: bool,
+    /// The default, kept for older scripts: the link and cylinder masses are in.
+    #[arg(long, conflicts_with = "no_minor_masses")]
+    pub minor_masses: bool,
+}
+
+impl MinorMassArgs {
+    /// Whether the model carries the link and cylinder masses.
+    pub fn on(&self) -> bool {
+        !self.no_minor_masses
+    }
+    pub fn options(&self) -> Options {
+        Options {
+            minor_masses: self.on(),
+        }
+    }
+}
+
 /// Which model to use and what it carries: shared by pose, forces and estimate.
 #[derive(Debug, Clone, clap::Args)]
 pub struct ModelArgs {
@@ -44,10 +69,8 @@ pub struct ModelArgs {
     /// `numerical` (Newton constraint solver, virtual work).
     #[arg(long, value_enum, default_value_t = ModelKind::Analytical)]
     pub model: ModelKind,
-    /// Include the link mass and the cylinders' case and rod masses (the thesis's
-    /// analytical model leaves them out).
-    #[arg(long)]
-    pub minor_masses: bool,
+    #[command(flatten)]
+    pub masses: MinorMassArgs,
     /// Output format: a readable table with units, or JSON (SI units, angles in deg).
     #[arg(long, value_enum, default_value_t = Format::Text)]
     pub format: Format,
@@ -55,9 +78,7 @@ pub struct ModelArgs {
 
 impl ModelArgs {
     pub fn options(&self) -> Options {
-        Options {
-            minor_masses: self.minor_masses,
-        }
+        self.masses.options()
     }
 }
 

@@ -8,25 +8,43 @@ use std::process::ExitCode;
 
 use serde::Serialize;
 
+use crate::analysis::carry::LoadingCycle;
+use crate::analysis::loading::{WeighSeries, WeighSettings};
 use crate::analysis::payload::{Contact, Cycle, Defaults, Samples, Series, Settings};
-use crate::analysis::weighing::{analyse, load_samples};
+use crate::analysis::weighing::{analyse_with, load_samples};
 use crate::cli::Global;
 use crate::cmd::load_machine;
-use crate::model::{ModelKind, Options};
+use crate::model::ModelKind;
 use crate::output::{Format, print_stdout, to_json, write_atomic};
 
-/// Per-sample external force and payload of a log; cycles and horizontal-force peaks.
+/// Per-sample payload of a log, every loading cycle weighed, horizontal-force peaks.
 ///
 /// The log is read through its channel map and calibration (as every command does).
 /// Per sample: the lift force (all lift cylinders; the pressures are those of one) and
-/// tilt force from the pressures, then the external force (Fx, Fz) at the bucket CoG P
-/// by the model (N; Fx < 0 when the bucket pushes on a pile or a rig) and the payload
-/// -Fz / g (kg). A cycle is the first steady window after a pile contact (|Fx| above
-/// --contact-fx) that is off the ground and out of contact; its payload is the
-/// window's mean, with a standard uncertainty from the pressure and pose noise over the
-/// window and the angle calibration's covariance. The contacts' peaks are the
-/// horizontal-force peaks of a push test. Writes payload.csv, cycles.csv, payload.json
-/// and payload.{png,svg} to --out.
+/// the tilt force from the pressures; then the payload m (kg) and the load's horizontal
+/// offset dx from the bucket CoG P (m, forward +) with the load a vertical force at
+/// an unknown point of the bucket (docs/model.md §17: two forces, two unknowns, no
+/// assumption on where the load sits), and beside it the external force (Fx, Fz) at P
+/// (N; Fx < 0 when the bucket pushes on a pile or a rig) for contacts and push tests.
+///
+/// A contact is flagged where the load point leaves the bucket's floor span by more
+/// than 3 standard uncertainties (or m < -3 u), or where, over 2 deg of bucket
+/// rotation, one fixed load point misfits the samples (chi-square 99 %); never on Fx at
+/// P alone. A loading cycle is a loaded stretch that ends in a dump (m falls to the
+/// empty level, the median of the unloaded samples, while the bucket rotates
+/// forward); each of its still windows off the ground is a carry, weighed as the
+/// window's mean m with a standard uncertainty (k = 1) and its budget: noise over the
+/// window, pressure-sensor accuracy (the pressure spec's `accuracy`), the angle
+/// calibration, the holding-friction band (+-F_c, `holding_friction_bar` in
+/// src/analysis/payload-defaults.toml). A cycle without a weighed carry is listed with
+/// one reason: too_short (still, but under 2 s), never_still, in_contact,
+/// near_stroke_end (a cylinder within 5 mm of a stroke end), ill_conditioned
+/// (u above --max-u-kg).
+///
+/// JSON keys per cycle: payload_kg, payload_u_kg (k = 1), payload_budget (terms in kg),
+/// load_dx_m (null when m < 3 u), fx_at_p_n, fz_at_p_n, at_p_error_kg (what the
+/// at-P estimate would be off by), dump_s. Writes payload.csv, cycles.csv,
+/// payload.json and payload.{png,svg} to --out.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// The log (.xlsx, .csv, .lvm, .tdms, ...).
@@ -43,9 +61,8 @@ pub struct Args {
     /// The model: `analytical` (the thesis's estimate) or `numerical` (constraint solver).
     #[arg(long, value_enum, default_value_t = ModelKind::Analytical)]
     pub model: ModelKind,
-    /// Include the link and cylinder masses (the thesis's model leaves them out).
-    #[arg(long)]
-    pub minor_masses: bool,
+    #[command(flatten)]
+    pub masses: crate::cmd::MinorMassArgs,
     /// How far (N) Fx must fall below its out-of-contact level (the highest Fx of the
     /// steady windows) for the bucket to be in contact with a pile or a rig.
     /// Default: 5000 (src/analysis/payload-defaults.toml).
@@ -60,6 +77,11 @@ pub struct Args {
     /// is singular. 0 keeps every sample. Default: 0.05.
     #[arg(long, value_name = "OBS")]
     pub min_obs: Option<f64>,
+    /// Samples whose predicted standard uncertainty of the payload (pressure noise,
+    /// sensor accuracy and the friction band through the estimate) exceeds this (kg)
+    /// are left blank. Default: 500.
+    #[arg(long, value_name = "KG")]
+    pub max_u_kg: Option<f64>,
     /// Output folder. Default: reports/payload/<log file stem>/.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
@@ -84,6 +106,11 @@ struct Summary<'a> {
     near_singular_samples: usize,
     first_failure: Option<String>,
     settings: &'a Settings,
+    weigh_settings: &'a WeighSettings,
+    /// Samples left blank because the predicted u of the payload > max_u_kg.
+    ill_conditioned_samples: usize,
+    /// Samples flagged as in contact (the CoG-independent tests).
+    contact_samples: usize,
     steady_windows: usize,
     carry_windows: usize,
     /// Fx out of contact (N): the highest mean Fx of the steady windows; not zero
@@ -94,6 +121,8 @@ struct Summary<'a> {
     /// Loading cycles found (the length of `cycles`).
     cycle_count: usize,
     cycles: Vec<CycleOut<'a>>,
+    /// Loaded stretches ending in a dump without a weighed carry, with the reason.
+    rejected_cycles: &'a [LoadingCycle],
     /// Fx over the first and the last second of the log (N): near zero out of contact.
     fx_start_n: f64,
     fx_end_n: f64,
@@ -111,8 +140,11 @@ struct Peaks<'a> {
 struct CycleOut<'a> {
     #[serde(flatten)]
     cycle: &'a Cycle,
+    /// Standard uncertainty (kg, coverage factor k = 1).
     payload_u_kg: f64,
     payload_kn: f64,
+    fx_at_p_n: f64,
+    fz_at_p_n: f64,
 }
 
 /// Mean of the finite values whose time lies within 1 s of `edge` on its side: the
@@ -151,9 +183,14 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         }
         st.min_obs = o;
     }
-    let opts = Options {
-        minor_masses: args.minor_masses,
-    };
+    let opts = args.masses.options();
+    let mut wst = Defaults::bundled().weigh;
+    if let Some(u) = args.max_u_kg {
+        if !(u.is_finite() && u > 0.0) {
+            anyhow::bail!("--max-u-kg {u}: expected a positive mass in kg");
+        }
+        wst.max_u_kg = u;
+    }
     let (s, notes) = load_samples(
         &args.log,
         args.map.as_deref(),
@@ -165,7 +202,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     if s.time.is_empty() {
         anyhow::bail!("{}: the log has no samples", args.log.display());
     }
-    let a = analyse(&m, args.model, opts, &s, &st, st.min_cycle_payload_kg)?;
+    let a = analyse_with(&m, args.model, opts, &s, &st, &wst, st.min_cycle_payload_kg)?;
     let src = args.log.display().to_string();
     if let Some((i, why)) = &a.series.first_failure {
         eprintln!(
@@ -193,7 +230,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         log: src.clone(),
         synthetic,
         model: args.model,
-        minor_masses: args.minor_masses,
+        minor_masses: args.masses.on(),
         machine: &m.name,
         samples: s.time.len(),
         duration_s: t1 - t0,
@@ -206,6 +243,9 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
             .as_ref()
             .map(|(i, w)| format!("sample {}: {w}", i + 1)),
         settings: &st,
+        weigh_settings: &wst,
+        ill_conditioned_samples: a.weigh.ill_conditioned,
+        contact_samples: a.weigh.contact.iter().filter(|c| **c).count(),
         steady_windows: a.windows.len(),
         carry_windows: a.carry_windows,
         fx_baseline_n: a.fx_baseline_n,
@@ -223,8 +263,11 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
                 cycle: c,
                 payload_u_kg: c.uncertainty.total_kg,
                 payload_kn: c.payload_kg * gw / 1000.0,
+                fx_at_p_n: c.fx_n,
+                fz_at_p_n: c.fz_n,
             })
             .collect(),
+        rejected_cycles: &a.rejected,
         fx_start_n: mean_over(&s.time, &a.series.fx_n, t0, true),
         fx_end_n: mean_over(&s.time, &a.series.fx_n, t1, false),
     };
@@ -235,7 +278,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     let js = to_json(&summary);
     write_atomic(
         &out.join("payload.csv"),
-        per_sample_csv(&s, &a.series).as_bytes(),
+        per_sample_csv(&s, &a.series, &a.weigh).as_bytes(),
     )?;
     write_atomic(&out.join("cycles.csv"), cycles_csv(&a.cycles).as_bytes())?;
     write_atomic(&out.join("payload.json"), js.as_bytes())?;
@@ -246,7 +289,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_default(),
         if synthetic { ", SYNTHETIC" } else { "" },
-        if args.minor_masses {
+        if args.masses.on() {
             " with minor masses"
         } else {
             ""
@@ -296,7 +339,7 @@ fn text(s: &Summary, model_name: &str) -> String {
         s.fx_start_n, s.fx_end_n
     );
     t += &format!(
-        "\nFx out of contact (highest steady-window mean) {:.1} N\nhorizontal-force peaks (Fx more than {} N below it): {}\n",
+        "\nFx at P out of contact (median steady-window mean) {:.1} N\nhorizontal-force peaks (Fx more than {} N below it, where a contact is flagged): {}\n",
         s.fx_baseline_n, s.settings.contact_fx_n, s.peaks.count
     );
     for (k, c) in s.peaks.contacts.iter().enumerate() {
@@ -310,47 +353,56 @@ fn text(s: &Summary, model_name: &str) -> String {
             c.min_abs_obs
         );
     }
-    t += &format!("\ncycles: {}\n", s.cycles.len());
+    t += &format!(
+        "\ncycles: {} weighed (payload: CoG-independent, +- one standard uncertainty, k = 1), {} rejected\n",
+        s.cycles.len(),
+        s.rejected_cycles.len()
+    );
     for (k, c) in s.cycles.iter().enumerate() {
-        let u = &c.cycle.uncertainty;
+        let cy = c.cycle;
+        let b = &cy.payload_budget;
         t += &format!(
-            "  {:>2}  payload {:>9.1} kg +- {:.1} kg ({:.3} kN), window {:.2}-{:.2} s ({} samples) at L1ex {:.4} m, L2ex {:.4} m; dump {}\n",
+            "  {:>2}  payload {:>9.1} kg +- {:.1} kg ({:.3} kN), load dx {}, window {:.2}-{:.2} s ({} samples) at L1ex {:.4} m, L2ex {:.4} m; dump {}\n",
             k + 1,
-            c.cycle.payload_kg,
-            u.total_kg,
+            cy.payload_kg,
+            c.payload_u_kg,
             c.payload_kn,
-            c.cycle.start_s,
-            c.cycle.end_s,
-            c.cycle.samples,
-            c.cycle.l1ex_m,
-            c.cycle.l2ex_m,
-            c.cycle
-                .dump_s
+            cy.load_dx_m
+                .map(|d| format!("{d:+.3} m"))
+                .unwrap_or_else(|| "-".into()),
+            cy.start_s,
+            cy.end_s,
+            cy.samples,
+            cy.l1ex_m,
+            cy.l2ex_m,
+            cy.dump_s
                 .map(|d| format!("at {d:.2} s"))
                 .unwrap_or_else(|| "not seen".into())
         );
         t += &format!(
-            "      uncertainty: pressure noise {:.2} kg, pose noise {:.2} kg, calibration (pressures) {}, calibration (angles) {}; spread of the samples {:.1} kg\n",
-            u.pressure_noise_kg,
-            u.pose_noise_kg,
-            u.calibration_pressure_kg
-                .map(|v| format!("{v:.2} kg"))
+            "      budget (kg): noise {:.1}, pressure accuracy {:.1}, angle calibration {}, holding friction {:.1}, load CoG {:.1} (solved for)\n",
+            b.noise_kg,
+            b.pressure_accuracy_kg,
+            b.angle_calibration_kg
+                .map(|v| format!("{v:.1}"))
                 .unwrap_or_else(|| "not given".into()),
-            u.calibration_pose_kg
-                .map(|v| format!("{v:.2} kg"))
-                .unwrap_or_else(|| "not given".into()),
-            c.cycle.payload_spread_kg
+            b.holding_friction_kg,
+            b.load_cog_kg
         );
-        let sn = &u.sensitivities;
         t += &format!(
-            "      sensitivity: {:.2} / {:.2} / {:.2} / {:.2} kg per bar (lift piston / lift rod / tilt piston / tilt rod), {:.2} / {:.2} kg per mm (L1ex / L2ex); obs {:.3}\n",
-            sn.kg_per_bar[0],
-            sn.kg_per_bar[1],
-            sn.kg_per_bar[2],
-            sn.kg_per_bar[3],
-            sn.kg_per_mm[0],
-            sn.kg_per_mm[1],
-            c.cycle.obs
+            "      at P: Fx {:.1} N, Fz {:.1} N (that payload {:+.1} kg off); obs {:.3}\n",
+            c.fx_at_p_n, c.fz_at_p_n, cy.at_p_error_kg, cy.obs
+        );
+    }
+    for c in s.rejected_cycles {
+        t += &format!(
+            "  rejected: loaded {:.2}-{:.2} s, dump {}: {}\n",
+            c.loaded_start_s,
+            c.loaded_end_s,
+            c.dump_s
+                .map(|d| format!("at {d:.2} s"))
+                .unwrap_or_else(|| "not seen".into()),
+            c.rejected.map(|r| r.name()).unwrap_or("")
         );
     }
     t
@@ -364,9 +416,9 @@ fn f(v: f64) -> String {
     }
 }
 
-fn per_sample_csv(s: &Samples, e: &Series) -> String {
+fn per_sample_csv(s: &Samples, e: &Series, w: &WeighSeries) -> String {
     let mut t = String::from(
-        "time [s],l1ex [m],l2ex [m],p_lift_piston [bar],p_lift_rod [bar],p_tilt_piston [bar],p_tilt_rod [bar],lift force total [N],tilt force [N],Fx [N],Fz [N],payload [kg],obs\n",
+        "time [s],l1ex [m],l2ex [m],p_lift_piston [bar],p_lift_rod [bar],p_tilt_piston [bar],p_tilt_rod [bar],lift force total [N],tilt force [N],Fx at P [N],Fz at P [N],payload at P [kg],obs,payload [kg],payload u [kg],load dx [m],contact\n",
     );
     for i in 0..s.time.len() {
         let row = [
@@ -383,6 +435,10 @@ fn per_sample_csv(s: &Samples, e: &Series) -> String {
             e.fz_n[i],
             e.payload_kg[i],
             e.obs[i],
+            w.mass_kg[i],
+            w.u_kg[i],
+            w.dx_m[i],
+            if w.contact[i] { 1.0 } else { 0.0 },
         ];
         t += &row.iter().map(|v| f(*v)).collect::<Vec<_>>().join(",");
         t += "\n";
@@ -392,7 +448,7 @@ fn per_sample_csv(s: &Samples, e: &Series) -> String {
 
 fn cycles_csv(cs: &[Cycle]) -> String {
     let mut t = String::from(
-        "cycle,dig start [s],dig end [s],window start [s],window end [s],samples,l1ex [m],l2ex [m],Fx [N],Fz [N],payload [kg],payload u [kg],pressure noise u [kg],pose noise u [kg],calibration pressure u [kg],calibration angle u [kg],samples spread [kg],dump [s],obs\n",
+        "cycle,dig start [s],dig end [s],window start [s],window end [s],samples,l1ex [m],l2ex [m],Fx at P [N],Fz at P [N],payload [kg],payload u [kg],noise u [kg],pressure accuracy u [kg],angle calibration u [kg],holding friction u [kg],load dx [m],samples spread [kg],dump [s],obs\n",
     );
     for (k, c) in cs.iter().enumerate() {
         let o = |v: Option<f64>| v.map(f).unwrap_or_default();
@@ -411,9 +467,10 @@ fn cycles_csv(cs: &[Cycle]) -> String {
             f(c.payload_kg),
             f(u.total_kg),
             f(u.pressure_noise_kg),
-            f(u.pose_noise_kg),
             o(u.calibration_pressure_kg),
             o(u.calibration_pose_kg),
+            f(u.holding_friction_kg),
+            o(c.load_dx_m),
             f(c.payload_spread_kg),
             o(c.dump_s),
             f(c.obs),
@@ -432,5 +489,24 @@ mod tests {
         let d = crate::analysis::payload::Defaults::bundled().payload;
         assert_eq!(d.contact_fx_n, 5000.0);
         assert_eq!(d.min_l1ex_m, 0.05);
+        // `--max-u-kg` says "Default: 500".
+        assert_eq!(
+            crate::analysis::payload::Defaults::bundled().weigh.max_u_kg,
+            500.0
+        );
+    }
+
+    #[test]
+    fn the_help_lists_every_rejection_reason() {
+        use clap::CommandFactory;
+        #[derive(clap::Parser)]
+        struct Cli {
+            #[command(flatten)]
+            args: super::Args,
+        }
+        let help = Cli::command().render_long_help().to_string();
+        for (name, _) in crate::analysis::carry::REJECTIONS {
+            assert!(help.contains(name), "--help does not list {name}");
+        }
     }
 }

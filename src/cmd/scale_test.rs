@@ -75,9 +75,8 @@ pub struct Args {
     /// The model that estimates payloads from logs: `analytical` (the thesis's) or `numerical`.
     #[arg(long, value_enum, default_value_t = ModelKind::Analytical)]
     pub model: ModelKind,
-    /// Include the link and cylinder masses in the log estimates (the thesis's model leaves them out).
-    #[arg(long)]
-    pub minor_masses: bool,
+    #[command(flatten)]
+    pub masses: crate::cmd::MinorMassArgs,
     /// Calibration for the logs. Default: calibration.toml beside each log, where needed.
     #[arg(long, value_name = "FILE")]
     pub calibration: Option<PathBuf>,
@@ -107,7 +106,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     };
     let defaults = Defaults::bundled();
     let opts = Options {
-        minor_masses: args.minor_masses,
+        minor_masses: args.masses.on(),
     };
     let dir = args.table.parent().unwrap_or(Path::new(""));
     let mut logs = BTreeMap::new();
@@ -139,7 +138,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         Some(format!(
             "model: {} ({} minor masses) on {}",
             args.model.name(),
-            if args.minor_masses { "with" } else { "without" },
+            if args.masses.on() { "with" } else { "without" },
             machine.as_ref().map(|m| m.name.as_str()).unwrap_or("")
         ))
     } else {
@@ -738,7 +737,7 @@ fn json_out(r: &ScaleResult, c: &Page) -> Json {
         "model": c.model,
         "log_model": {
             "model": args.model,
-            "minor_masses": args.minor_masses,
+            "minor_masses": args.masses.on(),
         },
         "estimators": r.estimators,
         "rows": rows,

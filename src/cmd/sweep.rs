@@ -30,9 +30,8 @@ pub struct Args {
     /// `numerical` (Newton constraint solver, virtual work). Default analytical.
     #[arg(long, value_enum, default_value_t = ModelKind::Analytical)]
     pub model: ModelKind,
-    /// Include the link mass and the cylinders' case and rod masses. Default off.
-    #[arg(long)]
-    pub minor_masses: bool,
+    #[command(flatten)]
+    pub masses: crate::cmd::MinorMassArgs,
     /// Output format: a readable table with units, or JSON. Default text.
     #[arg(long, value_enum, default_value_t = Format::Text)]
     pub format: Format,
@@ -75,7 +74,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     }
     let m = load_machine(g)?;
     let opts = Options {
-        minor_masses: args.minor_masses,
+        minor_masses: args.masses.on(),
     };
     let s = sweep(&m, args.model, opts, args.n)?;
     match args.format {

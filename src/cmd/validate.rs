@@ -49,6 +49,8 @@ pub struct Args {
     pub test: Option<Test>,
     #[command(flatten)]
     pub steady: SteadyArgs,
+    #[command(flatten)]
+    pub masses: crate::cmd::MinorMassArgs,
     /// Output folder. Default: reports/validate/<log stem>/.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
@@ -120,6 +122,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         max_pressure_rate: args.steady.max_pressure_rate_pa(),
         min_l1ex: args.steady.min_l1ex,
         test: args.test,
+        minor_masses: args.masses.on(),
     };
     let loaded = load(args, &m, g)?;
     for n in &loaded.notes {
@@ -137,8 +140,9 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     let report = Report::new(&m, args, &source, &cfg, &v);
     let held = v.held.mean;
     let curves: Vec<(f64, f64, f64)> = {
-        let a = model_curve(&m, ModelKind::Analytical, v.test, held, CURVE_POINTS);
-        let n = model_curve(&m, ModelKind::Numerical, v.test, held, CURVE_POINTS);
+        let o = args.masses.options();
+        let a = model_curve(&m, ModelKind::Analytical, o, v.test, held, CURVE_POINTS);
+        let n = model_curve(&m, ModelKind::Numerical, o, v.test, held, CURVE_POINTS);
         a.iter().zip(&n).map(|(a, n)| (a.0, a.1, n.1)).collect()
     };
     let fig = figure(&report, &s, &v, &curves);
@@ -411,8 +415,8 @@ impl Report {
             },
             "windows": windows,
             "models": {
-                "analytical": model(&v.analytical, false),
-                "numerical": model(&v.numerical, true),
+                "analytical": model(&v.analytical, self.cfg.minor_masses),
+                "numerical": model(&v.numerical, self.cfg.minor_masses),
             },
             "closer": v.closer.map(ModelKind::name),
             "files": self.files,
@@ -574,6 +578,7 @@ fn figure(
         Test::Tilt => "tilt extension L2ex [m]",
     };
     ValidationFigure {
+        minor_masses: r.cfg.minor_masses,
         title,
         x_label: x_label.to_string(),
         force_label: r.force_label(v.test),

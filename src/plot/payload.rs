@@ -39,12 +39,16 @@ pub fn figure(s: &Samples, a: &Analysis, title: &str) -> LineChart {
         );
     }
     let mut payload = vec![
-        Series::line("payload per sample", pts(&a.series.payload_kg, 1.0)).with_color(color(2)),
+        Series::line(
+            "payload per sample (load at any point)",
+            pts(&a.weigh.mass_kg, 1.0),
+        )
+        .with_color(color(2)),
     ];
     if !a.cycles.is_empty() {
         payload.push(
             Series::points(
-                "cycle payload +- u (carry window)",
+                "cycle payload +- u (k = 1, carry window)",
                 a.cycles
                     .iter()
                     .map(|c| (0.5 * (c.start_s + c.end_s), c.payload_kg))

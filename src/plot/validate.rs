@@ -40,6 +40,8 @@ pub struct ValidationFigure {
     pub analytical: Vec<(f64, f64)>,
     pub numerical: Vec<(f64, f64)>,
     pub windows: Vec<WindowPoint>,
+    /// Whether both model curves carry the link and cylinder masses.
+    pub minor_masses: bool,
 }
 
 const TRACE: RGBColor = RGBColor(190, 190, 190);
@@ -115,15 +117,20 @@ impl ValidationFigure {
     pub fn chart(&self) -> LineChart {
         let inside: Vec<&WindowPoint> = self.windows.iter().filter(|w| w.in_statistics).collect();
         let outside: Vec<&WindowPoint> = self.windows.iter().filter(|w| !w.in_statistics).collect();
+        let masses = if self.minor_masses {
+            "with minor masses"
+        } else {
+            "no minor masses"
+        };
         let mut main = vec![
             Series::line(
                 "measured, continuous",
                 kn(&unjoined(&thin(&self.trace, 0.004))),
             )
             .with_color(TRACE),
-            Series::line("analytical model (no minor masses)", kn(&self.analytical))
+            Series::line(format!("analytical model ({masses})"), kn(&self.analytical))
                 .with_color(color(0)),
-            Series::line("numerical model (with minor masses)", kn(&self.numerical))
+            Series::line(format!("numerical model ({masses})"), kn(&self.numerical))
                 .with_color(color(1)),
             Series::points(
                 "steady-state windows (mean +- 1 std)",
@@ -228,6 +235,7 @@ mod tests {
     #[test]
     fn the_chart_carries_both_models_the_windows_and_the_differences_in_kn() {
         let fig = ValidationFigure {
+            minor_masses: true,
             title: "t".into(),
             x_label: "lift extension L1ex [m]".into(),
             force_label: "lift force per cylinder".into(),

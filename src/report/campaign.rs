@@ -95,8 +95,8 @@ pub struct RawScaleTest {
     pub table: String,
     /// `--model` for the log estimates.
     pub model: Option<String>,
-    #[serde(default)]
-    pub minor_masses: bool,
+    /// false: `--no-minor-masses` (the thesis's massless-link model); default true.
+    pub minor_masses: Option<bool>,
     /// `--scale-accuracy`, e.g. "60 lb".
     pub scale_accuracy: Option<String>,
     /// Default: `corrected` when there is a `[fit_masses]` step.
@@ -112,8 +112,8 @@ pub struct RawPayload {
     /// The push-test log.
     pub push: Option<String>,
     pub model: Option<String>,
-    #[serde(default)]
-    pub minor_masses: bool,
+    /// false: `--no-minor-masses` (the thesis's massless-link model); default true.
+    pub minor_masses: Option<bool>,
     /// Default: `corrected` when there is a `[fit_masses]` step.
     pub machine: Option<MachineChoice>,
 }

@@ -381,8 +381,8 @@ pub fn plan(
         args.extend(cal_args.clone());
         args.extend(machine_args(choice));
         args.extend(opt("--model", st.model.clone()));
-        if st.minor_masses {
-            args.push("--minor-masses".into());
+        if st.minor_masses == Some(false) {
+            args.push("--no-minor-masses".into());
         }
         args.extend(opt("--scale-accuracy", st.scale_accuracy.clone()));
         args.extend(tail("--out", "scale-test"));
@@ -421,8 +421,8 @@ pub fn plan(
             args.extend(cal_args.clone());
             args.extend(machine_args(choice));
             args.extend(opt("--model", p.model.clone()));
-            if p.minor_masses {
-                args.push("--minor-masses".into());
+            if p.minor_masses == Some(false) {
+                args.push("--no-minor-masses".into());
             }
             args.extend(tail("--out", &out));
             let mut needs = cal_need.clone();
