@@ -13,7 +13,7 @@ use crate::analysis::payload::{Defaults, Settings};
 use crate::analysis::weighing::load_samples;
 use crate::cli::Global;
 use crate::cmd::load_machine;
-use crate::model::{ModelKind, Options, PIN_NAMES};
+use crate::model::{ModelKind, PIN_NAMES};
 use crate::output::{Format, print_stdout, to_json, write_atomic};
 
 /// Chassis pin loads over a log: every hinge reaction, the front-frame load, spectra.
@@ -51,9 +51,8 @@ pub struct Args {
     /// The model: `analytical` (closed form) or `numerical` (constraint solver).
     #[arg(long, value_enum, default_value_t = ModelKind::Analytical)]
     pub model: ModelKind,
-    /// Include the link and cylinder masses (the thesis's model leaves them out).
-    #[arg(long)]
-    pub minor_masses: bool,
+    #[command(flatten)]
+    pub masses: crate::cmd::MinorMassArgs,
     /// How far (N) Fx must fall below its out-of-contact level for a contact.
     /// Default: 5000 (src/analysis/payload-defaults.toml).
     #[arg(long, value_name = "N")]
@@ -129,9 +128,7 @@ fn settings(args: &Args) -> anyhow::Result<Settings> {
 pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     let m = load_machine(g)?;
     let st = settings(args)?;
-    let opts = Options {
-        minor_masses: args.minor_masses,
-    };
+    let opts = args.masses.options();
     let (s, notes) = load_samples(
         &args.log,
         args.map.as_deref(),
@@ -150,7 +147,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         log: src.clone(),
         synthetic,
         model: args.model,
-        minor_masses: args.minor_masses,
+        minor_masses: args.masses.on(),
         machine: &m.name,
         front_axle_m: m.front_axle.map(|v| [v.x, v.y]),
         samples: s.time.len(),
