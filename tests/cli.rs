@@ -53,10 +53,20 @@ fn inverse_pose_from_the_sensor_angles() {
 
 #[test]
 fn forces_json_matches_the_vector_case_with_a_load() {
-    // Vector case l1ex=0.03, l2ex=0.08, fz=-44000: lift_total_n 259436.42319742887.
+    // Vector case l1ex=0.03, l2ex=0.08, fz=-44000: lift_total_n 259436.42319742887
+    // (the vectors are of the thesis's massless-link model: --no-minor-masses).
     let dir = tempdir();
     let args = [
-        "forces", "--l1ex", "0.03", "--l2ex", "0.08", "--fz", "-44000", "--format", "json",
+        "forces",
+        "--l1ex",
+        "0.03",
+        "--l2ex",
+        "0.08",
+        "--fz",
+        "-44000",
+        "--no-minor-masses",
+        "--format",
+        "json",
     ];
     let v = json(&run_expect(dir.path(), &args, 0));
     assert!((v["lift_total_n"].as_f64().unwrap() - 259436.42319742887).abs() < 1e-3);
@@ -71,10 +81,12 @@ fn forces_json_matches_the_vector_case_with_a_load() {
 
 #[test]
 fn estimate_from_pressures_matches_the_pressure_case() {
-    // Pressure case 1 of the vectors: fx 5095.68170625034 N, payload 5287.541060374684 kg.
+    // Pressure case 1 of the vectors: fx 5095.68170625034 N, payload 5287.541060374684 kg
+    // (the massless-link model of the vectors: --no-minor-masses).
     let dir = tempdir();
     let args = [
         "estimate",
+        "--no-minor-masses",
         "--l1ex",
         "0.44",
         "--l2ex",

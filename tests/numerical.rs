@@ -475,7 +475,15 @@ fn sweep_prints_the_statistics_of_both_models_identically_run_to_run() {
     // The JSON keys the issue names; the numerical model sweeps to the same numbers
     // (same physics); two runs give the same bytes (fixed-order reductions).
     let dir = crate::util::tempdir();
-    let args = ["sweep", "--n", "40", "--format", "json"];
+    // The massless-link model (the statistics below are the thesis's).
+    let args = [
+        "sweep",
+        "--n",
+        "40",
+        "--format",
+        "json",
+        "--no-minor-masses",
+    ];
     let a = crate::util::run_expect(dir.path(), &args, 0);
     let b = crate::util::run_expect(dir.path(), &args, 0);
     assert_eq!(a.stdout, b.stdout, "same output run to run");
@@ -490,6 +498,7 @@ fn sweep_prints_the_statistics_of_both_models_identically_run_to_run() {
             "json",
             "--model",
             "numerical",
+            "--no-minor-masses",
         ],
         0,
     ));

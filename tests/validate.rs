@@ -118,7 +118,13 @@ fn the_windows_found_match_the_holds_of_a_built_staircase() {
     let holds = write_staircase(&log);
     let out = run_expect(
         dir.path(),
-        &["validate", "staircase-synthetic.csv", "--format", "json"],
+        &[
+            "validate",
+            "staircase-synthetic.csv",
+            "--no-minor-masses",
+            "--format",
+            "json",
+        ],
         0,
     );
     let v = json(&out);
@@ -161,15 +167,15 @@ fn the_windows_found_match_the_holds_of_a_built_staircase() {
         // The 0.02 m hold (bucket may rest on the ground) is listed, not counted.
         assert_eq!(w["in_statistics"], h.l1ex >= 0.05);
     }
-    // The pressures came from the analytical model, so it matches to the noise:
-    // 0.2 bar on each side of 0.0154 / 0.0104 m^2 is about 0.2e5 * 0.0186 = 370 N per
-    // sample, averaged over 80 samples -> tens of N. The numerical model carries the
-    // link and cylinder masses (several kN more lift force), so it is farther.
+    // The pressures came from the massless-link analytical model, and both models
+    // run without the minor masses here (--no-minor-masses), so both match to the
+    // noise: 0.2 bar on each side of 0.0154 / 0.0104 m^2 is about 0.2e5 * 0.0186 =
+    // 370 N per sample, averaged over 80 samples -> tens of N.
     let a = &v["models"]["analytical"];
     let n = &v["models"]["numerical"];
     assert_eq!(a["windows"], 7);
     assert!(a["rms_n"].as_f64().unwrap() < 100.0, "{a}");
-    assert!(n["rms_n"].as_f64().unwrap() > 1000.0, "{n}");
+    assert!(n["rms_n"].as_f64().unwrap() < 100.0, "{n}");
     assert_eq!(v["closer"], "analytical");
 }
 
@@ -193,9 +199,13 @@ fn the_comparison_numbers_equal_a_hand_calculation() {
     let dir = tempdir();
     let log = root().join("tests/data/validate/two_windows.csv");
     let outdir = dir.path().join("out");
+    // The hand calculation below is of the thesis's massless-link analytical model
+    // (this run, --no-minor-masses) and of the model with the minor masses (the
+    // default: the second run below, checked on its numerical column).
     let args = [
         "validate",
         log.to_str().unwrap(),
+        "--no-minor-masses",
         "--format",
         "json",
         "--out",
@@ -231,18 +241,34 @@ fn the_comparison_numbers_equal_a_hand_calculation() {
         close(&w["l2ex_m"], 0.37, 1e-12);
         close(&w["measured_n"], e.3, 1e-3);
         close(&w["analytical_n"], e.4, 1e-3);
-        close(&w["numerical_n"], e.5, 1e-3);
+        close(&w["numerical_n"], e.4, 1e-3);
         close(&w["measured_minus_analytical_n"], e.6, 1e-3);
         close(&w["measured_minus_analytical_pct"], e.7, 1e-4);
-        close(&w["measured_minus_numerical_n"], e.8, 1e-3);
-        close(&w["measured_minus_numerical_pct"], e.9, 1e-4);
         close(&w["measured_std_n"], 0.0, 1e-9);
     }
     close(&v["models"]["analytical"]["rms_n"], 515.3273, 1e-3);
     close(&v["models"]["analytical"]["max_abs_n"], 674.9927, 1e-3);
-    close(&v["models"]["numerical"]["rms_n"], 3419.2497, 1e-3);
-    close(&v["models"]["numerical"]["max_abs_n"], 3553.3771, 1e-3);
-    assert_eq!(v["closer"], "analytical");
+    // The default run: both models with the link and cylinder masses.
+    let d = json(&run_expect(
+        dir.path(),
+        &[
+            "validate",
+            log.to_str().unwrap(),
+            "--format",
+            "json",
+            "--out",
+            dir.path().join("out2").to_str().unwrap(),
+        ],
+        0,
+    ));
+    for (w, e) in d["windows"].as_array().unwrap().iter().zip(expect) {
+        close(&w["numerical_n"], e.5, 1e-3);
+        close(&w["analytical_n"], e.5, 1e-3);
+        close(&w["measured_minus_numerical_n"], e.8, 1e-3);
+        close(&w["measured_minus_numerical_pct"], e.9, 1e-4);
+    }
+    close(&d["models"]["numerical"]["rms_n"], 3419.2497, 1e-3);
+    close(&d["models"]["numerical"]["max_abs_n"], 3553.3771, 1e-3);
     for f in [
         "force.png",
         "force.svg",
@@ -278,7 +304,8 @@ fn the_comparison_numbers_equal_a_hand_calculation() {
     let v = json(&run_expect(dir.path(), &args, 0));
     assert_eq!(v["windows"].as_array().unwrap().len(), 2, "still listed");
     assert_eq!(v["windows"][0]["in_statistics"], false);
-    close(&v["models"]["analytical"]["rms_n"], 674.9927, 1e-3);
+    // The default models carry the link and cylinder masses: window 2's -3279.64 N.
+    close(&v["models"]["analytical"]["rms_n"], 3279.6414, 1e-3);
     close(&v["models"]["numerical"]["max_abs_n"], 3279.6414, 1e-3);
 }
 
@@ -436,9 +463,16 @@ fn with_the_true_machine_the_numerical_model_matches_the_demo_log() {
     let n = v["models"]["numerical"]["rms_n"].as_f64().unwrap();
     let a = v["models"]["analytical"]["rms_n"].as_f64().unwrap();
     assert!(n < 300.0, "numerical RMS {n} N with the true machine");
+    // Both models carry the link and cylinder masses by default: the same physics.
+    assert!((a - n).abs() < 1.0, "analytical {a} N vs numerical {n} N");
+    // The thesis's massless links (--no-minor-masses) miss them by kN.
+    let mut thesis = args.to_vec();
+    thesis.push("--no-minor-masses");
+    let v = json(&run_expect(dir.path(), &thesis, 0));
+    let a = v["models"]["analytical"]["rms_n"].as_f64().unwrap();
     assert!(
         a > 2000.0,
-        "the analytical model leaves out the minor masses: RMS {a} N"
+        "the massless-link model leaves out the minor masses: RMS {a} N"
     );
     assert_eq!(v["closer"], "numerical");
 }

@@ -375,10 +375,16 @@ fn log_estimate(
             a.contacts.len()
         ),
         [c] => c,
-        [c, ..] => {
+        cs => {
+            // The longest still window: a short hold in the pile reads its push as
+            // a load (at one pose a push and a load give the same two forces).
+            let c = cs
+                .iter()
+                .max_by_key(|c| c.samples)
+                .expect("two or more cycles");
             eprintln!(
-                "loadercal: warning: {src}: {} cycles; the scale test uses the first (carry window {:.2}-{:.2} s)",
-                a.cycles.len(),
+                "loadercal: warning: {src}: {} carry windows; the scale test uses the longest ({:.2}-{:.2} s)",
+                cs.len(),
                 c.start_s,
                 c.end_s
             );
