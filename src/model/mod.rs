@@ -7,6 +7,7 @@
 //! - [`weigh`]: the payload mass and its horizontal offset from the two cylinder
 //!   forces, without the load-at-P assumption (docs/model.md §17), both models
 
+pub mod dynamics;
 pub mod kinematics;
 pub mod linkage_row;
 pub mod numerical;
