@@ -5,6 +5,7 @@ pub mod carry;
 pub mod chassis;
 pub mod compare;
 pub mod loading;
+pub mod motion;
 pub mod payload;
 pub mod pile;
 pub mod rainflow;

@@ -9,8 +9,10 @@
 //! - [`apply`]: a log through a calibration into angles (rad), extensions (m) and
 //!   pressures (Pa): [`load_calibrated`], the one path every command uses.
 //! - [`masses`]: mass and CoG corrections (fit-masses, docs/model.md §12).
+//! - [`dynamics`](mod@dynamics): inertia and friction from calibration lifts (fit-dynamics, docs/model.md §18).
 
 pub mod apply;
+pub mod dynamics;
 pub mod file;
 pub mod masses;
 pub mod pressure;

@@ -21,6 +21,7 @@ pub mod report;
 pub mod scale_test;
 pub mod sweep;
 pub mod synth;
+pub mod synth_dynamics;
 pub mod validate;
 
 use crate::cli::Global;

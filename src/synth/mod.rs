@@ -17,6 +17,10 @@
 pub mod campaign;
 pub mod csv;
 pub mod cycles;
+pub mod dynamic;
+pub mod dynamic_plan;
+pub mod dynamic_truth;
+pub mod lagrange;
 pub mod heap;
 pub mod lvm;
 pub mod tdms;

@@ -1,0 +1,211 @@
+//! Motion of the generalised coordinates from a log (docs/model.md §18): cylinder
+//! extensions (m), their rates (m/s) and accelerations (m/s^2) by a Savitzky-Golay
+//! differentiator, a local cubic fitted by least squares over a centred window in
+//! time (jittered or blank samples allowed; the window shrinks to one side at a log's
+//! ends).
+//!
+//! The window: the angle noise (0.02 deg) gives ~0.25 mm on an extension; a cubic's
+//! second derivative over N samples at dt has a noise gain of ~sqrt(720 / N^5) / dt^2
+//! (`sg_noise_gain` in the tests measures it), so N = 25 at 50 Hz (0.5 s) gives
+//! ~5 mm/s^2 of acceleration noise, ~1 % of a 3 s lift's peak acceleration, and
+//! averages out over a weighing window. A lift of 3 s or longer has its content below
+//! ~1 Hz, where a 0.5 s cubic passes it with a bias below 1 % of the peak
+//! acceleration (measured on a minimum-jerk lift in the tests). Longer windows
+//! smear the start and stop of a lift; shorter ones let the noise through.
+
+use crate::analysis::payload::Samples;
+use crate::machine::Machine;
+use crate::math::Real;
+use crate::model::dynamics::Motion;
+
+/// The default half-width (s) of the differentiator's window (see the module doc).
+pub const DEFAULT_HALF_WINDOW_S: Real = 0.25;
+
+/// Value, rate and acceleration of a signal at each sample.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Derivatives {
+    pub value: Vec<Real>,
+    pub rate: Vec<Real>,
+    pub accel: Vec<Real>,
+}
+
+/// Savitzky-Golay (local cubic) value, first and second derivatives of `x` at each
+/// time of `time` (s), over +-`half_s`; NaN samples are skipped, and a sample with
+/// fewer than 5 finite neighbours gives NaN.
+pub fn savitzky_golay(time: &[Real], x: &[Real], half_s: Real) -> Derivatives {
+    let n = time.len();
+    let mut out = Derivatives {
+        value: vec![Real::NAN; n],
+        rate: vec![Real::NAN; n],
+        accel: vec![Real::NAN; n],
+    };
+    let (mut lo, mut hi) = (0usize, 0usize);
+    for i in 0..n {
+        let tc = time[i];
+        if !tc.is_finite() {
+            continue;
+        }
+        while lo < n && !(time[lo] >= tc - half_s) {
+            lo += 1;
+        }
+        if hi < i {
+            hi = i;
+        }
+        while hi + 1 < n && time[hi + 1] <= tc + half_s {
+            hi += 1;
+        }
+        // Normal equations of the cubic in u = (t - tc) / half_s.
+        let mut a = [[0.0; 4]; 4];
+        let mut b = [0.0; 4];
+        let mut count = 0;
+        for k in lo..=hi {
+            let (t, v) = (time[k], x[k]);
+            if !(t.is_finite() && v.is_finite()) {
+                continue;
+            }
+            let u = (t - tc) / half_s;
+            let p = [1.0, u, u * u, u * u * u];
+            for r in 0..4 {
+                b[r] += p[r] * v;
+                for c in 0..4 {
+                    a[r][c] += p[r] * p[c];
+                }
+            }
+            count += 1;
+        }
+        if count < 5 {
+            continue;
+        }
+        let m = nalgebra::Matrix4::from_fn(|r, c| a[r][c]);
+        let Some(sol) = m.cholesky().map(|ch| ch.solve(&nalgebra::Vector4::from(b))) else {
+            continue;
+        };
+        out.value[i] = sol[0];
+        out.rate[i] = sol[1] / half_s;
+        out.accel[i] = 2.0 * sol[2] / (half_s * half_s);
+    }
+    out
+}
+
+/// A log prepared for the dynamic model: per sample the motion of (L1ex, L2ex) and
+/// the measured hydraulic force of ONE cylinder of each actuator (N, push positive).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Prepared {
+    pub time: Vec<Real>,
+    pub motion: Vec<Motion>,
+    /// [lift, tilt] per-cylinder hydraulic force (N); NaN where a pressure is blank.
+    pub force: [Vec<Real>; 2],
+}
+
+/// The motion (Savitzky-Golay over +-`half_s`) and the per-cylinder forces of a log.
+/// Rates given by the log (`rates`, m/s per sample, e.g. from a gyro through the
+/// kinematics) replace the differentiated ones where finite.
+pub fn prepare(m: &Machine, s: &Samples, half_s: Real) -> Prepared {
+    let d = [
+        savitzky_golay(&s.time, &s.l1ex, half_s),
+        savitzky_golay(&s.time, &s.l2ex, half_s),
+    ];
+    let n = s.time.len();
+    let motion = (0..n)
+        .map(|i| Motion {
+            q: [s.l1ex[i], s.l2ex[i]],
+            qd: [d[0].rate[i], d[1].rate[i]],
+            qdd: [d[0].accel[i], d[1].accel[i]],
+        })
+        .collect();
+    let force = [
+        (0..n)
+            .map(|i| m.lift.force_from_pressures(s.p[0][i], s.p[1][i]))
+            .collect(),
+        (0..n)
+            .map(|i| m.tilt.force_from_pressures(s.p[2][i], s.p[3][i]))
+            .collect(),
+    ];
+    Prepared {
+        time: s.time.clone(),
+        motion,
+        force,
+    }
+}
+
+/// Travel (m) of each coordinate since it last stood still (|rate| < `v_rest`) or
+/// reversed, per sample: friction has slid past its pre-sliding range once it is large.
+pub fn travel_since_rest(p: &Prepared, k: usize, v_rest: Real) -> Vec<Real> {
+    let mut out = vec![0.0; p.time.len()];
+    let mut acc = 0.0;
+    let mut dir = 0.0;
+    for i in 1..p.time.len() {
+        let v = p.motion[i].qd[k];
+        let dq = p.motion[i].q[k] - p.motion[i - 1].q[k];
+        if !v.is_finite() || v.abs() < v_rest || v.signum() != dir {
+            acc = 0.0;
+            dir = if v.is_finite() && v.abs() >= v_rest {
+                v.signum()
+            } else {
+                0.0
+            };
+        } else if dq.is_finite() {
+            acc += dq.abs();
+        }
+        out[i] = acc;
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::synth::Noise;
+
+    #[test]
+    fn a_cubic_is_differentiated_exactly() {
+        // x = 1 + 2t - 3t^2 + 0.5t^3: x' = 2 - 6t + 1.5t^2, x'' = -6 + 3t, also at the ends.
+        let time: Vec<Real> = (0..200).map(|i| i as Real * 0.02).collect();
+        let x: Vec<Real> = time
+            .iter()
+            .map(|t| 1.0 + 2.0 * t - 3.0 * t * t + 0.5 * t * t * t)
+            .collect();
+        let d = savitzky_golay(&time, &x, 0.25);
+        for (i, t) in time.iter().enumerate() {
+            assert!((d.rate[i] - (2.0 - 6.0 * t + 1.5 * t * t)).abs() < 1e-9);
+            assert!((d.accel[i] - (-6.0 + 3.0 * t)).abs() < 1e-8);
+        }
+    }
+
+    #[test]
+    fn sg_noise_gain_and_lift_bias_justify_the_window() {
+        // White noise of 1: the acceleration's std over 25 samples at 50 Hz is
+        // sqrt(720 / 25^5) / 0.02^2 ~ 27 (per unit of noise), within 25 %.
+        let time: Vec<Real> = (0..20_000).map(|i| i as Real * 0.02).collect();
+        let mut n = Noise::new(5, "sg");
+        let x: Vec<Real> = time.iter().map(|_| n.normal(1.0)).collect();
+        let d = savitzky_golay(&time, &x, 0.24);
+        let a = &d.accel[100..19_900];
+        let std = (a.iter().map(|v| v * v).sum::<Real>() / a.len() as Real).sqrt();
+        let gain = (720.0 / 25f64.powi(5)).sqrt() / 0.0004;
+        assert!((std / gain - 1.0).abs() < 0.25, "{std} vs {gain}");
+        // A minimum-jerk lift of 0.75 m in 3 s: the acceleration's bias stays below
+        // 1 % of its peak (5.77 d / T^2 = 0.48 m/s^2).
+        let (dist, dur) = (0.75, 3.0);
+        let time: Vec<Real> = (0..=150).map(|i| i as Real * 0.02).collect();
+        let pos = |t: Real| {
+            let s = (t / dur).clamp(0.0, 1.0);
+            dist * s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
+        };
+        let acc = |t: Real| {
+            let s = t / dur;
+            dist * (60.0 * s - 180.0 * s * s + 120.0 * s * s * s) / (dur * dur)
+        };
+        let x: Vec<Real> = time.iter().map(|&t| pos(t)).collect();
+        let d = savitzky_golay(&time, &x, 0.25);
+        let peak = 5.7735 * dist / (dur * dur);
+        for i in 15..=135 {
+            assert!(
+                (d.accel[i] - acc(time[i])).abs() < 0.01 * peak,
+                "{} at {}",
+                d.accel[i],
+                time[i]
+            );
+        }
+    }
+}

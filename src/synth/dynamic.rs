@@ -1,0 +1,256 @@
+//! SYNTHETIC dynamic campaigns (`loadercal synth-dynamics`): calibration lifts with
+//! known loads at several speeds and held-out continuous loading cycles, from a
+//! [`DynamicTruth`] on a machine. Motions are minimum-jerk moves of (L1ex, L2ex);
+//! the cylinder forces come from [`super::lagrange`] (numerical positions, every
+//! body's inertia, the payload a body with its own inertia at an offset CoG, a pile
+//! and ground force at the cutting edge while digging), plus per-cylinder friction
+//! integrated along the motion (Dahl pre-sliding or the estimator's law). Logged:
+//! boom and bellcrank angles (deg, noisy) and the four pressures (bar, noisy), at the
+//! truth's rate. Units in the logs: s, deg, bar. Same seed, same bytes.
+
+use anyhow::Context;
+
+use super::campaign::split;
+use super::dynamic_truth::{DynamicTruth, FrictionLaw, TrueFriction};
+use super::lagrange::{Bodies, Payload};
+use super::{Column, Noise, Table};
+use crate::machine::Machine;
+use crate::math::{Real, Vec2, deg, v2};
+use crate::model::dynamics::masses;
+use crate::model::numerical;
+
+/// One minimum-jerk move of both coordinates.
+#[derive(Debug, Clone, Copy)]
+struct Move {
+    t0: Real,
+    dur: Real,
+    from: [Real; 2],
+    to: [Real; 2],
+}
+
+/// A commanded path of (L1ex, L2ex) (m) over time: holds and minimum-jerk moves.
+#[derive(Debug, Clone)]
+pub struct Path {
+    start: [Real; 2],
+    moves: Vec<Move>,
+    /// The path's end time (s).
+    pub now: Real,
+    at: [Real; 2],
+}
+
+impl Path {
+    pub fn new(start: [Real; 2]) -> Path {
+        Path {
+            start,
+            moves: Vec::new(),
+            now: 0.0,
+            at: start,
+        }
+    }
+    pub fn hold(&mut self, s: Real) {
+        self.now += s;
+    }
+    /// Moves to `to` in `dur` s; returns the move's (start, end) time.
+    pub fn go(&mut self, to: [Real; 2], dur: Real) -> (Real, Real) {
+        self.moves.push(Move {
+            t0: self.now,
+            dur,
+            from: self.at,
+            to,
+        });
+        let t0 = self.now;
+        self.now += dur;
+        self.at = to;
+        (t0, self.now)
+    }
+    /// Position (m) and rate (m/s) at time t: s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5.
+    pub fn eval(&self, t: Real) -> ([Real; 2], [Real; 2]) {
+        let mut pos = self.start;
+        for mv in &self.moves {
+            if t < mv.t0 {
+                break;
+            }
+            if t < mv.t0 + mv.dur {
+                let x = (t - mv.t0) / mv.dur;
+                let s = x * x * x * (10.0 - 15.0 * x + 6.0 * x * x);
+                let ds = 30.0 * x * x * (1.0 - x) * (1.0 - x) / mv.dur;
+                let mut p = [0.0; 2];
+                let mut v = [0.0; 2];
+                for k in 0..2 {
+                    p[k] = mv.from[k] + (mv.to[k] - mv.from[k]) * s;
+                    v[k] = (mv.to[k] - mv.from[k]) * ds;
+                }
+                return (p, v);
+            }
+            pos = mv.to;
+        }
+        (pos, [0.0, 0.0])
+    }
+}
+
+/// The friction state of one cylinder along a motion.
+#[derive(Debug, Clone, Copy)]
+struct FrictionState {
+    law: FrictionLaw,
+    /// The Dahl force (N) now.
+    force: Real,
+}
+
+impl FrictionState {
+    /// Advances the Dahl force over travel `dx` (m) with per-cylinder dynamic force
+    /// `f_dyn` (N): F -> c sgn dx + (F - c sgn dx) exp(-|dx| / presliding).
+    fn travel(&mut self, fr: &TrueFriction, dx: Real, f_dyn: Real) {
+        if self.law != FrictionLaw::Dahl || dx == 0.0 {
+            return;
+        }
+        let (s, c) = if dx > 0.0 {
+            (1.0, fr.coulomb_extend_n + fr.load_share * f_dyn.abs())
+        } else {
+            (-1.0, fr.coulomb_retract_n + fr.load_share * f_dyn.abs())
+        };
+        let target = s * c;
+        let decay = (-dx.abs() / fr.presliding_m.max(1e-9)).exp();
+        self.force = target + (self.force - target) * decay;
+    }
+    /// The hydraulic force (N, per cylinder) for dynamic force `f_dyn` at rate `v`.
+    fn hydraulic(&self, fr: &TrueFriction, v: Real, f_dyn: Real) -> Real {
+        match self.law {
+            FrictionLaw::Dahl => f_dyn + self.force + fr.viscous_n_s_per_m * v,
+            FrictionLaw::Estimator => {
+                if v == 0.0 {
+                    return f_dyn;
+                }
+                let s = v.signum();
+                let c = if v > 0.0 {
+                    fr.coulomb_extend_n
+                } else {
+                    -fr.coulomb_retract_n
+                };
+                // f = f_dyn + c + mu |f| s + b v, solved for f.
+                let x = f_dyn + c + fr.viscous_n_s_per_m * v;
+                x / (1.0 - s * fr.load_share * x.signum())
+            }
+        }
+    }
+}
+
+/// What a log's motion carries at each time: the payload and the edge force.
+pub struct Scenario<'a> {
+    pub path: &'a Path,
+    pub load: &'a dyn Fn(Real) -> Payload,
+    pub ext: &'a dyn Fn(Real, [Real; 2]) -> Vec2,
+}
+
+/// The truth of the bodies: machine masses, inertias m k^2.
+pub fn bodies<'a>(truth: &DynamicTruth, m: &'a Machine) -> Bodies<'a> {
+    let mass = masses(m);
+    let k = truth.radius_of_gyration_m.values();
+    let mut inertia = [0.0; 8];
+    for b in 0..8 {
+        inertia[b] = mass[b] * k[b] * k[b];
+    }
+    Bodies { m, mass, inertia }
+}
+
+fn columns() -> Vec<Column> {
+    vec![
+        Column::new("Time", "s", None),
+        Column::new("Boom Angle", "deg", Some("boom_angle")),
+        Column::new("Bellcrank Angle", "deg", Some("bellcrank_angle")),
+        Column::new("Lift Piston", "bar", Some("p_lift_piston")),
+        Column::new("Lift Rod", "bar", Some("p_lift_rod")),
+        Column::new("Tilt Piston", "bar", Some("p_tilt_piston")),
+        Column::new("Tilt Rod", "bar", Some("p_tilt_rod")),
+    ]
+}
+
+/// A whole log of a scenario: at each sample the truth forces, friction along the
+/// motion, pressures and angles with noise.
+pub fn log(
+    truth: &DynamicTruth,
+    m: &Machine,
+    seed: u64,
+    file: &str,
+    title: &str,
+    sc: &Scenario,
+) -> anyhow::Result<Table> {
+    let bodies = bodies(truth, m);
+    let mut noise = Noise::new(seed, file);
+    let fs = truth.sample_rate_hz;
+    let n = (sc.path.now * fs).floor() as usize + 1;
+    let back = truth.rod_back_pressure_bar * 1e5;
+    let fr = [&truth.friction.lift, &truth.friction.tilt];
+    let mut state = [
+        FrictionState {
+            law: fr[0].model,
+            force: 0.0,
+        },
+        FrictionState {
+            law: fr[1].model,
+            force: 0.0,
+        },
+    ];
+    let counts = [m.lift.count as Real, m.tilt.count as Real];
+    let cyl = [&m.lift, &m.tilt];
+    let eval = |t: Real| sc.path.eval(t);
+    let mut rows = Vec::with_capacity(n);
+    let mut prev_t = 0.0;
+    let mut prev_dyn = [0.0; 2];
+    for i in 0..n {
+        let t = i as Real / fs;
+        let (q, qd) = sc.path.eval(t);
+        let load = (sc.load)(t);
+        let f = bodies
+            .forces(&eval, t, &load, (sc.ext)(t, q))
+            .with_context(|| format!("{file}: t = {t:.3} s"))?;
+        // Friction along the travel since the last sample, in sub-steps.
+        let subs = 8;
+        for k in 0..2 {
+            let f_dyn = f[k] / counts[k];
+            let mut x0 = sc.path.eval(prev_t).0[k];
+            for s in 1..=subs {
+                let ts = prev_t + (t - prev_t) * s as Real / subs as Real;
+                let x1 = sc.path.eval(ts).0[k];
+                let w = s as Real / subs as Real;
+                state[k].travel(fr[k], x1 - x0, prev_dyn[k] * (1.0 - w) + f_dyn * w);
+                x0 = x1;
+            }
+            prev_dyn[k] = f_dyn;
+        }
+        prev_t = t;
+        let pose = numerical::pose(m, q[0], q[1])
+            .with_context(|| format!("{file}: t = {t:.3} s: the plan leaves the workspace"))?;
+        let mut row = vec![
+            Some(t),
+            Some(deg(pose.theta_boom) + noise.normal(truth.angle_noise_deg)),
+            Some(deg(pose.bellcrank_rel()) + noise.normal(truth.angle_noise_deg)),
+        ];
+        for k in 0..2 {
+            let hyd = state[k].hydraulic(fr[k], qd[k], f[k] / counts[k]);
+            let (pp, pr) = split(hyd, cyl[k], back);
+            row.push(Some(pp / 1e5 + noise.normal(truth.pressure_noise_bar)));
+            row.push(Some(pr / 1e5 + noise.normal(truth.pressure_noise_bar)));
+        }
+        rows.push(row);
+    }
+    Ok(Table {
+        file: file.to_string(),
+        title: title.to_string(),
+        columns: columns(),
+        rows,
+        date: "2026-05-12".into(),
+        time: "09:00:00".into(),
+        sample_period_s: 1.0 / fs,
+        seed,
+        holds: Vec::new(),
+    })
+}
+
+/// The payload of a calibration weight or a bucket load: mass at the truth CoG.
+pub fn payload(mass: Real, cog: [Real; 2], k: Real) -> Payload {
+    Payload {
+        mass,
+        cog: v2(cog[0], cog[1]),
+        inertia: mass * k * k,
+    }
+}

@@ -1,0 +1,152 @@
+//! The test plan of a SYNTHETIC dynamic campaign: calibration lifts (each load lifted
+//! and lowered at each speed, with a curl before and a dump after) and the held-out
+//! loading cycles (dig against the pile with the payload filling, curl, one
+//! continuous lift, dump, lower), as logs plus the calibration table and the truth of
+//! every held-out lift. Units: s, m, kg, N.
+
+use super::Table;
+use super::dynamic::{Path, Scenario, log, payload};
+use super::dynamic_truth::DynamicTruth;
+use super::lagrange::Payload;
+use crate::machine::Machine;
+use crate::math::{Real, Vec2, v2};
+
+/// The file name of a calibration lift log.
+pub fn calibration_file(load_kg: Real, dur_s: Real) -> String {
+    format!("dyn-cal-{load_kg}kg-{dur_s}s-synthetic.csv")
+}
+
+/// The calibration logs and their table (csv: `log`, `payload [kg]`).
+pub fn calibration(
+    t: &DynamicTruth,
+    m: &Machine,
+    seed: u64,
+) -> anyhow::Result<(Vec<Table>, String)> {
+    let c = &t.calibration;
+    let mut tables = Vec::new();
+    let mut table = String::from("log,payload [kg]\n");
+    for &load in &c.loads_kg {
+        for &dur in &c.durations_s {
+            let mut p = Path::new([c.low_m, c.dig_m]);
+            p.hold(1.5);
+            p.go([c.low_m, c.carry_m], 1.6);
+            p.hold(1.0);
+            p.go([c.high_m, c.carry_m], dur);
+            p.hold(1.5);
+            p.go([c.low_m, c.carry_m], dur);
+            p.hold(1.0);
+            p.go([c.low_m, c.dig_m], 1.6);
+            p.hold(1.0);
+            let w = payload(load, c.weight_cog_m, c.weight_radius_of_gyration_m);
+            let file = calibration_file(load, dur);
+            let title = format!("dynamic calibration: {load} kg lifted and lowered in {dur} s");
+            let sc = Scenario {
+                path: &p,
+                load: &|_| w,
+                ext: &|_, _| Vec2::zeros(),
+            };
+            tables.push(log(t, m, seed, &file, &title, &sc)?);
+            table.push_str(&format!("{file},{load}\n"));
+        }
+    }
+    Ok((tables, table))
+}
+
+/// One held-out lift's truth.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LiftTruth {
+    pub start_s: Real,
+    pub end_s: Real,
+    pub payload: Payload,
+}
+
+/// The held-out loading log and the truth of each lift.
+pub fn loading(
+    t: &DynamicTruth,
+    m: &Machine,
+    seed: u64,
+) -> anyhow::Result<(Table, Vec<LiftTruth>)> {
+    let l = &t.loading;
+    let mut p = Path::new([l.ground_l1ex_m, l.dig_m]);
+    p.hold(2.0);
+    // (fill start, fill end, dump start, dump end) per cycle.
+    let mut phases = Vec::new();
+    let mut truths = Vec::new();
+    for (i, &mass) in l.payload_kg.iter().enumerate() {
+        let fill0 = p.now;
+        p.hold(2.0);
+        let (_, fill1) = p.go([l.ground_l1ex_m, l.carry_m], 1.2);
+        p.hold(0.3);
+        let (ls, le) = p.go([l.top_m, l.carry_m], l.lift_s[i]);
+        p.hold(1.0);
+        let (d0, d1) = p.go([l.top_m, l.dump_m], 1.5);
+        p.hold(0.5);
+        p.go([l.ground_l1ex_m, l.dig_m], 3.5);
+        p.hold(l.gap_s[i]);
+        let cog = [
+            l.payload_cog_m[0] + l.cog_offset_m[i][0],
+            l.payload_cog_m[1] + l.cog_offset_m[i][1],
+        ];
+        let load = payload(mass, cog, l.payload_radius_of_gyration_m);
+        phases.push((fill0, fill1, d0, d1, load));
+        truths.push(LiftTruth {
+            start_s: ls,
+            end_s: le,
+            payload: load,
+        });
+    }
+    let load_at = |t: Real| -> Payload {
+        for &(f0, f1, d0, d1, load) in &phases {
+            if t >= f0 && t <= d1 {
+                let share = if t < f1 {
+                    (t - f0) / (f1 - f0)
+                } else if t > d0 {
+                    1.0 - (t - d0) / (d1 - d0)
+                } else {
+                    1.0
+                };
+                return Payload {
+                    mass: load.mass * share,
+                    inertia: load.inertia * share,
+                    ..load
+                };
+            }
+        }
+        Payload::default()
+    };
+    let ext = |_t: Real, q: [Real; 2]| -> Vec2 {
+        let span = (l.contact_until_m - l.ground_l1ex_m).max(1e-6);
+        let share = ((l.contact_until_m - q[0]) / span).clamp(0.0, 1.0);
+        v2(l.pile_force_n[0], l.pile_force_n[1]) * share
+    };
+    let sc = Scenario {
+        path: &p,
+        load: &load_at,
+        ext: &ext,
+    };
+    let title = format!(
+        "{} loading cycles lifted in one continuous motion",
+        l.payload_kg.len()
+    );
+    Ok((log(t, m, seed, &l.file, &title, &sc)?, truths))
+}
+
+/// The truth of the held-out lifts as CSV.
+pub fn truth_csv(truths: &[LiftTruth]) -> String {
+    let mut s = String::from(
+        "# SYNTHETIC: the truth of each held-out lift (loadercal synth-dynamics)\nlift,start [s],end [s],payload [kg],cog x [m],cog z [m],inertia [kg m^2]\n",
+    );
+    for (i, t) in truths.iter().enumerate() {
+        s.push_str(&format!(
+            "{},{},{},{},{},{},{}\n",
+            i + 1,
+            t.start_s,
+            t.end_s,
+            t.payload.mass,
+            t.payload.cog.x,
+            t.payload.cog.y,
+            t.payload.inertia
+        ));
+    }
+    s
+}
