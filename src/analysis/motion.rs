@@ -1,25 +1,29 @@
 //! Motion of the generalised coordinates from a log (docs/model.md §18): cylinder
 //! extensions (m), their rates (m/s) and accelerations (m/s^2) by a Savitzky-Golay
-//! differentiator, a local cubic fitted by least squares over a centred window in
+//! differentiator, a local quartic fitted by least squares over a centred window in
 //! time (jittered or blank samples allowed; the window shrinks to one side at a log's
 //! ends).
 //!
-//! The window: the angle noise (0.02 deg) gives ~0.25 mm on an extension; a cubic's
-//! second derivative over N samples at dt has a noise gain of ~sqrt(720 / N^5) / dt^2
-//! (`sg_noise_gain` in the tests measures it), so N = 25 at 50 Hz (0.5 s) gives
-//! ~5 mm/s^2 of acceleration noise, ~1 % of a 3 s lift's peak acceleration, and
-//! averages out over a weighing window. A lift of 3 s or longer has its content below
-//! ~1 Hz, where a 0.5 s cubic passes it with a bias below 1 % of the peak
-//! acceleration (measured on a minimum-jerk lift in the tests). Longer windows
-//! smear the start and stop of a lift; shorter ones let the noise through.
+//! The window: the angle noise (0.02 deg) gives ~0.25 mm on an extension; a
+//! quartic's second derivative over +-0.3 s at 50 Hz has a noise gain of ~45 /
+//! unit (the tests check it against the closed form), ~0.011 m/s^2 per sample,
+//! averaged over a weighing window to ~0.005 m/s^2 (~1 % of a 3 s lift's peak
+//! acceleration). A lift of 3 s or longer has its content below ~1 Hz, where the
+//! quartic passes it with a bias below 1 % of the peak acceleration (measured on a
+//! minimum-jerk lift in the tests); a cubic over the same window leaves ~2.5 % at the
+//! start and stop, where the jerk is largest. Longer windows smear the start and
+//! stop of a lift; shorter ones let the noise through.
 
 use crate::analysis::payload::Samples;
 use crate::machine::Machine;
 use crate::math::Real;
 use crate::model::dynamics::Motion;
 
+/// Coefficients of the local polynomial (a quartic).
+const D: usize = 5;
+
 /// The default half-width (s) of the differentiator's window (see the module doc).
-pub const DEFAULT_HALF_WINDOW_S: Real = 0.25;
+pub const DEFAULT_HALF_WINDOW_S: Real = 0.3;
 
 /// Value, rate and acceleration of a signal at each sample.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -29,7 +33,7 @@ pub struct Derivatives {
     pub accel: Vec<Real>,
 }
 
-/// Savitzky-Golay (local cubic) value, first and second derivatives of `x` at each
+/// Savitzky-Golay (local quartic) value, first and second derivatives of `x` at each
 /// time of `time` (s), over +-`half_s`; NaN samples are skipped, and a sample with
 /// fewer than 5 finite neighbours gives NaN.
 pub fn savitzky_golay(time: &[Real], x: &[Real], half_s: Real) -> Derivatives {
@@ -45,7 +49,7 @@ pub fn savitzky_golay(time: &[Real], x: &[Real], half_s: Real) -> Derivatives {
         if !tc.is_finite() {
             continue;
         }
-        while lo < n && !(time[lo] >= tc - half_s) {
+        while lo < n && time[lo] < tc - half_s {
             lo += 1;
         }
         if hi < i {
@@ -54,9 +58,9 @@ pub fn savitzky_golay(time: &[Real], x: &[Real], half_s: Real) -> Derivatives {
         while hi + 1 < n && time[hi + 1] <= tc + half_s {
             hi += 1;
         }
-        // Normal equations of the cubic in u = (t - tc) / half_s.
-        let mut a = [[0.0; 4]; 4];
-        let mut b = [0.0; 4];
+        // Normal equations of the quartic in u = (t - tc) / half_s.
+        let mut a = [[0.0; D]; D];
+        let mut b = [0.0; D];
         let mut count = 0;
         for k in lo..=hi {
             let (t, v) = (time[k], x[k]);
@@ -64,20 +68,23 @@ pub fn savitzky_golay(time: &[Real], x: &[Real], half_s: Real) -> Derivatives {
                 continue;
             }
             let u = (t - tc) / half_s;
-            let p = [1.0, u, u * u, u * u * u];
-            for r in 0..4 {
+            let p = [1.0, u, u * u, u * u * u, u * u * u * u];
+            for r in 0..D {
                 b[r] += p[r] * v;
-                for c in 0..4 {
+                for c in 0..D {
                     a[r][c] += p[r] * p[c];
                 }
             }
             count += 1;
         }
-        if count < 5 {
+        if count < 2 * D {
             continue;
         }
-        let m = nalgebra::Matrix4::from_fn(|r, c| a[r][c]);
-        let Some(sol) = m.cholesky().map(|ch| ch.solve(&nalgebra::Vector4::from(b))) else {
+        let m = nalgebra::SMatrix::<Real, D, D>::from_fn(|r, c| a[r][c]);
+        let Some(sol) = m
+            .cholesky()
+            .map(|ch| ch.solve(&nalgebra::SVector::<Real, D>::from(b)))
+        else {
             continue;
         };
         out.value[i] = sol[0];
@@ -159,7 +166,8 @@ mod tests {
 
     #[test]
     fn a_cubic_is_differentiated_exactly() {
-        // x = 1 + 2t - 3t^2 + 0.5t^3: x' = 2 - 6t + 1.5t^2, x'' = -6 + 3t, also at the ends.
+        // x = 1 + 2t - 3t^2 + 0.5t^3: x' = 2 - 6t + 1.5t^2, x'' = -6 + 3t, also at the ends
+        // (the quartic fits a cubic exactly).
         let time: Vec<Real> = (0..200).map(|i| i as Real * 0.02).collect();
         let x: Vec<Real> = time
             .iter()
@@ -174,18 +182,26 @@ mod tests {
 
     #[test]
     fn sg_noise_gain_and_lift_bias_justify_the_window() {
-        // White noise of 1: the acceleration's std over 25 samples at 50 Hz is
-        // sqrt(720 / 25^5) / 0.02^2 ~ 27 (per unit of noise), within 25 %.
+        // White noise of 1 at 50 Hz: the acceleration's std from the quartic over
+        // +-0.3 s (31 samples) is 2 sqrt(C_22) / h^2, C = (A^T A)^-1 of the window's
+        // design in u = t / h (~45 per unit of noise, within 10 % here). With 0.25 mm
+        // on an extension that is ~0.011 m/s^2 per sample, uncorrelated beyond the
+        // window, so a 2 s weighing window averages it to ~0.005 m/s^2.
+        let h = DEFAULT_HALF_WINDOW_S;
+        let design =
+            nalgebra::DMatrix::from_fn(31, 5, |r, c| ((r as Real - 15.0) / 15.0).powi(c as i32));
+        let c = (design.transpose() * &design).try_inverse().unwrap();
+        let expected = 2.0 * c[(2, 2)].sqrt() / (h * h);
         let time: Vec<Real> = (0..20_000).map(|i| i as Real * 0.02).collect();
         let mut n = Noise::new(5, "sg");
         let x: Vec<Real> = time.iter().map(|_| n.normal(1.0)).collect();
-        let d = savitzky_golay(&time, &x, 0.24);
+        let d = savitzky_golay(&time, &x, h);
         let a = &d.accel[100..19_900];
         let std = (a.iter().map(|v| v * v).sum::<Real>() / a.len() as Real).sqrt();
-        let gain = (720.0 / 25f64.powi(5)).sqrt() / 0.0004;
-        assert!((std / gain - 1.0).abs() < 0.25, "{std} vs {gain}");
-        // A minimum-jerk lift of 0.75 m in 3 s: the acceleration's bias stays below
-        // 1 % of its peak (5.77 d / T^2 = 0.48 m/s^2).
+        assert!((std / expected - 1.0).abs() < 0.1, "{std} vs {expected}");
+        // A minimum-jerk lift of 0.75 m in 3 s (the fastest the weigher is asked to
+        // take): the acceleration's bias stays below 1 % of its peak (5.77 d / T^2 =
+        // 0.48 m/s^2) away from the first and last 0.3 s.
         let (dist, dur) = (0.75, 3.0);
         let time: Vec<Real> = (0..=150).map(|i| i as Real * 0.02).collect();
         let pos = |t: Real| {
@@ -197,15 +213,11 @@ mod tests {
             dist * (60.0 * s - 180.0 * s * s + 120.0 * s * s * s) / (dur * dur)
         };
         let x: Vec<Real> = time.iter().map(|&t| pos(t)).collect();
-        let d = savitzky_golay(&time, &x, 0.25);
+        let d = savitzky_golay(&time, &x, DEFAULT_HALF_WINDOW_S);
         let peak = 5.7735 * dist / (dur * dur);
         for i in 15..=135 {
-            assert!(
-                (d.accel[i] - acc(time[i])).abs() < 0.01 * peak,
-                "{} at {}",
-                d.accel[i],
-                time[i]
-            );
+            let e = (d.accel[i] - acc(time[i])).abs();
+            assert!(e < 0.01 * peak, "{} at {}", d.accel[i], time[i]);
         }
     }
 }

@@ -17,7 +17,11 @@
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use crate::analysis::motion::{Prepared, travel_since_rest};
+use std::path::Path;
+
+use crate::analysis::motion::{Prepared, prepare, travel_since_rest};
+use crate::analysis::weighing::load_samples;
+use crate::calibrate::dynamics_file::{DynamicsFile, Window, read_table};
 use crate::machine::Machine;
 use crate::math::Real;
 use crate::model::dynamics::{self as dy, Friction, NB};
@@ -311,13 +315,16 @@ pub fn solve(rows: &[Row], names: &[String], weights: &[Real]) -> Fit {
     result.expect("two passes ran")
 }
 
+/// The regressors of every sample of every lift.
+pub type Regressors = Vec<Vec<Option<dy::Regressor>>>;
+
 /// Identifies the dynamics from calibration lifts.
 pub fn fit(
     m: &Machine,
     kind: ModelKind,
     lifts: &[Lift],
     sel: &Selection,
-) -> Result<(Fit, Vec<Vec<Option<dy::Regressor>>>), ModelError> {
+) -> Result<(Fit, Regressors), ModelError> {
     let mut weights: Vec<Real> = Vec::new();
     for l in lifts {
         if l.payload_kg != 0.0 && !weights.contains(&l.payload_kg) {
@@ -346,5 +353,288 @@ impl Fit {
         let mut i = dy::slender_inertia(m);
         i[..3].copy_from_slice(&self.estimate[..3]);
         i
+    }
+}
+
+/// A calibration table identified: the fit, the lifts and their regressors, the file.
+pub struct Identified {
+    pub fit: Fit,
+    pub lifts: Vec<Lift>,
+    pub regs: Regressors,
+    pub rows: Vec<Row>,
+    pub file: DynamicsFile,
+}
+
+/// Reads every log of a calibration table, prepares its motion and fits (the stage
+/// behind `fit-dynamics`).
+pub fn identify(
+    m: &Machine,
+    kind: ModelKind,
+    table: &Path,
+    sel: Selection,
+    half_s: Real,
+) -> anyhow::Result<Identified> {
+    let entries = read_table(table)?;
+    let mut lifts = Vec::new();
+    for e in &entries {
+        let (s, _notes) = load_samples(&e.log, None, None, m, false)?;
+        lifts.push(Lift {
+            name: e
+                .log
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default(),
+            payload_kg: e.payload_kg,
+            data: prepare(m, &s, half_s),
+        });
+    }
+    let (fit, regs) = fit(m, kind, &lifts, &sel)?;
+    let rows = rows(m, &lifts, &regs, &fit.weights, &sel);
+    let mut w = Window {
+        l1ex_min_m: Real::INFINITY,
+        l1ex_max_m: Real::NEG_INFINITY,
+        rate_max_m_per_s: 0.0,
+        accel_max_m_per_s2: 0.0,
+    };
+    for r in rows.iter().filter(|r| r.actuator == 0) {
+        let mo = &lifts[r.lift].data.motion[r.sample];
+        w.l1ex_min_m = w.l1ex_min_m.min(mo.q[0]);
+        w.l1ex_max_m = w.l1ex_max_m.max(mo.q[0]);
+        w.rate_max_m_per_s = w.rate_max_m_per_s.max(mo.qd[0].abs());
+        w.accel_max_m_per_s2 = w.accel_max_m_per_s2.max(mo.qdd[0].abs());
+    }
+    if !w.l1ex_min_m.is_finite() {
+        anyhow::bail!(
+            "{}: no sample of any lift has the lift cylinder sliding (rate above {} m/s); expected lifts up and down",
+            table.display(),
+            sel.rate_min_m_per_s
+        );
+    }
+    let file = DynamicsFile::new(
+        &fit,
+        fit.inertia(m),
+        &table.display().to_string(),
+        kind.name(),
+        &m.name,
+        sel,
+        half_s,
+        w,
+        lifts.len(),
+    );
+    Ok(Identified {
+        fit,
+        lifts,
+        regs,
+        rows,
+        file,
+    })
+}
+
+impl Fit {
+    /// The column of actuator i's first friction parameter.
+    pub fn friction_col(&self, i: usize) -> usize {
+        friction_col(self.weights.len(), i)
+    }
+}
+
+/// The modelled per-cylinder force of actuator `i` at sample `k` (N): the dynamics
+/// with the identified inertias and test-weight parameters, plus the friction at the
+/// sample's rate (zero at rest) and measured force.
+pub fn model_force(
+    m: &Machine,
+    fit: &Fit,
+    r: &dy::Regressor,
+    data: &Prepared,
+    k: usize,
+    i: usize,
+    payload_kg: Real,
+) -> Real {
+    let counts = [m.lift.count as Real, m.tilt.count as Real];
+    let mut f = known_force(m, r, i, payload_kg);
+    for b in 0..3 {
+        f += r.inertia[i][b] * fit.estimate[b] / counts[i];
+    }
+    if let Some(w) = fit.weights.iter().position(|&w| w == payload_kg) {
+        for j in 0..3 {
+            f += r.payload[i][1 + j] * fit.estimate[3 + 3 * w + j] / counts[i];
+        }
+    }
+    let v = data.motion[k].qd[i];
+    f + fit.friction(i).force(v, data.force[i][k])
+}
+
+/// The text summary of an identification.
+pub fn summary(id: &Identified) -> String {
+    let f = &id.fit;
+    let mut s = format!(
+        "fit-dynamics: {} lifts, {} lift rows, {} tilt rows; rank {} of {}, condition {:.3e}\n\
+         residual RMS per cylinder: lift {:.0} N, tilt {:.0} N\n\n{:<44} {:>14} {:>12}\n",
+        id.lifts.len(),
+        f.rows[0],
+        f.rows[1],
+        f.rank,
+        f.names.len(),
+        f.condition,
+        f.residual_rms_n[0],
+        f.residual_rms_n[1],
+        "parameter",
+        "estimate",
+        "std error"
+    );
+    for (i, n) in f.names.iter().enumerate() {
+        s.push_str(&format!(
+            "{:<44} {:>14.5e} {:>12.3e}\n",
+            n, f.estimate[i], f.se[i]
+        ));
+    }
+    for w in &id.file.weights {
+        s.push_str(&format!(
+            "test weight {} kg: CoG ({:.3}, {:.3}) m from H in the bucket frame, J_H {:.0} kg m^2\n",
+            w.payload_kg, w.cog_x_m, w.cog_z_m, w.inertia_about_h_kg_m2
+        ));
+    }
+    let mut strong = Vec::new();
+    for a in 0..f.names.len() {
+        for b in a + 1..f.names.len() {
+            let d = (f.covariance[a][a] * f.covariance[b][b]).sqrt();
+            if d > 0.0 && (f.covariance[a][b] / d).abs() > 0.95 {
+                strong.push(format!(
+                    "  {} ~ {}: {:+.3}",
+                    f.names[a],
+                    f.names[b],
+                    f.covariance[a][b] / d
+                ));
+            }
+        }
+    }
+    if !strong.is_empty() {
+        s.push_str("correlations above 0.95 (the lifts tell these apart poorly):\n");
+        s.push_str(&strong.join("\n"));
+        s.push('\n');
+    }
+    if f.unidentified.is_empty() {
+        s.push_str("every parameter is identifiable from these lifts\n");
+    }
+    for u in &f.unidentified {
+        let parts: Vec<String> = u
+            .parameters
+            .iter()
+            .map(|(n, w)| format!("{w:+.2} {n}"))
+            .collect();
+        s.push_str(&format!(
+            "not identifiable: {} (left at 0); would be: {}\n",
+            parts.join(", "),
+            u.hint
+        ));
+    }
+    let w = &id.file.window;
+    s.push_str(&format!(
+        "weighing window supported: L1ex {:.3}..{:.3} m, rate up to {:.3} m/s, acceleration up to {:.3} m/s^2\n",
+        w.l1ex_min_m, w.l1ex_max_m, w.rate_max_m_per_s, w.accel_max_m_per_s2
+    ));
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::dynamics::Motion;
+
+    /// A minimum-jerk move of the lift cylinder from `a` to `b` in `dur` s at 50 Hz,
+    /// tilt held at 0.35 m: exact rates and accelerations.
+    fn lift_move(a: Real, b: Real, dur: Real) -> Vec<(Real, Motion)> {
+        let n = (dur * 50.0) as usize;
+        (0..=n)
+            .map(|i| {
+                let t = i as Real / 50.0;
+                let x = t / dur;
+                let d = b - a;
+                let mo = Motion {
+                    q: [a + d * x * x * x * (10.0 - 15.0 * x + 6.0 * x * x), 0.35],
+                    qd: [d * 30.0 * x * x * (1.0 - x) * (1.0 - x) / dur, 0.0],
+                    qdd: [
+                        d * (60.0 * x - 180.0 * x * x + 120.0 * x * x * x) / (dur * dur),
+                        0.0,
+                    ],
+                };
+                (t, mo)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn friction_is_identified_from_an_up_down_lift_pair() {
+        // An empty bucket lifted and lowered at the same (minimum-jerk) speed, forces
+        // made by the model's own dynamics with known inertias and lift friction
+        // (noise-free): the fit gives the friction back. Half the up-minus-down force
+        // is friction (docs/model.md §18); the speed profile separates Coulomb from
+        // viscous, the force level the load share.
+        let m = Machine::reference();
+        let truth = Friction {
+            coulomb_extend_n: 1300.0,
+            coulomb_retract_n: 900.0,
+            load_share: 0.02,
+            viscous_n_s_per_m: 3500.0,
+        };
+        let inertia = {
+            let mut i = dy::slender_inertia(&m);
+            i[0] = 1600.0;
+            i[1] = 35.0;
+            i[2] = 700.0;
+            i
+        };
+        let mut lifts = Vec::new();
+        for (name, a, b, dur) in [
+            ("up", 0.08, 0.75, 3.5),
+            ("down", 0.75, 0.08, 3.5),
+            ("up fast", 0.08, 0.75, 2.5),
+            ("down fast", 0.75, 0.08, 2.5),
+        ] {
+            let mv = lift_move(a, b, dur);
+            let mut data = Prepared::default();
+            for (t, mo) in mv {
+                let s = dy::state(&m, ModelKind::Analytical, &mo).unwrap();
+                let r = dy::regressor(&m, &s);
+                let f = r.forces(&inertia, &[0.0; 4]);
+                let per = f[0] / m.lift.count as Real;
+                // F = per + Fc + mu |F| s + b v, solved for F (F > 0 here).
+                let v = mo.qd[0];
+                let sgn = v.signum();
+                let c = if v > 0.0 {
+                    truth.coulomb_extend_n
+                } else if v < 0.0 {
+                    -truth.coulomb_retract_n
+                } else {
+                    0.0
+                };
+                let hyd = if v == 0.0 {
+                    per
+                } else {
+                    (per + c + truth.viscous_n_s_per_m * v) / (1.0 - sgn * truth.load_share)
+                };
+                data.time.push(t);
+                data.motion.push(mo);
+                data.force[0].push(hyd);
+                data.force[1].push(f[1]);
+            }
+            lifts.push(Lift {
+                name: name.into(),
+                payload_kg: 0.0,
+                data,
+            });
+        }
+        let (fit, _) = fit(&m, ModelKind::Analytical, &lifts, &Selection::default()).unwrap();
+        let got = fit.friction(0);
+        assert!((got.coulomb_extend_n - 1300.0).abs() < 1.0, "{got:?}");
+        assert!((got.coulomb_retract_n - 900.0).abs() < 1.0, "{got:?}");
+        assert!((got.load_share - 0.02).abs() < 1e-4, "{got:?}");
+        assert!((got.viscous_n_s_per_m - 3500.0).abs() < 5.0, "{got:?}");
+        // The tilt cylinder never slid: its friction is named as not identifiable.
+        assert!(fit.rows[1] == 0);
+        assert!(
+            fit.unidentified
+                .iter()
+                .any(|u| u.parameters.iter().any(|p| p.0.starts_with("tilt")))
+        );
     }
 }

@@ -13,6 +13,7 @@
 
 pub mod apply;
 pub mod dynamics;
+pub mod dynamics_file;
 pub mod file;
 pub mod masses;
 pub mod pressure;

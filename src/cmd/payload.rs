@@ -88,6 +88,19 @@ pub struct Args {
     /// What stdout carries: a readable summary, or the JSON summary.
     #[arg(long, value_enum, default_value_t = Format::Text)]
     pub format: Format,
+    /// Weigh every lift in motion with this dynamics file (from `fit-dynamics`):
+    /// forces corrected for friction and inertia, the payload's own inertia in the
+    /// estimate; writes lifts.json (each lift's payload_kg, payload_u_kg with its
+    /// budget, quasi_static_kg, window, quality; trucks) instead of the static outputs.
+    #[arg(long, value_name = "FILE")]
+    pub dynamics: Option<PathBuf>,
+    /// With --dynamics: lifts with no gap longer than this (s) load one truck.
+    #[arg(long, value_name = "S", default_value_t = 120.0)]
+    pub truck_gap_s: f64,
+    /// With --dynamics: a load's radius of gyration about its CoG (m), for its own
+    /// inertia J_H = m (|q|^2 + k^2); +-50 % of its effect is in the budget.
+    #[arg(long, value_name = "M", default_value_t = 0.3)]
+    pub payload_gyration_m: f64,
 }
 
 /// The JSON summary.
@@ -201,6 +214,34 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     crate::cmd::print_notes(&notes, g.quiet);
     if s.time.is_empty() {
         anyhow::bail!("{}: the log has no samples", args.log.display());
+    }
+    if let Some(dynamics) = &args.dynamics {
+        for (flag, v) in [
+            ("--truck-gap-s", args.truck_gap_s),
+            ("--payload-gyration-m", args.payload_gyration_m),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                anyhow::bail!("{flag} {v}: expected a number >= 0");
+            }
+        }
+        let st = crate::analysis::lifts::Settings {
+            truck_gap_s: args.truck_gap_s,
+            payload_gyration_m: args.payload_gyration_m,
+        };
+        let out = args.out.clone().unwrap_or_else(|| {
+            PathBuf::from("reports/payload").join(args.log.file_stem().unwrap_or_default())
+        });
+        crate::cmd::payload_dynamics::run(
+            &m,
+            args.model,
+            &s,
+            &args.log,
+            dynamics,
+            &st,
+            &out,
+            args.format,
+        )?;
+        return Ok(ExitCode::SUCCESS);
     }
     let a = analyse_with(&m, args.model, opts, &s, &st, &wst, st.min_cycle_payload_kg)?;
     let src = args.log.display().to_string();

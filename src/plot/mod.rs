@@ -25,6 +25,7 @@
 //! the image bytes.
 
 pub mod chassis;
+pub mod dynamics;
 pub mod heatmap;
 pub mod line;
 pub mod payload;
