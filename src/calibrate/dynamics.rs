@@ -9,7 +9,8 @@
 //! main bodies' inertias I_b unknown (the link's and cylinders' slender-bar values
 //! known), each test weight's first moment (m q_x, m q_z) and inertia J_H about H
 //! unknown (its mass known), and the friction unknown. Rows are weighted by each
-//! actuator's residual spread (two passes). The SVD of the column-scaled design gives
+//! actuator's residual spread (two passes), the covariance scaled by n / n_eff for
+//! the residuals' autocorrelation. The SVD of the column-scaled design gives
 //! the rank: directions with a singular value below 1e-7 of the largest are not
 //! identifiable from the lifts given, are left at zero and named with the lift that
 //! would identify them. Units: N, kg, m, s; forces per cylinder.
@@ -20,6 +21,7 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 use crate::analysis::motion::{Prepared, prepare, travel_since_rest};
+use crate::analysis::payload::effective_samples;
 use crate::analysis::weighing::load_samples;
 use crate::calibrate::dynamics_file::{DynamicsFile, Window, read_table};
 use crate::machine::Machine;
@@ -269,6 +271,20 @@ pub fn solve(rows: &[Row], names: &[String], weights: &[Real]) -> Fit {
         });
         let rank = keep.iter().filter(|&&k| k).count();
         let dof = (n as Real - rank as Real).max(1.0);
+        // The residuals are correlated over the differentiator's window (and any
+        // unmodelled smooth force): scale the covariance by n / n_eff of the worse
+        // actuator (lag-1 autocorrelation of its residual series, in time order).
+        let mut inflate: Real = 1.0;
+        for i in 0..2 {
+            let e: Vec<Real> = rows
+                .iter()
+                .filter(|r| r.actuator == i)
+                .map(|r| r.y - r.x.iter().zip(&theta).map(|(x, t)| x * t).sum::<Real>())
+                .collect();
+            if e.len() > 2 {
+                inflate = inflate.max(e.len() as Real / effective_samples(&e));
+            }
+        }
         // Weighted residual variance (1 when the weights are right).
         let chi2: Real = rows
             .iter()
@@ -281,7 +297,7 @@ pub fn solve(rows: &[Row], names: &[String], weights: &[Real]) -> Fit {
         let cov: Vec<Vec<Real>> = (0..np)
             .map(|r| {
                 (0..np)
-                    .map(|c| cov_s[(r, c)] * chi2 / (scale[r] * scale[c]))
+                    .map(|c| cov_s[(r, c)] * chi2 * inflate / (scale[r] * scale[c]))
                     .collect()
             })
             .collect();
@@ -439,7 +455,7 @@ impl Fit {
 
 /// The modelled per-cylinder force of actuator `i` at sample `k` (N): the dynamics
 /// with the identified inertias and test-weight parameters, plus the friction at the
-/// sample's rate (zero at rest) and measured force.
+/// sample's rate and measured force while it slides (|rate| >= `rate_min`; none at rest).
 pub fn model_force(
     m: &Machine,
     fit: &Fit,
@@ -448,6 +464,7 @@ pub fn model_force(
     k: usize,
     i: usize,
     payload_kg: Real,
+    rate_min: Real,
 ) -> Real {
     let counts = [m.lift.count as Real, m.tilt.count as Real];
     let mut f = known_force(m, r, i, payload_kg);
@@ -460,6 +477,9 @@ pub fn model_force(
         }
     }
     let v = data.motion[k].qd[i];
+    if v.abs() < rate_min {
+        return f; // at rest: anywhere in the stiction band
+    }
     f + fit.friction(i).force(v, data.force[i][k])
 }
 

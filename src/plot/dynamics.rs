@@ -2,11 +2,12 @@
 //! in each sliding sample (measured force minus the identified dynamics, N per
 //! cylinder) against the extension rate, with the identified friction law at the
 //! median force; (2) per calibration lift, the measured and modelled lift-cylinder
-//! force (kN per cylinder) over time.
+//! force (kN per cylinder) over time (no friction modelled at rest: it is anywhere
+//! in its stiction band there).
 
 use std::path::{Path, PathBuf};
 
-use crate::calibrate::dynamics::{Identified, known_force, model_force};
+use crate::calibrate::dynamics::{Identified, model_force};
 use crate::machine::Machine;
 use crate::plot::{Legend, LineChart, Panel, Series, SeriesStyle, color, render};
 
@@ -67,8 +68,8 @@ pub fn lift_force(m: &Machine, id: &Identified, l: usize) -> LineChart {
         let t = lift.data.time[k];
         meas.push((t, lift.data.force[0][k] * 1e-3));
         if let Some(r) = r {
-            let f = model_force(m, &id.fit, r, &lift.data, k, 0, lift.payload_kg);
-            let _ = known_force;
+            let rate_min = id.file.selection.rate_min_m_per_s;
+            let f = model_force(m, &id.fit, r, &lift.data, k, 0, lift.payload_kg, rate_min);
             model.push((t, f * 1e-3));
         }
     }
