@@ -1,9 +1,9 @@
-//! Rigid-body dynamics of the implement (MODEL.md 18, docs/model.md §18): the
+//! Rigid-body dynamics of the implement (docs/model.md §18): the
 //! cylinder forces that move it, by d'Alembert over every body,
 //!   f_i = sum_b [ m_b (a_b - g) . dr_b/dL_i + I_b phi_b'' dphi_b/dL_i ],
 //! written linear in what calibration lifts identify (each body's moment of inertia
 //! about its CoG, the payload's mass, first moment and inertia about H), plus the
-//! actuator friction of MODEL.md 18.
+//! actuator friction of docs/model.md §18.
 //!
 //! Generalised coordinates q = (L1ex, L2ex) (m), so f_1 is the total lift force (all
 //! lift cylinders) and f_2 the tilt force, both hydraulic (between case and rod),
@@ -268,7 +268,7 @@ pub fn payload_params(mass: Real, q_b: Vec2, inertia: Real) -> [Real; 4] {
     ]
 }
 
-/// The regressor of a kinematic state (MODEL.md 18).
+/// The regressor of a kinematic state (docs/model.md §18).
 pub fn regressor(m: &Machine, s: &State) -> Regressor {
     let g = m.gravity_vector();
     let ms = masses(m);
@@ -307,7 +307,7 @@ pub fn regressor(m: &Machine, s: &State) -> Regressor {
     }
 }
 
-/// Friction of one actuator (MODEL.md 18), per cylinder (N): Coulomb by direction,
+/// Friction of one actuator (docs/model.md §18), per cylinder (N): Coulomb by direction,
 /// a part proportional to the cylinder's |hydraulic force|, viscous.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]

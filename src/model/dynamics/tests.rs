@@ -64,7 +64,7 @@ fn a_single_rotating_body_needs_its_hand_worked_lift_force() {
 
 #[test]
 fn at_rest_the_forces_are_the_numerical_models_virtual_work() {
-    // MODEL.md 18 reduces to 8 at rest: every body's weight, minor masses included,
+    // docs/model.md §18 reduces to §8 at rest: every body's weight, minor masses included,
     // and a point load at P (payload at the bucket CoG) as the external force there.
     let m = machine();
     for (l1, l2) in [(0.1, 0.2), (0.45, 0.37), (0.7, 0.5)] {
