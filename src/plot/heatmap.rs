@@ -337,7 +337,9 @@ mod tests {
             .unwrap()
             .info()
             .clone();
-        assert_eq!((info.width, info.height), (800, 500));
+        // The PNG is drawn at PNG_SCALE device pixels per logical pixel.
+        let k = crate::plot::PNG_SCALE;
+        assert_eq!((info.width, info.height), (800 * k, 500 * k));
         let svg = std::fs::read_to_string(&files[1]).unwrap();
         assert!(
             svg.contains("Surface test")

@@ -490,7 +490,7 @@ fn segments(points: &[(f64, f64)]) -> Vec<Vec<(f64, f64)>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::plot::render;
+    use crate::plot::{PNG_SCALE, render};
 
     fn png_size(bytes: &[u8]) -> (u32, u32) {
         let dec = png::Decoder::new(bytes);
@@ -524,7 +524,8 @@ mod tests {
         let files = render(&chart, &dir.path().join("sub/chart")).unwrap();
         assert_eq!(files.len(), 2);
         let png = std::fs::read(&files[0]).unwrap();
-        assert_eq!(png_size(&png), (640, 400));
+        // The PNG is drawn at PNG_SCALE device pixels per logical pixel.
+        assert_eq!(png_size(&png), (640 * PNG_SCALE, 400 * PNG_SCALE));
         let svg = std::fs::read_to_string(&files[1]).unwrap();
         assert!(
             svg.contains("Test chart &lt;&amp;&gt; one"),
@@ -549,7 +550,10 @@ mod tests {
         assert_eq!(chart.panels[0].x_range, Some((0.0, 2.0)));
         assert_eq!(chart.panels[1].x_range, Some((0.0, 2.0)));
         let (png, svg) = crate::plot::render_bytes(&chart).unwrap();
-        assert_eq!(png_size(&png), chart.size);
+        assert_eq!(
+            png_size(&png),
+            (chart.size.0 * PNG_SCALE, chart.size.1 * PNG_SCALE)
+        );
         assert!(svg.contains("Two panels") && svg.contains("difference [N]"));
         let (png2, svg2) = crate::plot::render_bytes(&chart).unwrap();
         assert!(png == png2 && svg == svg2, "same input, same bytes");

@@ -3,8 +3,9 @@
 //! A figure is plain data ([`LineChart`], [`HeatMap`]); `render` draws it twice, to a
 //! bitmap and to an SVG, both in memory, and writes `<stem>.png` and `<stem>.svg`
 //! atomically ([`crate::output::write_atomic`]). Text uses the bundled DejaVu Sans
-//! (`assets/fonts/`), registered once with plotters' ab_glyph renderer, so figures are
-//! readable on a machine without system fonts. The same input gives the same bytes
+//! (`assets/fonts/`), so figures are readable on a machine without system fonts: the
+//! PNG is drawn by [`backend::Scaled`] at [`PNG_SCALE`]x with its own glyph layout
+//! (plotters' ab_glyph path spaces letters unevenly), the SVG names the font. The same input gives the same bytes
 //! (no timestamps; PNG encoded by the `png` crate with fixed settings).
 //!
 //! Units: the chart does not convert anything; put the unit in the axis label
@@ -24,6 +25,7 @@
 //! Write the data behind a figure as CSV beside it; tests compare that data, never
 //! the image bytes.
 
+pub mod backend;
 pub mod chassis;
 pub mod dynamics;
 pub mod heatmap;
@@ -45,8 +47,12 @@ use crate::output::write_atomic;
 pub use heatmap::{ColorMap, HeatMap};
 pub use line::{Legend, LineChart, Panel, Series, SeriesStyle};
 
-/// Default figure size in pixels (width, height).
+/// Default figure size in logical pixels (width, height); the PNG has
+/// [`PNG_SCALE`] device pixels per logical pixel, the SVG is in logical pixels.
 pub const SIZE: (u32, u32) = (1000, 640);
+/// Device pixels per logical pixel in the PNG (2: a 1000 px figure is 2000 px wide,
+/// sharp on high-density screens and in print).
+pub const PNG_SCALE: u32 = 2;
 /// Font family name the bundled font is registered under.
 pub const FONT: &str = "sans-serif";
 /// Font sizes in pixels: figure title, panel title and axis descriptions, tick labels.
@@ -122,6 +128,12 @@ pub struct Raster {
     pub rgb: Vec<u8>,
 }
 
+/// The bundled font for the PNG backend's own text rendering.
+fn font_ref() -> anyhow::Result<ab_glyph::FontRef<'static>> {
+    ab_glyph::FontRef::try_from_slice(FONT_BYTES)
+        .map_err(|_| anyhow!("the bundled font assets/fonts/DejaVuSans.ttf is not a valid font"))
+}
+
 /// Renders `fig` to PNG and SVG in memory and writes `<stem>.png` and `<stem>.svg`
 /// atomically. Returns the two paths, PNG first.
 pub fn render<F: Figure>(fig: &F, stem: &Path) -> anyhow::Result<Vec<PathBuf>> {
@@ -137,10 +149,11 @@ pub fn render<F: Figure>(fig: &F, stem: &Path) -> anyhow::Result<Vec<PathBuf>> {
 pub fn render_bytes<F: Figure>(fig: &F) -> anyhow::Result<(Vec<u8>, String)> {
     ensure_font()?;
     let size = fig.size();
-    let (w, h) = (size.0 as usize, size.1 as usize);
-    let mut buf = vec![255u8; w * h * 3];
+    let k = PNG_SCALE;
+    let device = (size.0 * k, size.1 * k);
+    let mut buf = vec![255u8; device.0 as usize * device.1 as usize * 3];
     {
-        let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
+        let root = backend::Scaled::new(&mut buf, size, k, font_ref()?).into_drawing_area();
         root.fill(&WHITE).map_err(drawing)?;
         let rasters = fig.draw(&root)?;
         for r in &rasters {
@@ -155,7 +168,7 @@ pub fn render_bytes<F: Figure>(fig: &F) -> anyhow::Result<(Vec<u8>, String)> {
         }
         root.present().map_err(drawing)?;
     }
-    let png_bytes = encode_png(&buf, size)?;
+    let png_bytes = encode_png(&buf, device)?;
     let mut svg = String::new();
     let rasters = {
         let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
