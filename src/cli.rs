@@ -59,6 +59,7 @@ pub enum Command {
     Chassis(cmd::chassis::Args),
     Pile(cmd::pile::Args),
     Report(cmd::report::Args),
+    Init(cmd::init::Args),
 }
 
 /// Parses `args` and runs the command. `Ok` carries the exit status (0 or 1).
@@ -95,6 +96,7 @@ where
         Command::Chassis(a) => cmd::chassis::run(a, g),
         Command::Pile(a) => cmd::pile::run(a, g),
         Command::Report(a) => cmd::report::run(a, g),
+        Command::Init(a) => cmd::init::run(a, g),
     }
 }
 

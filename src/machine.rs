@@ -5,6 +5,8 @@
 //! Every point is given in its own body's frame (metres); masses in kg; angles in
 //! the file are degrees and are converted to radians here. See `docs/model.md` §3.
 
+pub mod drawing;
+
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};

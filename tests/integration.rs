@@ -6,6 +6,7 @@ mod fit_masses;
 mod fit_sensors;
 mod hostile;
 mod ingest;
+mod init;
 mod labview;
 mod numerical;
 mod payload;

@@ -53,6 +53,14 @@ pub struct Args {
     /// Output format: text (a table) or json (for scripts).
     #[arg(long, value_enum, default_value_t = Format::Text)]
     pub format: Format,
+    /// Also write a DRAFT channel map drafted from the headers to PATH (TOML; each
+    /// role takes the channel named like it, with the file's unit; check it before
+    /// use). Refuses to overwrite without --force.
+    #[arg(long, value_name = "PATH")]
+    pub write_map: Option<PathBuf>,
+    /// Overwrite the --write-map file.
+    #[arg(long, requires = "write_map")]
+    pub force: bool,
 }
 
 #[derive(Debug, Serialize)]
@@ -103,6 +111,9 @@ struct Report {
 pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     let data = log::read(&args.input.log, &args.input.read_options())?;
     let report = inspect(&data, &args.input.log, args.input.map.as_deref())?;
+    if let Some(path) = &args.write_map {
+        write_draft_map(&data, &args.input.log, path, args.force, g)?;
+    }
     if !g.quiet {
         for n in &report.warnings {
             eprintln!("loadercal: {n}");
@@ -113,6 +124,47 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         Format::Text => print_stdout(&text(&report))?,
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Drafts a channel map from the headers and writes it (never over the log).
+fn write_draft_map(
+    data: &Log,
+    log_path: &Path,
+    path: &Path,
+    force: bool,
+    g: &Global,
+) -> anyhow::Result<()> {
+    let same =
+        std::fs::canonicalize(path).ok() == std::fs::canonicalize(log_path).ok() && path.exists();
+    if same {
+        anyhow::bail!(
+            "--write-map {} is the log itself; choose another file",
+            path.display()
+        );
+    }
+    let d = log::draft::draft(data);
+    crate::output::write_new(path, d.to_toml(&data.source).as_bytes(), force)?;
+    if !g.quiet {
+        eprintln!(
+            "loadercal: wrote the DRAFT channel map {} ({} roles mapped{}); check it, then pass --map {} or name it <log stem>.map.toml",
+            path.display(),
+            d.map.channels.len() + usize::from(!matches!(d.map.time, log::map::TimeSpec::Auto)),
+            if d.missing.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    ", none found for {}",
+                    d.missing
+                        .iter()
+                        .map(|r| r.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            },
+            path.display()
+        );
+    }
+    Ok(())
 }
 
 /// The file row of sample `i` of a channel, where the reader knows it.

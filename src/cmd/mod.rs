@@ -14,6 +14,7 @@ pub mod fit_dynamics;
 pub mod fit_masses;
 pub mod fit_sensors;
 pub mod forces;
+pub mod init;
 pub mod inspect;
 pub mod payload;
 pub mod payload_dynamics;

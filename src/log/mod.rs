@@ -7,6 +7,7 @@
 
 pub mod checks;
 pub mod csv;
+pub mod draft;
 pub mod lvm;
 pub mod map;
 pub mod tdms;

@@ -35,6 +35,8 @@ pub struct Series {
     pub error_bars: Option<Vec<f64>>,
     /// Colour; `None` = the palette colour of the series' position in its panel.
     pub color: Option<RGBColor>,
+    /// Text beside each point (empty = none), e.g. pin names in a geometry plot.
+    pub labels: Vec<String>,
 }
 
 impl Series {
@@ -72,6 +74,12 @@ impl Series {
     /// The same series in a fixed colour.
     pub fn with_color(mut self, c: RGBColor) -> Self {
         self.color = Some(c);
+        self
+    }
+
+    /// The same series with a text label beside each point (in order).
+    pub fn with_labels(mut self, labels: Vec<String>) -> Self {
+        self.labels = labels;
         self
     }
 }
@@ -423,6 +431,22 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> a
                 .draw_series(pts.map(|&p| Circle::new(p, POINT_PX, c.filled())))
                 .map_err(drawing)?;
             label(anno, u8::from(s.style == SeriesStyle::Points));
+        }
+        if !s.labels.is_empty() {
+            let texts = s
+                .points
+                .iter()
+                .zip(&s.labels)
+                .filter(|(p, t)| p.0.is_finite() && p.1.is_finite() && !t.is_empty());
+            let elems = texts.map(|(&p, t)| {
+                EmptyElement::at(p)
+                    + Text::new(
+                        t.clone(),
+                        (6, -6 - TICK_PX as i32),
+                        (FONT, TICK_PX).into_font().color(&c),
+                    )
+            });
+            chart.draw_series(elems).map_err(drawing)?;
         }
         if let Some(err) = &s.error_bars {
             let bars =

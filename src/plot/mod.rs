@@ -30,6 +30,7 @@ pub mod chassis;
 pub mod dynamics;
 pub mod heatmap;
 pub mod line;
+pub mod linkage;
 pub mod payload;
 pub mod scale;
 pub mod validate;

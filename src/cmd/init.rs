@@ -1,0 +1,281 @@
+//! `loadercal init`: set up a new machine and campaign. `init machine` builds a
+//! machine file from a drawing (a pin table of one pose plus a spec) or writes the
+//! pin table of a machine's pose; `init spec` and `init campaign` write commented
+//! templates. Lengths in m, angles in deg; the work is in `machine::drawing`.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{Context, bail};
+
+use crate::cli::Global;
+use crate::machine::Machine;
+use crate::machine::drawing::{PinTable, Spec, drawing_of, machine_from_drawing};
+use crate::output::{print_stdout, write_new};
+
+/// The commented campaign template `init campaign` writes.
+pub const CAMPAIGN_TEMPLATE: &str = include_str!("../../assets/campaign-template.toml");
+/// The commented spec template `init spec` writes.
+pub const SPEC_TEMPLATE: &str = include_str!("../../assets/spec-template.toml");
+
+/// Set up a new machine or campaign: machine file from a drawing, templates.
+///
+/// From a drawing to a first report: `init spec SPEC.toml` (fill in masses,
+/// cylinders, stops), `init machine --from-drawing PINS.csv --spec SPEC.toml --out
+/// MACHINE.toml` (look at the linkage check figure), `init campaign DIR`, then
+/// `inspect LOG --write-map` for each log and `report DIR/campaign.toml`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(subcommand)]
+    pub what: What,
+}
+
+#[derive(Debug, clap::Subcommand)]
+pub enum What {
+    Machine(MachineArgs),
+    Spec(SpecArgs),
+    Campaign(CampaignArgs),
+}
+
+/// A machine file from a drawing, or a drawing from a machine file.
+///
+/// --from-drawing PINS.csv --spec SPEC.toml --out MACHINE.toml: PINS.csv has the
+/// columns `point`, `x [m]`, `z [m]` (or `[mm]`), one row for each of O, A, C, B,
+/// E, H, D, F, G, edge and the centres of gravity T (boom), S (bellcrank), P
+/// (bucket), in the chassis frame (x forward, z up; any origin) at one drawn pose.
+/// SPEC.toml holds what one pose cannot give (`loadercal init spec` writes one).
+/// Writes a schema-1 machine file (origin moved to O, body-frame points) and the
+/// linkage check figure `<stem>-linkage-check.png/.svg` (the drawn pose over the
+/// model's pose at the drawing's extensions), beside it or in --report-dir.
+///
+/// --to-drawing MACHINE.toml --l1ex M --l2ex M: the pin table of that pose (stdout,
+/// or --out PINS.csv) and with --spec-out the spec that completes it, so that the
+/// pair gives the machine back (to 1e-9 m).
+#[derive(Debug, clap::Args)]
+#[command(group(clap::ArgGroup::new("direction").required(true).args(["from_drawing", "to_drawing"])))]
+pub struct MachineArgs {
+    /// The pin table of a drawn pose (CSV: point, x [m], z [m]).
+    #[arg(long, value_name = "PINS.csv", requires_all = ["spec", "out"])]
+    pub from_drawing: Option<PathBuf>,
+    /// What one pose cannot give: masses, cylinders, stops, drawn angles (TOML).
+    #[arg(long, value_name = "SPEC.toml")]
+    pub spec: Option<PathBuf>,
+    /// A machine file (TOML, schema 1) to draw at --l1ex, --l2ex.
+    #[arg(long, value_name = "MACHINE.toml", requires_all = ["l1ex", "l2ex"], conflicts_with = "spec")]
+    pub to_drawing: Option<PathBuf>,
+    /// Lift-cylinder extension of the pose to draw, m (0 .. stroke).
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub l1ex: Option<f64>,
+    /// Tilt-cylinder extension of the pose to draw, m (0 .. stroke).
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub l2ex: Option<f64>,
+    /// The file written: the machine (--from-drawing) or the pin table (--to-drawing;
+    /// default stdout).
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+    /// With --to-drawing: also write the spec of the machine at that pose.
+    #[arg(long, value_name = "SPEC.toml", requires = "to_drawing")]
+    pub spec_out: Option<PathBuf>,
+    /// Folder for the linkage check figure. Default: beside --out.
+    #[arg(long, value_name = "DIR")]
+    pub report_dir: Option<PathBuf>,
+    /// Overwrite existing output files.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// A commented spec template for `init machine --from-drawing` (the reference
+/// machine's numbers, to replace).
+#[derive(Debug, clap::Args)]
+pub struct SpecArgs {
+    /// The file to write.
+    #[arg(value_name = "SPEC.toml")]
+    pub out: PathBuf,
+    /// Overwrite an existing file.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// A template campaign, DIR/campaign.toml, with every key commented.
+#[derive(Debug, clap::Args)]
+pub struct CampaignArgs {
+    /// The campaign folder (created when missing).
+    #[arg(value_name = "DIR")]
+    pub dir: PathBuf,
+    /// Overwrite an existing campaign.toml.
+    #[arg(long)]
+    pub force: bool,
+}
+
+pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
+    match &args.what {
+        What::Machine(a) => match (&a.from_drawing, &a.to_drawing) {
+            (Some(pins), _) => from_drawing(a, pins, g),
+            (_, Some(machine)) => to_drawing(a, machine, g),
+            _ => bail!("give --from-drawing PINS.csv or --to-drawing MACHINE.toml"),
+        },
+        What::Spec(a) => {
+            write_new(&a.out, SPEC_TEMPLATE.as_bytes(), a.force)?;
+            info(
+                g,
+                &format!("wrote {} (replace every number)", a.out.display()),
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        What::Campaign(a) => {
+            let path = a.dir.join("campaign.toml");
+            write_new(&path, CAMPAIGN_TEMPLATE.as_bytes(), a.force)?;
+            info(g, &format!("wrote {}", path.display()));
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}
+
+fn info(g: &Global, msg: &str) {
+    if !g.quiet {
+        eprintln!("loadercal: {msg}");
+    }
+}
+
+fn read(path: &Path) -> anyhow::Result<String> {
+    std::fs::read_to_string(path).with_context(|| format!("cannot read '{}'", path.display()))
+}
+
+/// Refuses an output that is one of the inputs.
+fn not_an_input(out: &Path, inputs: &[&Path]) -> anyhow::Result<()> {
+    let canon = |p: &Path| std::fs::canonicalize(p).ok();
+    if let Some(o) = canon(out) {
+        for i in inputs {
+            if canon(i).as_ref() == Some(&o) {
+                bail!("--out {} is an input; choose another file", out.display());
+            }
+        }
+    }
+    Ok(())
+}
+
+fn from_drawing(a: &MachineArgs, pins_path: &Path, g: &Global) -> anyhow::Result<ExitCode> {
+    let (Some(spec_path), Some(out)) = (&a.spec, &a.out) else {
+        bail!("--from-drawing needs --spec SPEC.toml and --out MACHINE.toml");
+    };
+    not_an_input(out, &[pins_path, spec_path])?;
+    let file = pins_path.display().to_string();
+    let pins = PinTable::from_csv(&read(pins_path)?, &file)?;
+    let spec = Spec::from_toml_str(&read(spec_path)?, &spec_path.display().to_string())?;
+    let built = machine_from_drawing(&pins, &spec, &file)?;
+    let header = format!(
+        "# Machine file (schema 1) made by `loadercal init machine` from the drawing {} and\n\
+         # the spec {}. Drawn pose: L1ex = {:.4} m, L2ex = {:.4} m. Frames: x forward, z up,\n\
+         # origin at O; each point in its own body's frame (docs/model.md §3). Units: m, kg, deg.\n",
+        file_name(pins_path),
+        file_name(spec_path),
+        built.l1ex,
+        built.l2ex
+    );
+    let body = toml::to_string(&built.machine.raw).context("cannot serialise the machine")?;
+    write_new(out, format!("{header}{body}").as_bytes(), a.force)?;
+    let dir = match &a.report_dir {
+        Some(d) => d.clone(),
+        None => out.parent().map(Path::to_path_buf).unwrap_or_default(),
+    };
+    let stem = out
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let title = format!(
+        "Linkage check: drawing vs model at L1ex {:.3} m, L2ex {:.3} m",
+        built.l1ex, built.l2ex
+    );
+    let chart = crate::plot::linkage::chart(&title, &pins, &built.model);
+    let files = crate::plot::render(&chart, &dir.join(format!("{stem}-linkage-check")))?;
+    print_stdout(&format!(
+        "machine: {}\nwrote: {}\ndrawn pose: L1ex {:.4} m, L2ex {:.4} m\n\
+         largest distance drawing - model: {:.1e} m (point {})\nlinkage check figure: {}\n",
+        spec.name,
+        out.display(),
+        built.l1ex,
+        built.l2ex,
+        built.worst.1,
+        built.worst.0,
+        files[0].display()
+    ))?;
+    info(
+        g,
+        &format!(
+            "next: loadercal --machine {} pose --l1ex {:.4} --l2ex {:.4}",
+            out.display(),
+            built.l1ex,
+            built.l2ex
+        ),
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn file_name(p: &Path) -> String {
+    p.file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
+fn to_drawing(a: &MachineArgs, machine_path: &Path, g: &Global) -> anyhow::Result<ExitCode> {
+    let (Some(l1ex), Some(l2ex)) = (a.l1ex, a.l2ex) else {
+        bail!("--to-drawing needs --l1ex M and --l2ex M");
+    };
+    let m = Machine::load(machine_path)?;
+    let (pins, pose) = drawing_of(&m, l1ex, l2ex)
+        .with_context(|| format!("{}: L1ex {l1ex} m, L2ex {l2ex} m", machine_path.display()))?;
+    let comment = vec![
+        format!(
+            "pin table of {} at L1ex = {l1ex} m, L2ex = {l2ex} m",
+            m.name
+        ),
+        "chassis frame: x forward, z up, origin O; T, S, P: boom, bellcrank, bucket CoG".into(),
+    ];
+    let csv = pins.to_csv(&comment);
+    match &a.out {
+        Some(out) => {
+            not_an_input(out, &[machine_path])?;
+            write_new(out, csv.as_bytes(), a.force)?;
+            info(g, &format!("wrote {}", out.display()));
+        }
+        None => print_stdout(&csv)?,
+    }
+    if let Some(spec_out) = &a.spec_out {
+        not_an_input(spec_out, &[machine_path])?;
+        let text = format!(
+            "# spec of {} drawn at L1ex = {l1ex} m, L2ex = {l2ex} m (loadercal init machine --to-drawing)\n{}",
+            m.name,
+            Spec::of_machine(&m, &pose).to_toml()
+        );
+        write_new(spec_out, text.as_bytes(), a.force)?;
+        info(g, &format!("wrote {}", spec_out.display()));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_spec_template_parses() {
+        Spec::from_toml_str(SPEC_TEMPLATE, "spec-template.toml").unwrap();
+    }
+
+    #[test]
+    fn the_campaign_template_with_every_key_uncommented_is_a_valid_campaign() {
+        // Remove the `# ` of every commented key: the campaign reader (unknown keys
+        // refused) must take the result, so the template names only real keys.
+        let text: String = CAMPAIGN_TEMPLATE
+            .lines()
+            .map(|l| l.strip_prefix("# ").unwrap_or(l))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        let raw: crate::report::campaign::RawCampaign = toml::from_str(&text).unwrap();
+        assert!(raw.fit_sensors.is_some() && raw.pile.is_some());
+        assert_eq!(raw.tolerances.sensor_fit_rms_deg, Some(0.5));
+        // As written (keys commented), it parses too: a campaign with no steps.
+        let bare: crate::report::campaign::RawCampaign = toml::from_str(CAMPAIGN_TEMPLATE).unwrap();
+        assert!(bare.validate.is_none());
+    }
+}
