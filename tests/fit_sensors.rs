@@ -113,8 +113,8 @@ fn a_noise_free_cubic_is_recovered_to_round_off_and_leave_one_out_picks_degree_3
     let session = write_session(d.path(), "cal-session", &L1, &L2, 3, 0.0);
     let out = run_expect(d.path(), &["fit-sensors", &session, "--format", "json"], 0);
     let j = json(&out);
-    assert_eq!(j["calibration_file"], "calibrations/cal-session.toml");
-    let cal = load(d.path(), "calibrations/cal-session.toml");
+    assert_eq!(j["calibration_file"], "calibration.toml");
+    let cal = load(d.path(), "calibration.toml");
     for (fit, truth) in [
         (cal.boom_angle.as_ref().unwrap(), BOOM),
         (cal.bellcrank_angle.as_ref().unwrap(), BELLCRANK),
@@ -168,7 +168,7 @@ fn a_noisy_cubic_is_recovered_within_its_noise() {
         ],
         0,
     );
-    let cal = load(d.path(), "calibrations/noisy.toml");
+    let cal = load(d.path(), "calibration.toml");
     assert_eq!(cal.tape_error_mm, 1.5);
     for (fit, truth) in [
         (cal.boom_angle.as_ref().unwrap(), BOOM),
@@ -512,7 +512,7 @@ fn a_mismeasured_pose_stands_out_by_its_studentized_residual() {
     );
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("pose 10 (sample 37"), "{text}");
-    let cal = load(d.path(), "calibrations/s.toml");
+    let cal = load(d.path(), "calibration.toml");
     let flagged: Vec<usize> = cal
         .bellcrank_angle
         .as_ref()

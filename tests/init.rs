@@ -1,5 +1,6 @@
-//! `init machine` (drawing <-> machine file), `init spec`, `init campaign`, as a user
-//! runs them.
+//! A new user's first steps, as they type them: `init machine` (drawing <-> machine
+//! file), `init spec`, `init campaign`, `inspect --write-map`, and fit-sensors then
+//! validate in a folder of logs with no other flag.
 
 use crate::util::{root, run_expect, tempdir};
 use loadercal::machine::Machine;
@@ -183,4 +184,54 @@ fn a_drafted_channel_map_converts_a_log_as_the_hand_written_one_does() {
         // Not over an existing file without --force.
         run_expect(d, &["-q", "inspect", log, "--write-map", &draft], 2);
     }
+}
+
+#[test]
+fn fit_sensors_then_validate_need_no_flag_and_change_no_input() {
+    // A copy of data/demo without its calibration.toml: fit-sensors writes
+    // calibration.toml beside the session, and validate on a log of the same folder
+    // finds it; validate's JSON names the file and its SHA-256; no input changes.
+    let dir = tempdir();
+    let d = dir.path();
+    let demo = root().join("data/demo");
+    let mut before = Vec::new();
+    for e in std::fs::read_dir(&demo).unwrap() {
+        let p = e.unwrap().path();
+        let name = p.file_name().unwrap().to_owned();
+        if p.is_file() && name != "calibration.toml" {
+            std::fs::copy(&p, d.join(&name)).unwrap();
+            before.push((name.clone(), std::fs::read(&p).unwrap()));
+        }
+    }
+    let out = run_expect(d, &["fit-sensors", "sensor-calibration-synthetic.xlsx"], 0);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("next: loadercal validate lift-synthetic.xlsx"),
+        "{err}"
+    );
+    let written = std::fs::read(d.join("calibration.toml")).unwrap();
+    // The same session and machine as the demo's own calibration: the same bytes.
+    assert_eq!(
+        written,
+        std::fs::read(demo.join("calibration.toml")).unwrap()
+    );
+    let out = run_expect(
+        d,
+        &["validate", "lift-synthetic.xlsx", "--format", "json"],
+        0,
+    );
+    let j = crate::util::json(&out);
+    assert_eq!(j["calibration"]["file"], "calibration.toml");
+    assert_eq!(
+        j["calibration"]["sha256"],
+        loadercal::calibrate::file::sha256_hex(&written)
+    );
+    for (name, bytes) in before {
+        assert!(
+            std::fs::read(d.join(&name)).unwrap() == bytes,
+            "{name:?} changed"
+        );
+    }
+    // A second fit-sensors does not replace the calibration without --force.
+    run_expect(d, &["fit-sensors", "sensor-calibration-synthetic.xlsx"], 2);
 }

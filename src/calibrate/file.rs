@@ -273,6 +273,34 @@ pub fn geometry_text(m: &Machine) -> String {
     s
 }
 
+/// SHA-256 (lower-case hex) of `bytes`.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// The calibration file a result used and the SHA-256 of its bytes (JSON:
+/// `{"file": ..., "sha256": ...}`), so a result names exactly what it applied.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct FileRef {
+    pub file: String,
+    pub sha256: String,
+}
+
+impl FileRef {
+    /// Reads `path` and hashes it.
+    pub fn of(path: &Path) -> anyhow::Result<FileRef> {
+        let bytes = std::fs::read(path)
+            .map_err(|e| anyhow::anyhow!("cannot read '{}': {e}", path.display()))?;
+        Ok(FileRef {
+            file: path.display().to_string(),
+            sha256: sha256_hex(&bytes),
+        })
+    }
+}
+
 /// SHA-256 (lower-case hex) of [`geometry_text`].
 pub fn geometry_hash(m: &Machine) -> String {
     let digest = Sha256::digest(geometry_text(m).as_bytes());

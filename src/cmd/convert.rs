@@ -21,15 +21,18 @@ use crate::output::write_atomic;
 /// `p_tilt_piston`, `p_tilt_rod`, `l1ex`, `l2ex`, extra channels by name), each as
 /// `role [unit]`: angles in deg, extensions in m, pressures in bar, forces in N,
 /// masses in kg, voltages in V, currents in mA (raw sensor channels stay voltages).
-/// Blanks stay empty (CSV) or null (Parquet). The output is written atomically and
-/// is never the log itself.
+/// Blanks stay empty (CSV) or null (Parquet). The output is written atomically, is
+/// never the log itself, and an existing file is replaced only with --force.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     #[command(flatten)]
     pub input: LogArgs,
-    /// The output file: .csv or .parquet (replaced if it exists).
-    #[arg(long, value_name = "OUT")]
+    /// The output file: .csv or .parquet (`--to` is the same flag).
+    #[arg(long = "out", visible_alias = "to", value_name = "FILE")]
     pub to: std::path::PathBuf,
+    /// Replace an existing output file.
+    #[arg(long)]
+    pub force: bool,
     /// Sensor calibration (TOML from `loadercal fit-sensors`). Default:
     /// `calibration.toml` beside the log, if there is one. With a calibration the
     /// columns are `time [s]`, `boom_angle`, `bellcrank_angle` [deg], the pressures
@@ -145,7 +148,7 @@ fn check_output(log: &Path, out: &Path) -> anyhow::Result<&'static str> {
     };
     if same {
         bail!(
-            "{}: the output is the input log; choose another --to",
+            "{}: the output is the input log; choose another --out",
             out.display()
         );
     }
@@ -154,6 +157,12 @@ fn check_output(log: &Path, out: &Path) -> anyhow::Result<&'static str> {
 
 pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     let kind = check_output(&args.input.log, &args.to)?;
+    if args.to.exists() && !args.force {
+        bail!(
+            "{} exists already; pass --force to replace it",
+            args.to.display()
+        );
+    }
     let (frame, notes) = log::load_frame(
         &args.input.log,
         args.input.map.as_deref(),

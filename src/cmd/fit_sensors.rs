@@ -8,6 +8,7 @@ use std::process::ExitCode;
 
 use anyhow::bail;
 
+use crate::calibrate::apply::BESIDE_LOG;
 use crate::calibrate::file::{AngleCalibration, Calibration};
 use crate::calibrate::pressure::PressureSpec;
 use crate::calibrate::sensors::{AngleSensor, MAX_DEGREE, STUDENTIZED_LIMIT};
@@ -55,7 +56,8 @@ pub struct Args {
     /// through the model into the angle of each pose.
     #[arg(long, value_name = "MM", default_value_t = 2.0)]
     pub tape_error_mm: f64,
-    /// The calibration file to write. Default: calibrations/<session stem>.toml.
+    /// The calibration file to write. Default: calibration.toml beside the session,
+    /// where validate, payload and convert look for it for the logs of that folder.
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
     /// Folder for the report page and its data. Default: reports/fit-sensors/<session stem>/.
@@ -90,10 +92,12 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "session".into());
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("calibrations").join(format!("{stem}.toml")));
+    let beside = args
+        .session
+        .parent()
+        .unwrap_or(Path::new(""))
+        .join(BESIDE_LOG);
+    let out = args.out.clone().unwrap_or(beside);
     crate::output::check_toml_name(&out)?;
     if out.exists() && !args.force {
         bail!(
@@ -160,7 +164,67 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         }))?,
         Format::Text => print_stdout(&text(&cal, &m.name))?,
     }
+    if !g.quiet {
+        for line in next_commands(&args.session, &out, g) {
+            eprintln!("loadercal: next: {line}");
+        }
+    }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The `validate` commands that use the calibration just written: for the other
+/// logs beside the session that have a channel map there (up to three), which find
+/// `calibration.toml` by themselves, else with `--calibration`.
+fn next_commands(session: &Path, out: &Path, g: &Global) -> Vec<String> {
+    let dir = session.parent().unwrap_or(Path::new(""));
+    let found_beside = same_file(&dir.join(BESIDE_LOG), out);
+    let machine = g
+        .machine
+        .as_ref()
+        .map(|p| format!(" --machine {}", p.display()))
+        .unwrap_or_default();
+    let cal = if found_beside {
+        String::new()
+    } else {
+        format!(" --calibration {}", out.display())
+    };
+    let session_name = session.file_name();
+    let mut logs: Vec<PathBuf> = std::fs::read_dir(if dir.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        dir
+    })
+    .map(|rd| {
+        rd.filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.file_name() != session_name && is_mapped_log(p))
+            .collect()
+    })
+    .unwrap_or_default();
+    logs.sort();
+    let shown = |p: &Path| match dir.as_os_str().is_empty() {
+        true => p.file_name().map(PathBuf::from).unwrap_or_default(),
+        false => p.to_path_buf(),
+    };
+    let mut lines: Vec<String> = logs
+        .iter()
+        .take(3)
+        .map(|p| format!("loadercal{machine} validate {}{cal}", shown(p).display()))
+        .collect();
+    if lines.is_empty() {
+        lines.push(format!("loadercal{machine} validate LOG{cal}"));
+    }
+    lines
+}
+
+/// A log file (by extension) with its `<stem>.map.toml` beside it.
+fn is_mapped_log(p: &Path) -> bool {
+    let ext = p
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    let is_log =
+        ["xlsx", "xlsm", "xls", "ods", "csv", "tsv", "lvm", "tdms"].contains(&ext.as_str());
+    is_log && p.with_extension("map.toml").is_file()
 }
 
 fn file_name(p: &Path) -> String {

@@ -16,6 +16,7 @@ use crate::analysis::steady;
 use crate::analysis::validate::{
     Config, Samples, Test, TestSource, Validation, WindowResult, model_curve, validate,
 };
+use crate::calibrate::file::FileRef;
 use crate::cli::Global;
 use crate::cmd::{LogArgs, SteadyArgs, load_machine};
 use crate::machine::Machine;
@@ -69,6 +70,8 @@ struct Loaded {
     l2ex: Vec<f64>,
     p: [Vec<f64>; 4],
     notes: Vec<String>,
+    /// The calibration applied (None: the log needed none).
+    calibration: Option<FileRef>,
 }
 
 impl Loaded {
@@ -111,6 +114,7 @@ fn load(args: &Args, m: &Machine, g: &Global) -> anyhow::Result<Loaded> {
         l2ex: pick(&cal.l2ex),
         p: [pick(a), pick(b), pick(c), pick(d)],
         notes,
+        calibration: cal.calibration.as_deref().map(FileRef::of).transpose()?,
     })
 }
 
@@ -137,7 +141,8 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         }
     }
     let out_dir = args.out.clone().unwrap_or_else(|| default_out(&args.log));
-    let report = Report::new(&m, args, &source, &cfg, &v);
+    let mut report = Report::new(&m, args, &source, &cfg, &v);
+    report.calibration = loaded.calibration.clone();
     let held = v.held.mean;
     let curves: Vec<(f64, f64, f64)> = {
         let o = args.masses.options();
@@ -201,6 +206,7 @@ struct Report {
     tilt_count: u32,
     cfg: Config,
     files: Vec<String>,
+    calibration: Option<FileRef>,
 }
 
 impl Report {
@@ -213,6 +219,7 @@ impl Report {
             tilt_count: m.tilt.count,
             cfg: *cfg,
             files: Vec::new(),
+            calibration: None,
         }
     }
 
@@ -238,6 +245,9 @@ impl Report {
         }
         let _ = writeln!(s, "log: {}", self.source);
         let _ = writeln!(s, "machine: {}", self.machine);
+        if let Some(c) = &self.calibration {
+            let _ = writeln!(s, "calibration: {} (sha256 {})", c.file, &c.sha256[..16]);
+        }
         let how = match v.test_source {
             TestSource::Given => "given by --test".to_string(),
             TestSource::Detected => format!(
@@ -396,6 +406,7 @@ impl Report {
             "source": self.source,
             "synthetic": self.synthetic,
             "machine": self.machine,
+            "calibration": self.calibration,
             "test": v.test.as_str(),
             "test_source": v.test_source,
             "swept_extension": v.test.swept_name(),
