@@ -227,6 +227,10 @@ fn is_mapped_log(p: &Path) -> bool {
     is_log && p.with_extension("map.toml").is_file()
 }
 
+fn same_file(a: &Path, b: &Path) -> bool {
+    matches!((std::fs::canonicalize(a), std::fs::canonicalize(b)), (Ok(x), Ok(y)) if x == y)
+}
+
 fn file_name(p: &Path) -> String {
     p.file_name()
         .map(|s| s.to_string_lossy().into_owned())

@@ -137,8 +137,9 @@ fn info(g: &Global, msg: &str) {
     }
 }
 
-fn read(path: &Path) -> anyhow::Result<String> {
-    std::fs::read_to_string(path).with_context(|| format!("cannot read '{}'", path.display()))
+/// Reads a text input (recorded, so that no output of this run replaces it).
+fn read(path: &Path, what: &str) -> anyhow::Result<String> {
+    crate::input::read_text(path, what)
 }
 
 /// Refuses an output that is one of the inputs.
@@ -160,8 +161,11 @@ fn from_drawing(a: &MachineArgs, pins_path: &Path, g: &Global) -> anyhow::Result
     };
     not_an_input(out, &[pins_path, spec_path])?;
     let file = pins_path.display().to_string();
-    let pins = PinTable::from_csv(&read(pins_path)?, &file)?;
-    let spec = Spec::from_toml_str(&read(spec_path)?, &spec_path.display().to_string())?;
+    let pins = PinTable::from_csv(&read(pins_path, "the pin table")?, &file)?;
+    let spec = Spec::from_toml_str(
+        &read(spec_path, "the machine spec")?,
+        &spec_path.display().to_string(),
+    )?;
     let built = machine_from_drawing(&pins, &spec, &file)?;
     let header = format!(
         "# Machine file (schema 1) made by `loadercal init machine` from the drawing {} and\n\
@@ -173,7 +177,7 @@ fn from_drawing(a: &MachineArgs, pins_path: &Path, g: &Global) -> anyhow::Result
         built.l2ex
     );
     let body = toml::to_string(&built.machine.raw).context("cannot serialise the machine")?;
-    write_new(out, format!("{header}{body}").as_bytes(), a.force)?;
+    crate::output::write_toml(out, &format!("{header}{body}"), a.force)?;
     let dir = match &a.report_dir {
         Some(d) => d.clone(),
         None => out.parent().map(Path::to_path_buf).unwrap_or_default(),
