@@ -401,7 +401,7 @@ fn the_machine_hash_ignores_masses_and_a_geometry_change_warns_on_apply() {
             "--machine",
             "lighter.toml",
             "--to",
-            "out.csv",
+            "out-lighter.csv",
         ],
         0,
     );

@@ -274,7 +274,8 @@ const CASES: &[Case] = &[
             std::fs::write(dir.join("victim.txt"), "precious").unwrap();
             symlink(&dir.join("victim.txt"), &dir.join("out.csv"));
             let log = s(&d.join("lift-cycle-synthetic.csv"));
-            args(&["convert", &log, "--to", &s(&dir.join("out.csv"))])
+            // --force: convert replaces an existing output only when asked.
+            args(&["convert", &log, "--to", &s(&dir.join("out.csv")), "--force"])
         },
         code: 0,
         says: "out.csv",

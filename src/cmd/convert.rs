@@ -12,7 +12,6 @@ use anyhow::{Context, bail};
 use crate::cli::Global;
 use crate::cmd::inspect::LogArgs;
 use crate::log::{self, Frame};
-use crate::output::write_atomic;
 
 /// Convert a log to CSV or Parquet with one column per mapped role in loadercal's units.
 ///
@@ -157,12 +156,6 @@ fn check_output(log: &Path, out: &Path) -> anyhow::Result<&'static str> {
 
 pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     let kind = check_output(&args.input.log, &args.to)?;
-    if args.to.exists() && !args.force {
-        bail!(
-            "{} exists already; pass --force to replace it",
-            args.to.display()
-        );
-    }
     let (frame, notes) = log::load_frame(
         &args.input.log,
         args.input.map.as_deref(),
@@ -205,7 +198,9 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         "csv" => csv_bytes(&t),
         _ => parquet_bytes(&t)?,
     };
-    write_atomic(&args.to, &bytes)?;
+    // Refuses an input of this run (the log, its map, its calibration) and, without
+    // --force, any existing file.
+    crate::output::write_new(&args.to, &bytes, args.force)?;
     if !g.quiet {
         eprintln!(
             "loadercal: wrote {} ({} samples, columns: {})",

@@ -153,6 +153,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     let fig = figure(&report, &s, &v, &curves);
     let stem = out_dir.join("force");
     let mut files = fig.render(&stem)?;
+    files.extend(check_figures(&report, &s, &v, &out_dir)?);
     let csv_files = [
         ("windows.csv", windows_csv(&v)),
         ("curves.csv", curves_csv(&v, &curves)),
@@ -561,6 +562,96 @@ fn trace_csv(s: &Samples<'_>, v: &Validation) -> String {
         );
     }
     out
+}
+
+/// The time-series check plot of the log (pressures, extensions, the measured
+/// force against time with the windows shaded) and the histogram of the windows'
+/// differences measured - model, per model.
+fn check_figures(
+    r: &Report,
+    s: &Samples<'_>,
+    v: &Validation,
+    dir: &Path,
+) -> anyhow::Result<Vec<PathBuf>> {
+    use crate::plot::timeseries::{Shading, Track, check_chart, histogram_chart};
+    let name = Path::new(&r.source)
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let syn = if r.synthetic { "SYNTHETIC: " } else { "" };
+    let bar = |p: &[f64]| p.iter().map(|x| x / 1e5).collect::<Vec<f64>>();
+    let tracks = vec![
+        Track {
+            y_label: "pressure [bar]".into(),
+            series: vec![
+                ("lift piston".into(), bar(s.p_lift_piston)),
+                ("lift rod".into(), bar(s.p_lift_rod)),
+                ("tilt piston".into(), bar(s.p_tilt_piston)),
+                ("tilt rod".into(), bar(s.p_tilt_rod)),
+            ],
+        },
+        Track {
+            y_label: "extension [m]".into(),
+            series: vec![
+                ("L1ex".into(), s.l1ex.to_vec()),
+                ("L2ex".into(), s.l2ex.to_vec()),
+            ],
+        },
+        Track {
+            y_label: format!("{} [kN]", r.force_label(v.test)),
+            series: vec![(
+                "measured".into(),
+                v.measured_trace.iter().map(|f| f / 1e3).collect(),
+            )],
+        },
+    ];
+    let span = |w: &crate::analysis::validate::WindowResult| (w.start_s, w.end_s);
+    let shade = Shading {
+        steady: v
+            .windows
+            .iter()
+            .filter(|w| w.in_statistics)
+            .map(span)
+            .collect(),
+        rejected: v
+            .windows
+            .iter()
+            .filter(|w| !w.in_statistics)
+            .map(span)
+            .collect(),
+        rejected_label: "windows left out (below --min-l1ex)".into(),
+    };
+    let title = format!("{syn}{name}: the log against time");
+    let chart = check_chart(&title, s.time, &tracks, &shade);
+    let mut files = crate::plot::render(&chart, &dir.join("time-series"))?;
+    let diffs = |f: &dyn Fn(&crate::analysis::validate::WindowResult) -> f64| -> Vec<f64> {
+        v.windows
+            .iter()
+            .filter(|w| w.in_statistics)
+            .map(f)
+            .map(|d| d / 1e3)
+            .collect()
+    };
+    let sets = vec![
+        (
+            "measured - analytical".to_string(),
+            diffs(&|w| w.analytical.diff),
+        ),
+        (
+            "measured - numerical".to_string(),
+            diffs(&|w| w.numerical.diff),
+        ),
+    ];
+    let n = sets[0].1.len();
+    let bins = ((n as f64).sqrt().ceil() as usize).clamp(3, 10);
+    let title = format!("{syn}{name}: differences of the steady-state windows ({n})");
+    let x = format!("difference of the {} [kN]", r.force_label(v.test));
+    let chart = histogram_chart(&title, &x, &sets, bins);
+    files.extend(crate::plot::render(
+        &chart,
+        &dir.join("residuals-histogram"),
+    )?);
+    Ok(files)
 }
 
 fn figure(

@@ -33,6 +33,7 @@ pub mod line;
 pub mod linkage;
 pub mod payload;
 pub mod scale;
+pub mod timeseries;
 pub mod validate;
 
 use std::path::{Path, PathBuf};

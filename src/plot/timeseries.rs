@@ -1,0 +1,191 @@
+//! Check plots of a log against time, and residual histograms.
+//!
+//! [`check_chart`]: stacked panels sharing the time axis (s), one per quantity
+//! (pressures in bar, extensions in m, forces in kN, ...), with the steady-state
+//! windows shaded green, samples with a blank in any plotted channel shaded grey
+//! and rejected spans (e.g. below --min-l1ex) shaded red, on every panel.
+//! [`histogram_chart`]: counts of residuals in equal bins, the residual's unit on
+//! the x axis. Plain data in, a [`LineChart`] out; the caller renders it.
+
+use super::{LineChart, Panel, RGBColor, Series, SeriesStyle, padded_range};
+
+/// One panel of a check chart: a y label with its unit and named series of
+/// values (one per time sample, NaN = blank), already in the label's unit.
+#[derive(Debug, Clone)]
+pub struct Track {
+    pub y_label: String,
+    pub series: Vec<(String, Vec<f64>)>,
+}
+
+/// Spans of time (s) to shade on every panel.
+#[derive(Debug, Clone, Default)]
+pub struct Shading {
+    /// Steady-state windows used.
+    pub steady: Vec<(f64, f64)>,
+    /// Rejected spans (not in the statistics), with what the legend calls them.
+    pub rejected: Vec<(f64, f64)>,
+    pub rejected_label: String,
+}
+
+const STEADY: RGBColor = RGBColor(44, 160, 44);
+const BLANK: RGBColor = RGBColor(127, 127, 127);
+const REJECTED: RGBColor = RGBColor(214, 39, 40);
+
+/// Runs of samples where any series of any track is blank, as time spans (s); a
+/// single blank sample spans half a sample either side.
+pub fn blank_spans(time: &[f64], tracks: &[Track]) -> Vec<(f64, f64)> {
+    let blank = |i: usize| {
+        tracks.iter().any(|t| {
+            t.series
+                .iter()
+                .any(|(_, v)| v.get(i).is_some_and(|x| !x.is_finite()))
+        })
+    };
+    let half = |i: usize| {
+        let j = (i + 1).min(time.len() - 1);
+        let k = i.saturating_sub(1);
+        0.5 * (time[j] - time[k]).abs() / ((j - k).max(1) as f64)
+    };
+    let mut spans = Vec::new();
+    let mut start: Option<usize> = None;
+    for i in 0..=time.len() {
+        let b = i < time.len() && time[i].is_finite() && blank(i);
+        match (b, start) {
+            (true, None) => start = Some(i),
+            (false, Some(s)) => {
+                spans.push((time[s] - half(s), time[i - 1] + half(i - 1)));
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    spans
+}
+
+/// Bands over `(lo, hi)` for each span, as one Filled series (NaN separates them).
+fn bands(name: &str, spans: &[(f64, f64)], (lo, hi): (f64, f64), c: RGBColor) -> Series {
+    let mut pts = Vec::with_capacity(spans.len() * 5);
+    for &(a, b) in spans {
+        pts.extend([(a, lo), (b, lo), (b, hi), (a, hi), (f64::NAN, f64::NAN)]);
+    }
+    Series::line(name, pts)
+        .with_style(SeriesStyle::Filled)
+        .with_color(c)
+}
+
+/// The check chart of one log: a panel per track over `time` (s), shading on each.
+pub fn check_chart(title: &str, time: &[f64], tracks: &[Track], shade: &Shading) -> LineChart {
+    let t_range = padded_range(time.iter().copied(), 0.0);
+    let blanks = blank_spans(time, tracks);
+    let mut panels = Vec::new();
+    for (k, track) in tracks.iter().enumerate() {
+        let y = padded_range(
+            track.series.iter().flat_map(|(_, v)| v.iter().copied()),
+            0.05,
+        );
+        // Legends for the shading on the first panel only.
+        let label = |s: &str| if k == 0 { s.to_string() } else { String::new() };
+        let mut series = vec![
+            bands(&label("steady-state windows"), &shade.steady, y, STEADY),
+            bands(&label(&shade.rejected_label), &shade.rejected, y, REJECTED),
+            bands(&label("blank samples"), &blanks, y, BLANK),
+        ];
+        series.retain(|s| !s.points.is_empty());
+        for (name, v) in &track.series {
+            series.push(Series::line(
+                name.clone(),
+                time.iter().copied().zip(v.iter().copied()).collect(),
+            ));
+        }
+        // Palette colours for the data, whatever the number of shading series.
+        let shaded = series.len() - track.series.len();
+        for (i, s) in series.iter_mut().skip(shaded).enumerate() {
+            s.color = Some(super::color(i));
+        }
+        let mut p = Panel::new("time t [s]", track.y_label.clone(), series);
+        p.x_range = Some(t_range);
+        p.y_range = Some(y);
+        panels.push(p);
+    }
+    let n = panels.len().max(1) as u32;
+    LineChart::stacked(title, panels).with_size((super::SIZE.0, 120 + 260 * n))
+}
+
+/// A histogram of each set of values (finite ones) in equal bins shared by the
+/// sets, narrow enough that each set's own spread covers at least `per_set` bins
+/// (at most 80 bins in all): bars as filled outlines, the count on the y axis.
+/// `x_label` carries the unit.
+pub fn histogram_chart(
+    title: &str,
+    x_label: &str,
+    sets: &[(String, Vec<f64>)],
+    per_set: usize,
+) -> LineChart {
+    let all = sets.iter().flat_map(|(_, v)| v.iter().copied());
+    let (lo, hi) = padded_range(all, 0.02);
+    let width = sets
+        .iter()
+        .map(|(_, v)| {
+            let (a, b) = padded_range(v.iter().copied(), 0.0);
+            (b - a) / per_set.max(1) as f64
+        })
+        .filter(|w| *w > 0.0)
+        .fold(hi - lo, f64::min);
+    let bins = (((hi - lo) / width).ceil() as usize).clamp(1, 80);
+    let w = (hi - lo) / bins as f64;
+    let mut series = Vec::new();
+    for (i, (name, v)) in sets.iter().enumerate() {
+        let mut counts = vec![0usize; bins];
+        for x in v.iter().filter(|x| x.is_finite()) {
+            let b = (((x - lo) / w).floor() as usize).min(bins - 1);
+            counts[b] += 1;
+        }
+        let mut pts = Vec::new();
+        for (b, &c) in counts.iter().enumerate().filter(|(_, c)| **c > 0) {
+            let (a, e) = (lo + b as f64 * w, lo + (b + 1) as f64 * w);
+            let c = c as f64;
+            pts.extend([(a, 0.0), (e, 0.0), (e, c), (a, c), (f64::NAN, f64::NAN)]);
+        }
+        let n = v.iter().filter(|x| x.is_finite()).count();
+        series.push(
+            Series::line(format!("{name} ({n})"), pts)
+                .with_style(SeriesStyle::Filled)
+                .with_color(super::color(i)),
+        );
+    }
+    let mut p = Panel::new(x_label, "count", series);
+    p.x_range = Some((lo, hi));
+    LineChart::stacked(title, vec![p])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn blank_runs_become_spans_of_half_a_sample_either_side() {
+        let time: Vec<f64> = (0..10).map(f64::from).collect();
+        let mut v = vec![1.0; 10];
+        v[3] = f64::NAN;
+        v[4] = f64::NAN;
+        v[9] = f64::NAN;
+        let tracks = [Track {
+            y_label: "p [bar]".into(),
+            series: vec![("a".into(), v)],
+        }];
+        // Samples 3-4 blank at 1 s spacing: 2.5 .. 4.5 s; the last one 8.5 .. 9.5 s.
+        assert_eq!(blank_spans(&time, &tracks), vec![(2.5, 4.5), (8.5, 9.5)]);
+    }
+
+    #[test]
+    fn a_histogram_counts_every_finite_value_once() {
+        let v: Vec<f64> = vec![0.0, 0.1, 0.2, 0.9, 1.0, f64::NAN];
+        // One set spanning 0 .. 1 over 5 bins of its own spread.
+        let c = histogram_chart("h", "r [N]", &[("a".into(), v)], 5);
+        let s = &c.panels[0].series[0];
+        // Bars are 4 corners + a break; heights sum to the 5 finite values.
+        let total: f64 = s.points.chunks(5).map(|b| b[2].1).sum();
+        assert_eq!(total, 5.0);
+        assert_eq!(s.name, "a (5)");
+    }
+}
