@@ -28,6 +28,9 @@ pub const POINTS: [&str; 13] = [
     "O", "A", "C", "B", "E", "H", "D", "F", "G", "edge", "T", "S", "P",
 ];
 
+/// An optional row: the front axle's centre (chassis), `chassis.front_axle`.
+pub const AXLE: &str = "axle";
+
 /// What each point is (for messages and the written table's comments).
 pub fn describe(point: &str) -> &'static str {
     match point {
@@ -44,6 +47,7 @@ pub fn describe(point: &str) -> &'static str {
         "T" => "boom centre of gravity",
         "S" => "bellcrank centre of gravity",
         "P" => "bucket centre of gravity",
+        "axle" => "front axle centre (optional)",
         _ => "unknown",
     }
 }
@@ -122,9 +126,9 @@ impl PinTable {
             let cells: Vec<&str> = line.split(',').map(str::trim).collect();
             let cell = |i: usize| cells.get(i).copied().unwrap_or("");
             let name = cell(ip);
-            if !POINTS.contains(&name) {
+            if !POINTS.contains(&name) && name != AXLE {
                 anyhow::bail!(
-                    "{file}: line {}: unknown point {name:?}; expected one of {}",
+                    "{file}: line {}: unknown point {name:?}; expected one of {} (or {AXLE})",
                     n + 1,
                     POINTS.join(", ")
                 );
@@ -171,9 +175,10 @@ impl PinTable {
             s.push_str(&format!("# {c}\n"));
         }
         s.push_str("point,x [m],z [m]\n");
-        for name in POINTS {
-            let p = self.get(name);
-            s.push_str(&format!("{name},{},{}\n", p.x, p.y));
+        for name in POINTS.iter().chain(&[AXLE]) {
+            if let Some(p) = self.points.get(*name) {
+                s.push_str(&format!("{name},{},{}\n", p.x, p.y));
+            }
         }
         s
     }
@@ -363,6 +368,7 @@ pub fn machine_from_drawing(
             O: [0.0, 0.0],
             A: tidy(p("A")),
             C: tidy(p("C")),
+            front_axle: pins.points.get(AXLE).map(|&v| tidy(v - o)),
         },
         boom: RawBoom {
             mass: spec.boom.mass,
@@ -458,7 +464,11 @@ fn check_branches(pins: &PinTable, file: &str) -> anyhow::Result<()> {
 /// The pin table of machine `m` at extensions (`l1ex`, `l2ex`) (m), chassis frame.
 pub fn drawing_of(m: &Machine, l1ex: Real, l2ex: Real) -> anyhow::Result<(PinTable, Pose)> {
     let pose = kinematics::forward(m, l1ex, l2ex)?;
-    Ok((PinTable::of_pose(&pose), pose))
+    let mut pins = PinTable::of_pose(&pose);
+    if let Some(axle) = m.front_axle {
+        pins.points.insert(AXLE.to_string(), axle);
+    }
+    Ok((pins, pose))
 }
 
 #[cfg(test)]
@@ -531,6 +541,17 @@ mod tests {
         let spec = Spec::of_machine(&m, &pose);
         let got = machine_from_drawing(&back, &spec, "mm.csv").unwrap();
         assert_same(&got.machine.raw, &m.raw, 1e-9);
+    }
+
+    #[test]
+    fn the_optional_front_axle_row_round_trips() {
+        let mut raw = Machine::reference().raw;
+        raw.chassis.front_axle = Some([1.25, -1.4]);
+        let m = Machine::from_raw(raw, "m.toml").unwrap();
+        let (pins, pose) = drawing_of(&m, 0.2, 0.3).unwrap();
+        let back = PinTable::from_csv(&pins.to_csv(&[]), "p.csv").unwrap();
+        let got = machine_from_drawing(&back, &Spec::of_machine(&m, &pose), "p.csv").unwrap();
+        assert_eq!(got.machine.raw.chassis.front_axle, Some([1.25, -1.4]));
     }
 
     #[test]
