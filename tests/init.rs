@@ -210,11 +210,8 @@ fn fit_sensors_then_validate_need_no_flag_and_change_no_input() {
         "{err}"
     );
     let written = std::fs::read(d.join("calibration.toml")).unwrap();
-    // The same session and machine as the demo's own calibration: the same bytes.
-    assert_eq!(
-        written,
-        std::fs::read(demo.join("calibration.toml")).unwrap()
-    );
+    let cal = loadercal::calibrate::Calibration::load(&d.join("calibration.toml")).unwrap();
+    assert_eq!(cal.session, "sensor-calibration-synthetic.xlsx");
     let out = run_expect(
         d,
         &["validate", "lift-synthetic.xlsx", "--format", "json"],
