@@ -17,6 +17,7 @@ pub mod analysis;
 pub mod calibrate;
 pub mod cli;
 pub mod cmd;
+pub mod console;
 pub mod input;
 pub mod log;
 pub mod machine;

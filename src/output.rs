@@ -162,9 +162,7 @@ pub fn to_json<T: serde::Serialize>(value: &T) -> String {
 
 /// Prints to stdout (results only; messages go to stderr).
 pub fn print_stdout(text: &str) -> anyhow::Result<()> {
-    let mut out = std::io::stdout().lock();
-    out.write_all(text.as_bytes())?;
-    out.flush()?;
+    crate::console::stdout(text)?;
     Ok(())
 }
 

@@ -180,7 +180,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     let title = format!("{name}{}", if synthetic { ", SYNTHETIC" } else { "" });
     let figures = figures(&loads, &title, &dir)?;
     if !g.quiet {
-        eprintln!(
+        crate::message!(
             "loadercal: wrote {}/chassis.{{csv,json,txt}}, spectra.csv and {} figures (PNG + SVG)",
             dir.display(),
             figures

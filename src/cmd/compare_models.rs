@@ -3,13 +3,13 @@
 //! CSV, and a summary of the largest differences on stdout.
 
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 
 use anyhow::{Context, bail};
 
 use crate::analysis::compare::{self, Comparison, Difference, Figure, Plan};
 use crate::cli::Global;
 use crate::cmd::load_machine;
+use crate::console::Finished;
 use crate::machine::Machine;
 use crate::output::{Format, print_stdout, to_json, write_atomic};
 use crate::plot;
@@ -201,7 +201,7 @@ fn sig(v: f64) -> String {
     }
 }
 
-pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
+pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Vec<Difference>>> {
     let m = load_machine(g)?;
     let plan = check_plan(&m, args)?;
     let c = compare::compare(&m, &plan)?;
@@ -218,5 +218,5 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         }))?,
         Format::Text => print_stdout(&text(&m, &c, &files))?,
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(Finished::ok(c.differences()))
 }

@@ -163,7 +163,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     )?;
     for n in &notes {
         if !g.quiet || n.starts_with("warning") {
-            eprintln!("loadercal: {n}");
+            crate::message!("loadercal: {n}");
         }
     }
     // Calibrate when asked to, or when a calibration lies beside a log of raw sensor outputs.
@@ -187,7 +187,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
             )?;
             for n in &notes {
                 if !g.quiet || n.starts_with("warning") {
-                    eprintln!("loadercal: {n}");
+                    crate::message!("loadercal: {n}");
                 }
             }
             cal.to_frame()
@@ -202,7 +202,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     // --force, any existing file.
     crate::output::write_new(&args.to, &bytes, args.force)?;
     if !g.quiet {
-        eprintln!(
+        crate::message!(
             "loadercal: wrote {} ({} samples, columns: {})",
             args.to.display(),
             frame.len(),

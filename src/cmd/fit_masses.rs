@@ -8,7 +8,6 @@
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 
 use anyhow::{Context, bail};
 
@@ -17,6 +16,7 @@ use crate::calibrate::masses::{
 };
 use crate::cli::Global;
 use crate::cmd::{LogArgs, SteadyArgs, load_machine};
+use crate::console::Finished;
 use crate::machine::Machine;
 use crate::model::ModelKind;
 use crate::output::{Format, print_stdout, to_json, write_atomic, write_toml};
@@ -146,7 +146,7 @@ struct Summary {
     windows: Vec<WindowOut>,
 }
 
-pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
+pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<masses::ResidualStats>> {
     let nominal = load_machine(g)?;
     let params = parse_params(&args.params)?;
     crate::output::check_toml_name(&args.out)?;
@@ -184,7 +184,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         let found = masses::window_samples(&nominal, &arrays, &rules)
             .with_context(|| format!("{}", log.display()))?;
         if found.is_empty() && !g.quiet {
-            eprintln!(
+            crate::message!(
                 "loadercal: warning: {}: no steady-state window found",
                 log.display()
             );
@@ -239,7 +239,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         .map(|((u, b), se)| (u - b).abs() / se.max(1e-12))
         .fold(0.0, f64::max);
     if bounded.active == 0 && max_se > 1e-3 && !g.quiet {
-        eprintln!(
+        crate::message!(
             "loadercal: warning: no bound is active but the bounded and unbounded fits differ by {max_se:.3} standard errors"
         );
     }
@@ -312,7 +312,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     });
     write_report(&dir, &summary)?;
     if !g.quiet {
-        eprintln!(
+        crate::message!(
             "loadercal: wrote {} and the report in {}",
             args.out.display(),
             dir.display()
@@ -322,7 +322,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         Format::Json => print_stdout(&to_json(&summary))?,
         Format::Text => print_stdout(&summary_text(&summary))?,
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(Finished::ok(summary.after))
 }
 
 fn parse_params(list: &[String]) -> anyhow::Result<Vec<Param>> {

@@ -4,7 +4,6 @@
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 
 use anyhow::bail;
 
@@ -15,6 +14,7 @@ use crate::calibrate::sensors::{AngleSensor, MAX_DEGREE, STUDENTIZED_LIMIT};
 use crate::calibrate::session::{SessionOptions, fit_session};
 use crate::cli::Global;
 use crate::cmd::load_machine;
+use crate::console::Finished;
 use crate::log::{self, ReadOptions};
 use crate::output::{Format, print_stdout, to_json, write_atomic, write_toml};
 use crate::plot::{self, LineChart, Panel, Series, SeriesStyle};
@@ -79,7 +79,7 @@ struct Summary<'a> {
     calibration: &'a Calibration,
 }
 
-pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
+pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Calibration>> {
     if !(args.tape_error_mm.is_finite() && args.tape_error_mm >= 0.0) {
         bail!(
             "--tape-error-mm {}: expected a standard error >= 0 mm",
@@ -144,7 +144,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     }
     for n in &notes {
         if !g.quiet || n.starts_with("warning") {
-            eprintln!("loadercal: {n}");
+            crate::message!("loadercal: {n}");
         }
     }
     write_toml(&out, &cal.to_toml(), args.force)?;
@@ -153,7 +153,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     files.extend(report.iter().map(|p| p.display().to_string()));
     if !g.quiet {
         for f in &files {
-            eprintln!("loadercal: wrote {f}");
+            crate::message!("loadercal: wrote {f}");
         }
     }
     match args.format {
@@ -166,10 +166,10 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     }
     if !g.quiet {
         for line in next_commands(&args.session, &out, g) {
-            eprintln!("loadercal: next: {line}");
+            crate::message!("loadercal: next: {line}");
         }
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(Finished::ok(cal))
 }
 
 /// The `validate` commands that use the calibration just written: for the other

@@ -116,7 +116,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     }
     if !g.quiet {
         for n in &report.warnings {
-            eprintln!("loadercal: {n}");
+            crate::message!("loadercal: {n}");
         }
     }
     match args.format {

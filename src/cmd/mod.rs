@@ -313,9 +313,11 @@ impl LogArgs {
 /// Prints a reader's or calibration's notes on stderr; `quiet` drops the
 /// informational ones, never the warnings.
 pub fn print_notes(notes: &[String], quiet: bool) {
-    for n in notes.iter().filter(|n| !quiet || n.starts_with("warning")) {
-        eprintln!("loadercal: {n}");
-    }
+    let notes: Vec<crate::console::Note> = notes
+        .iter()
+        .map(|n| crate::console::Note::from_text(n))
+        .collect();
+    crate::console::print_notes(&notes, quiet);
 }
 
 /// What counts as a steady-state (still) window. Shared by validate, fit-masses,

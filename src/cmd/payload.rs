@@ -4,16 +4,16 @@
 //! cycles CSV, a JSON summary and a figure over time to `--out`.
 
 use std::path::PathBuf;
-use std::process::ExitCode;
 
 use serde::Serialize;
 
 use crate::analysis::carry::LoadingCycle;
 use crate::analysis::loading::{WeighSeries, WeighSettings};
 use crate::analysis::payload::{Contact, Cycle, Defaults, Samples, Series, Settings};
-use crate::analysis::weighing::{analyse_with, load_samples};
+use crate::analysis::weighing::{Analysis, analyse_with, load_samples};
 use crate::cli::Global;
 use crate::cmd::load_machine;
+use crate::console::Finished;
 use crate::model::ModelKind;
 use crate::output::{Format, print_stdout, to_json, write_atomic};
 
@@ -178,7 +178,9 @@ fn mean_over(time: &[f64], v: &[f64], edge: f64, start: bool) -> f64 {
     crate::analysis::steady::stats(&sel).mean
 }
 
-pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
+/// Runs the command; the result is the static analysis, or `None` with `--dynamics`
+/// (whose lifts are written by `payload_dynamics`).
+pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Option<Analysis>>> {
     let m = load_machine(g)?;
     let mut st = Defaults::bundled().payload;
     if let Some(f) = args.contact_fx {
@@ -241,12 +243,12 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
             &out,
             args.format,
         )?;
-        return Ok(ExitCode::SUCCESS);
+        return Ok(Finished::ok(None));
     }
     let a = analyse_with(&m, args.model, opts, &s, &st, &wst, st.min_cycle_payload_kg)?;
     let src = args.log.display().to_string();
     if let Some((i, why)) = &a.series.first_failure {
-        eprintln!(
+        crate::message!(
             "loadercal: warning: {src}: {} samples without an estimate, first at sample {} (t = {:.3} s): {why}",
             a.series.failed,
             i + 1,
@@ -254,7 +256,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         );
     }
     if let Some(i) = a.series.first_near_singular {
-        eprintln!(
+        crate::message!(
             "loadercal: warning: {src}: {} samples left blank near the singular curve (|obs| < {}: P near the line O-H, where a force along O-H loads only pin O and the estimate is singular), first at sample {} (t = {:.3} s)",
             a.series.near_singular,
             st.min_obs,
@@ -341,7 +343,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         &out.join("payload"),
     )?;
     if !g.quiet {
-        eprintln!(
+        crate::message!(
             "loadercal: wrote {}/payload.{{csv,json,png,svg}} and cycles.csv",
             out.display()
         );
@@ -350,7 +352,8 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         Format::Json => print_stdout(&js)?,
         Format::Text => print_stdout(&text(&summary, model_name))?,
     }
-    Ok(ExitCode::SUCCESS)
+    drop(summary);
+    Ok(Finished::ok(Some(a)))
 }
 
 fn text(s: &Summary, model_name: &str) -> String {

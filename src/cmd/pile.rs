@@ -4,12 +4,12 @@
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 
 use serde::Serialize;
 
 use crate::analysis::pile::{self, Params, Phase, Run, Summary, Trajectory};
 use crate::cli::Global;
+use crate::console::Finished;
 use crate::output::{Format, print_stdout, to_json, write_atomic};
 use crate::plot::{self, Legend, LineChart, Panel, Series, SeriesStyle};
 
@@ -58,10 +58,10 @@ struct JsonOut<'a> {
     files: Vec<String>,
 }
 
-pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
+pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Option<pile::Summary>>> {
     if args.show_defaults {
         print_stdout(pile::DEFAULT_TOML)?;
-        return Ok(ExitCode::SUCCESS);
+        return Ok(Finished::ok(None));
     }
     let params = Params::load(args.params.as_deref())?;
     let traj = match &args.trajectory {
@@ -91,11 +91,11 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     }
     if !g.quiet {
         for f in &files {
-            eprintln!("wrote {}", f.display());
+            crate::message!("wrote {}", f.display());
         }
     }
     if !s.payload_check_ok {
-        eprintln!(
+        crate::message!(
             "loadercal: payload check failed: F3 at the end {:.1} N differs from area x width x rho x g {:.1} N by {:.3e} \
              (tolerance {})",
             s.f3_final_n,
@@ -103,9 +103,12 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
             s.payload_check_rel_diff,
             s.payload_check_rel_tolerance
         );
-        return Ok(ExitCode::from(1));
     }
-    Ok(ExitCode::SUCCESS)
+    let exit = if s.payload_check_ok { 0 } else { 1 };
+    Ok(Finished {
+        exit,
+        result: Some(run.summary),
+    })
 }
 
 /// The per-sample series as CSV (headers with units).

@@ -1,17 +1,22 @@
 //! `loadercal report CAMPAIGN.toml`: the whole field campaign in one command. Runs
-//! every step the campaign names (each as a subprocess of this binary, outputs inside
-//! the report folder; nothing under calibrations/ changes) and writes index.html, one
-//! page per step and report.json. Prints the summary's checks on stdout.
+//! every step the campaign names in this process (from the typed inputs
+//! [`report::run::plan`] builds; outputs inside the report folder; nothing under
+//! calibrations/ changes) and writes index.html, one page per step and report.json.
+//! Prints the summary's checks on stdout.
 
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use anyhow::Context;
+use anyhow::{Context, bail};
+use clap::ValueEnum;
 
-use crate::cli::Global;
+use crate::cli::{Cli, Command, Global};
+use crate::cmd;
+use crate::model::ModelKind;
 use crate::output::{Format, print_stdout, to_json};
 use crate::report::checks::Verdict;
+use crate::report::run::{StepInput, StepResult, StepRun};
 use crate::report::{self, campaign::Campaign, html::num};
 
 /// Run a whole field campaign and write its report pages.
@@ -43,16 +48,17 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("reports").join(&c.name));
-    let exe =
-        std::env::current_exe().context("cannot find the loadercal binary to run the steps")?;
+    // The steps run in the report folder: an absolute path stays valid there.
+    let abs = std::path::absolute(&out)
+        .with_context(|| format!("{}: cannot make the path absolute", out.display()))?;
     let r = report::build(
         &c,
         &report::Options {
-            out: out.clone(),
-            exe,
+            out: abs,
             machine: g.machine.clone(),
             quiet: g.quiet,
         },
+        &run_step,
     )?;
     match args.format {
         Format::Json => print_stdout(&to_json(&serde_json::json!({
@@ -102,11 +108,11 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         }
     }
     if !g.quiet {
-        eprintln!("loadercal: wrote {}", out.join("index.html").display());
+        crate::message!("loadercal: wrote {}", out.join("index.html").display());
         for st in &r.steps {
             for run in &st.runs {
                 if !run.ran() {
-                    eprintln!(
+                    crate::message!(
                         "loadercal: step {} ({}) did not run: see {}",
                         st.step,
                         run.spec.label,
@@ -124,4 +130,247 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         );
     }
     Ok(ExitCode::from(r.totals.exit_status))
+}
+
+/// A command's arguments at their clap defaults (one source of the defaults), given
+/// placeholders for the required arguments (`required`, e.g. `["-"]` for one
+/// positional), which the caller then sets.
+fn defaults<A: clap::Args + clap::FromArgMatches>(required: &[&str]) -> anyhow::Result<A> {
+    let cmd = A::augment_args(clap::Command::new("step").no_binary_name(true));
+    let m = cmd.try_get_matches_from(required)?;
+    Ok(A::from_arg_matches(&m)?)
+}
+
+fn path(p: &Option<String>) -> Option<PathBuf> {
+    p.as_ref().map(PathBuf::from)
+}
+
+fn model(m: &Option<String>, default: ModelKind) -> anyhow::Result<ModelKind> {
+    match m {
+        None => Ok(default),
+        Some(s) => ModelKind::from_str(s, false)
+            .map_err(|_| anyhow::anyhow!("model {s:?}: expected analytical or numerical")),
+    }
+}
+
+/// The command a typed step input runs: the same arguments its command line parses
+/// to (checked by a test), JSON on stdout, warnings only.
+pub fn command_of(input: &StepInput) -> anyhow::Result<Cli> {
+    let (machine, command) = match input {
+        StepInput::FitSensors(f) => {
+            let mut a: cmd::fit_sensors::Args = defaults(&["-"])?;
+            a.session = f.session.clone().into();
+            a.map = path(&f.map);
+            a.pressure_spec = path(&f.pressure_spec);
+            if let Some(d) = f.degree {
+                let max = crate::calibrate::sensors::MAX_DEGREE;
+                match u8::try_from(d) {
+                    Ok(d) if (1..=max as u8).contains(&d) => a.degree = Some(d),
+                    _ => bail!("degree {d}: expected 1 to {max}"),
+                }
+            }
+            if let Some(t) = f.tape_error_mm {
+                a.tape_error_mm = t;
+            }
+            a.sheet = f.sheet.clone();
+            a.out = Some(f.out.clone().into());
+            a.force = true;
+            a.report_dir = Some(f.report_dir.clone().into());
+            a.format = Format::Json;
+            (&f.machine, Command::FitSensors(a))
+        }
+        StepInput::Validate(v) => {
+            let mut a: cmd::validate::Args = defaults(&["-"])?;
+            a.log = v.log.clone().into();
+            a.input.map = path(&v.map);
+            a.input.calibration = path(&v.calibration);
+            a.out = Some(v.out.clone().into());
+            a.format = Format::Json;
+            (&v.machine, Command::Validate(a))
+        }
+        StepInput::FitMasses(f) => {
+            let mut a: cmd::fit_masses::Args = defaults(&["-", "--out", "-"])?;
+            a.logs = f.logs.iter().map(PathBuf::from).collect();
+            a.log.map = path(&f.map);
+            a.log.calibration = path(&f.calibration);
+            if let Some(p) = &f.params {
+                a.params = p.split(',').map(String::from).collect();
+            }
+            a.model = model(&f.model, a.model)?;
+            if let Some(t) = f.mass_tolerance {
+                a.mass_tolerance = t;
+            }
+            if let Some(b) = f.cog_box_m {
+                a.cog_box = b;
+            }
+            a.out = f.out.clone().into();
+            a.force = true;
+            a.report_dir = Some(f.report_dir.clone().into());
+            a.format = Format::Json;
+            (&f.machine, Command::FitMasses(a))
+        }
+        StepInput::ScaleTest(st) => {
+            let mut a: cmd::scale_test::Args = defaults(&["-"])?;
+            a.table = st.table.clone().into();
+            a.calibration = path(&st.calibration);
+            a.model = model(&st.model, a.model)?;
+            a.masses.no_minor_masses = st.minor_masses == Some(false);
+            a.scale_accuracy = st.scale_accuracy.clone();
+            a.out = Some(st.out.clone().into());
+            a.format = cmd::scale_test::TableFormat::Json;
+            (&st.machine, Command::ScaleTest(a))
+        }
+        StepInput::Payload(p) => {
+            let l = &p.log;
+            let mut a: cmd::payload::Args = defaults(&["-"])?;
+            a.log = l.log.clone().into();
+            a.map = path(&l.map);
+            a.calibration = path(&l.calibration);
+            a.model = model(&p.model, a.model)?;
+            a.masses.no_minor_masses = p.minor_masses == Some(false);
+            a.out = Some(l.out.clone().into());
+            a.format = Format::Json;
+            (&l.machine, Command::Payload(a))
+        }
+        StepInput::CompareModels(c) => {
+            let mut a: cmd::compare_models::Args = defaults(&[])?;
+            if let Some(n) = c.n {
+                a.n = n as usize;
+            }
+            a.out = c.out.clone().into();
+            a.format = Format::Json;
+            (&c.machine, Command::CompareModels(a))
+        }
+        StepInput::Pile(p) => {
+            let mut a: cmd::pile::Args = defaults(&[])?;
+            a.params = path(&p.params);
+            a.trajectory = path(&p.trajectory);
+            a.out = p.out.clone().into();
+            a.format = Format::Json;
+            (&p.machine, Command::Pile(a))
+        }
+    };
+    Ok(Cli {
+        global: Global {
+            machine: path(machine),
+            quiet: true,
+        },
+        command,
+    })
+}
+
+/// Runs a step's command; its typed result.
+fn dispatch(cli: &Cli) -> anyhow::Result<(u8, StepResult)> {
+    let g = &cli.global;
+    Ok(match &cli.command {
+        Command::FitSensors(a) => {
+            let f = cmd::fit_sensors::run(a, g)?;
+            (f.exit, StepResult::FitSensors(Box::new(f.result)))
+        }
+        Command::Validate(a) => {
+            let f = cmd::validate::run(a, g)?;
+            (f.exit, StepResult::Validate(Box::new(f.result)))
+        }
+        Command::FitMasses(a) => {
+            let f = cmd::fit_masses::run(a, g)?;
+            (f.exit, StepResult::FitMasses(f.result))
+        }
+        Command::ScaleTest(a) => {
+            let f = cmd::scale_test::run(a, g)?;
+            (f.exit, StepResult::ScaleTest(Box::new(f.result)))
+        }
+        Command::Payload(a) => {
+            let f = cmd::payload::run(a, g)?;
+            let analysis = f
+                .result
+                .ok_or_else(|| anyhow::anyhow!("payload: a report step runs without --dynamics"))?;
+            (f.exit, StepResult::Payload(Box::new(analysis)))
+        }
+        Command::CompareModels(a) => {
+            let f = cmd::compare_models::run(a, g)?;
+            (f.exit, StepResult::CompareModels(f.result))
+        }
+        Command::Pile(a) => {
+            let f = cmd::pile::run(a, g)?;
+            (f.exit, StepResult::Pile(f.result.map(Box::new)))
+        }
+        other => bail!("{other:?} is not a report step"),
+    })
+}
+
+/// The working folder, restored when dropped.
+struct InFolder(PathBuf);
+
+impl InFolder {
+    fn enter(dir: &Path) -> anyhow::Result<InFolder> {
+        let before = std::env::current_dir().context("cannot read the working folder")?;
+        std::env::set_current_dir(dir)
+            .with_context(|| format!("cannot enter the report folder '{}'", dir.display()))?;
+        Ok(InFolder(before))
+    }
+}
+
+impl Drop for InFolder {
+    fn drop(&mut self) {
+        let _ = std::env::set_current_dir(&self.0);
+    }
+}
+
+/// Runs one step in the report folder (its paths are relative to it, as on its
+/// command line), stdout and stderr captured; an error is its stderr and exit 2.
+fn run_step(input: &StepInput, report: &Path) -> StepRun {
+    let (r, cap) = crate::console::capture(|| {
+        let cli = command_of(input)?;
+        let _here = InFolder::enter(report)?;
+        dispatch(&cli)
+    });
+    let mut stderr = cap.stderr;
+    let (exit_code, result) = match r {
+        Ok((code, result)) => (i32::from(code), Some(result)),
+        Err(e) => {
+            stderr.push_str(&format!("loadercal: {e:#}\n"));
+            (2, None)
+        }
+    };
+    StepRun {
+        exit_code,
+        stdout: cap.stdout,
+        stderr,
+        result,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[test]
+    fn each_typed_input_runs_what_its_command_line_parses_to() {
+        let dir =
+            std::env::temp_dir().join(format!("loadercal-report-plan-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let c = Campaign::load(Path::new("data/demo/campaign.toml")).unwrap();
+        let steps = report::run::plan(&c, &dir, None).unwrap();
+        let mut runs = 0;
+        for s in &steps {
+            for r in &s.runs {
+                let line = std::iter::once("loadercal".to_string()).chain(r.args.iter().cloned());
+                let parsed = Cli::try_parse_from(line).unwrap();
+                let typed = command_of(&r.input).unwrap();
+                assert_eq!(
+                    format!("{typed:?}"),
+                    format!("{parsed:?}"),
+                    "{} {}",
+                    s.id,
+                    r.key
+                );
+                runs += 1;
+            }
+        }
+        // The demo: fit-sensors, 2 validate, fit-masses, 2 validate-corrected,
+        // scale-test, 3 payload, compare-models, pile.
+        assert_eq!(runs, 12);
+        std::fs::remove_dir_all(&dir).ok();
+    }
 }

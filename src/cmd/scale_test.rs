@@ -5,7 +5,6 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 
 use anyhow::{Context, bail};
 use serde_json::{Map, Value as Json, json};
@@ -14,6 +13,7 @@ use crate::analysis::payload::{self as pl, Defaults};
 use crate::analysis::scale::{self, Cell, Conventions, LogEstimate, RawTable, ScaleResult};
 use crate::cli::Global;
 use crate::cmd::load_machine;
+use crate::console::Finished;
 use crate::model::{ModelKind, Options};
 use crate::output::{print_stdout, to_json, write_atomic};
 use crate::units::Unit;
@@ -82,11 +82,11 @@ pub struct Args {
     pub calibration: Option<PathBuf>,
 }
 
-pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
+pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<ScaleResult>> {
     let raw = read_table(&args.table, args.sheet.as_deref())?;
     let mut table = scale::parse(&raw)?;
     if !table.ignored.is_empty() && !g.quiet {
-        eprintln!(
+        crate::message!(
             "loadercal: {}: columns ignored (not a scale-table column): {}",
             raw.source,
             table.ignored.join(", ")
@@ -178,16 +178,18 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         &out.join("scale-test"),
     )?;
     if !g.quiet {
-        eprintln!(
+        crate::message!(
             "loadercal: wrote {}/scale-test.{{txt,md,csv,json,png,svg}}",
             out.display()
         );
     }
     for r in &result.rows {
         for f in &r.flags {
-            eprintln!(
+            crate::message!(
                 "loadercal: warning: {}: {} (test \"{}\"): {f}",
-                raw.source, r.at, r.test
+                raw.source,
+                r.at,
+                r.test
             );
         }
     }
@@ -197,7 +199,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         TableFormat::Markdown => md,
         TableFormat::Csv => csv,
     })?;
-    Ok(ExitCode::SUCCESS)
+    Ok(Finished::ok(result))
 }
 
 /// What the renderers need besides the result.
@@ -382,7 +384,7 @@ fn log_estimate(
                 .iter()
                 .max_by_key(|c| c.samples)
                 .expect("two or more cycles");
-            eprintln!(
+            crate::message!(
                 "loadercal: warning: {src}: {} carry windows; the scale test uses the longest ({:.2}-{:.2} s)",
                 cs.len(),
                 c.start_s,

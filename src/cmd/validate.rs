@@ -8,7 +8,6 @@
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 
 use anyhow::Context;
 
@@ -19,6 +18,7 @@ use crate::analysis::validate::{
 use crate::calibrate::file::FileRef;
 use crate::cli::Global;
 use crate::cmd::{LogArgs, SteadyArgs, load_machine};
+use crate::console::Finished;
 use crate::machine::Machine;
 use crate::model::ModelKind;
 use crate::output::{Format, print_stdout, to_json, write_atomic};
@@ -118,7 +118,7 @@ fn load(args: &Args, m: &Machine, g: &Global) -> anyhow::Result<Loaded> {
     })
 }
 
-pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
+pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Validation>> {
     let m = load_machine(g)?;
     let cfg = Config {
         steady: args.steady.steady(),
@@ -130,14 +130,14 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     };
     let loaded = load(args, &m, g)?;
     for n in &loaded.notes {
-        eprintln!("loadercal: {n}");
+        crate::message!("loadercal: {n}");
     }
     let source = args.log.display().to_string();
     let s = loaded.samples();
     let v = validate(&m, &s, &cfg).with_context(|| source.clone())?;
     for n in &v.notes {
         if !g.quiet || n.starts_with("warning") {
-            eprintln!("{source}: {n}");
+            crate::message!("{source}: {n}");
         }
     }
     let out_dir = args.out.clone().unwrap_or_else(|| default_out(&args.log));
@@ -177,9 +177,9 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         Format::Json => print_stdout(&json)?,
     }
     if !g.quiet {
-        eprintln!("wrote {} files into {}", files.len(), out_dir.display());
+        crate::message!("wrote {} files into {}", files.len(), out_dir.display());
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(Finished::ok(v))
 }
 
 /// reports/validate/<log stem>/

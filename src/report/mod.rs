@@ -1,5 +1,5 @@
 //! A field campaign's report: `CAMPAIGN.toml` ([`campaign`]) names the inputs; each
-//! step runs as a subprocess of this binary with its outputs inside the report folder
+//! step runs in-process from a typed input, with its outputs inside the report folder
 //! ([`run`]); the summary checks the steps' own numbers against the campaign's
 //! tolerances ([`checks`]); [`html`] writes `index.html`, one page per step and
 //! `report.json`. The pages need no network (figures are files beside them, CSS is
@@ -25,8 +25,6 @@ use run::{RunStatus, StepOutcome};
 pub struct Options {
     /// The report folder.
     pub out: PathBuf,
-    /// The binary each step runs (normally `std::env::current_exe()`).
-    pub exe: PathBuf,
     /// Replaces the campaign's machine.
     pub machine: Option<PathBuf>,
     /// No progress bar.
@@ -108,8 +106,8 @@ fn prepare(out: &Path) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Runs every step of `c` and writes the report into `o.out`.
-pub fn build(c: &Campaign, o: &Options) -> anyhow::Result<Report> {
+/// Runs every step of `c` with `runner` and writes the report into `o.out`.
+pub fn build(c: &Campaign, o: &Options, runner: &run::Runner) -> anyhow::Result<Report> {
     prepare(&o.out)?;
     let out = &o.out;
     let steps = run::plan(c, out, o.machine.as_deref())?;
@@ -142,7 +140,7 @@ pub fn build(c: &Campaign, o: &Options) -> anyhow::Result<Report> {
         for r in &s.runs {
             bar.set_message(format!("{} {}", s.id, r.label));
             let missing = run::missing_need(r, calibration_ok, corrected_ok);
-            let outcome = run::run_one(&o.exe, out, s.id, r, missing)?;
+            let outcome = run::run_one(runner, out, s.id, r, missing)?;
             bar.inc(1);
             runs.push(outcome);
         }

@@ -1,16 +1,25 @@
-//! The steps of a campaign report: planned from the campaign (one run per log), then
-//! run one after the other, each as a subprocess of this same binary with
-//! `--format json --quiet` and its output folder inside the report folder, so a step's
-//! numbers are exactly those the step prints itself. Subprocesses run in the report
-//! folder; every path handed to them is relative to it, so the outputs hold relative
-//! paths only.
+//! The steps of a campaign report: planned from the campaign (one run per log) into
+//! typed inputs ([`StepInput`]), then run one after the other in this process by the
+//! runner the caller hands over (the `report` command runs each step's stage with its
+//! output folder inside the report folder, stdout and stderr captured), so a step's
+//! numbers are exactly those the step prints itself. Every path in an input is
+//! relative to the report folder, the folder a step runs in, so the outputs hold
+//! relative paths only. Each input also renders as the equivalent command line
+//! ([`StepInput::command_line`]), shown on the pages.
 
 use std::path::{Component, Path, PathBuf};
-use std::process::Command;
 
-use anyhow::{Context, bail};
+use anyhow::bail;
 use serde::Serialize;
 use serde_json::Value as Json;
+
+use crate::analysis::compare::Difference;
+use crate::analysis::pile;
+use crate::analysis::scale::ScaleResult;
+use crate::analysis::validate::Validation;
+use crate::analysis::weighing::Analysis;
+use crate::calibrate::Calibration;
+use crate::calibrate::masses::ResidualStats;
 
 use super::campaign::{Campaign, Input, MachineChoice};
 
@@ -54,6 +63,230 @@ pub enum Need {
 pub const CYCLES_RUN: &str = "continuous cycles";
 pub const PUSH_RUN: &str = "push test";
 
+/// What a `fit-sensors` run is given (paths relative to the report folder).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FitSensorsInput {
+    pub session: String,
+    pub map: Option<String>,
+    pub machine: Option<String>,
+    pub pressure_spec: Option<String>,
+    pub degree: Option<u32>,
+    pub tape_error_mm: Option<f64>,
+    pub sheet: Option<String>,
+    /// The calibration written (replacing one there).
+    pub out: String,
+    pub report_dir: String,
+}
+
+/// What a `validate` or `payload` run over one log is given.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LogInput {
+    pub log: String,
+    pub map: Option<String>,
+    pub calibration: Option<String>,
+    pub machine: Option<String>,
+    /// The output folder.
+    pub out: String,
+}
+
+/// What a `fit-masses` run is given.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FitMassesInput {
+    pub logs: Vec<String>,
+    pub map: Option<String>,
+    pub calibration: Option<String>,
+    pub machine: Option<String>,
+    /// `--params`, as the campaign writes it (comma-separated).
+    pub params: Option<String>,
+    pub model: Option<String>,
+    pub mass_tolerance: Option<f64>,
+    pub cog_box_m: Option<f64>,
+    /// The corrected machine written (replacing one there).
+    pub out: String,
+    pub report_dir: String,
+}
+
+/// What a `scale-test` run is given.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScaleTestInput {
+    pub table: String,
+    pub calibration: Option<String>,
+    pub machine: Option<String>,
+    pub model: Option<String>,
+    /// false: `--no-minor-masses`; default (None) with them.
+    pub minor_masses: Option<bool>,
+    pub scale_accuracy: Option<String>,
+    pub out: String,
+}
+
+/// What a `payload` run is given.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PayloadInput {
+    pub log: LogInput,
+    pub model: Option<String>,
+    /// false: `--no-minor-masses`; default (None) with them.
+    pub minor_masses: Option<bool>,
+}
+
+/// What a `compare-models` run is given.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CompareModelsInput {
+    pub machine: Option<String>,
+    pub n: Option<u32>,
+    pub out: String,
+}
+
+/// What a `pile` run is given.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PileInput {
+    pub machine: Option<String>,
+    pub params: Option<String>,
+    pub trajectory: Option<String>,
+    pub out: String,
+}
+
+/// A run's typed input: built from the campaign by [`plan`]; every run writes JSON
+/// to its (captured) stdout and prints warnings only.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StepInput {
+    FitSensors(FitSensorsInput),
+    Validate(LogInput),
+    FitMasses(FitMassesInput),
+    ScaleTest(ScaleTestInput),
+    Payload(PayloadInput),
+    CompareModels(CompareModelsInput),
+    Pile(PileInput),
+}
+
+/// `[flag, value]` when there is a value.
+fn opt(flag: &str, v: Option<String>) -> Vec<String> {
+    v.map(|v| vec![flag.to_string(), v]).unwrap_or_default()
+}
+
+/// `--out DIR --format json --quiet` (or `--report-dir DIR ...`).
+fn tail(out_flag: &str, out: &str) -> Vec<String> {
+    [out_flag, out, "--format", "json", "--quiet"]
+        .map(String::from)
+        .to_vec()
+}
+
+impl StepInput {
+    /// The equivalent command line, after the binary's name, run in the report
+    /// folder (shown on the pages; the report itself runs the stage in-process).
+    pub fn command_line(&self) -> Vec<String> {
+        let machine = |m: &Option<String>| opt("--machine", m.clone());
+        match self {
+            StepInput::FitSensors(f) => {
+                let mut a = vec!["fit-sensors".to_string(), f.session.clone()];
+                a.extend(opt("--map", f.map.clone()));
+                a.extend(machine(&f.machine));
+                a.extend(opt("--pressure-spec", f.pressure_spec.clone()));
+                a.extend(opt("--degree", f.degree.map(|d| d.to_string())));
+                a.extend(opt(
+                    "--tape-error-mm",
+                    f.tape_error_mm.map(|d| d.to_string()),
+                ));
+                a.extend(opt("--sheet", f.sheet.clone()));
+                a.extend(["--out".into(), f.out.clone(), "--force".into()]);
+                a.extend(tail("--report-dir", &f.report_dir));
+                a
+            }
+            StepInput::Validate(v) => {
+                let mut a = vec!["validate".to_string(), v.log.clone()];
+                a.extend(opt("--map", v.map.clone()));
+                a.extend(opt("--calibration", v.calibration.clone()));
+                a.extend(machine(&v.machine));
+                a.extend(tail("--out", &v.out));
+                a
+            }
+            StepInput::FitMasses(f) => {
+                let mut a = vec!["fit-masses".to_string()];
+                a.extend(f.logs.iter().cloned());
+                a.extend(opt("--map", f.map.clone()));
+                a.extend(opt("--calibration", f.calibration.clone()));
+                a.extend(machine(&f.machine));
+                a.extend(opt("--params", f.params.clone()));
+                a.extend(opt("--model", f.model.clone()));
+                a.extend(opt(
+                    "--mass-tolerance",
+                    f.mass_tolerance.map(|v| v.to_string()),
+                ));
+                a.extend(opt("--cog-box", f.cog_box_m.map(|v| v.to_string())));
+                a.extend(["--out".into(), f.out.clone(), "--force".into()]);
+                a.extend(tail("--report-dir", &f.report_dir));
+                a
+            }
+            StepInput::ScaleTest(st) => {
+                let mut a = vec!["scale-test".to_string(), st.table.clone()];
+                a.extend(opt("--calibration", st.calibration.clone()));
+                a.extend(machine(&st.machine));
+                a.extend(opt("--model", st.model.clone()));
+                if st.minor_masses == Some(false) {
+                    a.push("--no-minor-masses".into());
+                }
+                a.extend(opt("--scale-accuracy", st.scale_accuracy.clone()));
+                a.extend(tail("--out", &st.out));
+                a
+            }
+            StepInput::Payload(p) => {
+                let l = &p.log;
+                let mut a = vec!["payload".to_string(), l.log.clone()];
+                a.extend(opt("--map", l.map.clone()));
+                a.extend(opt("--calibration", l.calibration.clone()));
+                a.extend(machine(&l.machine));
+                a.extend(opt("--model", p.model.clone()));
+                if p.minor_masses == Some(false) {
+                    a.push("--no-minor-masses".into());
+                }
+                a.extend(tail("--out", &l.out));
+                a
+            }
+            StepInput::CompareModels(c) => {
+                let mut a = vec!["compare-models".to_string()];
+                a.extend(machine(&c.machine));
+                a.extend(opt("--n", c.n.map(|n| n.to_string())));
+                a.extend(tail("--out", &c.out));
+                a
+            }
+            StepInput::Pile(p) => {
+                let mut a = vec!["pile".to_string()];
+                a.extend(machine(&p.machine));
+                a.extend(opt("--params", p.params.clone()));
+                a.extend(opt("--trajectory", p.trajectory.clone()));
+                a.extend(tail("--out", &p.out));
+                a
+            }
+        }
+    }
+}
+
+/// A finished run's typed result: what the stage returned (the JSON it printed is
+/// built from it).
+#[derive(Debug, Clone)]
+pub enum StepResult {
+    FitSensors(Box<Calibration>),
+    Validate(Box<Validation>),
+    /// The residuals after the correction.
+    FitMasses(ResidualStats),
+    ScaleTest(Box<ScaleResult>),
+    Payload(Box<Analysis>),
+    CompareModels(Vec<Difference>),
+    Pile(Option<Box<pile::Summary>>),
+}
+
+/// What running one input gave: the exit status (0 ok, 1 a check failed, 2 an
+/// error), the captured stdout and stderr, and the typed result when it ran.
+#[derive(Debug, Clone)]
+pub struct StepRun {
+    pub exit_code: i32,
+    pub stdout: Vec<u8>,
+    pub stderr: String,
+    pub result: Option<StepResult>,
+}
+
+/// Runs one input in the report folder (the `report` command supplies it).
+pub type Runner<'a> = dyn Fn(&StepInput, &Path) -> StepRun + 'a;
+
 /// One invocation of a step.
 #[derive(Debug, Clone, Serialize)]
 pub struct RunSpec {
@@ -61,7 +294,10 @@ pub struct RunSpec {
     pub key: String,
     /// What the run looks at, e.g. the log as written in the campaign.
     pub label: String,
-    /// The arguments after the binary's name.
+    /// The typed input.
+    #[serde(skip)]
+    pub input: StepInput,
+    /// The equivalent command line after the binary's name ([`StepInput::command_line`]).
     pub args: Vec<String>,
     /// The run's output folder, relative to the report folder.
     pub out_dir: String,
@@ -109,6 +345,9 @@ pub struct RunOutcome {
     pub stderr: String,
     /// Its stdout parsed (null when it printed no JSON).
     pub json: Json,
+    /// The typed result (none when it did not run or failed).
+    #[serde(skip)]
+    pub result: Option<StepResult>,
 }
 
 impl RunOutcome {
@@ -187,6 +426,34 @@ fn key_of(written: &str, taken: &[String]) -> String {
     k
 }
 
+/// A run of a planned step.
+fn spec(
+    key: &str,
+    label: String,
+    input: StepInput,
+    out_dir: &str,
+    needs: Vec<Need>,
+    note: String,
+) -> RunSpec {
+    RunSpec {
+        key: key.into(),
+        label,
+        args: input.command_line(),
+        input,
+        out_dir: out_dir.into(),
+        needs,
+        note: Some(note),
+    }
+}
+
+/// `needs` plus the corrected machine when `choice` asks for it.
+fn with_machine_need(mut needs: Vec<Need>, choice: MachineChoice) -> Vec<Need> {
+    if choice == MachineChoice::Corrected {
+        needs.push(Need::Corrected);
+    }
+    needs
+}
+
 /// Plans every step the campaign asks for. `report` is the report folder (existing).
 pub fn plan(
     c: &Campaign,
@@ -199,13 +466,10 @@ pub fn plan(
         Some(m) => Some(slash(&relative_to(m, report))),
         None => c.machine.as_ref().map(rel),
     };
-    let machine_args = |choice: MachineChoice| -> Vec<String> {
+    let machine_of = |choice: MachineChoice| -> Option<String> {
         match choice {
-            MachineChoice::Corrected => vec!["--machine".into(), CORRECTED.into()],
-            MachineChoice::Campaign => match &campaign_machine {
-                Some(m) => vec!["--machine".into(), m.clone()],
-                None => vec![],
-            },
+            MachineChoice::Corrected => Some(CORRECTED.into()),
+            MachineChoice::Campaign => campaign_machine.clone(),
         }
     };
     let machine_note = |choice: MachineChoice| match choice {
@@ -215,40 +479,24 @@ pub fn plan(
             None => "machine: the bundled reference machine".into(),
         },
     };
-    let has_fit_masses = raw.fit_masses.is_some();
-    let default_estimate = if has_fit_masses {
+    let default_estimate = if raw.fit_masses.is_some() {
         MachineChoice::Corrected
     } else {
         MachineChoice::Campaign
     };
     // The calibration the log steps use, and whether it comes from fit-sensors.
-    let (cal_args, cal_need): (Vec<String>, Vec<Need>) = if raw.fit_sensors.is_some() {
-        (
-            vec!["--calibration".into(), CALIBRATION.into()],
-            vec![Need::Calibration],
-        )
-    } else if let Some(cal) = &c.calibration {
-        (vec!["--calibration".into(), rel(cal)], vec![])
+    let (calibration, cal_need): (Option<String>, Vec<Need>) = if raw.fit_sensors.is_some() {
+        (Some(CALIBRATION.into()), vec![Need::Calibration])
     } else {
-        (vec![], vec![])
+        (c.calibration.as_ref().map(rel), vec![])
     };
-    let map_args = |written: &str| -> Vec<String> {
-        match c.maps.get(written) {
-            Some(m) => vec!["--map".into(), rel(m)],
-            None => vec![],
-        }
-    };
-    let tail = |out_flag: &str, out: &str| -> Vec<String> {
-        vec![
-            out_flag.into(),
-            out.into(),
-            "--format".into(),
-            "json".into(),
-            "--quiet".into(),
-        ]
-    };
-    let opt = |flag: &str, v: Option<String>| -> Vec<String> {
-        v.map(|v| vec![flag.to_string(), v]).unwrap_or_default()
+    let map_of = |written: &str| c.maps.get(written).map(rel);
+    let log_input = |written: &str, choice: MachineChoice, out: &str| LogInput {
+        log: rel(&c.input(written)),
+        map: map_of(written),
+        calibration: calibration.clone(),
+        machine: machine_of(choice),
+        out: out.into(),
     };
     let mut steps = Vec::new();
     let mut push = |id: &'static str, runs: Vec<RunSpec>| {
@@ -257,35 +505,27 @@ pub fn plan(
     };
 
     if let Some(fs) = &raw.fit_sensors {
-        let session = c.input(&fs.session);
-        let mut args = vec!["fit-sensors".to_string(), rel(&session)];
-        args.extend(map_args(&fs.session));
-        args.extend(machine_args(MachineChoice::Campaign));
-        args.extend(opt(
-            "--pressure-spec",
-            fs.pressure_spec.as_deref().map(|p| rel(&c.input(p))),
-        ));
-        args.extend(opt("--degree", fs.degree.map(|d| d.to_string())));
-        args.extend(opt(
-            "--tape-error-mm",
-            fs.tape_error_mm.map(|d| d.to_string()),
-        ));
-        args.extend(opt("--sheet", fs.sheet.clone()));
-        args.extend(["--out".into(), CALIBRATION.into(), "--force".into()]);
-        args.extend(tail("--report-dir", "fit-sensors"));
-        push(
+        let input = StepInput::FitSensors(FitSensorsInput {
+            session: rel(&c.input(&fs.session)),
+            map: map_of(&fs.session),
+            machine: machine_of(MachineChoice::Campaign),
+            pressure_spec: fs.pressure_spec.as_deref().map(|p| rel(&c.input(p))),
+            degree: fs.degree,
+            tape_error_mm: fs.tape_error_mm,
+            sheet: fs.sheet.clone(),
+            out: CALIBRATION.into(),
+            report_dir: "fit-sensors".into(),
+        });
+        let note = format!("calibration written to {CALIBRATION} in this folder");
+        let run = spec(
             "fit-sensors",
-            vec![RunSpec {
-                key: "fit-sensors".into(),
-                label: fs.session.clone(),
-                args,
-                out_dir: "fit-sensors".into(),
-                needs: vec![],
-                note: Some(format!(
-                    "calibration written to {CALIBRATION} in this folder"
-                )),
-            }],
+            fs.session.clone(),
+            input,
+            "fit-sensors",
+            vec![],
+            note,
         );
+        push("fit-sensors", vec![run]);
     }
 
     let validate_runs = |step: &str, logs: &[String], choice: MachineChoice| {
@@ -295,23 +535,16 @@ pub fn plan(
             let key = key_of(written, &keys);
             keys.push(key.clone());
             let out = format!("{step}/{key}");
-            let mut args = vec!["validate".to_string(), rel(&c.input(written))];
-            args.extend(map_args(written));
-            args.extend(cal_args.clone());
-            args.extend(machine_args(choice));
-            args.extend(tail("--out", &out));
-            let mut needs = cal_need.clone();
-            if choice == MachineChoice::Corrected {
-                needs.push(Need::Corrected);
-            }
-            runs.push(RunSpec {
-                key,
-                label: written.clone(),
-                args,
-                out_dir: out,
+            let input = StepInput::Validate(log_input(written, choice, &out));
+            let needs = with_machine_need(cal_need.clone(), choice);
+            runs.push(spec(
+                &key,
+                written.clone(),
+                input,
+                &out,
                 needs,
-                note: Some(machine_note(choice)),
-            });
+                machine_note(choice),
+            ));
         }
         runs
     };
@@ -327,45 +560,38 @@ pub fn plan(
             .clone()
             .or_else(|| raw.validate.as_ref().map(|v| v.logs.clone()))
             .unwrap_or_default();
-        let mut args = vec!["fit-masses".to_string()];
-        args.extend(logs.iter().map(|l| rel(&c.input(l))));
         let maps: Vec<Option<&Input>> = logs.iter().map(|l| c.maps.get(l)).collect();
-        if maps.iter().any(|m| m.is_some()) {
-            if maps.iter().any(|m| *m != maps[0]) {
-                bail!(
-                    "{}: [fit_masses] takes one channel map for all its logs, but [maps] gives them different ones",
-                    c.file.display()
-                );
-            }
-            if let Some(m) = maps[0] {
-                args.extend(["--map".into(), rel(m)]);
-            }
+        if maps.iter().any(|m| *m != maps[0]) {
+            bail!(
+                "{}: [fit_masses] takes one channel map for all its logs, but [maps] gives them different ones",
+                c.file.display()
+            );
         }
-        args.extend(cal_args.clone());
-        args.extend(machine_args(MachineChoice::Campaign));
-        args.extend(opt("--params", fm.params.clone()));
-        args.extend(opt("--model", fm.model.clone()));
-        args.extend(opt(
-            "--mass-tolerance",
-            fm.mass_tolerance.map(|v| v.to_string()),
-        ));
-        args.extend(opt("--cog-box", fm.cog_box_m.map(|v| v.to_string())));
-        args.extend(["--out".into(), CORRECTED.into(), "--force".into()]);
-        args.extend(tail("--report-dir", "fit-masses"));
-        push(
-            "fit-masses",
-            vec![RunSpec {
-                key: "fit-masses".into(),
-                label: logs.join(", "),
-                args,
-                out_dir: "fit-masses".into(),
-                needs: cal_need.clone(),
-                note: Some(format!(
-                    "{}; corrected machine written to {CORRECTED} in this folder",
-                    machine_note(MachineChoice::Campaign)
-                )),
-            }],
+        let input = StepInput::FitMasses(FitMassesInput {
+            logs: logs.iter().map(|l| rel(&c.input(l))).collect(),
+            map: maps.first().copied().flatten().map(rel),
+            calibration: calibration.clone(),
+            machine: machine_of(MachineChoice::Campaign),
+            params: fm.params.clone(),
+            model: fm.model.clone(),
+            mass_tolerance: fm.mass_tolerance,
+            cog_box_m: fm.cog_box_m,
+            out: CORRECTED.into(),
+            report_dir: "fit-masses".into(),
+        });
+        let note = format!(
+            "{}; corrected machine written to {CORRECTED} in this folder",
+            machine_note(MachineChoice::Campaign)
         );
+        let run = spec(
+            "fit-masses",
+            logs.join(", "),
+            input,
+            "fit-masses",
+            cal_need.clone(),
+            note,
+        );
+        push("fit-masses", vec![run]);
         if let Some(v) = &raw.validate
             && v.again_with_corrected.unwrap_or(true)
         {
@@ -377,30 +603,25 @@ pub fn plan(
     }
     if let Some(st) = &raw.scale_test {
         let choice = st.machine.unwrap_or(default_estimate);
-        let mut args = vec!["scale-test".to_string(), rel(&c.input(&st.table))];
-        args.extend(cal_args.clone());
-        args.extend(machine_args(choice));
-        args.extend(opt("--model", st.model.clone()));
-        if st.minor_masses == Some(false) {
-            args.push("--no-minor-masses".into());
-        }
-        args.extend(opt("--scale-accuracy", st.scale_accuracy.clone()));
-        args.extend(tail("--out", "scale-test"));
-        let mut needs = cal_need.clone();
-        if choice == MachineChoice::Corrected {
-            needs.push(Need::Corrected);
-        }
-        push(
+        let input = StepInput::ScaleTest(ScaleTestInput {
+            table: rel(&c.input(&st.table)),
+            calibration: calibration.clone(),
+            machine: machine_of(choice),
+            model: st.model.clone(),
+            minor_masses: st.minor_masses,
+            scale_accuracy: st.scale_accuracy.clone(),
+            out: "scale-test".into(),
+        });
+        let needs = with_machine_need(cal_need.clone(), choice);
+        let run = spec(
             "scale-test",
-            vec![RunSpec {
-                key: "scale-test".into(),
-                label: st.table.clone(),
-                args,
-                out_dir: "scale-test".into(),
-                needs,
-                note: Some(machine_note(choice)),
-            }],
+            st.table.clone(),
+            input,
+            "scale-test",
+            needs,
+            machine_note(choice),
         );
+        push("scale-test", vec![run]);
     }
     if let Some(p) = &raw.payload {
         let choice = p.machine.unwrap_or(default_estimate);
@@ -416,83 +637,51 @@ pub fn plan(
             let key = key_of(written, &keys);
             keys.push(key.clone());
             let out = format!("payload/{key}");
-            let mut args = vec!["payload".to_string(), rel(&c.input(written))];
-            args.extend(map_args(written));
-            args.extend(cal_args.clone());
-            args.extend(machine_args(choice));
-            args.extend(opt("--model", p.model.clone()));
-            if p.minor_masses == Some(false) {
-                args.push("--no-minor-masses".into());
-            }
-            args.extend(tail("--out", &out));
-            let mut needs = cal_need.clone();
-            if choice == MachineChoice::Corrected {
-                needs.push(Need::Corrected);
-            }
-            runs.push(RunSpec {
-                key,
-                label: format!("{written} ({what})"),
-                args,
-                out_dir: out,
-                needs,
-                note: Some(machine_note(choice)),
+            let input = StepInput::Payload(PayloadInput {
+                log: log_input(written, choice, &out),
+                model: p.model.clone(),
+                minor_masses: p.minor_masses,
             });
+            let needs = with_machine_need(cal_need.clone(), choice);
+            let label = format!("{written} ({what})");
+            runs.push(spec(&key, label, input, &out, needs, machine_note(choice)));
         }
         push("payload", runs);
     }
     if let Some(cm) = &raw.compare_models {
         let choice = cm.machine.unwrap_or(MachineChoice::Campaign);
-        let mut args = vec!["compare-models".to_string()];
-        args.extend(machine_args(choice));
-        args.extend(opt("--n", cm.n.map(|n| n.to_string())));
-        args.extend(tail("--out", "compare-models"));
-        push(
+        let input = StepInput::CompareModels(CompareModelsInput {
+            machine: machine_of(choice),
+            n: cm.n,
+            out: "compare-models".into(),
+        });
+        let needs = with_machine_need(vec![], choice);
+        let label = "model grid".to_string();
+        let run = spec(
             "compare-models",
-            vec![RunSpec {
-                key: "compare-models".into(),
-                label: "model grid".into(),
-                args,
-                out_dir: "compare-models".into(),
-                needs: if choice == MachineChoice::Corrected {
-                    vec![Need::Corrected]
-                } else {
-                    vec![]
-                },
-                note: Some(machine_note(choice)),
-            }],
+            label,
+            input,
+            "compare-models",
+            needs,
+            machine_note(choice),
         );
+        push("compare-models", vec![run]);
     }
     if let Some(pl) = &raw.pile {
         let choice = pl.machine.unwrap_or(MachineChoice::Campaign);
-        let mut args = vec!["pile".to_string()];
-        args.extend(machine_args(choice));
-        args.extend(opt(
-            "--params",
-            pl.params.as_deref().map(|p| rel(&c.input(p))),
-        ));
-        args.extend(opt(
-            "--trajectory",
-            pl.trajectory.as_deref().map(|p| rel(&c.input(p))),
-        ));
-        args.extend(tail("--out", "pile"));
-        push(
-            "pile",
-            vec![RunSpec {
-                key: "pile".into(),
-                label: pl
-                    .params
-                    .clone()
-                    .unwrap_or_else(|| "bundled pile parameters".into()),
-                args,
-                out_dir: "pile".into(),
-                needs: if choice == MachineChoice::Corrected {
-                    vec![Need::Corrected]
-                } else {
-                    vec![]
-                },
-                note: Some(machine_note(choice)),
-            }],
-        );
+        let input = StepInput::Pile(PileInput {
+            machine: machine_of(choice),
+            params: pl.params.as_deref().map(|p| rel(&c.input(p))),
+            trajectory: pl.trajectory.as_deref().map(|p| rel(&c.input(p))),
+            out: "pile".into(),
+        });
+        let label = pl
+            .params
+            .clone()
+            .unwrap_or_else(|| "bundled pile parameters".into());
+        let needs = with_machine_need(vec![], choice);
+        let run = spec("pile", label, input, "pile", needs, machine_note(choice));
+        push("pile", vec![run]);
     }
     Ok(steps)
 }
@@ -518,9 +707,9 @@ fn files_under(report: &Path, dir: &str) -> Vec<String> {
     out
 }
 
-/// Runs one planned run with `exe` in `report`. `have` says which needs are met.
+/// Runs one planned run with `runner` in `report`; `missing` says why it cannot.
 pub fn run_one(
-    exe: &Path,
+    runner: &Runner,
     report: &Path,
     step: &str,
     spec: &RunSpec,
@@ -536,17 +725,13 @@ pub fn run_one(
             files: vec![],
             stderr: String::new(),
             json: Json::Null,
+            result: None,
         });
     }
-    let out = Command::new(exe)
-        .args(&spec.args)
-        .current_dir(report)
-        .output()
-        .with_context(|| format!("cannot run '{}' for the step {step}", exe.display()))?;
-    let code = out.status.code();
-    let status = match code {
-        Some(0) => RunStatus::Ok,
-        Some(1) => RunStatus::CheckFailed,
+    let out = runner(&spec.input, report);
+    let status = match out.exit_code {
+        0 => RunStatus::Ok,
+        1 => RunStatus::CheckFailed,
         _ => RunStatus::Failed,
     };
     let json: Json = serde_json::from_slice(&out.stdout).unwrap_or(Json::Null);
@@ -561,19 +746,16 @@ pub fn run_one(
         crate::output::write_atomic(&report.join(&name), &out.stdout)?;
         Some(name)
     };
-    let mut stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-    if code.is_none() {
-        stderr.push_str("\n(the step was killed by a signal)\n");
-    }
     Ok(RunOutcome {
         spec: spec.clone(),
         status,
-        exit_code: code,
+        exit_code: Some(out.exit_code),
         skipped_because: None,
         json_file,
         files: files_under(report, &spec.out_dir),
-        stderr,
+        stderr: out.stderr,
         json,
+        result: out.result,
     })
 }
 

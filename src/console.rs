@@ -1,0 +1,152 @@
+//! Where a command's results and messages go: results on stdout, messages on stderr,
+//! or both into a buffer while the report runs a step in-process
+//! ([`capture`]). One note type ([`Note`]: info or warning) and one printer
+//! ([`print_notes`]): warnings always show, `--quiet` drops the informational ones.
+
+use std::cell::RefCell;
+use std::io::Write as _;
+
+/// How much a note matters.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Level {
+    /// Shown unless `--quiet`.
+    Info,
+    /// Always shown.
+    Warning,
+}
+
+/// A message for stderr.
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
+pub struct Note {
+    pub level: Level,
+    /// The message as printed after `loadercal: ` (a warning's text starts with
+    /// `warning: `).
+    pub text: String,
+}
+
+impl Note {
+    pub fn info(text: impl Into<String>) -> Note {
+        Note {
+            level: Level::Info,
+            text: text.into(),
+        }
+    }
+    pub fn warning(text: impl Into<String>) -> Note {
+        Note {
+            level: Level::Warning,
+            text: text.into(),
+        }
+    }
+    /// A reader's or a stage's note given as text: a warning when it says so.
+    pub fn from_text(text: &str) -> Note {
+        if text.starts_with("warning") {
+            Note::warning(text)
+        } else {
+            Note::info(text)
+        }
+    }
+}
+
+/// What a command run in [`capture`] printed.
+#[derive(Debug, Clone, Default)]
+pub struct Captured {
+    pub stdout: Vec<u8>,
+    pub stderr: String,
+}
+
+thread_local! {
+    static CAPTURE: RefCell<Option<Captured>> = const { RefCell::new(None) };
+}
+
+/// Runs `f` with stdout and stderr of this module going into a buffer (this thread
+/// only) and returns them with `f`'s result.
+pub fn capture<R>(f: impl FnOnce() -> R) -> (R, Captured) {
+    let before = CAPTURE.with(|c| c.borrow_mut().replace(Captured::default()));
+    let r = f();
+    let got = CAPTURE.with(|c| std::mem::replace(&mut *c.borrow_mut(), before));
+    (r, got.unwrap_or_default())
+}
+
+/// Writes `text` to stdout (or the capture). Results only.
+pub fn stdout(text: &str) -> std::io::Result<()> {
+    let captured = CAPTURE.with(|c| match c.borrow_mut().as_mut() {
+        Some(cap) => {
+            cap.stdout.extend_from_slice(text.as_bytes());
+            true
+        }
+        None => false,
+    });
+    if !captured {
+        let mut out = std::io::stdout().lock();
+        out.write_all(text.as_bytes())?;
+        out.flush()?;
+    }
+    Ok(())
+}
+
+/// Writes one line (a newline is added) to stderr (or the capture).
+pub fn line(text: &str) {
+    let captured = CAPTURE.with(|c| match c.borrow_mut().as_mut() {
+        Some(cap) => {
+            cap.stderr.push_str(text);
+            cap.stderr.push('\n');
+            true
+        }
+        None => false,
+    });
+    if !captured {
+        eprintln!("{text}");
+    }
+}
+
+/// Prints notes as `loadercal: <text>`; `quiet` drops the informational ones.
+pub fn print_notes<'a>(notes: impl IntoIterator<Item = &'a Note>, quiet: bool) {
+    for n in notes {
+        if !quiet || n.level == Level::Warning {
+            line(&format!("loadercal: {}", n.text));
+        }
+    }
+}
+
+/// Like `eprintln!`, through [`line`] (so the report can capture it).
+#[macro_export]
+macro_rules! message {
+    ($($t:tt)*) => {
+        $crate::console::line(&format!($($t)*))
+    };
+}
+
+/// A command's exit status (0 ok, 1 a check failed) and its typed result.
+#[derive(Debug, Clone)]
+pub struct Finished<T> {
+    pub exit: u8,
+    pub result: T,
+}
+
+impl<T> Finished<T> {
+    pub fn ok(result: T) -> Finished<T> {
+        Finished { exit: 0, result }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_capture_holds_what_was_printed_and_quiet_keeps_warnings() {
+        let ((), got) = capture(|| {
+            stdout("result\n").unwrap();
+            print_notes(
+                &[Note::info("read 3 rows"), Note::warning("warning: blank")],
+                true,
+            );
+            crate::message!("wrote {}", 2);
+        });
+        assert_eq!(got.stdout, b"result\n");
+        assert_eq!(got.stderr, "loadercal: warning: blank\nwrote 2\n");
+        assert_eq!(Note::from_text("warning: x").level, Level::Warning);
+        assert_eq!(Note::from_text("read x").level, Level::Info);
+    }
+}
