@@ -58,21 +58,33 @@ impl FileId {
 struct Registry {
     inputs: Vec<(FileId, PathBuf)>,
     written: Vec<FileId>,
+    /// Open handles on the inputs (the first [`HELD`]): while a file is open its
+    /// inode cannot be reused by a new file, so an identity stays the input's.
+    held: Vec<File>,
 }
+
+/// How many inputs are kept open (well under any descriptor limit).
+const HELD: usize = 256;
 
 static REGISTRY: Mutex<Registry> = Mutex::new(Registry {
     inputs: Vec::new(),
     written: Vec::new(),
+    held: Vec::new(),
 });
 
 fn registry() -> std::sync::MutexGuard<'static, Registry> {
     REGISTRY.lock().unwrap_or_else(|p| p.into_inner())
 }
 
-fn record_input(id: FileId, path: &Path) {
+fn record_input(id: FileId, path: &Path, file: Option<&File>) {
     let mut r = registry();
     if !r.written.contains(&id) && !r.inputs.iter().any(|(i, _)| *i == id) {
         r.inputs.push((id, path.to_path_buf()));
+        if r.held.len() < HELD
+            && let Some(f) = file.and_then(|f| f.try_clone().ok())
+        {
+            r.held.push(f);
+        }
     }
 }
 
@@ -98,8 +110,11 @@ pub fn input_at(path: &Path) -> Option<PathBuf> {
 
 /// Records `path` as an input without reading it (a file another library opens).
 pub fn register(path: &Path) {
-    if let Ok(meta) = std::fs::metadata(path) {
-        record_input(FileId::from_meta(path, &meta), path);
+    if let Ok(meta) = std::fs::metadata(path)
+        && meta.is_file()
+    {
+        let file = File::open(path).ok();
+        record_input(FileId::from_meta(path, &meta), path, file.as_ref());
     }
 }
 
@@ -142,7 +157,7 @@ pub fn open(path: &Path, what: &str, limit: u64) -> anyhow::Result<(File, u64)> 
             meta.len()
         );
     }
-    record_input(FileId::from_meta(path, &meta), path);
+    record_input(FileId::from_meta(path, &meta), path, Some(&file));
     Ok((file, meta.len()))
 }
 

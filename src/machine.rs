@@ -257,6 +257,22 @@ impl Machine {
 
     /// Parses and validates machine TOML; `file` names it in errors.
     pub fn from_toml_str(text: &str, file: &str) -> Result<Machine, MachineError> {
+        // Numbers at the door: NaN, inf and 1e308 name their key.
+        let tree: toml::Value = toml::from_str(text).map_err(|e| MachineError::Parse {
+            file: file.to_string(),
+            message: crate::input::toml_error(text, file, &e),
+        })?;
+        if let Some((key, x)) = crate::limits::bad_number(&tree, "") {
+            return Err(MachineError::Invalid {
+                file: file.to_string(),
+                key,
+                value: format!("{x:e}"),
+                expected: format!(
+                    "expected a finite number of magnitude at most {:e}",
+                    crate::limits::MAX_MAGNITUDE
+                ),
+            });
+        }
         let raw: RawMachine = toml::from_str(text).map_err(|e| MachineError::Parse {
             file: file.to_string(),
             message: crate::input::toml_error(text, file, &e),

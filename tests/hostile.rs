@@ -87,12 +87,19 @@ fn run_case(c: &Case) {
     let dir = tmp.path();
     let argv = (c.setup)(dir);
     let before = snapshot(dir);
+    let started = std::time::Instant::now();
     let out = crate::util::bin()
         .current_dir(dir)
         .args(&argv)
         .timeout(Duration::from_secs(60))
         .output()
         .expect("loadercal runs");
+    // For tests/hostile-timing.sh (shown with --nocapture); not asserted.
+    eprintln!(
+        "hostile case {:>7.2} s  {}",
+        started.elapsed().as_secs_f64(),
+        c.name
+    );
     let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
     let show = || {
         format!(
@@ -104,9 +111,11 @@ fn run_case(c: &Case) {
     };
     assert_eq!(out.status.code(), Some(c.code), "{}", show());
     assert!(!stderr.contains("panicked"), "{}", show());
-    let line = stderr.lines().find(|l| l.contains(c.says));
-    assert!(line.is_some(), "no line says `{}`: {}", c.says, show());
-    assert!(line.unwrap().len() <= 300, "a long message: {}", show());
+    if !c.says.is_empty() {
+        let line = stderr.lines().find(|l| l.contains(c.says));
+        assert!(line.is_some(), "no line says `{}`: {}", c.says, show());
+        assert!(line.unwrap().len() <= 300, "a long message: {}", show());
+    }
     assert!(stderr.lines().count() <= 20, "a long stderr: {}", show());
     let after = snapshot(dir);
     for (p, bytes) in &before {
@@ -145,6 +154,44 @@ fn fit_masses_to(dir: &Path, out: &str) -> Vec<String> {
         "--report-dir",
         &s(&dir.join("rep")),
     ])
+}
+
+/// Rewrites a text file.
+fn edit(path: &Path, f: impl FnOnce(&str) -> String) {
+    let t = std::fs::read_to_string(path).unwrap();
+    std::fs::write(path, f(&t)).unwrap();
+}
+
+/// `report` on the campaign in `d`, into `dir/out`.
+fn report(dir: &Path, d: &Path) -> Vec<String> {
+    args(&[
+        "-q",
+        "report",
+        &s(&d.join("campaign.toml")),
+        "--out",
+        &s(&dir.join("out")),
+    ])
+}
+
+/// Writes a zip of `members`; `declare` patches every member's declared inflated
+/// size (local and central headers), as a zip bomb's headers may lie.
+fn write_zip(path: &Path, members: &[(&str, &[u8])], declare: Option<u32>) {
+    use std::io::Write;
+    let mut w = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+    for (name, bytes) in members {
+        let opts = zip::write::SimpleFileOptions::default()
+            .compression_method(zip::CompressionMethod::Deflated);
+        w.start_file(*name, opts).unwrap();
+        w.write_all(bytes).unwrap();
+    }
+    let mut z = w.finish().unwrap().into_inner();
+    if let Some(size) = declare {
+        for (sig, at) in [(b"PK\x03\x04", 22), (b"PK\x01\x02", 24)] {
+            let pos = z.windows(4).position(|w| w == sig).unwrap();
+            z[pos + at..pos + at + 4].copy_from_slice(&size.to_le_bytes());
+        }
+    }
+    std::fs::write(path, z).unwrap();
 }
 
 #[cfg(unix)]
@@ -345,6 +392,225 @@ const CASES: &[Case] = &[
         },
         code: 2,
         says: "m.toml: line 2, column",
+        outputs: &[],
+    },
+    // --- unbounded work (issue case 6)
+    Case {
+        name: "sweep --n u64::MAX",
+        setup: |_| args(&["sweep", "--n", "18446744073709551615"]),
+        code: 2,
+        says: "--n 18446744073709551615: at most 4000 grid points per stroke",
+        outputs: &[],
+    },
+    Case {
+        name: "sweep --n 2^32",
+        setup: |_| args(&["sweep", "--n", "4294967296"]),
+        code: 2,
+        says: "that grid would be 18446744073709551616 points",
+        outputs: &[],
+    },
+    Case {
+        name: "compare-models --n 4000",
+        setup: |dir| {
+            args(&[
+                "compare-models",
+                "--n",
+                "4000",
+                "--out",
+                &s(&dir.join("cm")),
+            ])
+        },
+        code: 2,
+        says: "--n 4000: at most 800 grid points per stroke",
+        outputs: &[],
+    },
+    Case {
+        name: "campaign [compare_models] n = 100000000",
+        setup: |dir| {
+            let d = demo(dir);
+            edit(&d.join("campaign.toml"), |t| {
+                t.replace("n = 60", "n = 100000000")
+            });
+            report(dir, &d)
+        },
+        code: 2,
+        says: "[compare_models] n = 100000000: at most 800",
+        outputs: &[],
+    },
+    Case {
+        name: "a 10 MB one-line CSV",
+        setup: |dir| {
+            std::fs::write(dir.join("wide.csv"), "1.0,".repeat(2_500_000)).unwrap();
+            args(&["inspect", &s(&dir.join("wide.csv"))])
+        },
+        code: 2,
+        says: "wide.csv: line 1 has 2500001 fields separated by",
+        outputs: &[],
+    },
+    Case {
+        name: "50k duplicate column names",
+        setup: |dir| {
+            let head = "P [bar],".repeat(50_000);
+            let row = "1,".repeat(50_000);
+            std::fs::write(dir.join("dup.csv"), format!("{head}\n{row}\n{row}\n")).unwrap();
+            args(&["inspect", "--format", "json", &s(&dir.join("dup.csv"))])
+        },
+        code: 0,
+        says: "",
+        outputs: &[],
+    },
+    Case {
+        name: "an xlsx with a 2 MiB shared string",
+        setup: |dir| {
+            let long = format!("<sst><si><t>{}</t></si></sst>", "a".repeat(2 << 20));
+            write_zip(
+                &dir.join("s.xlsx"),
+                &[("xl/sharedStrings.xml", long.as_bytes())],
+                None,
+            );
+            args(&["inspect", &s(&dir.join("s.xlsx"))])
+        },
+        code: 2,
+        says: "s.xlsx: a shared string of xl/sharedStrings.xml",
+        outputs: &[],
+    },
+    Case {
+        name: "a zip bomb (a member declaring 4 GiB)",
+        setup: |dir| {
+            write_zip(
+                &dir.join("b.xlsx"),
+                &[("xl/worksheets/sheet1.xml", b"<x/>")],
+                Some(0xFFFF_FFF0),
+            );
+            args(&["inspect", &s(&dir.join("b.xlsx"))])
+        },
+        code: 2,
+        says: "b.xlsx: the zip member xl/worksheets/sheet1.xml declares 4294967280 bytes",
+        outputs: &[],
+    },
+    // --- numbers at the door (issue case 7)
+    Case {
+        name: "forces --fx NaN",
+        setup: |_| args(&["forces", "--l1ex", "0.44", "--l2ex", "0.37", "--fx", "NaN"]),
+        code: 2,
+        says: "NaN: expected a finite number",
+        outputs: &[],
+    },
+    Case {
+        name: "estimate --p-lift-piston inf",
+        setup: |_| {
+            args(&[
+                "estimate",
+                "--l1ex",
+                "0.44",
+                "--l2ex",
+                "0.37",
+                "--p-lift-piston",
+                "inf",
+                "--p-lift-rod",
+                "8",
+                "--p-tilt-piston",
+                "45",
+                "--p-tilt-rod",
+                "6",
+            ])
+        },
+        code: 2,
+        says: "'--p-lift-piston <BAR>': inf: expected a finite number",
+        outputs: &[],
+    },
+    Case {
+        name: "pose --l1ex 1e308",
+        setup: |_| args(&["pose", "--l1ex", "1e308", "--l2ex", "0.3"]),
+        code: 2,
+        says: "1e308: expected a magnitude of at most 1e12",
+        outputs: &[],
+    },
+    Case {
+        name: "fit-masses --mass-tolerance NaN",
+        setup: |dir| {
+            let mut a = fit_masses_to(dir, "out.toml");
+            a.extend(args(&["--mass-tolerance", "NaN"]));
+            a
+        },
+        code: 2,
+        says: "--mass-tolerance <FRACTION>': NaN: expected a finite number",
+        outputs: &[],
+    },
+    Case {
+        name: "a machine with gravity = 1e308",
+        setup: |dir| {
+            let m = dir.join("m.toml");
+            std::fs::copy(root().join("calibrations/reference-16t.toml"), &m).unwrap();
+            edit(&m, |t| t.replace("gravity = 9.81", "gravity = 1e308"));
+            args(&[
+                "--machine",
+                &s(&m),
+                "forces",
+                "--l1ex",
+                "0.44",
+                "--l2ex",
+                "0.37",
+            ])
+        },
+        code: 2,
+        says: "m.toml: key `gravity` = 1e308: expected a finite number",
+        outputs: &[],
+    },
+    Case {
+        name: "a machine with mass = nan",
+        setup: |dir| {
+            let m = dir.join("m.toml");
+            std::fs::copy(root().join("calibrations/reference-16t.toml"), &m).unwrap();
+            edit(&m, |t| t.replace("mass = 1300.0", "mass = nan"));
+            args(&[
+                "--machine",
+                &s(&m),
+                "forces",
+                "--l1ex",
+                "0.44",
+                "--l2ex",
+                "0.37",
+            ])
+        },
+        code: 2,
+        says: "m.toml: key `bucket.mass` = NaN",
+        outputs: &[],
+    },
+    Case {
+        name: "a log with inf samples",
+        setup: |dir| {
+            std::fs::write(
+                dir.join("inf.csv"),
+                "t [s],p [bar]\n0,1\n1,inf\n2,-inf\n3,4\n",
+            )
+            .unwrap();
+            args(&["inspect", &s(&dir.join("inf.csv"))])
+        },
+        code: 0,
+        says: "channel \"p [bar]\": 2 infinite value(s) read as blanks",
+        outputs: &[],
+    },
+    // --- the campaign validated at load (issue case 5), one line per problem
+    Case {
+        name: "campaign values: tape error, params, NaN, a tolerance typo",
+        setup: |dir| {
+            let d = demo(dir);
+            edit(&d.join("campaign.toml"), |t| {
+                t.replace(
+                    "session = \"sensor-calibration-synthetic.xlsx\"",
+                    "session = \"sensor-calibration-synthetic.xlsx\"\ntape_error_mm = -1",
+                )
+                .replace(
+                    "params = \"bucket\"",
+                    "params = \"wheels\"\nmass_tolerance = nan",
+                )
+                .replace("{ model = 2.5 }", "{ modle = 2.5 }")
+            });
+            report(dir, &d)
+        },
+        code: 2,
+        says: "[fit_sensors] tape_error_mm = -1",
         outputs: &[],
     },
 ];

@@ -25,12 +25,12 @@ use crate::plot;
 /// CSV of its data (m, deg, N) into the output folder; existing files there are replaced.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Grid points per stroke (>= 2) for the curves and for each axis of the
+    /// Grid points per stroke (2 <= N <= 800) for the curves and for each axis of the
     /// surfaces (N x N). Default 200; the full 1600 x 1600 grid is `sweep`'s job.
     #[arg(long, value_name = "N", default_value_t = 200)]
     pub n: usize,
     /// Tilt extension L2ex in m at which the lift force is plotted over L1ex. Default 0.5.
-    #[arg(
+    #[arg(value_parser = crate::limits::finite,
         long,
         value_name = "M",
         default_value_t = 0.5,
@@ -39,7 +39,7 @@ pub struct Args {
     pub l2ex_fixed: f64,
     /// Lift extensions L1ex in m (comma separated) at which the tilt force is plotted
     /// over L2ex. Default 0.2,0.44,0.7.
-    #[arg(
+    #[arg(value_parser = crate::limits::finite,
         long,
         value_name = "M,M,M",
         value_delimiter = ',',
@@ -69,9 +69,7 @@ struct Out<'a> {
 }
 
 fn check_plan(m: &Machine, args: &Args) -> anyhow::Result<Plan> {
-    if args.n < 2 {
-        bail!("--n {}: expected at least 2 grid points per stroke", args.n);
-    }
+    crate::limits::grid(args.n, crate::limits::MAX_COMPARE_N, "--n")?;
     if !(args.l2ex_fixed.is_finite() && (0.0..=m.tilt.stroke).contains(&args.l2ex_fixed)) {
         bail!(
             "--l2ex-fixed {}: expected a tilt extension in m within [0, {}]",

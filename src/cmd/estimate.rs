@@ -23,13 +23,13 @@ use crate::output::{Format, print_stdout, to_json};
 #[command(group(clap::ArgGroup::new("input").required(true).args(["lift_force", "p_lift_piston"])))]
 pub struct Args {
     /// Lift-cylinder extension L1ex in m.
-    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    #[arg(value_parser = crate::limits::finite, long, value_name = "M", allow_negative_numbers = true)]
     pub l1ex: f64,
     /// Tilt-cylinder extension L2ex in m.
-    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    #[arg(value_parser = crate::limits::finite, long, value_name = "M", allow_negative_numbers = true)]
     pub l2ex: f64,
     /// Total lift force of all lift cylinders in N (+ = push).
-    #[arg(
+    #[arg(value_parser = crate::limits::finite,
         long,
         value_name = "N",
         requires = "tilt_force",
@@ -38,7 +38,7 @@ pub struct Args {
     )]
     pub lift_force: Option<f64>,
     /// Tilt-cylinder force in N (+ = push).
-    #[arg(
+    #[arg(value_parser = crate::limits::finite,
         long,
         value_name = "N",
         requires = "lift_force",
@@ -46,16 +46,16 @@ pub struct Args {
     )]
     pub tilt_force: Option<f64>,
     /// Piston-side pressure of one lift cylinder in bar.
-    #[arg(long, value_name = "BAR", requires_all = ["p_lift_rod", "p_tilt_piston", "p_tilt_rod"], allow_negative_numbers = true)]
+    #[arg(value_parser = crate::limits::finite, long, value_name = "BAR", requires_all = ["p_lift_rod", "p_tilt_piston", "p_tilt_rod"], allow_negative_numbers = true)]
     pub p_lift_piston: Option<f64>,
     /// Rod-side pressure of one lift cylinder in bar.
-    #[arg(long, value_name = "BAR", allow_negative_numbers = true)]
+    #[arg(value_parser = crate::limits::finite, long, value_name = "BAR", allow_negative_numbers = true)]
     pub p_lift_rod: Option<f64>,
     /// Piston-side pressure of the tilt cylinder in bar.
-    #[arg(long, value_name = "BAR", allow_negative_numbers = true)]
+    #[arg(value_parser = crate::limits::finite, long, value_name = "BAR", allow_negative_numbers = true)]
     pub p_tilt_piston: Option<f64>,
     /// Rod-side pressure of the tilt cylinder in bar.
-    #[arg(long, value_name = "BAR", allow_negative_numbers = true)]
+    #[arg(value_parser = crate::limits::finite, long, value_name = "BAR", allow_negative_numbers = true)]
     pub p_tilt_rod: Option<f64>,
     #[command(flatten)]
     pub model: ModelArgs,

@@ -68,13 +68,13 @@ pub struct Args {
     #[arg(long, value_enum, default_value_t = ModelKind::Analytical)]
     pub model: ModelKind,
     /// Largest mass correction, as a fraction of the nominal mass.
-    #[arg(long, value_name = "FRACTION", default_value_t = 0.3)]
+    #[arg(value_parser = crate::limits::finite, long, value_name = "FRACTION", default_value_t = 0.3)]
     pub mass_tolerance: f64,
     /// Half-width, in m, of the box around the nominal CoG (each body-frame axis).
-    #[arg(long, value_name = "M", default_value_t = 0.2)]
+    #[arg(value_parser = crate::limits::finite, long, value_name = "M", default_value_t = 0.2)]
     pub cog_box: f64,
     /// Smallest standard error, in N, given to a window's mean force (sensor resolution).
-    #[arg(long, value_name = "N", default_value_t = 50.0)]
+    #[arg(value_parser = crate::limits::finite, long, value_name = "N", default_value_t = 50.0)]
     pub sigma_floor: f64,
     /// Folder for the report (figure, tables, JSON). Default: reports/fit-masses/<out stem>/.
     #[arg(long, value_name = "DIR")]

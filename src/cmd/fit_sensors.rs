@@ -53,7 +53,7 @@ pub struct Args {
     pub degree: Option<u8>,
     /// Standard error of one hand-measured extension in mm (tape measure), propagated
     /// through the model into the angle of each pose.
-    #[arg(long, value_name = "MM", default_value_t = 2.0)]
+    #[arg(value_parser = crate::limits::finite, long, value_name = "MM", default_value_t = 2.0)]
     pub tape_error_mm: f64,
     /// The calibration file to write. Default: calibrations/<session stem>.toml.
     #[arg(long, value_name = "FILE")]

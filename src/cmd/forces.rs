@@ -19,14 +19,14 @@ use crate::output::{Format, print_stdout, to_json};
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Lift-cylinder extension L1ex in m (0 .. stroke).
-    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    #[arg(value_parser = crate::limits::finite, long, value_name = "M", allow_negative_numbers = true)]
     pub l1ex: f64,
     /// Tilt-cylinder extension L2ex in m (0 .. stroke).
-    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    #[arg(value_parser = crate::limits::finite, long, value_name = "M", allow_negative_numbers = true)]
     pub l2ex: f64,
     /// External force on the bucket at P, x component in N (+ = forward), in addition
     /// to the bucket's weight.
-    #[arg(
+    #[arg(value_parser = crate::limits::finite,
         long,
         value_name = "N",
         default_value_t = 0.0,
@@ -35,7 +35,7 @@ pub struct Args {
     pub fx: f64,
     /// External force on the bucket at P, z component in N (+ = up; a payload of M kg
     /// is about -M * 9.81).
-    #[arg(
+    #[arg(value_parser = crate::limits::finite,
         long,
         value_name = "N",
         default_value_t = 0.0,

@@ -319,21 +319,21 @@ pub fn print_notes(notes: &[String], quiet: bool) {
 #[derive(Debug, Clone, clap::Args)]
 pub struct SteadyArgs {
     /// Largest extension rate, in m/s, that counts as still (both extensions).
-    #[arg(long, value_name = "M/S", default_value_t = 0.005)]
+    #[arg(value_parser = crate::limits::finite, long, value_name = "M/S", default_value_t = 0.005)]
     pub max_extension_rate: f64,
     /// Largest pressure rate, in bar/s, that counts as still (all four pressures).
-    #[arg(long, value_name = "BAR/S", default_value_t = 5.0)]
+    #[arg(value_parser = crate::limits::finite, long, value_name = "BAR/S", default_value_t = 5.0)]
     pub max_pressure_rate: f64,
     /// Length, in s, of the sliding window over which each rate is fitted as a
     /// least-squares slope (1 s = 21 samples at 20 Hz).
-    #[arg(long, value_name = "S", default_value_t = 1.0)]
+    #[arg(value_parser = crate::limits::finite, long, value_name = "S", default_value_t = 1.0)]
     pub fit_window: f64,
     /// Shortest still period, in s (last minus first time stamp), that counts as a window.
-    #[arg(long, value_name = "S", default_value_t = 2.0)]
+    #[arg(value_parser = crate::limits::finite, long, value_name = "S", default_value_t = 2.0)]
     pub min_duration: f64,
     /// Windows whose mean L1ex is below this, in m, are listed but left out (the
     /// bucket may rest on the ground).
-    #[arg(
+    #[arg(value_parser = crate::limits::finite,
         long,
         value_name = "M",
         default_value_t = 0.05,

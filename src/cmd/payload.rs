@@ -66,16 +66,16 @@ pub struct Args {
     /// How far (N) Fx must fall below its out-of-contact level (the highest Fx of the
     /// steady windows) for the bucket to be in contact with a pile or a rig.
     /// Default: 5000 (src/analysis/payload-defaults.toml).
-    #[arg(long, value_name = "N")]
+    #[arg(value_parser = crate::limits::finite, long, value_name = "N")]
     pub contact_fx: Option<f64>,
     /// Steady windows with a mean L1ex below this (m) may rest on the ground and are
     /// not carry windows. Default: 0.05.
-    #[arg(long, value_name = "M")]
+    #[arg(value_parser = crate::limits::finite, long, value_name = "M")]
     pub min_l1ex: Option<f64>,
     /// Samples whose conditioning figure |obs| (the sine of the angle between O->H
     /// and H->P) is below this get no Fx/Fz/payload: near the line O-H the estimate
     /// is singular. 0 keeps every sample. Default: 0.05.
-    #[arg(long, value_name = "OBS")]
+    #[arg(value_parser = crate::limits::finite, long, value_name = "OBS")]
     pub min_obs: Option<f64>,
     /// Samples whose predicted standard uncertainty of the payload (pressure noise,
     /// sensor accuracy and the friction band through the estimate) exceeds this (kg)

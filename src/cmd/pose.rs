@@ -21,7 +21,7 @@ use crate::output::{Format, print_stdout, to_json};
 #[command(group(clap::ArgGroup::new("input").required(true).args(["l1ex", "boom_deg"])))]
 pub struct Args {
     /// Lift-cylinder extension L1ex in m (0 .. stroke).
-    #[arg(
+    #[arg(value_parser = crate::limits::finite,
         long,
         value_name = "M",
         requires = "l2ex",
@@ -29,7 +29,7 @@ pub struct Args {
     )]
     pub l1ex: Option<f64>,
     /// Tilt-cylinder extension L2ex in m (0 .. stroke; 0 = bucket fully dumped).
-    #[arg(
+    #[arg(value_parser = crate::limits::finite,
         long,
         value_name = "M",
         requires = "l1ex",
@@ -37,7 +37,7 @@ pub struct Args {
     )]
     pub l2ex: Option<f64>,
     /// Boom angle (chassis-boom, at O) in deg, counter-clockwise positive.
-    #[arg(
+    #[arg(value_parser = crate::limits::finite,
         long,
         value_name = "D",
         requires = "bellcrank_deg",
@@ -46,7 +46,7 @@ pub struct Args {
     )]
     pub boom_deg: Option<f64>,
     /// Bellcrank angle relative to the boom (at E) in deg; 0 = the drawing pose.
-    #[arg(
+    #[arg(value_parser = crate::limits::finite,
         long,
         value_name = "D",
         requires = "boom_deg",

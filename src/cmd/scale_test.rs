@@ -60,10 +60,10 @@ pub struct Args {
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Mass of a pound in kg for lb -> kN (the thesis's convention; exact: 0.45359237).
-    #[arg(long, value_name = "KG", default_value_t = scale::DEFAULT_KG_PER_LB)]
+    #[arg(value_parser = crate::limits::finite, long, value_name = "KG", default_value_t = scale::DEFAULT_KG_PER_LB)]
     pub kg_per_lb: f64,
     /// Gravitational acceleration in m/s^2 for mass -> weight (the thesis's convention).
-    #[arg(long, value_name = "M_PER_S2", default_value_t = scale::DEFAULT_G)]
+    #[arg(value_parser = crate::limits::finite, long, value_name = "M_PER_S2", default_value_t = scale::DEFAULT_G)]
     pub g: f64,
     /// The scale's accuracy (+-) per reading where the table has no `scale_accuracy`
     /// column, with its unit, e.g. "60 lb". Default: none (no error bars).
@@ -287,6 +287,9 @@ pub fn read_table(path: &Path, sheet: Option<&str>) -> anyhow::Result<RawTable> 
         }
         "xlsx" | "xlsm" | "xls" | "ods" => {
             use calamine::Reader;
+            let (file, _) =
+                crate::input::open(path, "the scale table", crate::input::MAX_LOG_BYTES)?;
+            crate::log::zip_limits::check(std::io::BufReader::new(file), &source)?;
             let mut wb = calamine::open_workbook_auto(path)
                 .map_err(|e| anyhow::anyhow!("{source}: not a readable spreadsheet: {e}"))?;
             let names = wb.sheet_names();

@@ -6,8 +6,6 @@
 
 use std::process::ExitCode;
 
-use anyhow::bail;
-
 use crate::analysis::sweep::{Summary, sweep};
 use crate::cli::Global;
 use crate::cmd::load_machine;
@@ -23,7 +21,8 @@ use crate::output::{Format, print_stdout, to_json};
 /// force (N), without external load. Cylinder forces are positive when pushing.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Grid points per stroke (N >= 2): point i is i/(N-1) of the stroke. Default 1600.
+    /// Grid points per stroke (2 <= N <= 4000): point i is i/(N-1) of the stroke.
+    /// Default 1600.
     #[arg(long, value_name = "N", default_value_t = 1600)]
     pub n: usize,
     /// The model: `analytical` (closed-form triangles, body-by-body statics) or
@@ -69,9 +68,7 @@ fn text(m: &Machine, s: &Summary) -> String {
 }
 
 pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
-    if args.n < 2 {
-        bail!("--n {}: expected at least 2 grid points per stroke", args.n);
-    }
+    crate::limits::grid(args.n, crate::limits::MAX_SWEEP_N, "--n")?;
     let m = load_machine(g)?;
     let opts = Options {
         minor_masses: args.masses.on(),

@@ -363,6 +363,26 @@ fn unit_like(f: &[u8]) -> bool {
     inner.is_some() || s.parse::<Unit>().is_ok()
 }
 
+/// Refuses a line with more fields than [`crate::limits::MAX_COLUMNS`] before it
+/// is split (counting delimiter bytes is linear and allocates nothing).
+fn too_wide(lines: &[Line], d: Delim, source: &str) -> anyhow::Result<()> {
+    let Delim::Byte(b) = d else {
+        return Ok(());
+    };
+    let max = crate::limits::MAX_COLUMNS;
+    for l in lines {
+        let fields = memchr::memchr_iter(b, l.text).count() + 1;
+        if fields > max + 1 {
+            bail!(
+                "{source}: line {} has {fields} fields separated by {}, more than the limit of {max} columns",
+                l.no,
+                d.describe()
+            );
+        }
+    }
+    Ok(())
+}
+
 fn sniff(lines: &[Line], source: &str, opts: &ReadOptions) -> anyhow::Result<Layout> {
     let candidates: Vec<Delim> = match opts.delimiter {
         Some(b' ') => vec![Delim::Whitespace],
@@ -378,6 +398,7 @@ fn sniff(lines: &[Line], source: &str, opts: &ReadOptions) -> anyhow::Result<Lay
     // Score: the number of data-like lines of the modal width (>= 2 fields).
     let mut best: Option<(usize, Delim, bool, usize)> = None;
     for &d in &candidates {
+        too_wide(lines, d, source)?;
         let split: Vec<Vec<Vec<u8>>> = lines.iter().map(|l| split_quoted(l.text, d)).collect();
         for comma in [false, true] {
             if comma && d == Delim::Byte(b',') {
@@ -729,6 +750,9 @@ pub fn read(bytes: &[u8], source: &str, opts: &ReadOptions) -> anyhow::Result<Lo
         bail!("{source}: no data: the file holds only blank or comment lines");
     }
     let lay = sniff(&lines, source, opts)?;
+    // Bounded before the columns are allocated: rows estimated by the line count.
+    let rows = memchr::memchr_iter(b'\n', bytes).count() + 1;
+    crate::limits::table(rows, lay.ncols, source)?;
     let split = |i: usize| split_quoted(lines[i].text, lay.delim);
     let header: Vec<Vec<u8>> = lay.header.map(split).unwrap_or_default();
     let units: Vec<Vec<u8>> = lay.units.map(split).unwrap_or_default();
@@ -745,13 +769,8 @@ pub fn read(bytes: &[u8], source: &str, opts: &ReadOptions) -> anyhow::Result<Lo
             }
         })
         .collect();
-    // Duplicate names get LabVIEW's suffixes: `A`, `A 1`, `A 2`.
-    for k in 0..names.len() {
-        let dups = names[..k].iter().filter(|n| **n == names[k]).count();
-        if dups > 0 {
-            names[k] = format!("{} {dups}", names[k]);
-        }
-    }
+    // Duplicate names get LabVIEW's suffixes before the unit: `A [V]`, `A 1 [V]`.
+    super::unique_names(&mut names);
 
     let first = lines[lay.data];
     let region = &bytes[first.start..];

@@ -11,6 +11,7 @@ pub mod lvm;
 pub mod map;
 pub mod tdms;
 pub mod xlsx;
+pub mod zip_limits;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -109,9 +110,15 @@ pub fn read(path: &Path, opts: &ReadOptions) -> anyhow::Result<Log> {
     };
     let mut log = if matches!(format, LogFormat::Xlsx | LogFormat::Xls | LogFormat::Ods) {
         // Spreadsheets are read from the file (zip members are inflated as needed).
-        let (file, len) = crate::input::open(path, "the log", crate::input::MAX_LOG_BYTES)?;
+        let (mut file, len) = crate::input::open(path, "the log", crate::input::MAX_LOG_BYTES)?;
         if len == 0 {
             bail!("{source}: the file is empty");
+        }
+        if format != LogFormat::Xls {
+            zip_limits::check(std::io::BufReader::new(&file), &source)?;
+            use std::io::Seek;
+            file.rewind()
+                .map_err(|e| anyhow::anyhow!("cannot read the log '{source}': {e}"))?;
         }
         xlsx::read_from(std::io::BufReader::new(file), &source, format, opts)?
     } else {
@@ -123,7 +130,33 @@ pub fn read(path: &Path, opts: &ReadOptions) -> anyhow::Result<Log> {
     {
         select_group(&mut log, sheet)?;
     }
+    if opts.sheet.is_some() && format == LogFormat::Csv {
+        log.warnings.push(format!(
+            "{source}: --sheet is ignored: a text log has no sheets"
+        ));
+    }
+    infinite_to_blanks(&mut log);
     Ok(log)
+}
+
+/// Samples of +-inf (an overflowed logger, `inf` in a text log) become blanks like
+/// NaN, counted in a warning per channel.
+fn infinite_to_blanks(log: &mut Log) {
+    for ch in &mut log.channels {
+        let mut n = 0usize;
+        for v in &mut ch.values {
+            if v.is_infinite() {
+                *v = f64::NAN;
+                n += 1;
+            }
+        }
+        if n > 0 {
+            log.warnings.push(format!(
+                "{}: channel \"{}\": {n} infinite value(s) read as blanks",
+                log.source, ch.name
+            ));
+        }
+    }
 }
 
 /// Reads a log held in memory (`source` names it in messages).
@@ -241,6 +274,38 @@ pub fn split_unit(header: &str) -> (&str, Option<&str>) {
     (h, None)
 }
 
+/// Makes duplicate column names distinct, in one pass: the second `P [bar]` becomes
+/// `P 1 [bar]`, the third `P 2 [bar]` (LabVIEW's suffixes, put before the unit so
+/// that the unit stays readable), skipping names the file already uses.
+pub fn unique_names(names: &mut [String]) {
+    use std::collections::{HashMap, HashSet};
+    let mut taken: HashSet<String> = names.iter().cloned().collect();
+    let mut seen: HashMap<String, usize> = HashMap::new();
+    for k in 0..names.len() {
+        let count = seen.entry(names[k].clone()).or_insert(0);
+        *count += 1;
+        if *count == 1 {
+            continue;
+        }
+        let (base, unit) = split_unit(&names[k]);
+        let (base, unit) = (base.to_string(), unit.map(str::to_string));
+        let mut i = *count - 1;
+        let name = loop {
+            let candidate = match &unit {
+                Some(u) => format!("{base} {i} [{u}]"),
+                None => format!("{base} {i}"),
+            };
+            if !taken.contains(&candidate) {
+                break candidate;
+            }
+            i += 1;
+        };
+        *count = i + 1;
+        taken.insert(name.clone());
+        names[k] = name;
+    }
+}
+
 /// A log seen through a channel map, with the notes (which map, warnings) for stderr.
 ///
 /// The map is `map` if given, else `<log stem>.map.toml` beside the log, else
@@ -351,5 +416,22 @@ mod tests {
         );
         assert_eq!(split_unit("Time"), ("Time", None));
         assert_eq!(split_unit("[bar]"), ("[bar]", None));
+    }
+
+    #[test]
+    fn duplicate_names_get_distinct_suffixes_before_their_unit() {
+        // Three `P [bar]` and a file that already has a `P 1 [bar]`.
+        let mut names: Vec<String> = ["P [bar]", "P [bar]", "P 1 [bar]", "P [bar]", "T", "T"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        unique_names(&mut names);
+        assert_eq!(
+            names,
+            ["P [bar]", "P 2 [bar]", "P 1 [bar]", "P 3 [bar]", "T", "T 1"]
+        );
+        for n in &names[..4] {
+            assert_eq!(split_unit(n).1, Some("bar"), "{n}");
+        }
     }
 }

@@ -61,7 +61,8 @@ fn cell(d: &Data) -> Cell {
         Data::Empty => Cell::Blank,
         Data::Int(i) => Cell::Num(*i as f64),
         Data::Float(f) => Cell::Num(*f),
-        Data::Bool(b) => Cell::Num(f64::from(u8::from(*b))),
+        // A boolean is not a measurement: reported as such, never read as 0/1.
+        Data::Bool(b) => Cell::Bad(format!("{} (a boolean)", if *b { "TRUE" } else { "FALSE" })),
         Data::DateTime(dt) => Cell::Date {
             days: dt.as_f64(),
             dated: dt.is_datetime() && dt.as_f64() >= 1.0,

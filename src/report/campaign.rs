@@ -193,6 +193,103 @@ pub struct Campaign {
 
 const MODELS: [&str; 2] = ["analytical", "numerical"];
 
+/// Every problem of the campaign's values (types are serde's), one line each:
+/// ranges, NaN, unknown models, bodies and estimators, grid sizes, logs listed
+/// twice in one step.
+fn value_problems(raw: &RawCampaign) -> Vec<String> {
+    let mut out = Vec::new();
+    let model = |out: &mut Vec<String>, key: &str, m: &Option<String>| {
+        if let Some(m) = m
+            && !MODELS.contains(&m.as_str())
+        {
+            out.push(format!(
+                "{key} = {m:?}: expected \"analytical\" or \"numerical\""
+            ));
+        }
+    };
+    if let Some(s) = &raw.fit_sensors {
+        if let Some(t) = s.tape_error_mm
+            && !(t.is_finite() && t >= 0.0)
+        {
+            out.push(format!(
+                "[fit_sensors] tape_error_mm = {t}: expected a standard error >= 0 mm"
+            ));
+        }
+        if let Some(d) = s.degree
+            && !(1..=3).contains(&d)
+        {
+            out.push(format!("[fit_sensors] degree = {d}: expected 1, 2 or 3"));
+        }
+    }
+    if let Some(v) = &raw.validate {
+        twice(&mut out, "[validate] logs", &v.logs);
+    }
+    if let Some(m) = &raw.fit_masses {
+        if let Some(l) = &m.logs {
+            twice(&mut out, "[fit_masses] logs", l);
+        }
+        model(&mut out, "[fit_masses] model", &m.model);
+        if let Some(p) = &m.params {
+            for body in p.split(',').map(str::trim) {
+                if crate::calibrate::masses::Param::of_body(body).is_none() {
+                    out.push(format!(
+                        "[fit_masses] params = {p:?}: unknown body {body:?} (expected one of {})",
+                        crate::calibrate::masses::BODIES.join(", ")
+                    ));
+                }
+            }
+        }
+        if let Some(t) = m.mass_tolerance
+            && !(t.is_finite() && t > 0.0)
+        {
+            out.push(format!(
+                "[fit_masses] mass_tolerance = {t}: expected a fraction > 0"
+            ));
+        }
+        if let Some(b) = m.cog_box_m
+            && !(b.is_finite() && b >= 0.0)
+        {
+            out.push(format!(
+                "[fit_masses] cog_box_m = {b}: expected a distance >= 0 m"
+            ));
+        }
+    }
+    if let Some(s) = &raw.scale_test {
+        model(&mut out, "[scale_test] model", &s.model);
+    }
+    if let Some(p) = &raw.payload {
+        twice(&mut out, "[payload] cycles", &p.cycles);
+        model(&mut out, "[payload] model", &p.model);
+    }
+    if let Some(c) = &raw.compare_models
+        && let Some(n) = c.n
+        && let Err(e) = crate::limits::grid(
+            n as usize,
+            crate::limits::MAX_COMPARE_N,
+            "[compare_models] n =",
+        )
+    {
+        out.push(e.to_string());
+    }
+    for k in raw.tolerances.scale_test_max_abs_error_pct.keys() {
+        if !crate::analysis::scale::ESTIMATORS.contains(&k.as_str()) {
+            out.push(format!(
+                "[tolerances] scale_test_max_abs_error_pct: unknown estimator {k:?}, expected one of {}",
+                crate::analysis::scale::ESTIMATORS.join(", ")
+            ));
+        }
+    }
+    out
+}
+
+fn twice(out: &mut Vec<String>, key: &str, logs: &[String]) {
+    for (i, l) in logs.iter().enumerate() {
+        if logs[..i].contains(l) {
+            out.push(format!("{key}: {l:?} is listed twice"));
+        }
+    }
+}
+
 impl Campaign {
     /// Reads and resolves a campaign file.
     pub fn load(file: &Path) -> anyhow::Result<Campaign> {
@@ -227,6 +324,11 @@ impl Campaign {
             bail!(
                 "{f}: name {name:?} cannot name a folder; expected a plain name like \"site-2026\""
             );
+        }
+        let problems = value_problems(&raw);
+        if !problems.is_empty() {
+            let lines: Vec<String> = problems.iter().map(|p| format!("{f}: {p}")).collect();
+            bail!("{}", lines.join("\n"));
         }
         let t = &raw.tolerances;
         for (key, map) in [
