@@ -55,7 +55,7 @@ pub fn table(rows: usize, cols: usize, source: &str) -> anyhow::Result<()> {
     if values > MAX_VALUES {
         bail!(
             "{source}: about {rows} rows x {cols} columns = {values} values ({} MiB), more than the limit of {MAX_VALUES} values",
-            values * 8 >> 20
+            (values * 8) >> 20
         );
     }
     Ok(())

@@ -446,12 +446,30 @@ impl Machine {
             rollback_stop: rad(stops.bucket_rollback_deg),
             raw,
         };
-        if !crate::model::kinematics::link_assembles_somewhere(&machine) {
-            return Err(bad(
-                "link.length",
-                machine.link_length.to_string(),
-                "the link cannot close the H-F-G triangle anywhere in the stroke range (check link.length, bucket.G and bellcrank.F)",
-            ));
+        // The key blamed is the one of the triangle that never closes.
+        match crate::model::kinematics::assembly_failure(&machine) {
+            None => {}
+            Some("O-A-B") => {
+                return Err(bad(
+                    "lift_cylinder.closed_length",
+                    machine.raw.lift_cylinder.closed_length.to_string(),
+                    "the lift cylinder cannot close the O-A-B triangle anywhere in its stroke (check lift_cylinder.closed_length and stroke, chassis.A, boom.B)",
+                ));
+            }
+            Some("C-E-D") => {
+                return Err(bad(
+                    "tilt_cylinder.closed_length",
+                    machine.raw.tilt_cylinder.closed_length.to_string(),
+                    "the tilt cylinder cannot close the C-E-D triangle anywhere in its stroke (check tilt_cylinder.closed_length and stroke, chassis.C, boom.E, bellcrank.D)",
+                ));
+            }
+            Some(_) => {
+                return Err(bad(
+                    "link.length",
+                    machine.link_length.to_string(),
+                    "the link cannot close the H-F-G triangle anywhere in the stroke range (check link.length, bucket.G and bellcrank.F)",
+                ));
+            }
         }
         Ok(machine)
     }

@@ -613,6 +613,99 @@ const CASES: &[Case] = &[
         says: "[fit_sensors] tape_error_mm = -1",
         outputs: &[],
     },
+    // --- messages people read (issue case 8)
+    Case {
+        name: "an unterminated quote",
+        setup: |dir| {
+            let mut t = String::from("t [s],p [bar]\n0,1\n1,\"2\n");
+            for i in 0..700 {
+                t += &format!("{i},\0{i}\n");
+            }
+            std::fs::write(dir.join("q.csv"), t).unwrap();
+            args(&["inspect", &s(&dir.join("q.csv"))])
+        },
+        code: 2,
+        says: "q.csv: line 3, column",
+        outputs: &[],
+    },
+    Case {
+        name: "a UTF-16 CSV",
+        setup: |dir| {
+            let mut b = vec![0xFF, 0xFE];
+            for u in "t [s],p [bar]\n0,1\n1,2\n".encode_utf16() {
+                b.extend(u.to_le_bytes());
+            }
+            std::fs::write(dir.join("u.csv"), b).unwrap();
+            args(&["inspect", &s(&dir.join("u.csv"))])
+        },
+        code: 2,
+        says: "u.csv: the file looks like UTF-16 text; save it as UTF-8",
+        outputs: &[],
+    },
+    Case {
+        name: "a CSV with CR-only line ends",
+        setup: |dir| {
+            std::fs::write(dir.join("cr.csv"), "t [s],p [bar]\r0,1\r1,2\r").unwrap();
+            args(&["inspect", &s(&dir.join("cr.csv"))])
+        },
+        code: 2,
+        says: "cr.csv: the lines end in CR only",
+        outputs: &[],
+    },
+    Case {
+        name: "two roles mapped to one column",
+        setup: |dir| {
+            let d = demo(dir);
+            edit(&d.join("lift-cycle-synthetic.map.toml"), |t| {
+                t.replace("column = \"Lift Rod\"", "column = \"Lift Piston\"")
+            });
+            args(&["inspect", &s(&d.join("lift-cycle-synthetic.csv"))])
+        },
+        code: 2,
+        says: "column \"Lift Piston\" is mapped by channels.p_lift_piston already",
+        outputs: &[],
+    },
+    Case {
+        name: "a machine whose lift cylinder cannot reach",
+        setup: |dir| {
+            let m = dir.join("m.toml");
+            std::fs::copy(root().join("calibrations/reference-16t.toml"), &m).unwrap();
+            edit(&m, |t| {
+                t.replace("closed_length = 1.39 ", "closed_length = 9.39 ")
+            });
+            args(&[
+                "--machine",
+                &s(&m),
+                "forces",
+                "--l1ex",
+                "0.44",
+                "--l2ex",
+                "0.37",
+            ])
+        },
+        code: 2,
+        says: "m.toml: key `lift_cylinder.closed_length` = 9.39",
+        outputs: &[],
+    },
+    Case {
+        name: "an xlsx TRUE cell in a pressure column",
+        setup: |dir| {
+            let mut wb = rust_xlsxwriter::Workbook::new();
+            let ws = wb.add_worksheet();
+            ws.write_string(0, 0, "t [s]").unwrap();
+            ws.write_string(0, 1, "p [bar]").unwrap();
+            for r in 1..5u32 {
+                ws.write_number(r, 0, r as f64).unwrap();
+                ws.write_number(r, 1, 10.0).unwrap();
+            }
+            ws.write_boolean(3, 1, true).unwrap();
+            wb.save(dir.join("b.xlsx")).unwrap();
+            args(&["inspect", &s(&dir.join("b.xlsx"))])
+        },
+        code: 2,
+        says: "TRUE (a boolean)",
+        outputs: &[],
+    },
 ];
 
 #[test]

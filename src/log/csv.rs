@@ -727,9 +727,26 @@ fn parse_parallel(
     Ok(cols)
 }
 
+/// Refuses, with a hint, text this reader cannot split: UTF-16 (a BOM, or NUL
+/// bytes between ASCII ones) and CR-only line ends (classic Mac OS).
+fn encoding_hint(bytes: &[u8], source: &str) -> anyhow::Result<()> {
+    let head = &bytes[..bytes.len().min(4096)];
+    let nuls = head.iter().filter(|&&b| b == 0).count();
+    if head.starts_with(&[0xFF, 0xFE]) || head.starts_with(&[0xFE, 0xFF]) || nuls * 4 > head.len() {
+        bail!("{source}: the file looks like UTF-16 text; save it as UTF-8 (or ANSI) text");
+    }
+    if memchr::memchr(b'\n', bytes).is_none() && memchr::memchr(b'\r', bytes).is_some() {
+        bail!(
+            "{source}: the lines end in CR only (classic Mac OS); convert the line ends to LF or CRLF"
+        );
+    }
+    Ok(())
+}
+
 /// Reads delimited text.
 pub fn read(bytes: &[u8], source: &str, opts: &ReadOptions) -> anyhow::Result<Log> {
     let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
+    encoding_hint(bytes, source)?;
     // The first content lines (not blank, not comments) decide the layout.
     let mut lines = Vec::new();
     let mut start = 0;
@@ -791,9 +808,10 @@ pub fn read(bytes: &[u8], source: &str, opts: &ReadOptions) -> anyhow::Result<Lo
             let line = bytes[..offset].iter().filter(|&&b| b == b'\n').count() + 1;
             match e {
                 LineErr::Bad { col, value } => bail!(
-                    "{source}: line {line}, column {} (\"{}\"): expected a number, found \"{value}\"",
+                    "{source}: line {line}, column {} ({}): expected a number, found {}",
                     col + 1,
-                    names[col]
+                    crate::input::quote(&names[col]),
+                    crate::input::quote(&value)
                 ),
                 LineErr::TooMany { found } => bail!(
                     "{source}: line {line} has {found} fields, the header has {} (delimiter {})",

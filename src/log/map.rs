@@ -309,6 +309,21 @@ impl ChannelMap {
                 },
             );
         }
+        // One column is one role: two roles on one column is a typo in the map.
+        let mut used: Vec<(&Selector, String)> = Vec::new();
+        if let TimeSpec::Column(c) = &time {
+            used.push((&c.selector, "[time]".into()));
+        }
+        for (role, spec) in &channels {
+            let here = format!("channels.{}", role.as_str());
+            if let Some((_, first)) = used.iter().find(|(s, _)| **s == spec.selector) {
+                bail!(
+                    "{here}: column {} is mapped by {first} already; a column is one role",
+                    spec.selector
+                );
+            }
+            used.push((&spec.selector, here));
+        }
         Ok(ChannelMap { time, channels })
     }
 

@@ -296,6 +296,27 @@ pub fn inverse(m: &Machine, theta_boom: Real, bellcrank_rel: Real) -> Extensions
 
 /// Whether the link can assemble at some pose of a grid over the stroke rectangle
 /// (a machine-file validity check; poses where it cannot are merely unreachable).
+/// `None` when the linkage assembles somewhere in the stroke range, else the
+/// triangle that never closes: `O-A-B` (the boom never reaches B), `C-E-D` (the
+/// tilt cylinder never reaches D), `H-F-G` (the link).
+pub fn assembly_failure(m: &Machine) -> Option<&'static str> {
+    if link_assembles_somewhere(m) {
+        return None;
+    }
+    let n = 32;
+    let booms: Vec<BoomPose> = (0..=n)
+        .filter_map(|i| solve_boom(m, m.lift.stroke * i as Real / n as Real))
+        .collect();
+    if booms.is_empty() {
+        return Some("O-A-B");
+    }
+    let tilt_closes = booms.iter().any(|b| {
+        (0..=n).any(|j| solve_linkage(m, b, m.tilt.stroke * j as Real / n as Real) != Err("C-E-D"))
+    });
+    Some(if tilt_closes { "H-F-G" } else { "C-E-D" })
+}
+
+/// Whether some pose in the stroke range assembles.
 pub fn link_assembles_somewhere(m: &Machine) -> bool {
     let n = 32;
     (0..=n).any(|i| {
