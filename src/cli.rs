@@ -16,8 +16,10 @@ use crate::cmd;
 /// Frames: side view, x forward (towards the bucket), z up, angles counter-clockwise
 /// positive. Cylinder forces are positive when the cylinder pushes.
 ///
-/// Exit status: 0 ok, 1 ran but a requested check failed, 2 error (bad input,
-/// unreachable pose).
+/// Exit status: 0 all done and every requested check passed; 1 everything ran but a
+/// check failed its tolerance; 2 an input or step could not be processed (bad input
+/// or flag, NaN/inf, a limit, unreachable pose, an output onto an input), with one
+/// line on stderr naming the file, key or flag and the value.
 #[derive(Debug, Parser)]
 #[command(name = "loadercal", version, max_term_width = 100)]
 pub struct Cli {

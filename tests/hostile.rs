@@ -714,3 +714,120 @@ fn every_hostile_case_fails_cleanly() {
         run_case(c);
     }
 }
+
+/// A deterministic byte soup (a linear congruential generator).
+fn garbage(n: usize, seed: u64) -> Vec<u8> {
+    let mut x = seed;
+    (0..n)
+        .map(|_| {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (x >> 56) as u8
+        })
+        .collect()
+}
+
+/// Runs `argv` in `dir` and checks it like a table case; `codes` are the exit
+/// statuses allowed (a truncated TDMS may be read up to its last whole segment).
+fn check(name: &str, dir: &Path, argv: &[String], codes: &[i32], says: &str) {
+    let before = snapshot(dir);
+    let out = crate::util::bin()
+        .current_dir(dir)
+        .args(argv)
+        .timeout(Duration::from_secs(60))
+        .output()
+        .expect("loadercal runs");
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    let show = format!("case `{name}`: status {:?}\n{stderr}", out.status.code());
+    let code = out.status.code().unwrap_or(-1);
+    assert!(codes.contains(&code), "{show}");
+    assert!(!stderr.contains("panicked"), "{show}");
+    if code == 2 {
+        let line = stderr.lines().find(|l| l.contains(says));
+        assert!(
+            line.is_some_and(|l| l.len() <= 300),
+            "no short line says `{says}`: {show}"
+        );
+    }
+    assert!(stderr.lines().count() <= 20, "a long stderr: {show}");
+    assert_eq!(snapshot(dir), before, "{show}");
+}
+
+#[test]
+fn empty_garbage_and_truncated_logs_under_every_extension_fail_cleanly() {
+    let tmp = crate::util::tempdir();
+    let dir = tmp.path();
+    let d = demo(dir);
+    for ext in [
+        "xlsx", "xlsm", "xls", "ods", "csv", "tsv", "txt", "lvm", "tdms",
+    ] {
+        let empty = dir.join(format!("empty.{ext}"));
+        std::fs::write(&empty, b"").unwrap();
+        check(
+            &format!("empty .{ext}"),
+            dir,
+            &args(&["inspect", &s(&empty)]),
+            &[2],
+            "the file is empty",
+        );
+        for seed in 1..4 {
+            let g = dir.join(format!("garbage{seed}.{ext}"));
+            std::fs::write(&g, garbage(4096, seed)).unwrap();
+            let name = format!("garbage{seed}.{ext}");
+            check(&name, dir, &args(&["inspect", &s(&g)]), &[2], &name);
+        }
+    }
+    for (log, codes) in [
+        ("lift-synthetic.xlsx", &[2][..]),
+        ("push-synthetic.tdms", &[0, 2][..]),
+        ("tilt-cycle-synthetic.lvm", &[0, 2][..]),
+        ("lift-cycle-synthetic.csv", &[0, 2][..]),
+    ] {
+        let bytes = std::fs::read(d.join(log)).unwrap();
+        for pct in [10, 50, 99] {
+            let name = format!("cut{pct}-{log}");
+            std::fs::write(dir.join(&name), &bytes[..bytes.len() * pct / 100]).unwrap();
+            check(
+                &name,
+                dir,
+                &args(&["inspect", &s(&dir.join(&name))]),
+                codes,
+                &name,
+            );
+        }
+    }
+}
+
+#[test]
+fn odd_but_readable_text_logs_are_read() {
+    let tmp = crate::util::tempdir();
+    let dir = tmp.path();
+    let cases: [(&str, &[u8], i32, &str); 5] = [
+        (
+            "header-only.csv",
+            b"t [s],p [bar]\n",
+            2,
+            "header-only.csv: no numeric data rows",
+        ),
+        ("bom.csv", b"\xEF\xBB\xBFt [s],p [bar]\n0,1\n1,2\n", 0, ""),
+        ("comma.csv", b"t [s];p [bar]\n0,0;1,5\n0,5;2,5\n", 0, ""),
+        (
+            "backwards.csv",
+            b"t [s],p [bar]\n0,1\n2,2\n1,3\n3,4\n",
+            0,
+            "",
+        ),
+        ("nan.csv", b"t [s],p [bar]\n0,NaN\n1,nan\n2,3\n", 0, ""),
+    ];
+    for (name, bytes, code, says) in cases {
+        std::fs::write(dir.join(name), bytes).unwrap();
+        check(
+            name,
+            dir,
+            &args(&["inspect", &s(&dir.join(name))]),
+            &[code],
+            says,
+        );
+    }
+}
