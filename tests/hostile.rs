@@ -706,6 +706,25 @@ const CASES: &[Case] = &[
         says: "TRUE (a boolean)",
         outputs: &[],
     },
+    Case {
+        name: "a scale reading of 1e308",
+        setup: |dir| {
+            let d = demo(dir);
+            edit(&d.join("scale-table-synthetic.csv"), |t| {
+                t.replace("empty,35280", "empty,1e308")
+            });
+            args(&[
+                "-q",
+                "scale-test",
+                &s(&d.join("scale-table-synthetic.csv")),
+                "--out",
+                &s(&dir.join("st")),
+            ])
+        },
+        code: 2,
+        says: "expected a finite number of magnitude at most 1e12, found \"1e308\"",
+        outputs: &[],
+    },
 ];
 
 #[test]

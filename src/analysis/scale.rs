@@ -293,9 +293,19 @@ pub fn parse(raw: &RawTable) -> anyhow::Result<Table> {
                 "level" => level = Some(text.to_string()),
                 "log" => row.log = Some(text.to_string()),
                 _ => {
-                    let v: f64 = text.parse().ok().filter(|v: &f64| v.is_finite()).ok_or_else(|| {
-                        anyhow::anyhow!("{src}: {} (column `{header}`): expected a number, found \"{text}\"", cell.at)
-                    })?;
+                    // Numbers at the door: NaN, inf and 1e308 are refused (crate::limits).
+                    let v: f64 = text
+                        .parse()
+                        .ok()
+                        .filter(|v: &f64| v.is_finite() && v.abs() <= crate::limits::MAX_MAGNITUDE)
+                        .ok_or_else(|| {
+                            anyhow::anyhow!(
+                                "{src}: {} (column `{header}`): expected a finite number of magnitude at most {:e}, found {}",
+                                cell.at,
+                                crate::limits::MAX_MAGNITUDE,
+                                crate::input::quote(text)
+                            )
+                        })?;
                     let value = Value {
                         value: v,
                         unit: unit.expect("measure columns carry a unit"),
