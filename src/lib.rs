@@ -19,6 +19,7 @@ pub mod cli;
 pub mod cmd;
 pub mod console;
 pub mod input;
+pub mod limits;
 pub mod log;
 pub mod machine;
 pub mod math;
