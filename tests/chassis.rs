@@ -367,3 +367,60 @@ fn on_the_demo_cycle_logs_each_carry_window_carries_the_true_implement() {
         }
     }
 }
+
+#[test]
+fn on_a_synth_loading_log_each_carry_window_carries_the_true_total() {
+    // `synth --loading-cycles` (8 cycles, heaps off P, edge contact, carry drift):
+    // each carry window the payload analysis finds carries implement + that cycle's
+    // true mass to 0.5 % (measured: -0.02 % and +0.11 %; the analysis' contact gating
+    // finds 2 of the 8 carry windows, so at least one is required here).
+    let dir = tempdir();
+    let d = dir.path().join("lc");
+    run_expect(
+        dir.path(),
+        &["synth", "--loading-cycles", "--out", d.to_str().unwrap()],
+        0,
+    );
+    let truth: toml::Value = toml::from_str(
+        &std::fs::read_to_string(d.join("loading-cycles-synthetic.truth.toml")).unwrap(),
+    )
+    .unwrap();
+    let log = d.join("loading-cycles-synthetic.csv");
+    let out = dir.path().join("out");
+    let o = run_expect(
+        dir.path(),
+        &[
+            "chassis",
+            log.to_str().unwrap(),
+            "--minor-masses",
+            "--out",
+            out.to_str().unwrap(),
+            "--format",
+            "json",
+            "-q",
+        ],
+        0,
+    );
+    let js = crate::util::json(&o);
+    let own = js["implement_mass_kg"].as_f64().unwrap();
+    let carry = js["carry"].as_array().unwrap();
+    assert!(!carry.is_empty(), "{js}");
+    for c in carry {
+        let (t0, t1) = (c["start_s"].as_f64().unwrap(), c["end_s"].as_f64().unwrap());
+        let cy = truth["cycles"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|k| {
+                let (a, b) = (
+                    k["carry_start_s"].as_float().unwrap(),
+                    k["carry_end_s"].as_float().unwrap(),
+                );
+                t0 >= a - 0.5 && t1 <= b + 0.5
+            })
+            .unwrap_or_else(|| panic!("no true carry around {t0}-{t1} s"));
+        let want = own + cy["mass_kg"].as_float().unwrap();
+        let got = c["carried_kg"].as_f64().unwrap();
+        assert!(((got - want) / want).abs() < 0.005, "{c}: true {want} kg");
+    }
+}
