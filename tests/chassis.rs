@@ -407,19 +407,28 @@ fn on_a_synth_loading_log_each_carry_window_carries_the_true_total() {
     assert!(!carry.is_empty(), "{js}");
     for c in carry {
         let (t0, t1) = (c["start_s"].as_f64().unwrap(), c["end_s"].as_f64().unwrap());
-        let cy = truth["cycles"]
-            .as_array()
-            .unwrap()
+        let cycles = truth["cycles"].as_array().unwrap();
+        let f = |k: &toml::Value, key: &str| k[key].as_float().unwrap();
+        // In a cycle's carry: that cycle's mass; before the first dig or after a
+        // dump (until the cycle's end): the empty bucket.
+        let kg = if let Some(k) = cycles
             .iter()
-            .find(|k| {
-                let (a, b) = (
-                    k["carry_start_s"].as_float().unwrap(),
-                    k["carry_end_s"].as_float().unwrap(),
-                );
-                t0 >= a - 0.5 && t1 <= b + 0.5
+            .find(|k| t0 >= f(k, "carry_start_s") - 0.5 && t1 <= f(k, "carry_end_s") + 0.5)
+        {
+            f(k, "mass_kg")
+        } else if t1 <= f(&cycles[0], "dig_start_s") + 0.5
+            || (0..cycles.len()).any(|j| {
+                let next = cycles
+                    .get(j + 1)
+                    .map_or(f(&cycles[j], "end_s"), |k| f(k, "dig_start_s"));
+                t0 >= f(&cycles[j], "dump_end_s") && t1 <= next + 0.5
             })
-            .unwrap_or_else(|| panic!("no true carry around {t0}-{t1} s"));
-        let want = own + cy["mass_kg"].as_float().unwrap();
+        {
+            0.0
+        } else {
+            panic!("no true carry or empty bucket around {t0}-{t1} s")
+        };
+        let want = own + kg;
         let got = c["carried_kg"].as_f64().unwrap();
         assert!(((got - want) / want).abs() < 0.005, "{c}: true {want} kg");
     }
