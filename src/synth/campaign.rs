@@ -475,6 +475,15 @@ fn clock(start: &str, offset: Real) -> String {
 /// The logs of the campaign of `truth` on the nominal machine `nominal` with `seed`,
 /// in writing order, with their start times set.
 pub fn tables(truth: &Truth, nominal: &Machine, seed: u64) -> anyhow::Result<Vec<Table>> {
+    Ok(tables_and_loading(truth, nominal, seed)?.0)
+}
+
+/// [`tables`], and the truth of the loading log if the campaign has one.
+fn tables_and_loading(
+    truth: &Truth,
+    nominal: &Machine,
+    seed: u64,
+) -> anyhow::Result<(Vec<Table>, Option<super::cycles::LoadingLog>)> {
     let real = truth.true_machine(nominal)?;
     let ctx = Ctx {
         truth,
@@ -523,6 +532,16 @@ pub fn tables(truth: &Truth, nominal: &Machine, seed: u64) -> anyhow::Result<Vec
         tables.push(scale_log(&ctx, i)?);
     }
     tables.push(push_log(&ctx)?);
+    let loading = match &c.loading {
+        Some(l) => {
+            let spec = super::cycles::LoadingSpec::with_overrides(l, "campaign.loading")?;
+            let curves = [&truth.effects.boom_sensor, &truth.effects.bellcrank_sensor];
+            let log = super::cycles::generate(&spec, &real, Some(curves), seed)?;
+            tables.push(log.table.clone());
+            Some(log)
+        }
+        None => None,
+    };
     let mut offset = 0.0;
     for t in &mut tables {
         t.time = clock(&c.start_time, offset);
@@ -535,7 +554,7 @@ pub fn tables(truth: &Truth, nominal: &Machine, seed: u64) -> anyhow::Result<Vec
             bail!("campaign: the file name {n} is used twice; every log needs its own");
         }
     }
-    Ok(tables)
+    Ok((tables, loading))
 }
 
 /// Generates the whole campaign of `truth` on the nominal machine `nominal` with `seed`:
@@ -548,7 +567,7 @@ pub fn generate(truth: &Truth, nominal: &Machine, seed: u64) -> anyhow::Result<O
         seed,
     };
     let c: &Campaign = &truth.campaign;
-    let tables = tables(truth, nominal, seed)?;
+    let (tables, loading) = tables_and_loading(truth, nominal, seed)?;
     let mut out = Output {
         files: Vec::new(),
         logs: Vec::new(),
@@ -567,6 +586,10 @@ pub fn generate(truth: &Truth, nominal: &Machine, seed: u64) -> anyhow::Result<O
     }
     out.files
         .push((c.scale.table.clone(), scale_table(&ctx).into_bytes()));
+    if let Some(l) = &loading {
+        out.files
+            .push((l.truth_file(), l.truth_toml().into_bytes()));
+    }
     let mut effective = truth.clone();
     effective.seed = Some(seed);
     effective.machine = Some(super::truth::MachineSpec::Inline(Box::new(
@@ -586,7 +609,7 @@ pub fn generate(truth: &Truth, nominal: &Machine, seed: u64) -> anyhow::Result<O
         .push((TRUE_MACHINE_FILE.into(), real_text.into_bytes()));
     out.files.push((
         "README.md".into(),
-        readme(truth, nominal, &real, seed, &out.logs).into_bytes(),
+        readme(truth, nominal, &real, seed, &out.logs, loading.as_ref()).into_bytes(),
     ));
     out.tables = tables;
     Ok(out)
@@ -604,6 +627,7 @@ fn readme(
     real: &Machine,
     seed: u64,
     logs: &[LogSummary],
+    loading: Option<&super::cycles::LoadingLog>,
 ) -> String {
     let c = &truth.campaign;
     let mut s = String::new();
@@ -636,9 +660,16 @@ fn readme(
         ));
     }
     s.push_str(&format!(
-        "| {} | four-point scale table: truck-scale readings of the whole machine, the machine's own payload system (soa), the logs |  |  |\n\n",
+        "| {} | four-point scale table: truck-scale readings of the whole machine, the machine's own payload system (soa), the logs |  |  |\n",
         c.scale.table
     ));
+    if let Some(l) = loading {
+        s.push_str(&format!(
+            "| {} | the loading log's truth: per cycle the carried mass, the load's CoG in the bucket frame and its offset dx from P at the carry, the phase times |  |  |\n",
+            l.truth_file()
+        ));
+    }
+    s.push('\n');
     s.push_str(
         "Each log has its channel map beside it (`<stem>.map.toml`, schema 1). Angle sensors are\n\
          logged in V (their curves are in `truth.toml`, `[effects.boom_sensor]` and\n\

@@ -274,6 +274,10 @@ pub struct Campaign {
     pub tilt_cycle: Cycle,
     pub scale: ScalePlan,
     pub push: PushPlan,
+    /// A multi-cycle loading log: the keys of `calibrations/loading-cycles-default.toml`
+    /// that differ (see [`crate::synth::cycles::LoadingSpec`]); absent = none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub loading: Option<toml::Table>,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -477,6 +481,9 @@ impl Truth {
         }
         let c = &self.campaign;
         crate::synth::campaign::parse_date(&c.date, &c.start_time)?;
+        if let Some(l) = &c.loading {
+            crate::synth::cycles::LoadingSpec::with_overrides(l, "campaign.loading")?;
+        }
         let s = &c.scale;
         if s.tests.len() != s.payload_kg.len()
             || s.tests.len() != s.files.len()
