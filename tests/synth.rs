@@ -583,7 +583,9 @@ fn sensor_noise_has_the_spread_the_truth_asks_for() {
         ("V", n.voltage_noise_v, n.voltage_quantum_v),
     ] {
         let mut d = Vec::new();
-        for (ta, tb) in a.iter().zip(&b) {
+        // The loading log has its own noise (campaign.loading), not effects.sensor_noise.
+        let loading = |t: &&synth::Table| !t.file.starts_with("loading-cycles");
+        for (ta, tb) in a.iter().filter(loading).zip(b.iter().filter(loading)) {
             assert_eq!(ta.rows.len(), tb.rows.len());
             for (c, col) in ta.columns.iter().enumerate() {
                 if col.unit != unit {

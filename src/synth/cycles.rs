@@ -46,6 +46,19 @@ const PRESSURE_SPAN_BAR: Real = 400.0;
 /// The most samples a loading log may hold (bounded time and memory).
 const MAX_SAMPLES: Real = 2.0e6;
 
+/// The keys of the random and sensor effects of a loading log (0 = off).
+pub const NOISE_KEYS: [&str; 9] = [
+    "time_jitter_s",
+    "time_resolution_s",
+    "angle_noise_deg",
+    "angle_quantum_deg",
+    "pressure_noise_bar",
+    "pressure_quantum_bar",
+    "pressure_offset_bar",
+    "pressure_nonlinearity_bar",
+    "carry_drift_m",
+];
+
 /// The plan of a loading log (see the bundled `calibrations/loading-cycles-default.toml`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -396,6 +396,14 @@ impl Truth {
         e.hydraulics.tilt_friction = Friction::default();
         e.calibration = Tape::default();
         e.ground = Ground::default();
+        if let Some(l) = &mut t.campaign.loading {
+            for key in crate::synth::cycles::NOISE_KEYS {
+                l.insert(key.into(), toml::Value::Float(0.0));
+            }
+            for key in ["lift_friction", "tilt_friction"] {
+                l.remove(key);
+            }
+        }
         let s = &mut t.campaign.scale;
         s.fuel_burn_kg = 0.0;
         s.scale_noise_lb = 0.0;
