@@ -274,6 +274,10 @@ pub struct Campaign {
     pub tilt_cycle: Cycle,
     pub scale: ScalePlan,
     pub push: PushPlan,
+    /// A multi-cycle loading log: the keys of `calibrations/loading-cycles-default.toml`
+    /// that differ (see [`crate::synth::cycles::LoadingSpec`]); absent = none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub loading: Option<toml::Table>,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -392,6 +396,14 @@ impl Truth {
         e.hydraulics.tilt_friction = Friction::default();
         e.calibration = Tape::default();
         e.ground = Ground::default();
+        if let Some(l) = &mut t.campaign.loading {
+            for key in crate::synth::cycles::NOISE_KEYS {
+                l.insert(key.into(), toml::Value::Float(0.0));
+            }
+            for key in ["lift_friction", "tilt_friction"] {
+                l.remove(key);
+            }
+        }
         let s = &mut t.campaign.scale;
         s.fuel_burn_kg = 0.0;
         s.scale_noise_lb = 0.0;
@@ -477,6 +489,9 @@ impl Truth {
         }
         let c = &self.campaign;
         crate::synth::campaign::parse_date(&c.date, &c.start_time)?;
+        if let Some(l) = &c.loading {
+            crate::synth::cycles::LoadingSpec::with_overrides(l, "campaign.loading")?;
+        }
         let s = &c.scale;
         if s.tests.len() != s.payload_kg.len()
             || s.tests.len() != s.files.len()
