@@ -369,8 +369,9 @@ mod tests {
             }
         }
         // The demo: fit-sensors, 2 validate, fit-masses, 2 validate-corrected,
-        // scale-test, 3 payload, compare-models, pile.
-        assert_eq!(runs, 12);
+        // scale-test, 4 payload (lift and tilt cycles, push test, the loading-cycle
+        // log), compare-models, pile.
+        assert_eq!(runs, 13);
         std::fs::remove_dir_all(&dir).ok();
     }
 }
