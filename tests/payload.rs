@@ -509,3 +509,52 @@ fn samples_near_the_singular_curve_get_no_estimate_and_are_counted() {
     let bad = run_expect(dir.path(), &[&args[..], &["--min-obs", "1.5"]].concat(), 2);
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--min-obs 1.5: expected"));
 }
+
+/// The demo's SYNTHETIC loading-cycle log (heap payloads off P, dig to breakout,
+/// carry, progressive dump; link and cylinder masses, 0.5 bar and 0.02 deg noise,
+/// pressure offsets) weighed with the truth's machine and default flags: each of its
+/// 8 cycles is found and its carry payload is within max(0.5 % of reading, 15 kg) of
+/// the mass in its truth file (issue 14). Cycle 8 (334 kg) is a regression: its
+/// lift's moving-friction band broke the loaded stretch before the carry, and the
+/// cycle was listed as never still.
+#[test]
+fn every_demo_loading_cycle_is_weighed_within_half_a_percent_of_its_truth() {
+    let demo = crate::util::root().join("data/demo");
+    let truth: toml::Value = toml::from_str(
+        &std::fs::read_to_string(demo.join("loading-cycles-synthetic.truth.toml")).unwrap(),
+    )
+    .unwrap();
+    let masses: Vec<f64> = truth["cycles"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["mass_kg"].as_float().unwrap())
+        .collect();
+    assert_eq!(masses.len(), 8);
+    let dir = tempdir();
+    let out = run_expect(
+        dir.path(),
+        &[
+            "payload",
+            demo.join("loading-cycles-synthetic.csv").to_str().unwrap(),
+            "--machine",
+            demo.join("true-machine-synthetic.toml").to_str().unwrap(),
+            "--out",
+            dir.path().join("out").to_str().unwrap(),
+            "--format",
+            "json",
+        ],
+        0,
+    );
+    let j = json(&out);
+    let cycles = j["cycles"].as_array().unwrap();
+    assert_eq!(cycles.len(), 8, "rejected: {}", j["rejected_cycles"]);
+    for (c, truth) in cycles.iter().zip(&masses) {
+        let m = c["payload_kg"].as_f64().unwrap();
+        let tol = (0.005 * truth).max(15.0);
+        assert!(
+            (m - truth).abs() <= tol,
+            "{m} kg against the truth's {truth} kg"
+        );
+    }
+}

@@ -230,11 +230,36 @@ pub fn loading_cycles(cx: &Context, s: &Samples, ws: &WeighSeries) -> Vec<Loadin
             out.push(cycle_of(cx, s, ws, a, e, prev_end, None, empty));
             break;
         };
+        let e = extend_to_carries(cx, &ms, empty, e, dump);
         out.push(cycle_of(cx, s, ws, a, e, prev_end, Some(dump), empty));
         prev_end = dump;
         i = dump.max(e);
     }
     out
+}
+
+/// A loaded stretch `..e` that ends before its dump (a lift in motion reads a
+/// large predicted uncertainty from the moving cylinders' friction band, so a light
+/// load is not "loaded" while it rises) goes on through the still windows before the
+/// dump whose median payload is at least the smallest one: they are its carries.
+fn extend_to_carries(cx: &Context, ms: &[f64], empty: f64, e: usize, dump: usize) -> usize {
+    let mut end = e;
+    for w in cx.windows {
+        if w.start < e || w.start >= dump {
+            continue;
+        }
+        let m = median(
+            ms[w.range()]
+                .iter()
+                .copied()
+                .filter(|v| v.is_finite())
+                .collect(),
+        );
+        if m.is_finite() && m - empty >= cx.st.min_cycle_payload_kg {
+            end = end.max(w.end.min(dump));
+        }
+    }
+    end
 }
 
 /// Every carry window of a log as its own cycle (the scale test: one load per log,
