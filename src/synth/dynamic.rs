@@ -19,74 +19,7 @@ use crate::math::{Real, Vec2, deg, v2};
 use crate::model::dynamics::masses;
 use crate::model::numerical;
 
-/// One minimum-jerk move of both coordinates.
-#[derive(Debug, Clone, Copy)]
-struct Move {
-    t0: Real,
-    dur: Real,
-    from: [Real; 2],
-    to: [Real; 2],
-}
-
-/// A commanded path of (L1ex, L2ex) (m) over time: holds and minimum-jerk moves.
-#[derive(Debug, Clone)]
-pub struct Path {
-    start: [Real; 2],
-    moves: Vec<Move>,
-    /// The path's end time (s).
-    pub now: Real,
-    at: [Real; 2],
-}
-
-impl Path {
-    pub fn new(start: [Real; 2]) -> Path {
-        Path {
-            start,
-            moves: Vec::new(),
-            now: 0.0,
-            at: start,
-        }
-    }
-    pub fn hold(&mut self, s: Real) {
-        self.now += s;
-    }
-    /// Moves to `to` in `dur` s; returns the move's (start, end) time.
-    pub fn go(&mut self, to: [Real; 2], dur: Real) -> (Real, Real) {
-        self.moves.push(Move {
-            t0: self.now,
-            dur,
-            from: self.at,
-            to,
-        });
-        let t0 = self.now;
-        self.now += dur;
-        self.at = to;
-        (t0, self.now)
-    }
-    /// Position (m) and rate (m/s) at time t: s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5.
-    pub fn eval(&self, t: Real) -> ([Real; 2], [Real; 2]) {
-        let mut pos = self.start;
-        for mv in &self.moves {
-            if t < mv.t0 {
-                break;
-            }
-            if t < mv.t0 + mv.dur {
-                let x = (t - mv.t0) / mv.dur;
-                let s = x * x * x * (10.0 - 15.0 * x + 6.0 * x * x);
-                let ds = 30.0 * x * x * (1.0 - x) * (1.0 - x) / mv.dur;
-                let mut p = [0.0; 2];
-                let mut v = [0.0; 2];
-                for k in 0..2 {
-                    p[k] = mv.from[k] + (mv.to[k] - mv.from[k]) * s;
-                    v[k] = (mv.to[k] - mv.from[k]) * ds;
-                }
-                return (p, v);
-            }
-            pos = mv.to;
-        }
-        (pos, [0.0, 0.0])
-    }
-}
+pub use super::path::Path;
 
 /// The friction state of one cylinder along a motion.
 #[derive(Debug, Clone, Copy)]

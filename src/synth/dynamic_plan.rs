@@ -27,15 +27,15 @@ pub fn calibration(
     let mut table = String::from("log,payload [kg]\n");
     for &load in &c.loads_kg {
         for &dur in &c.durations_s {
-            let mut p = Path::new([c.low_m, c.dig_m]);
+            let mut p = Path::minimum_jerk([c.low_m, c.dig_m]);
             p.hold(1.5);
-            p.go([c.low_m, c.carry_m], 1.6);
+            p.go_in([c.low_m, c.carry_m], 1.6);
             p.hold(1.0);
-            p.go([c.high_m, c.carry_m], dur);
+            p.go_in([c.high_m, c.carry_m], dur);
             p.hold(1.5);
-            p.go([c.low_m, c.carry_m], dur);
+            p.go_in([c.low_m, c.carry_m], dur);
             p.hold(1.0);
-            p.go([c.low_m, c.dig_m], 1.6);
+            p.go_in([c.low_m, c.dig_m], 1.6);
             p.hold(1.0);
             let w = payload(load, c.weight_cog_m, c.weight_radius_of_gyration_m);
             let file = calibration_file(load, dur);
@@ -67,7 +67,7 @@ pub fn loading(
     seed: u64,
 ) -> anyhow::Result<(Table, Vec<LiftTruth>)> {
     let l = &t.loading;
-    let mut p = Path::new([l.ground_l1ex_m, l.dig_m]);
+    let mut p = Path::minimum_jerk([l.ground_l1ex_m, l.dig_m]);
     p.hold(2.0);
     // (fill start, fill end, dump start, dump end) per cycle.
     let mut phases = Vec::new();
@@ -75,13 +75,13 @@ pub fn loading(
     for (i, &mass) in l.payload_kg.iter().enumerate() {
         let fill0 = p.now;
         p.hold(2.0);
-        let (_, fill1) = p.go([l.ground_l1ex_m, l.carry_m], 1.2);
+        let (_, fill1) = p.go_in([l.ground_l1ex_m, l.carry_m], 1.2);
         p.hold(0.3);
-        let (ls, le) = p.go([l.top_m, l.carry_m], l.lift_s[i]);
+        let (ls, le) = p.go_in([l.top_m, l.carry_m], l.lift_s[i]);
         p.hold(1.0);
-        let (d0, d1) = p.go([l.top_m, l.dump_m], 1.5);
+        let (d0, d1) = p.go_in([l.top_m, l.dump_m], 1.5);
         p.hold(0.5);
-        p.go([l.ground_l1ex_m, l.dig_m], 3.5);
+        p.go_in([l.ground_l1ex_m, l.dig_m], 3.5);
         p.hold(l.gap_s[i]);
         let cog = [
             l.payload_cog_m[0] + l.cog_offset_m[i][0],

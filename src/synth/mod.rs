@@ -23,6 +23,7 @@ pub mod dynamic_truth;
 pub mod heap;
 pub mod lagrange;
 pub mod lvm;
+pub mod path;
 pub mod tdms;
 pub mod truth;
 pub mod xlsx;
