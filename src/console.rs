@@ -109,7 +109,7 @@ pub fn print_notes<'a>(notes: impl IntoIterator<Item = &'a Note>, quiet: bool) {
     }
 }
 
-/// Like `eprintln!`, through [`line`] (so the report can capture it).
+/// Like `eprintln!`, through [`line()`] (so the report can capture it).
 #[macro_export]
 macro_rules! message {
     ($($t:tt)*) => {

@@ -1,5 +1,5 @@
 //! The CoG-independent payload over a log (docs/model.md §17): mass m and the load's
-//! horizontal offset dx from P at every sample ([`crate::model::weigh`]), each with a
+//! horizontal offset dx from P at every sample ([`crate::model::weigh()`]), each with a
 //! predicted standard uncertainty, and the contact flags that gate it.
 //!
 //! Frames and signs: chassis frame, x forward, z up (with a pitched chassis "up" is

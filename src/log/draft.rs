@@ -1,5 +1,5 @@
 //! A draft channel map from a log's headers (`inspect LOG --write-map PATH`): each
-//! role takes the channel whose name reads like it ("Boom Angle [V]", "P lift head",
+//! role takes the channel whose name reads like it ("Boom Angle \[V\]", "P lift head",
 //! "Tilt cyl rod pressure", "X_Value" for time), with the unit the file gives. It is
 //! a draft: the text says so, lists the roles it found no channel for and the
 //! channels it left out, and a person checks it before use. No unit is converted

@@ -228,7 +228,7 @@ pub fn state(m: &Machine, kind: ModelKind, mo: &Motion) -> Result<State, ModelEr
 }
 
 /// The generalised forces of a motion, linear in the inertia and payload parameters:
-/// f = known + sum_b inertia[b] I_b + payload . (m, m q_x, m q_z, J_H) (N).
+/// f = known + sum_b inertia\[b\] I_b + payload . (m, m q_x, m q_z, J_H) (N).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Regressor {
     /// From the machine file's masses: sum_b m_b (a_b - g) . dr_b/dL_i (total lift, tilt).

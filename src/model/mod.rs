@@ -4,7 +4,7 @@
 //! - [`statics`]: analytical static forces, hinge reactions, the external-force
 //!   estimate, optionally with the link and cylinder masses in closed form (docs/model.md §6, §7, §9)
 //! - [`numerical`]: the independent numerical cross-check (constraint solver + virtual work, docs/model.md §8)
-//! - [`weigh`]: the payload mass and its horizontal offset from the two cylinder
+//! - [`weigh()`]: the payload mass and its horizontal offset from the two cylinder
 //!   forces, without the load-at-P assumption (docs/model.md §17), both models
 
 pub mod dynamics;
