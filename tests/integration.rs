@@ -2,6 +2,7 @@
 
 mod chassis;
 mod cli;
+mod cycles;
 mod fit_masses;
 mod fit_sensors;
 mod hostile;

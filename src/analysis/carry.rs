@@ -7,16 +7,20 @@
 //! out-of-contact samples) plus `dump_fraction` of the load, while the bucket rotates
 //! forward by at least `dump_rotation_deg`. The dig is the last contact run (see
 //! [`crate::analysis::loading`]) since the previous cycle and before the first carry
-//! window. Its carry windows are the steady windows within it, off
-//! the ground (L1ex >= `min_l1ex_m`): each one that qualifies is weighed (mean m over
-//! the window); a cycle with none is listed as rejected with the first applicable
-//! reason of [`Rejection`].
+//! window. Its carry windows are the quasi-static windows within it or before its
+//! dump (the extensions creep slower than `carry_rate_m_per_s`, the pressures as
+//! still as a steady window's), off the ground (L1ex >= `min_l1ex_m`): each one that
+//! qualifies is weighed (mean m over the window); a cycle with none is listed as
+//! rejected with the first applicable reason of [`Rejection`]. A creeping carry
+//! needs no stillness for the estimate (two forces, two unknowns at every pose,
+//! docs/model.md §17): only the friction of its moving samples is larger.
 //!
 //! Budget of a carry's mass (standard uncertainties, kg, k = 1, in quadrature):
 //! pressure and angle noise over the window (the spread of m / sqrt(effective
 //! samples)), the pressure sensors' accuracy (the pressure spec's `accuracy`, common
 //! to the window), the angle calibration (the calibration fit's covariance), and the
-//! holding-friction band (rectangular, +-F_c). The load's CoG position is solved for
+//! friction band (rectangular: +-F_c at rest, the moving band where an extension
+//! moves, weighted by the window's share of moving samples). The load's CoG position is solved for
 //! (no term); `at_p_error_kg` says how far the (Fx, Fz)-at-P payload is off.
 
 use serde::Serialize;
@@ -169,8 +173,13 @@ pub struct Context<'a> {
     pub wst: &'a WeighSettings,
     pub acc: &'a PressureAccuracy,
     pub at_p: &'a Series,
-    /// Steady windows found with the shortest duration (`fit_window_s`).
+    /// Carry candidates found with the shortest duration (`fit_window_s`): steady
+    /// windows, or for loading cycles the quasi-static ones.
     pub windows: &'a [Window],
+    /// Whether each sample is at rest by the steady windows' rates (the holding- or
+    /// the moving-friction band); samples beyond its end are at rest (the scale
+    /// test's steady windows pass none).
+    pub still: &'a [bool],
 }
 
 /// The loading cycles of a log (see the module doc).
@@ -230,7 +239,7 @@ pub fn loading_cycles(cx: &Context, s: &Samples, ws: &WeighSeries) -> Vec<Loadin
             out.push(cycle_of(cx, s, ws, a, e, prev_end, None, empty));
             break;
         };
-        let e = extend_to_carries(cx, &ms, empty, e, dump);
+        let e = extend_to_carries(cx, s, e, dump);
         out.push(cycle_of(cx, s, ws, a, e, prev_end, Some(dump), empty));
         prev_end = dump;
         i = dump.max(e);
@@ -238,24 +247,18 @@ pub fn loading_cycles(cx: &Context, s: &Samples, ws: &WeighSeries) -> Vec<Loadin
     out
 }
 
-/// A loaded stretch `..e` that ends before its dump (a lift in motion reads a
-/// large predicted uncertainty from the moving cylinders' friction band, so a light
-/// load is not "loaded" while it rises) goes on through the still windows before the
-/// dump whose median payload is at least the smallest one: they are its carries.
-fn extend_to_carries(cx: &Context, ms: &[f64], empty: f64, e: usize, dump: usize) -> usize {
+/// A loaded stretch `..e` that ends before its dump goes on through the carry
+/// windows off the ground before the dump: whatever the bucket holds there is what
+/// the dump lets go. (A lift in motion reads a large predicted uncertainty from the
+/// moving cylinders' friction band, so a light load is not "loaded" while it rises;
+/// a load lighter than `min_cycle_payload_kg`, dug and dumped, is still a cycle.)
+fn extend_to_carries(cx: &Context, s: &Samples, e: usize, dump: usize) -> usize {
     let mut end = e;
     for w in cx.windows {
         if w.start < e || w.start >= dump {
             continue;
         }
-        let m = median(
-            ms[w.range()]
-                .iter()
-                .copied()
-                .filter(|v| v.is_finite())
-                .collect(),
-        );
-        if m.is_finite() && m - empty >= cx.st.min_cycle_payload_kg {
+        if steady::stats(&s.l1ex[w.range()]).mean >= cx.st.min_l1ex_m {
             end = end.max(w.end.min(dump));
         }
     }
@@ -459,11 +462,18 @@ fn budget_of(
     let g = mid.map(|w| w.mass_gradient()).unwrap_or([f64::NAN; 2]);
     let q = |v: [f64; 2]| (g[0] * g[0] * v[0] + g[1] * g[1] * v[1]).sqrt();
     let angle = angle_term(cx, s, w, l);
+    // The window's mean friction lies within the bands' mean: +-F_c where at rest,
+    // the moving band where an extension moves (rectangular).
+    let moving = r
+        .clone()
+        .filter(|&k| !cx.still.get(k).copied().unwrap_or(true));
+    let f = moving.count() as f64 / w.samples().max(1) as f64;
+    let band = |i: usize| ((1.0 - f) * var[2][i].sqrt() + f * var[3][i].sqrt()).powi(2);
     Budget {
         noise_kg,
         pressure_accuracy_kg: q(var[1]),
         angle_calibration_kg: angle,
-        holding_friction_kg: q(var[2]),
+        holding_friction_kg: q([band(0), band(1)]),
         load_cog_kg: 0.0,
         coverage_k: 1.0,
     }
@@ -632,6 +642,7 @@ mod tests {
             acc: &acc,
             at_p: &at_p,
             windows: &short.windows,
+            still: &short.still,
         };
         let c = loading_cycles(&cx, s, &ws);
         (ws, c)

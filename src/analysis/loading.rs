@@ -68,6 +68,9 @@ pub struct WeighSettings {
     pub dump_rotation_deg: f64,
     /// ... within this long (s) after the carry.
     pub dump_search_s: f64,
+    /// A loading cycle's carry window may creep: both extensions' rates below this
+    /// (m/s) is quasi-static (the steady windows' pressure limits still apply).
+    pub carry_rate_m_per_s: f64,
 }
 
 /// Per-sample CoG-independent weighing of a log.

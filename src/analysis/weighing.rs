@@ -183,6 +183,22 @@ pub fn analyse_with(
         .iter()
         .filter(|w| crate::analysis::steady::stats(&s.l1ex[w.range()]).mean >= st.min_l1ex_m)
         .count();
+    // A loading cycle's carry may creep (quasi-static); a scale-test hold is still.
+    let (holds, still) = if min_payload_kg > 0.0 {
+        let holds = pl::steady_windows(
+            s,
+            &Settings {
+                min_duration_s: st.fit_window_s,
+                max_extension_rate_m_per_s: wst.carry_rate_m_per_s,
+                ..*st
+            },
+        )
+        .map_err(|e| anyhow::anyhow!("carry windows: {e}"))?
+        .windows;
+        (holds, &short.still[..])
+    } else {
+        (short.windows.clone(), &[][..])
+    };
     let cx = carry::Context {
         m,
         kind,
@@ -191,7 +207,8 @@ pub fn analyse_with(
         wst,
         acc: &acc,
         at_p: &series,
-        windows: &short.windows,
+        windows: &holds,
+        still,
     };
     let loading = if min_payload_kg > 0.0 {
         carry::loading_cycles(&cx, s, &weigh)

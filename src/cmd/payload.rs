@@ -32,11 +32,13 @@ use crate::output::{Format, print_stdout, to_json, write_atomic};
 /// rotation, one fixed load point misfits the samples (chi-square 99 %); never on Fx at
 /// P alone. A loading cycle is a loaded stretch that ends in a dump (m falls to the
 /// empty level, the median of the unloaded samples, while the bucket rotates
-/// forward); each of its still windows off the ground is a carry, weighed as the
-/// window's mean m with a standard uncertainty (k = 1) and its budget: noise over the
-/// window, pressure-sensor accuracy (the pressure spec's `accuracy`), the angle
-/// calibration, the holding-friction band (+-F_c, `holding_friction_bar` in
-/// src/analysis/payload-defaults.toml). A cycle without a weighed carry is listed with
+/// forward); each of its quasi-static windows off the ground (the extensions still or
+/// creeping under 5 mm/s, `carry_rate_m_per_s`) is a carry, weighed as the window's
+/// mean m with a standard uncertainty (k = 1) and its budget: noise over the window,
+/// pressure-sensor accuracy (the pressure spec's `accuracy`), the angle calibration,
+/// the friction band (+-F_c at rest, `holding_friction_bar` in
+/// src/analysis/payload-defaults.toml; `moving_friction_bar` on the window's moving
+/// samples). A cycle without a weighed carry is listed with
 /// one reason: too_short (still, but under 2 s), never_still, in_contact,
 /// near_stroke_end (a cylinder within 5 mm of a stroke end), ill_conditioned
 /// (u above --max-u-kg).
