@@ -31,6 +31,12 @@ pub struct Derivatives {
     pub value: Vec<Real>,
     pub rate: Vec<Real>,
     pub accel: Vec<Real>,
+    /// Variance of `accel` per unit variance of white noise on `x` (1/s^4): the sum of
+    /// the squared acceleration weights, 4 (A^T A)^-1_22 / h^4.
+    pub accel_gain: Vec<Real>,
+    /// Weight of the sample itself in `value` ((A^T A)^-1_00, the leverage): the
+    /// residual x - value has variance (1 - leverage) sigma^2 under white noise.
+    pub leverage: Vec<Real>,
 }
 
 /// Savitzky-Golay (local quartic) value, first and second derivatives of `x` at each
@@ -42,6 +48,8 @@ pub fn savitzky_golay(time: &[Real], x: &[Real], half_s: Real) -> Derivatives {
         value: vec![Real::NAN; n],
         rate: vec![Real::NAN; n],
         accel: vec![Real::NAN; n],
+        accel_gain: vec![Real::NAN; n],
+        leverage: vec![Real::NAN; n],
     };
     let (mut lo, mut hi) = (0usize, 0usize);
     for i in 0..n {
@@ -81,15 +89,16 @@ pub fn savitzky_golay(time: &[Real], x: &[Real], half_s: Real) -> Derivatives {
             continue;
         }
         let m = nalgebra::SMatrix::<Real, D, D>::from_fn(|r, c| a[r][c]);
-        let Some(sol) = m
-            .cholesky()
-            .map(|ch| ch.solve(&nalgebra::SVector::<Real, D>::from(b)))
-        else {
+        let Some(ch) = m.cholesky() else {
             continue;
         };
+        let sol = ch.solve(&nalgebra::SVector::<Real, D>::from(b));
+        let inv = ch.inverse();
         out.value[i] = sol[0];
         out.rate[i] = sol[1] / half_s;
         out.accel[i] = 2.0 * sol[2] / (half_s * half_s);
+        out.accel_gain[i] = 4.0 * inv[(2, 2)] / half_s.powi(4);
+        out.leverage[i] = if x[i].is_finite() { inv[(0, 0)] } else { 0.0 };
     }
     out
 }
@@ -102,6 +111,47 @@ pub struct Prepared {
     pub motion: Vec<Motion>,
     /// [lift, tilt] per-cylinder hydraulic force (N); NaN where a pressure is blank.
     pub force: [Vec<Real>; 2],
+    /// Per sample, the covariance ((m/s^2)^2) of the noise the differentiator leaves
+    /// on the accelerations [lift, tilt] (empty: none known): the extensions' white
+    /// noise (estimated by [`extension_noise`]) times the filter's gain. The fit
+    /// uses it to remove the bias this noise gives (docs/model.md §18).
+    pub accel_cov: Vec<[[Real; 2]; 2]>,
+    /// The differentiator's half window (s; 0 for exact derivatives): a rate stays
+    /// above a threshold this long after the motion stopped.
+    pub half_window_s: Real,
+}
+
+impl Prepared {
+    /// The acceleration-noise covariance of sample `k` (zero when none is known).
+    pub fn accel_cov(&self, k: usize) -> [[Real; 2]; 2] {
+        self.accel_cov.get(k).copied().unwrap_or_default()
+    }
+}
+
+/// The covariance (m^2) of the white noise on the two extensions, from the residuals
+/// of the local quartics: E[(x - value)^2] = (1 - leverage) sigma^2 at each sample, so
+/// sigma_jl^2 = sum r_j r_l / sum (1 - leverage) over samples where both are finite.
+/// A smooth motion leaves the quartic residuals far below the sensors' noise (a
+/// minimum-jerk lift of 0.73 m in 3.2 s: 0.03 mm over +-0.3 s).
+pub fn extension_noise(x: [&[Real]; 2], d: [&Derivatives; 2]) -> [[Real; 2]; 2] {
+    let mut s = [[0.0; 2]; 2];
+    let mut w = 0.0;
+    for k in 0..x[0].len() {
+        let r = [x[0][k] - d[0].value[k], x[1][k] - d[1].value[k]];
+        if !(r[0].is_finite() && r[1].is_finite()) {
+            continue;
+        }
+        for j in 0..2 {
+            for l in 0..2 {
+                s[j][l] += r[j] * r[l];
+            }
+        }
+        w += 1.0 - 0.5 * (d[0].leverage[k] + d[1].leverage[k]);
+    }
+    if w <= 0.0 {
+        return [[0.0; 2]; 2];
+    }
+    s.map(|row| row.map(|v| v / w))
 }
 
 /// The motion (Savitzky-Golay over +-`half_s`) and the per-cylinder forces of a log.
@@ -120,6 +170,20 @@ pub fn prepare(m: &Machine, s: &Samples, half_s: Real) -> Prepared {
             qdd: [d[0].accel[i], d[1].accel[i]],
         })
         .collect();
+    let sq = extension_noise([&s.l1ex, &s.l2ex], [&d[0], &d[1]]);
+    let accel_cov = (0..n)
+        .map(|i| {
+            let g = [d[0].accel_gain[i], d[1].accel_gain[i]];
+            let mut c = [[0.0; 2]; 2];
+            for j in 0..2 {
+                for l in 0..2 {
+                    let v = sq[j][l] * (g[j] * g[l]).sqrt();
+                    c[j][l] = if v.is_finite() { v } else { 0.0 };
+                }
+            }
+            c
+        })
+        .collect();
     let force = [
         (0..n)
             .map(|i| m.lift.force_from_pressures(s.p[0][i], s.p[1][i]))
@@ -132,6 +196,8 @@ pub fn prepare(m: &Machine, s: &Samples, half_s: Real) -> Prepared {
         time: s.time.clone(),
         motion,
         force,
+        accel_cov,
+        half_window_s: half_s,
     }
 }
 
@@ -157,6 +223,35 @@ pub fn travel_since_rest(p: &Prepared, k: usize, v_rest: Real) -> Vec<Real> {
         out[i] = acc;
     }
     out
+}
+
+/// Per sample, whether coordinate `k` keeps sliding the same way (|rate| >= `v_rest`)
+/// for the next `ahead_s` seconds. A smoothing differentiator spreads a stop over its
+/// window: its rate stays above a threshold up to a half window after the motion
+/// ended, where the friction is no longer the sliding one (docs/model.md §18).
+pub fn sliding_ahead(p: &Prepared, k: usize, v_rest: Real, ahead_s: Real) -> Vec<bool> {
+    let n = p.time.len();
+    let dir = |i: usize| {
+        let v = p.motion[i].qd[k];
+        if v.is_finite() && v.abs() >= v_rest {
+            v.signum()
+        } else {
+            0.0
+        }
+    };
+    // next_break[i]: the time of the first later sample not sliding in i's direction.
+    let mut next_break = vec![Real::INFINITY; n];
+    for i in (0..n.saturating_sub(1)).rev() {
+        let d = dir(i);
+        next_break[i] = if d != 0.0 && dir(i + 1) == d {
+            next_break[i + 1]
+        } else {
+            p.time[i + 1]
+        };
+    }
+    (0..n)
+        .map(|i| dir(i) != 0.0 && next_break[i] > p.time[i] + ahead_s)
+        .collect()
 }
 
 #[cfg(test)]

@@ -15,15 +15,14 @@
 //! identifiable from the lifts given, are left at zero and named with the lift that
 //! would identify them. Units: N, kg, m, s; forces per cylinder.
 
-use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 use std::path::Path;
 
-use crate::analysis::motion::{Prepared, prepare, travel_since_rest};
-use crate::analysis::payload::effective_samples;
+use crate::analysis::motion::{Prepared, prepare, sliding_ahead, travel_since_rest};
 use crate::analysis::weighing::load_samples;
 use crate::calibrate::dynamics_file::{DynamicsFile, Window, read_table};
+pub use crate::calibrate::dynamics_solve::solve;
 use crate::machine::Machine;
 use crate::math::Real;
 use crate::model::dynamics::{self as dy, Friction, NB};
@@ -55,8 +54,15 @@ pub struct Lift {
     pub data: Prepared,
 }
 
+/// A sample's regressor and its change per unit acceleration of each coordinate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SampleRegressor {
+    pub at: dy::Regressor,
+    pub per_accel: [dy::Regressor; 2],
+}
+
 /// The dynamic regressor of every sample of a prepared log (None where a pose fails).
-pub fn regressors(m: &Machine, kind: ModelKind, p: &Prepared) -> Vec<Option<dy::Regressor>> {
+pub fn regressors(m: &Machine, kind: ModelKind, p: &Prepared) -> Vec<Option<SampleRegressor>> {
     p.motion
         .iter()
         .map(|mo| {
@@ -68,7 +74,10 @@ pub fn regressors(m: &Machine, kind: ModelKind, p: &Prepared) -> Vec<Option<dy::
             if !ok {
                 return None;
             }
-            dy::state(m, kind, mo).ok().map(|s| dy::regressor(m, &s))
+            dy::state(m, kind, mo).ok().map(|s| SampleRegressor {
+                at: dy::regressor(m, &s),
+                per_accel: [0, 1].map(|j| dy::regressor_accel_slope(m, &s, j)),
+            })
         })
         .collect()
 }
@@ -106,10 +115,32 @@ pub struct Row {
     pub actuator: usize,
     pub y: Real,
     pub x: Vec<Real>,
+    /// dx / dqdd_j and dy / dqdd_j (the row is affine in the accelerations) and the
+    /// covariance of the sample's acceleration noise ((m/s^2)^2): the bias
+    /// compensation of [`solve`].
+    pub dx: [Vec<Real>; 2],
+    pub dy: [Real; 2],
+    pub cov: [[Real; 2]; 2],
+}
+
+/// The inertia and test-weight columns of a regressor for actuator `i` (per
+/// cylinder; friction columns zero), test weight `w` (its index) if any.
+fn dynamic_columns(r: &dy::Regressor, i: usize, w: Option<usize>, np: usize, n: Real) -> Vec<Real> {
+    let mut x = vec![0.0; np];
+    for b in 0..3 {
+        x[b] = r.inertia[i][b] / n;
+    }
+    if let Some(w) = w {
+        for j in 0..3 {
+            x[3 + 3 * w + j] = r.payload[i][1 + j] / n;
+        }
+    }
+    x
 }
 
 /// The known part of a sample's per-cylinder force: masses, slender minor inertias,
-/// the known payload mass.
+/// the known payload mass. Of a regressor's change per unit acceleration, its change
+/// (gravity cancels in the difference).
 pub fn known_force(m: &Machine, r: &dy::Regressor, i: usize, payload_kg: Real) -> Real {
     let nominal = dy::slender_inertia(m);
     let counts = [m.lift.count as Real, m.tilt.count as Real];
@@ -121,7 +152,7 @@ pub fn known_force(m: &Machine, r: &dy::Regressor, i: usize, payload_kg: Real) -
 pub fn rows(
     m: &Machine,
     lifts: &[Lift],
-    regs: &[Vec<Option<dy::Regressor>>],
+    regs: &[Vec<Option<SampleRegressor>>],
     weights: &[Real],
     sel: &Selection,
 ) -> Vec<Row> {
@@ -132,23 +163,16 @@ pub fn rows(
         let w = weights.iter().position(|&w| w == lift.payload_kg);
         for i in 0..2 {
             let travel = travel_since_rest(&lift.data, i, sel.rate_min_m_per_s);
-            for (k, r) in regs[l].iter().enumerate() {
-                let Some(r) = r else { continue };
+            let ahead = sliding_ahead(&lift.data, i, sel.rate_min_m_per_s, lift.data.half_window_s);
+            for (k, sr) in regs[l].iter().enumerate() {
+                let Some(sr) = sr else { continue };
+                let r = &sr.at;
                 let v = lift.data.motion[k].qd[i];
                 let f = lift.data.force[i][k];
-                if !f.is_finite() || v.abs() < sel.rate_min_m_per_s || travel[k] < sel.travel_min_m
-                {
+                if !f.is_finite() || !ahead[k] || travel[k] < sel.travel_min_m {
                     continue;
                 }
-                let mut x = vec![0.0; np];
-                for b in 0..3 {
-                    x[b] = r.inertia[i][b] / counts[i];
-                }
-                if let Some(w) = w {
-                    for j in 0..3 {
-                        x[3 + 3 * w + j] = r.payload[i][1 + j] / counts[i];
-                    }
-                }
+                let mut x = dynamic_columns(r, i, w, np, counts[i]);
                 let fc = Friction::columns(v, f);
                 let c0 = friction_col(weights.len(), i);
                 x[c0..c0 + 4].copy_from_slice(&fc);
@@ -158,6 +182,13 @@ pub fn rows(
                     actuator: i,
                     y: f - known_force(m, r, i, lift.payload_kg),
                     x,
+                    dx: sr
+                        .per_accel
+                        .map(|d| dynamic_columns(&d, i, w, np, counts[i])),
+                    dy: sr
+                        .per_accel
+                        .map(|d| -known_force(m, &d, i, lift.payload_kg)),
+                    cov: lift.data.accel_cov(k),
                 });
             }
         }
@@ -190,149 +221,13 @@ pub struct Fit {
     pub unidentified: Vec<Unidentified>,
     /// Test weights (kg) in parameter order.
     pub weights: Vec<Real>,
-}
-
-fn hint(name: &str) -> &'static str {
-    if name.starts_with("tilt") {
-        "move the tilt cylinder both ways (curl and dump) at two or more speeds, boom held"
-    } else if name.starts_with("lift") {
-        "lift and lower the boom at two or more speeds through the range"
-    } else if name.starts_with("weight") {
-        "lift the test weight at two speeds with the bucket at two tilt angles"
-    } else {
-        "add a tilt cycle at two boom heights (separates the bellcrank and bucket inertias from the boom's)"
-    }
-}
-
-/// Weighted least squares with SVD rank detection.
-pub fn solve(rows: &[Row], names: &[String], weights: &[Real]) -> Fit {
-    let np = names.len();
-    let mut sigma = [1.0; 2];
-    let mut result = None;
-    for _pass in 0..2 {
-        let n = rows.len();
-        let a = DMatrix::from_fn(n, np, |r, c| rows[r].x[c] / sigma[rows[r].actuator]);
-        let y = DVector::from_fn(n, |r, _| rows[r].y / sigma[rows[r].actuator]);
-        let scale: Vec<Real> = (0..np)
-            .map(|c| {
-                let s = a.column(c).norm();
-                if s > 0.0 { s } else { 1.0 }
-            })
-            .collect();
-        let mut as_ = a.clone();
-        for c in 0..np {
-            as_.column_mut(c).scale_mut(1.0 / scale[c]);
-        }
-        let svd = as_.svd(true, true);
-        let (u, vt) = (svd.u.as_ref().unwrap(), svd.v_t.as_ref().unwrap());
-        let smax = svd.singular_values.max();
-        let keep: Vec<bool> = svd
-            .singular_values
-            .iter()
-            .map(|&s| s > 1e-7 * smax && s > 0.0)
-            .collect();
-        let mut z = DVector::zeros(np);
-        let mut cov_s = DMatrix::zeros(np, np);
-        let mut unid = Vec::new();
-        for (j, &k) in keep.iter().enumerate() {
-            let vj = vt.row(j).transpose();
-            if k {
-                let s = svd.singular_values[j];
-                z += &vj * (u.column(j).dot(&y) / s);
-                cov_s += &vj * vj.transpose() / (s * s);
-            } else {
-                let mut parts: Vec<(String, Real)> = (0..np)
-                    .filter(|&c| vj[c].abs() > 0.05)
-                    .map(|c| (names[c].clone(), vj[c]))
-                    .collect();
-                parts.sort_by(|a, b| b.1.abs().total_cmp(&a.1.abs()));
-                let h = parts.first().map(|p| hint(&p.0)).unwrap_or("");
-                unid.push(Unidentified {
-                    parameters: parts,
-                    hint: h.to_string(),
-                });
-            }
-        }
-        let theta: Vec<Real> = (0..np).map(|c| z[c] / scale[c]).collect();
-        // Residuals per actuator (unweighted N).
-        let mut ss = [0.0; 2];
-        let mut cnt = [0usize; 2];
-        for r in rows {
-            let e = r.y - r.x.iter().zip(&theta).map(|(x, t)| x * t).sum::<Real>();
-            ss[r.actuator] += e * e;
-            cnt[r.actuator] += 1;
-        }
-        let rms = [0, 1].map(|i| {
-            if cnt[i] > 0 {
-                (ss[i] / cnt[i] as Real).sqrt()
-            } else {
-                0.0
-            }
-        });
-        let rank = keep.iter().filter(|&&k| k).count();
-        let dof = (n as Real - rank as Real).max(1.0);
-        // The residuals are correlated over the differentiator's window (and any
-        // unmodelled smooth force): scale the covariance by n / n_eff of the worse
-        // actuator (lag-1 autocorrelation of its residual series, in time order).
-        let mut inflate: Real = 1.0;
-        for i in 0..2 {
-            let e: Vec<Real> = rows
-                .iter()
-                .filter(|r| r.actuator == i)
-                .map(|r| r.y - r.x.iter().zip(&theta).map(|(x, t)| x * t).sum::<Real>())
-                .collect();
-            if e.len() > 2 {
-                inflate = inflate.max(e.len() as Real / effective_samples(&e));
-            }
-        }
-        // Weighted residual variance (1 when the weights are right).
-        let chi2: Real = rows
-            .iter()
-            .map(|r| {
-                let e = r.y - r.x.iter().zip(&theta).map(|(x, t)| x * t).sum::<Real>();
-                (e / sigma[r.actuator]).powi(2)
-            })
-            .sum::<Real>()
-            / dof;
-        let cov: Vec<Vec<Real>> = (0..np)
-            .map(|r| {
-                (0..np)
-                    .map(|c| cov_s[(r, c)] * chi2 * inflate / (scale[r] * scale[c]))
-                    .collect()
-            })
-            .collect();
-        let se = (0..np).map(|c| cov[c][c].sqrt()).collect();
-        let kept: Vec<Real> = svd
-            .singular_values
-            .iter()
-            .zip(&keep)
-            .filter(|(_, k)| **k)
-            .map(|(s, _)| *s)
-            .collect();
-        let smin = kept.iter().cloned().fold(Real::INFINITY, Real::min);
-        result = Some(Fit {
-            names: names.to_vec(),
-            estimate: theta,
-            se,
-            covariance: cov,
-            residual_rms_n: rms,
-            rows: cnt,
-            rank,
-            condition: smax / smin,
-            unidentified: unid,
-            weights: weights.to_vec(),
-        });
-        for i in 0..2 {
-            if rms[i] > 0.0 {
-                sigma[i] = rms[i];
-            }
-        }
-    }
-    result.expect("two passes ran")
+    /// The normal equations were corrected for the acceleration noise (false: the
+    /// correction would have left them indefinite, plain least squares was used).
+    pub noise_compensated: bool,
 }
 
 /// The regressors of every sample of every lift.
-pub type Regressors = Vec<Vec<Option<dy::Regressor>>>;
+pub type Regressors = Vec<Vec<Option<SampleRegressor>>>;
 
 /// Identifies the dynamics from calibration lifts.
 pub fn fit(
@@ -556,105 +451,8 @@ pub fn summary(id: &Identified) -> String {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::model::dynamics::Motion;
-
-    /// A minimum-jerk move of the lift cylinder from `a` to `b` in `dur` s at 50 Hz,
-    /// tilt held at 0.35 m: exact rates and accelerations.
-    fn lift_move(a: Real, b: Real, dur: Real) -> Vec<(Real, Motion)> {
-        let n = (dur * 50.0) as usize;
-        (0..=n)
-            .map(|i| {
-                let t = i as Real / 50.0;
-                let x = t / dur;
-                let d = b - a;
-                let mo = Motion {
-                    q: [a + d * x * x * x * (10.0 - 15.0 * x + 6.0 * x * x), 0.35],
-                    qd: [d * 30.0 * x * x * (1.0 - x) * (1.0 - x) / dur, 0.0],
-                    qdd: [
-                        d * (60.0 * x - 180.0 * x * x + 120.0 * x * x * x) / (dur * dur),
-                        0.0,
-                    ],
-                };
-                (t, mo)
-            })
-            .collect()
-    }
-
-    #[test]
-    fn friction_is_identified_from_an_up_down_lift_pair() {
-        // An empty bucket lifted and lowered at the same (minimum-jerk) speed, forces
-        // made by the model's own dynamics with known inertias and lift friction
-        // (noise-free): the fit gives the friction back. Half the up-minus-down force
-        // is friction (docs/model.md §18); the speed profile separates Coulomb from
-        // viscous, the force level the load share.
-        let m = Machine::reference();
-        let truth = Friction {
-            coulomb_extend_n: 1300.0,
-            coulomb_retract_n: 900.0,
-            load_share: 0.02,
-            viscous_n_s_per_m: 3500.0,
-        };
-        let inertia = {
-            let mut i = dy::slender_inertia(&m);
-            i[0] = 1600.0;
-            i[1] = 35.0;
-            i[2] = 700.0;
-            i
-        };
-        let mut lifts = Vec::new();
-        for (name, a, b, dur) in [
-            ("up", 0.08, 0.75, 3.5),
-            ("down", 0.75, 0.08, 3.5),
-            ("up fast", 0.08, 0.75, 2.5),
-            ("down fast", 0.75, 0.08, 2.5),
-        ] {
-            let mv = lift_move(a, b, dur);
-            let mut data = Prepared::default();
-            for (t, mo) in mv {
-                let s = dy::state(&m, ModelKind::Analytical, &mo).unwrap();
-                let r = dy::regressor(&m, &s);
-                let f = r.forces(&inertia, &[0.0; 4]);
-                let per = f[0] / m.lift.count as Real;
-                // F = per + Fc + mu |F| s + b v, solved for F (F > 0 here).
-                let v = mo.qd[0];
-                let sgn = v.signum();
-                let c = if v > 0.0 {
-                    truth.coulomb_extend_n
-                } else if v < 0.0 {
-                    -truth.coulomb_retract_n
-                } else {
-                    0.0
-                };
-                let hyd = if v == 0.0 {
-                    per
-                } else {
-                    (per + c + truth.viscous_n_s_per_m * v) / (1.0 - sgn * truth.load_share)
-                };
-                data.time.push(t);
-                data.motion.push(mo);
-                data.force[0].push(hyd);
-                data.force[1].push(f[1]);
-            }
-            lifts.push(Lift {
-                name: name.into(),
-                payload_kg: 0.0,
-                data,
-            });
-        }
-        let (fit, _) = fit(&m, ModelKind::Analytical, &lifts, &Selection::default()).unwrap();
-        let got = fit.friction(0);
-        assert!((got.coulomb_extend_n - 1300.0).abs() < 1.0, "{got:?}");
-        assert!((got.coulomb_retract_n - 900.0).abs() < 1.0, "{got:?}");
-        assert!((got.load_share - 0.02).abs() < 1e-4, "{got:?}");
-        assert!((got.viscous_n_s_per_m - 3500.0).abs() < 5.0, "{got:?}");
-        // The tilt cylinder never slid: its friction is named as not identifiable.
-        assert!(fit.rows[1] == 0);
-        assert!(
-            fit.unidentified
-                .iter()
-                .any(|u| u.parameters.iter().any(|p| p.0.starts_with("tilt")))
-        );
-    }
-}
+#[path = "dynamics_synth_tests.rs"]
+mod synth_tests;
+#[cfg(test)]
+#[path = "dynamics_tests.rs"]
+mod tests;

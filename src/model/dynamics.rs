@@ -307,6 +307,32 @@ pub fn regressor(m: &Machine, s: &State) -> Regressor {
     }
 }
 
+/// The change of the regressor per unit acceleration (m/s^2) of coordinate `j`:
+/// the regressor is affine in the accelerations (a_b = J_b qdd + velocity terms,
+/// alpha_b likewise), so this is exact. The fit needs it to undo the bias that noise
+/// on differentiated accelerations gives when it enters both the known forces and the
+/// inertia columns (docs/model.md §18).
+pub fn regressor_accel_slope(m: &Machine, s: &State, j: usize) -> Regressor {
+    let mut s1 = *s;
+    for b in 0..NB {
+        s1.cog[b].a += s.cog[b].j[j];
+        s1.angle[b].alpha += s.angle[b].j[j];
+    }
+    s1.h.a += s.h.j[j];
+    let (r0, r1) = (regressor(m, s), regressor(m, &s1));
+    let mut d = r1;
+    for i in 0..2 {
+        d.known[i] -= r0.known[i];
+        for b in 0..NB {
+            d.inertia[i][b] -= r0.inertia[i][b];
+        }
+        for k in 0..4 {
+            d.payload[i][k] -= r0.payload[i][k];
+        }
+    }
+    d
+}
+
 /// Friction of one actuator (docs/model.md §18), per cylinder (N): Coulomb by direction,
 /// a part proportional to the cylinder's |hydraulic force|, viscous.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]

@@ -69,7 +69,16 @@ pub fn lift_force(m: &Machine, id: &Identified, l: usize) -> LineChart {
         meas.push((t, lift.data.force[0][k] * 1e-3));
         if let Some(r) = r {
             let rate_min = id.file.selection.rate_min_m_per_s;
-            let f = model_force(m, &id.fit, r, &lift.data, k, 0, lift.payload_kg, rate_min);
+            let f = model_force(
+                m,
+                &id.fit,
+                &r.at,
+                &lift.data,
+                k,
+                0,
+                lift.payload_kg,
+                rate_min,
+            );
             model.push((t, f * 1e-3));
         }
     }

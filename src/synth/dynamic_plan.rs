@@ -16,15 +16,21 @@ pub fn calibration_file(load_kg: Real, dur_s: Real) -> String {
     format!("dyn-cal-{load_kg}kg-{dur_s}s-synthetic.csv")
 }
 
-/// The calibration logs and their table (csv: `log`, `payload [kg]`).
-pub fn calibration(
-    t: &DynamicTruth,
-    m: &Machine,
-    seed: u64,
-) -> anyhow::Result<(Vec<Table>, String)> {
+/// One calibration lift of the plan: its load (kg), duration (s), commanded path, the
+/// weight as a body, and its log's file name.
+pub struct CalibrationLift {
+    pub load_kg: Real,
+    pub duration_s: Real,
+    pub path: Path,
+    pub weight: Payload,
+    pub file: String,
+}
+
+/// The calibration lifts of a truth: each load lifted and lowered in each duration,
+/// after a curl (and an uncurl after).
+pub fn calibration_lifts(t: &DynamicTruth) -> Vec<CalibrationLift> {
     let c = &t.calibration;
-    let mut tables = Vec::new();
-    let mut table = String::from("log,payload [kg]\n");
+    let mut out = Vec::new();
     for &load in &c.loads_kg {
         for &dur in &c.durations_s {
             let mut p = Path::minimum_jerk([c.low_m, c.dig_m]);
@@ -37,17 +43,49 @@ pub fn calibration(
             p.hold(1.0);
             p.go_in([c.low_m, c.dig_m], 1.6);
             p.hold(1.0);
-            let w = payload(load, c.weight_cog_m, c.weight_radius_of_gyration_m);
-            let file = calibration_file(load, dur);
-            let title = format!("dynamic calibration: {load} kg lifted and lowered in {dur} s");
-            let sc = Scenario {
-                path: &p,
-                load: &|_| w,
-                ext: &|_, _| Vec2::zeros(),
-            };
-            tables.push(log(t, m, seed, &file, &title, &sc)?);
-            table.push_str(&format!("{file},{load}\n"));
+            out.push(CalibrationLift {
+                load_kg: load,
+                duration_s: dur,
+                path: p,
+                weight: payload(load, c.weight_cog_m, c.weight_radius_of_gyration_m),
+                file: calibration_file(load, dur),
+            });
         }
+    }
+    out
+}
+
+/// The log of one calibration lift.
+pub fn calibration_log(
+    t: &DynamicTruth,
+    m: &Machine,
+    seed: u64,
+    c: &CalibrationLift,
+) -> anyhow::Result<Table> {
+    let title = format!(
+        "dynamic calibration: {} kg lifted and lowered in {} s",
+        c.load_kg, c.duration_s
+    );
+    let w = c.weight;
+    let sc = Scenario {
+        path: &c.path,
+        load: &|_| w,
+        ext: &|_, _| Vec2::zeros(),
+    };
+    log(t, m, seed, &c.file, &title, &sc)
+}
+
+/// The calibration logs and their table (csv: `log`, `payload [kg]`).
+pub fn calibration(
+    t: &DynamicTruth,
+    m: &Machine,
+    seed: u64,
+) -> anyhow::Result<(Vec<Table>, String)> {
+    let mut tables = Vec::new();
+    let mut table = String::from("log,payload [kg]\n");
+    for c in calibration_lifts(t) {
+        tables.push(calibration_log(t, m, seed, &c)?);
+        table.push_str(&format!("{},{}\n", c.file, c.load_kg));
     }
     Ok((tables, table))
 }

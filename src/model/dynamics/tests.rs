@@ -171,3 +171,40 @@ fn friction_opposes_the_motion_by_direction_and_vanishes_at_rest() {
     assert_relative_eq!(f.force(-0.2, 50_000.0), -2300.0, max_relative = 1e-12);
     assert_eq!(f.force(0.0, 50_000.0), 0.0);
 }
+
+#[test]
+fn the_acceleration_slope_is_the_regressors_change_per_unit_acceleration() {
+    // The regressor is affine in (L1ex'', L2ex''): the slope of coordinate j equals
+    // the difference of two full states 0.5 m/s^2 apart in that coordinate (each
+    // recomputed from its own finite differences), to round-off.
+    let m = machine();
+    let mo = sine(0.7);
+    let s = state(&m, ModelKind::Analytical, &mo).unwrap();
+    let r0 = regressor(&m, &s);
+    for j in 0..2 {
+        let mut mo1 = mo;
+        mo1.qdd[j] += 0.5;
+        let r1 = regressor(&m, &state(&m, ModelKind::Analytical, &mo1).unwrap());
+        let d = regressor_accel_slope(&m, &s, j);
+        for i in 0..2 {
+            let scale = r0.known[i].abs();
+            assert_relative_eq!(
+                d.known[i] * 0.5,
+                r1.known[i] - r0.known[i],
+                epsilon = 1e-9 * scale
+            );
+            for b in 0..NB {
+                let e = r1.inertia[i][b] - r0.inertia[i][b];
+                assert_relative_eq!(d.inertia[i][b] * 0.5, e, epsilon = 1e-9);
+            }
+            for k in 0..4 {
+                let e = r1.payload[i][k] - r0.payload[i][k];
+                assert_relative_eq!(
+                    d.payload[i][k] * 0.5,
+                    e,
+                    epsilon = 1e-9 * (1.0 + r0.payload[i][k].abs())
+                );
+            }
+        }
+    }
+}
