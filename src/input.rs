@@ -56,7 +56,9 @@ impl FileId {
 }
 
 struct Registry {
-    inputs: Vec<(FileId, PathBuf)>,
+    /// Each input: its identity, the path as given, and that path made absolute
+    /// when it was read (the working folder may change between steps).
+    inputs: Vec<(FileId, PathBuf, PathBuf)>,
     written: Vec<FileId>,
     /// Open handles on the inputs (the first [`HELD`]): while a file is open its
     /// inode cannot be reused by a new file, so an identity stays the input's.
@@ -78,8 +80,9 @@ fn registry() -> std::sync::MutexGuard<'static, Registry> {
 
 fn record_input(id: FileId, path: &Path, file: Option<&File>) {
     let mut r = registry();
-    if !r.written.contains(&id) && !r.inputs.iter().any(|(i, _)| *i == id) {
-        r.inputs.push((id, path.to_path_buf()));
+    if !r.written.contains(&id) && !r.inputs.iter().any(|(i, _, _)| *i == id) {
+        let abs = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
+        r.inputs.push((id, path.to_path_buf(), abs));
         if r.held.len() < HELD
             && let Some(f) = file.and_then(|f| f.try_clone().ok())
         {
@@ -93,7 +96,7 @@ pub(crate) fn record_written(path: &Path) {
     if let Ok(meta) = std::fs::symlink_metadata(path) {
         let id = FileId::from_meta(path, &meta);
         let mut r = registry();
-        r.inputs.retain(|(i, _)| *i != id);
+        r.inputs.retain(|(i, _, _)| *i != id);
         r.written.push(id);
     }
 }
@@ -104,8 +107,18 @@ pub fn input_at(path: &Path) -> Option<PathBuf> {
     registry()
         .inputs
         .iter()
-        .find(|(i, _)| *i == id)
-        .map(|(_, p)| p.clone())
+        .find(|(i, _, _)| *i == id)
+        .map(|(_, p, _)| p.clone())
+}
+
+/// Every input this run has read so far, in the order first read, as absolute
+/// paths (a report lists them in its manifest).
+pub fn recorded() -> Vec<PathBuf> {
+    registry()
+        .inputs
+        .iter()
+        .map(|(_, _, abs)| abs.clone())
+        .collect()
 }
 
 /// Records `path` as an input without reading it (a file another library opens).

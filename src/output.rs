@@ -140,7 +140,7 @@ fn clean_stale(dir: &Path) {
 
 /// Whether the process named in a temporary file's name has ended (Linux: no
 /// /proc/<pid>; elsewhere the file is left alone).
-fn writer_gone(name: &str) -> bool {
+pub(crate) fn writer_gone(name: &str) -> bool {
     let pid = name
         .split(".~")
         .nth(1)

@@ -614,6 +614,88 @@ const CASES: &[Case] = &[
         says: "[fit_sensors] tape_error_mm = -1",
         outputs: &[],
     },
+    Case {
+        name: "campaign tolerance key typo { modle = 2.5 }",
+        setup: |dir| {
+            let d = demo(dir);
+            edit(&d.join("campaign.toml"), |t| {
+                t.replace("{ model = 2.5 }", "{ modle = 2.5 }")
+            });
+            report(dir, &d)
+        },
+        code: 2,
+        says: "scale_test_max_abs_error_pct: unknown estimator \"modle\", expected one of",
+        outputs: &[],
+    },
+    Case {
+        name: "campaign tolerance of a step it does not run",
+        setup: |dir| {
+            let d = demo(dir);
+            edit(&d.join("campaign.toml"), |t| t.replace("[pile]\n", ""));
+            report(dir, &d)
+        },
+        code: 2,
+        says: "pile_payload_check_rel: the campaign has no [pile] step",
+        outputs: &[],
+    },
+    // --- report deletes nothing it did not write (issue case 1)
+    Case {
+        name: "report --out the campaign's own folder (notes.txt, a fake report.json)",
+        setup: |dir| {
+            let d = demo(dir);
+            std::fs::write(d.join("fit-sensors/notes.txt"), "notes").unwrap();
+            std::fs::write(d.join("report.json"), "{}").unwrap();
+            args(&[
+                "-q",
+                "report",
+                &s(&d.join("campaign.toml")),
+                "--out",
+                &s(&d),
+            ])
+        },
+        code: 2,
+        says: "holds the campaign's campaign file",
+        outputs: &[],
+    },
+    Case {
+        name: "report with calibration = \"calibration.toml\" into its own folder",
+        setup: |dir| {
+            let d = demo(dir);
+            edit(&d.join("campaign.toml"), |t| {
+                let start = t.find("[fit_sensors]\nsession").unwrap();
+                let end = t.find("[validate]\nlogs").unwrap();
+                format!("{}{}", &t[..start], &t[end..])
+                    .replace(
+                        "schema = 1\n",
+                        "schema = 1\ncalibration = \"calibration.toml\"\n",
+                    )
+                    .replace("sensor_fit_rms_deg = 0.5\n", "")
+            });
+            args(&[
+                "-q",
+                "report",
+                &s(&d.join("campaign.toml")),
+                "--out",
+                &s(&d),
+            ])
+        },
+        code: 2,
+        says: "holds the campaign's campaign file",
+        outputs: &[],
+    },
+    Case {
+        name: "report --out a folder of user files",
+        setup: |dir| {
+            let d = demo(dir);
+            std::fs::create_dir_all(dir.join("out/validate")).unwrap();
+            std::fs::write(dir.join("out/validate/notes.txt"), "notes").unwrap();
+            std::fs::write(dir.join("out/report.json"), "{}").unwrap();
+            report(dir, &d)
+        },
+        code: 2,
+        says: "not a loadercal report folder",
+        outputs: &[],
+    },
     // --- messages people read (issue case 8)
     Case {
         name: "an unterminated quote",

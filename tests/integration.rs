@@ -14,6 +14,7 @@ mod payload;
 mod pile;
 mod properties;
 mod report;
+mod report_folder;
 mod scale_test;
 mod synth;
 mod util;

@@ -70,18 +70,26 @@ fn max_at(j: &Json, pointers: &[Json]) -> Option<f64> {
     best
 }
 
+/// The demo report into `out`, with `SOURCE_DATE_EPOCH` = 1700000000.
 fn demo_report(out: &Path) -> Json {
     let campaign = root().join("data/demo/campaign.toml");
-    let o = run_expect(
-        &root(),
-        &[
+    let o = crate::util::bin()
+        .current_dir(root())
+        .env("SOURCE_DATE_EPOCH", "1700000000")
+        .args([
             "report",
             campaign.to_str().unwrap(),
             "--out",
             out.to_str().unwrap(),
             "--quiet",
-        ],
-        0,
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
     );
     assert!(
         o.stderr.is_empty(),
@@ -237,7 +245,10 @@ fn demo_report_pages_images_numbers_and_identical_reruns() {
         "{cross_checked} checks found in the steps' own files"
     );
 
-    // A second run elsewhere gives the same bytes.
+    archive_check(&out, t1.path());
+
+    // A second run elsewhere with the same SOURCE_DATE_EPOCH gives the same bytes,
+    // manifest.json included.
     let out2 = t2.path().join("report");
     demo_report(&out2);
     let (a, b) = (tree(&out), tree(&out2));
@@ -251,6 +262,143 @@ fn demo_report_pages_images_numbers_and_identical_reruns() {
     }
 
     render_check(&out.join("index.html"), t1.path());
+}
+
+/// Splits `rel` (relative to `base`, a folder inside the report) and resolves `..`;
+/// None when it climbs out of the report folder.
+fn inside(base: &Path, rel: &str) -> Option<PathBuf> {
+    let mut parts: Vec<String> = base
+        .components()
+        .map(|c| c.as_os_str().to_string_lossy().into_owned())
+        .collect();
+    for p in rel.split('/') {
+        match p {
+            "" | "." => {}
+            ".." => {
+                parts.pop()?;
+            }
+            p => parts.push(p.to_string()),
+        }
+    }
+    Some(parts.iter().collect())
+}
+
+/// Issue 17 item 4: the report folder moved elsewhere opens with every link inside
+/// it; the manifest's hashes are those of the inputs (read where the campaign
+/// names them) and of the copies; the TDMS log's start time is the one `inspect`
+/// reads from it; the run date is SOURCE_DATE_EPOCH's.
+fn archive_check(out: &Path, tmp: &Path) {
+    let moved = tmp.join("elsewhere/archive");
+    std::fs::create_dir_all(moved.parent().unwrap()).unwrap();
+    let status = std::process::Command::new("cp")
+        .arg("-r")
+        .arg(out)
+        .arg(&moved)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let mut links = 0;
+    for (rel, _) in tree(&moved) {
+        if !rel.ends_with(".html") {
+            continue;
+        }
+        let html = std::fs::read_to_string(moved.join(&rel)).unwrap();
+        let base = Path::new(&rel).parent().unwrap().to_path_buf();
+        for h in attrs(&html, "href").into_iter().chain(attrs(&html, "src")) {
+            let h = h.split('#').next().unwrap().to_string();
+            let target = inside(&base, &h)
+                .unwrap_or_else(|| panic!("{rel}: link {h} leaves the report folder"));
+            assert!(
+                moved.join(&target).exists(),
+                "{rel}: link {h} is broken in the moved folder"
+            );
+            links += 1;
+        }
+    }
+    assert!(links > 50, "{links} links checked");
+    let m = read_json(&moved.join("manifest.json"));
+    assert_eq!(
+        m["run_date_utc"], "2023-11-14T22:13:20Z",
+        "SOURCE_DATE_EPOCH"
+    );
+    assert_eq!(m["tool_version"], env!("CARGO_PKG_VERSION"));
+    let inputs = m["inputs"].as_array().unwrap();
+    let sha = |b: &[u8]| -> String {
+        use sha2::Digest;
+        sha2::Sha256::digest(b)
+            .iter()
+            .map(|x| format!("{x:02x}"))
+            .collect()
+    };
+    let demo = root().join("data/demo");
+    let mut logs = 0;
+    for i in inputs {
+        let path = i["path"].as_str().unwrap();
+        let original = if path.ends_with("(built in)") {
+            root().join("calibrations/reference-16t.toml")
+        } else {
+            out.join(path)
+        };
+        let bytes = std::fs::read(&original).unwrap_or_else(|e| panic!("{path}: {e}"));
+        assert_eq!(i["sha256"].as_str().unwrap(), sha(&bytes), "{path}");
+        assert_eq!(i["size_bytes"].as_u64().unwrap(), bytes.len() as u64);
+        if let Some(copy) = i["copy"].as_str() {
+            assert_eq!(std::fs::read(moved.join(copy)).unwrap(), bytes, "{copy}");
+        }
+        if i["role"] == "log" {
+            logs += 1;
+            assert!(
+                i["log_start_time"].is_string() != i["log_start_time_absent_because"].is_string(),
+                "{i}"
+            );
+        }
+    }
+    // Every log of the demo, those the scale table names included, is in the manifest.
+    for name in [
+        "lift-synthetic.xlsx",
+        "scale-full-synthetic.lvm",
+        "push-synthetic.tdms",
+        "loading-cycles-synthetic.csv",
+    ] {
+        let canon = demo.join(name).canonicalize().unwrap();
+        assert!(
+            inputs.iter().any(|i| out
+                .join(i["path"].as_str().unwrap())
+                .canonicalize()
+                .is_ok_and(|p| p == canon)),
+            "{name} is not in the manifest"
+        );
+    }
+    assert!(logs >= 9, "{logs} logs");
+    let o = run_expect(
+        &root(),
+        &[
+            "inspect",
+            "data/demo/push-synthetic.tdms",
+            "--format",
+            "json",
+        ],
+        0,
+    );
+    let tdms_start = crate::util::json(&o)["start_time"].clone();
+    assert!(tdms_start.is_string());
+    let push = inputs
+        .iter()
+        .find(|i| i["path"].as_str().unwrap().ends_with("push-synthetic.tdms"))
+        .unwrap();
+    assert_eq!(push["log_start_time"], tdms_start);
+    for copy in ["inputs/campaign.toml", "inputs/reference-16t.toml"] {
+        assert!(moved.join(copy).is_file(), "{copy}");
+    }
+    // The campaign link goes to the copy, and the run date is on no page.
+    let index = std::fs::read_to_string(moved.join("index.html")).unwrap();
+    assert!(index.contains("href=\"inputs/campaign.toml\""));
+    for (rel, bytes) in tree(&moved) {
+        if rel != "manifest.json" {
+            let text = String::from_utf8_lossy(&bytes);
+            assert!(!text.contains("2023-11-14"), "{rel} holds the run date");
+        }
+    }
 }
 
 /// Renders `page` in headless Chromium (when installed) and checks the screenshot
@@ -364,21 +512,45 @@ fn a_check_that_fails_its_tolerance_gives_exit_status_1() {
 }
 
 /// A step that fails gets its page with the error; the report still runs the others
-/// (exit 0) and exits 2 only when nothing could run.
+/// and records them, and exits 2, saying so at the top of the summary and on
+/// stderr; a check with a tolerance whose step failed is a FAIL, not "not run".
 #[test]
-fn a_failed_step_has_its_page_and_nothing_run_is_exit_2() {
+fn a_failed_step_has_its_page_and_is_exit_2() {
     let t = tempdir();
     let c = write_campaign(
         t.path(),
-        "schema = 1\nname = \"broken <site>\"\n[validate]\nlogs = [\"no-such-log.csv\"]\n[pile]\n",
+        "schema = 1\nname = \"broken <site>\"\noperator = \"A. Tester\"\n[validate]\nlogs = [\"no-such-log.csv\"]\n[pile]\n[tolerances]\nvalidate_rms_n = { analytical = 1000.0 }\n",
     );
     let out = t.path().join("r");
-    run_expect(
+    let o = run_expect(
         t.path(),
         &["report", c.to_str().unwrap(), "--out", "r", "--quiet"],
-        0,
+        2,
+    );
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.starts_with(
+            "INCOMPLETE: 1 of 2 runs could not run (1 failed, 0 skipped: validate no-such-log.csv)"
+        ),
+        "{stdout}"
+    );
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("INCOMPLETE: 1 of 2 runs could not run"),
+        "{stderr}"
     );
     let rep = read_json(&out.join("report.json"));
+    assert_eq!(rep["totals"]["exit_status"], 2);
+    assert_eq!(rep["totals"]["runs_ok"], 1, "pile ran and is recorded");
+    assert_eq!(rep["steps"][1]["runs"][0]["status"], "ok");
+    let tolerated: Vec<&Json> = rep["checks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|c| c["tolerance"].is_number())
+        .collect();
+    assert_eq!(tolerated.len(), 1);
+    assert_eq!(tolerated[0]["verdict"], "fail", "{}", tolerated[0]);
     assert_eq!(rep["totals"]["runs_failed"], 1);
     assert_eq!(rep["steps"][0]["runs"][0]["status"], "failed");
     assert_eq!(rep["steps"][0]["runs"][0]["exit_code"], 2);
@@ -389,6 +561,8 @@ fn a_failed_step_has_its_page_and_nothing_run_is_exit_2() {
     let index = std::fs::read_to_string(out.join("index.html")).unwrap();
     assert!(index.contains("broken &lt;site&gt;") && !index.contains("<site>"));
     assert!(!index.contains("SYNTHETIC DATA"), "nothing says synthetic");
+    assert!(index.contains("INCOMPLETE</span> 1 of 2 runs could not run"));
+    assert!(index.contains("Operator: A. Tester"));
 
     let c = write_campaign(
         t.path(),
@@ -399,7 +573,7 @@ fn a_failed_step_has_its_page_and_nothing_run_is_exit_2() {
         &["report", c.to_str().unwrap(), "--out", "r2", "--quiet"],
         2,
     );
-    assert!(String::from_utf8_lossy(&o.stderr).contains("no step of"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("INCOMPLETE: 1 of 1 runs"));
     assert!(t.path().join("r2/validate.html").is_file());
 }
 

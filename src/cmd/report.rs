@@ -27,14 +27,28 @@ use crate::report::{self, campaign::Campaign, html::num};
 /// `[tolerances]` of the summary (see data/demo/campaign.toml for every key). Steps:
 /// fit-sensors, validate, fit-masses, validate with the corrected machine,
 /// scale-test, payload, compare-models, pile. A step that fails gets a page with its
-/// error. Exit status: 0 ok, 1 a summary check failed its tolerance, 2 nothing could
-/// run (or the campaign is bad).
+/// error and the others still run.
+///
+/// The report folder holds copies of the campaign, machine and calibration files
+/// (inputs/) and manifest.json: every input with its SHA-256 and size, the log start
+/// times, every file written with its SHA-256, the tool version and the run date
+/// (from SOURCE_DATE_EPOCH when set; the pages carry no date, so the same inputs give
+/// the same pages). It is built in a temporary folder beside --out and swapped in
+/// whole: a killed report leaves the old report or the new one. An existing --out is
+/// replaced only if it is an earlier report holding nothing but the files its
+/// manifest lists.
+///
+/// Exit status: 0 every run ran and every check passed; 1 every run ran but a check
+/// failed its tolerance (or a step's own check failed); 2 a run could not run (failed
+/// or skipped: the others ran and are in the report, and the summary and stderr say
+/// so), or the campaign or --out is bad (nothing runs).
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// The campaign file (TOML, schema 1).
     pub campaign: PathBuf,
     /// Report folder. Default: reports/<campaign>/ (<campaign>: its `name` key, else
-    /// the file stem). An existing folder must be empty or an earlier report.
+    /// the file stem). An existing folder must be empty or an earlier report (its
+    /// manifest.json lists everything in it), and must hold no input of the campaign.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// What stdout carries: the checks as a table, or report.json's totals and checks.
@@ -69,6 +83,9 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         })))?,
         Format::Text => {
             let mut s = String::new();
+            if let Some(line) = incomplete(&r) {
+                let _ = writeln!(s, "{line}");
+            }
             if r.synthetic {
                 s.push_str("SYNTHETIC campaign (generated inputs, not measurements)\n");
             }
@@ -122,14 +139,43 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
             }
         }
     }
-    if r.totals.exit_status == 2 {
+    if let Some(line) = incomplete(&r) {
         anyhow::bail!(
-            "no step of {} could run (see {})",
+            "{}: {line} (see {})",
             args.campaign.display(),
             out.join("index.html").display()
         );
     }
+    if r.totals.exit_status == 1 && !g.quiet {
+        crate::message!(
+            "loadercal: every run ran, but {} checks failed their tolerance and {} runs their own check",
+            r.totals.checks_failed,
+            r.totals.runs_check_failed
+        );
+    }
     Ok(ExitCode::from(r.totals.exit_status))
+}
+
+/// The summary's first line when some run could not run (exit status 2).
+fn incomplete(r: &report::Report) -> Option<String> {
+    let t = &r.totals;
+    let not_run: Vec<String> = r
+        .steps
+        .iter()
+        .flat_map(|st| st.runs.iter().map(move |run| (st, run)))
+        .filter(|(_, run)| !run.ran())
+        .map(|(st, run)| format!("{} {}", st.step, run.spec.label))
+        .collect();
+    (!not_run.is_empty()).then(|| {
+        format!(
+            "INCOMPLETE: {} of {} runs could not run ({} failed, {} skipped: {}); the others ran and are in the report",
+            not_run.len(),
+            t.runs,
+            t.runs_failed,
+            t.runs_skipped,
+            not_run.join("; ")
+        )
+    })
 }
 
 /// A command's arguments at their clap defaults (one source of the defaults), given

@@ -22,6 +22,12 @@ pub struct RawCampaign {
     pub title: Option<String>,
     /// A paragraph shown on the index page.
     pub description: Option<String>,
+    /// The tested machine's serial number (index page and manifest.json).
+    pub machine_serial: Option<String>,
+    /// Who ran the tests (index page and manifest.json).
+    pub operator: Option<String>,
+    /// Where the tests ran (index page and manifest.json).
+    pub site: Option<String>,
     /// The inputs are synthetic (also assumed when any input file name contains
     /// `synthetic`).
     #[serde(default)]
@@ -271,6 +277,7 @@ fn value_problems(raw: &RawCampaign) -> Vec<String> {
     {
         out.push(e.to_string());
     }
+    absent_steps(raw, &mut out);
     for k in raw.tolerances.scale_test_max_abs_error_pct.keys() {
         if !crate::analysis::scale::ESTIMATORS.contains(&k.as_str()) {
             out.push(format!(
@@ -280,6 +287,67 @@ fn value_problems(raw: &RawCampaign) -> Vec<String> {
         }
     }
     out
+}
+
+/// A tolerance whose step the campaign does not run could never be checked.
+fn absent_steps(raw: &RawCampaign, out: &mut Vec<String>) {
+    let t = &raw.tolerances;
+    let corrected = raw.fit_masses.is_some()
+        && raw
+            .validate
+            .as_ref()
+            .is_some_and(|v| v.again_with_corrected.unwrap_or(true));
+    let rows = [
+        (
+            "sensor_fit_rms_deg",
+            t.sensor_fit_rms_deg.is_some(),
+            raw.fit_sensors.is_some(),
+            "[fit_sensors]",
+        ),
+        (
+            "validate_rms_n/_pct",
+            !t.validate_rms_n.is_empty() || !t.validate_rms_pct.is_empty(),
+            raw.validate.is_some(),
+            "[validate]",
+        ),
+        (
+            "validate_corrected_rms_n/_pct",
+            !t.validate_corrected_rms_n.is_empty() || !t.validate_corrected_rms_pct.is_empty(),
+            corrected,
+            "[validate] again_with_corrected with [fit_masses]",
+        ),
+        (
+            "fit_masses_after_rms_n",
+            t.fit_masses_after_rms_n.is_some(),
+            raw.fit_masses.is_some(),
+            "[fit_masses]",
+        ),
+        (
+            "scale_test_max_abs_error_pct",
+            !t.scale_test_max_abs_error_pct.is_empty(),
+            raw.scale_test.is_some(),
+            "[scale_test]",
+        ),
+        (
+            "compare_models_max_abs_deg/_n",
+            t.compare_models_max_abs_deg.is_some() || t.compare_models_max_abs_n.is_some(),
+            raw.compare_models.is_some(),
+            "[compare_models]",
+        ),
+        (
+            "pile_payload_check_rel",
+            t.pile_payload_check_rel.is_some(),
+            raw.pile.is_some(),
+            "[pile]",
+        ),
+    ];
+    for (key, given, runs, step) in rows {
+        if given && !runs {
+            out.push(format!(
+                "[tolerances] {key}: the campaign has no {step} step, so this check could never run; add the step or remove the tolerance"
+            ));
+        }
+    }
 }
 
 fn twice(out: &mut Vec<String>, key: &str, logs: &[String]) {
@@ -439,6 +507,52 @@ impl Campaign {
         })
     }
 
+    /// Every file the campaign names, with its role: the campaign itself, machine,
+    /// calibration, channel maps, logs, scale table, pressure spec, pile files.
+    pub fn named_inputs(&self) -> Vec<(&'static str, Input)> {
+        let r = &self.raw;
+        let mut out = vec![(
+            "campaign file",
+            Input {
+                written: self.file.display().to_string(),
+                path: self.file.clone(),
+            },
+        )];
+        out.extend(self.machine.iter().map(|m| ("machine", m.clone())));
+        out.extend(self.calibration.iter().map(|m| ("calibration", m.clone())));
+        out.extend(self.maps.values().map(|m| ("channel map", m.clone())));
+        let mut named = |role: &'static str, w: &str| out.push((role, self.input(w)));
+        if let Some(f) = &r.fit_sensors {
+            named("calibration session", &f.session);
+            if let Some(p) = &f.pressure_spec {
+                named("pressure spec", p);
+            }
+        }
+        for l in r.validate.iter().flat_map(|v| &v.logs) {
+            named("log", l);
+        }
+        for l in r.fit_masses.iter().flat_map(|f| f.logs.iter().flatten()) {
+            named("log", l);
+        }
+        if let Some(s) = &r.scale_test {
+            named("scale table", &s.table);
+        }
+        if let Some(p) = &r.payload {
+            for l in p.cycles.iter().chain(&p.push) {
+                named("log", l);
+            }
+        }
+        if let Some(p) = &r.pile {
+            if let Some(x) = &p.params {
+                named("pile parameters", x);
+            }
+            if let Some(x) = &p.trajectory {
+                named("edge path", x);
+            }
+        }
+        out
+    }
+
     /// A path of this campaign (as written) resolved.
     pub fn input(&self, written: &str) -> Input {
         let dir = self.file.parent().unwrap_or(Path::new(""));
@@ -478,7 +592,9 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("unknown field `machin`"), "{e}");
-        let e = parse("schema = 1\n[tolerances]\nvalidate_rms_n = { analytic = 1.0 }\n")
+        let e = parse(
+            "schema = 1\n[validate]\nlogs = [\"l.csv\"]\n[tolerances]\nvalidate_rms_n = { analytic = 1.0 }\n",
+        )
             .unwrap_err()
             .to_string();
         assert!(e.contains("unknown model \"analytic\""), "{e}");
@@ -487,10 +603,28 @@ mod tests {
             .to_string();
         assert!(e.contains("not a log of this campaign"), "{e}");
         let e =
-            parse("schema = 1\n[tolerances]\nscale_test_max_abs_error_pct = { model = -1.0 }\n")
+            parse("schema = 1\n[scale_test]\ntable = \"s.csv\"\n[tolerances]\nscale_test_max_abs_error_pct = { model = -1.0 }\n")
                 .unwrap_err()
                 .to_string();
         assert!(e.contains("scale_test_max_abs_error_pct.model = -1"), "{e}");
+        // A typo in a tolerance key names the key and the valid ones.
+        let e = parse(
+            "schema = 1\n[scale_test]\ntable = \"s.csv\"\n[tolerances]\nscale_test_max_abs_error_pct = { modle = 2.5 }\n",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("unknown estimator \"modle\", expected one of soa, model"),
+            "{e}"
+        );
+        // A tolerance of a step the campaign does not run could never be checked.
+        let e = parse("schema = 1\n[pile]\n[tolerances]\nsensor_fit_rms_deg = 0.5\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("sensor_fit_rms_deg: the campaign has no [fit_sensors] step"),
+            "{e}"
+        );
         let e = parse("schema = 2\n").unwrap_err().to_string();
         assert!(e.contains("schema 2"), "{e}");
     }

@@ -67,7 +67,13 @@ fn check(
 ) -> Check {
     let mut note = None;
     let (value, verdict) = if !run.ran() || run.result.is_none() {
-        (None, Verdict::NotRun)
+        // A check with a tolerance whose step never ran has failed, not passed.
+        if tolerance.is_some() {
+            note = Some("its step did not run (see its page)".to_string());
+            (None, Verdict::Fail)
+        } else {
+            (None, Verdict::NotRun)
+        }
     } else {
         let verdict = match (value, tolerance) {
             (Some(v), Some(t)) if v <= t => Verdict::Pass,

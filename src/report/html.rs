@@ -359,14 +359,34 @@ fn index_page(r: &Report) -> String {
     if let Some(d) = &r.description {
         let _ = writeln!(b, "<p>{}</p>", esc(d));
     }
+    let ids = [
+        ("Machine serial", &r.machine_serial),
+        ("Operator", &r.operator),
+        ("Site", &r.site),
+    ];
+    let ids: Vec<String> = ids
+        .iter()
+        .filter_map(|(k, v)| v.as_ref().map(|v| format!("{k}: {}", esc(v))))
+        .collect();
+    if !ids.is_empty() {
+        let _ = writeln!(b, "<p>{}.</p>", ids.join(" · "));
+    }
     let _ = writeln!(
         b,
-        "<p class=\"note\">Campaign file: <a href=\"{}\">{}</a>.</p>",
+        "<p class=\"note\">Campaign file (a copy): <a href=\"{}\">{}</a>; every input with its SHA-256, the log start times and the run date: <a href=\"manifest.json\">manifest.json</a>.</p>",
         href(&r.campaign_file),
         esc(&r.campaign_file)
     );
     b.push_str("<h2>Summary</h2>\n");
-    let overall = if t.checks_failed > 0 {
+    let not_run = t.runs_failed + t.runs_skipped;
+    if not_run > 0 {
+        let _ = writeln!(
+            b,
+            "<p class=\"overall\"><span class=\"badge fail\">INCOMPLETE</span> {not_run} of {} runs could not run ({} failed, {} skipped; see the steps below): the report is incomplete (exit status 2).</p>",
+            t.runs, t.runs_failed, t.runs_skipped
+        );
+    }
+    let overall = if t.checks_failed > 0 || not_run > 0 {
         "<span class=\"badge fail\">FAIL</span>"
     } else {
         "<span class=\"badge pass\">PASS</span>"

@@ -7,13 +7,15 @@
 
 pub mod campaign;
 pub mod checks;
+pub mod folder;
 pub mod html;
+pub mod manifest;
 pub mod run;
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, bail};
+use anyhow::bail;
 use serde::Serialize;
 
 use campaign::Campaign;
@@ -41,7 +43,11 @@ pub struct Totals {
     pub checks: usize,
     pub checks_passed: usize,
     pub checks_failed: usize,
-    /// 0 ok, 1 a check failed its tolerance, 2 nothing could run.
+    /// Runs that ran but whose own check failed (their exit status 1).
+    pub runs_check_failed: usize,
+    /// 0 every run ran and every check passed; 1 every run ran but a check failed
+    /// (a summary check or a step's own); 2 a run failed or was skipped (the
+    /// others ran and are in the report).
     pub exit_status: u8,
 }
 
@@ -52,7 +58,11 @@ pub struct Report {
     pub title: String,
     pub description: Option<String>,
     pub synthetic: bool,
-    /// The campaign file, relative to the report folder.
+    /// The tested machine's serial number, who ran the tests, where.
+    pub machine_serial: Option<String>,
+    pub operator: Option<String>,
+    pub site: Option<String>,
+    /// The copy of the campaign file, relative to the report folder.
     pub campaign_file: String,
     pub totals: Totals,
     pub tolerances: campaign::Tolerances,
@@ -60,56 +70,59 @@ pub struct Report {
     pub steps: Vec<StepOutcome>,
 }
 
-/// The names a report writes at the top of its folder (removed before a new run).
-fn owned_names() -> Vec<String> {
-    let mut v: Vec<String> = run::STEPS.iter().map(|s| s.0.to_string()).collect();
-    v.extend(run::STEPS.iter().map(|s| format!("{}.html", s.0)));
-    v.extend(
-        [
-            run::JSON_DIR,
-            run::CALIBRATION,
-            run::CORRECTED,
-            "index.html",
-            "report.json",
-        ]
-        .map(String::from),
-    );
-    v
-}
-
-/// Makes `out` ready: new, empty, or an earlier report (whose files are removed).
-fn prepare(out: &Path) -> anyhow::Result<()> {
-    if out.exists() {
-        let entries: Vec<_> = std::fs::read_dir(out)
-            .with_context(|| format!("cannot read the folder '{}'", out.display()))?
-            .flatten()
-            .collect();
-        if !entries.is_empty() && !out.join("report.json").exists() {
-            bail!(
-                "{} is not empty and holds no report.json (not a loadercal report folder); pick another --out",
-                out.display()
-            );
+/// `p` absolute with every existing ancestor's symlinks resolved.
+fn resolved(p: &Path) -> PathBuf {
+    let abs = std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+    let mut tail = Vec::new();
+    let mut head = abs.as_path();
+    loop {
+        if let Ok(c) = head.canonicalize() {
+            return tail.iter().rev().fold(c, |acc: PathBuf, n| acc.join(n));
         }
-        for name in owned_names() {
-            let p = out.join(&name);
-            if p.is_dir() {
-                std::fs::remove_dir_all(&p)
-                    .with_context(|| format!("cannot remove '{}'", p.display()))?;
-            } else if p.exists() {
-                std::fs::remove_file(&p)
-                    .with_context(|| format!("cannot remove '{}'", p.display()))?;
+        match (head.parent(), head.file_name()) {
+            (Some(parent), Some(name)) => {
+                tail.push(name.to_os_string());
+                head = parent;
             }
+            _ => return abs,
         }
     }
-    std::fs::create_dir_all(out)
-        .with_context(|| format!("cannot create the folder '{}'", out.display()))?;
+}
+
+/// Refuses an output folder that is or holds an input of the campaign (the report
+/// replaces its whole folder), before any step runs.
+fn refuse_inputs_inside(c: &Campaign, out: &Path, machine: Option<&Path>) -> anyhow::Result<()> {
+    let o = resolved(out);
+    let mut named = c.named_inputs();
+    if let Some(m) = machine {
+        named.push((
+            "machine",
+            campaign::Input {
+                written: m.display().to_string(),
+                path: m.to_path_buf(),
+            },
+        ));
+    }
+    for (role, i) in named {
+        if resolved(&i.path).starts_with(&o) {
+            bail!(
+                "{}: --out {} holds the campaign's {role} {:?}; the report replaces its whole folder, so give an --out outside the inputs' folders",
+                c.file.display(),
+                out.display(),
+                i.written
+            );
+        }
+    }
     Ok(())
 }
 
 /// Runs every step of `c` with `runner` and writes the report into `o.out`.
 pub fn build(c: &Campaign, o: &Options, runner: &run::Runner) -> anyhow::Result<Report> {
-    prepare(&o.out)?;
-    let out = &o.out;
+    refuse_inputs_inside(c, &o.out, o.machine.as_deref())?;
+    let date = manifest::run_date()?;
+    // Built in a temporary sibling, swapped in whole at the end (see [`folder`]).
+    let staging = folder::Staging::begin(&o.out)?;
+    let out = &staging.path().to_path_buf();
     let steps = run::plan(c, out, o.machine.as_deref())?;
     if steps.is_empty() {
         bail!(
@@ -163,6 +176,7 @@ pub fn build(c: &Campaign, o: &Options, runner: &run::Runner) -> anyhow::Result<
     let all_runs = done.iter().flat_map(|s| &s.runs);
     let count = |st: RunStatus| all_runs.clone().filter(|r| r.status == st).count();
     let runs_ok = count(RunStatus::Ok) + count(RunStatus::CheckFailed);
+    let runs_check_failed = count(RunStatus::CheckFailed);
     let checks_failed = checks.iter().filter(|c| c.verdict == Verdict::Fail).count();
     let totals = Totals {
         runs: total,
@@ -172,9 +186,10 @@ pub fn build(c: &Campaign, o: &Options, runner: &run::Runner) -> anyhow::Result<
         checks: checks.len(),
         checks_passed: checks.iter().filter(|c| c.verdict == Verdict::Pass).count(),
         checks_failed,
-        exit_status: if runs_ok == 0 {
+        runs_check_failed,
+        exit_status: if runs_ok < total {
             2
-        } else if checks_failed > 0 {
+        } else if checks_failed > 0 || runs_check_failed > 0 {
             1
         } else {
             0
@@ -186,12 +201,16 @@ pub fn build(c: &Campaign, o: &Options, runner: &run::Runner) -> anyhow::Result<
             .iter()
             .flat_map(|s| &s.runs)
             .any(|r| r.json.pointer("/synthetic") == Some(&serde_json::Value::Bool(true)));
+    let copies = manifest::copy_inputs(c, o.machine.as_deref(), out)?;
     let report = Report {
         campaign: c.name.clone(),
         title: c.title.clone(),
         description: c.description.clone(),
         synthetic,
-        campaign_file: run::slash(&run::relative_to(&c.file, out)),
+        machine_serial: c.raw.machine_serial.clone(),
+        operator: c.raw.operator.clone(),
+        site: c.raw.site.clone(),
+        campaign_file: copies[0].to.clone(),
         totals,
         tolerances: c.tolerances.clone(),
         checks,
@@ -202,5 +221,7 @@ pub fn build(c: &Campaign, o: &Options, runner: &run::Runner) -> anyhow::Result<
         &out.join("report.json"),
         crate::output::to_json(&report).as_bytes(),
     )?;
+    manifest::write(c, date, &copies, out)?;
+    staging.commit()?;
     Ok(report)
 }
