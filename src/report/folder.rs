@@ -37,6 +37,9 @@ struct Listed {
     #[serde(default)]
     folders: Vec<String>,
     files: Vec<ListedFile>,
+    /// Read from the report.json of a report written before manifests (no hashes).
+    #[serde(skip)]
+    legacy: bool,
 }
 
 #[derive(Debug, Deserialize)]
@@ -105,7 +108,7 @@ impl Staging {
         let result = swap(&tmp, &self.out, &name, old.is_some());
         match result {
             Ok(Some(aside)) => {
-                remove_old(&aside);
+                remove_old(&aside, old);
                 Ok(())
             }
             Ok(None) => Ok(()),
@@ -192,7 +195,7 @@ fn replaceable(out: &Path) -> anyhow::Result<Option<Listed>> {
         .and_then(|_| std::fs::read(&manifest).ok())
         .and_then(|b| serde_json::from_slice(&b).ok())
         .filter(|l: &Listed| l.format == FORMAT);
-    let Some(listed) = listed else {
+    let Some(listed) = listed.or_else(|| legacy(out)) else {
         bail!(
             "{o} is not empty and holds no report manifest.json (not a loadercal report folder); the report replaces only an earlier report: pick another --out"
         );
@@ -200,14 +203,16 @@ fn replaceable(out: &Path) -> anyhow::Result<Option<Listed>> {
     for (rel, is_dir) in walk(out) {
         let ok = if is_dir {
             listed.folders.contains(&rel)
-        } else if rel == MANIFEST {
+        } else if rel == MANIFEST && !listed.legacy {
             true
         } else {
             listed
                 .files
                 .iter()
                 .find(|f| f.path == rel)
-                .is_some_and(|f| sha256_file(&out.join(&rel)).ok().as_ref() == Some(&f.sha256))
+                .is_some_and(|f| {
+                    listed.legacy || sha256_file(&out.join(&rel)).ok().as_ref() == Some(&f.sha256)
+                })
         };
         if !ok {
             let what = if listed.files.iter().any(|f| f.path == rel) {
@@ -221,6 +226,67 @@ fn replaceable(out: &Path) -> anyhow::Result<Option<Listed>> {
         }
     }
     Ok(Some(listed))
+}
+
+/// An earlier report written before manifests (loadercal before they existed): its
+/// report.json lists the pages and each run's files and captured JSON, without
+/// hashes; the calibration and corrected machine it wrote sit at the top.
+fn legacy(out: &Path) -> Option<Listed> {
+    let p = out.join("report.json");
+    let meta = std::fs::symlink_metadata(&p).ok()?;
+    if !meta.is_file() || meta.len() >= crate::input::MAX_TEXT_BYTES {
+        return None;
+    }
+    let j: serde_json::Value = serde_json::from_slice(&std::fs::read(&p).ok()?).ok()?;
+    j.get("totals")?.get("exit_status")?.as_u64()?;
+    let mut files: Vec<String> = [
+        "index.html",
+        "report.json",
+        super::run::CALIBRATION,
+        super::run::CORRECTED,
+    ]
+    .map(String::from)
+    .to_vec();
+    for st in j.get("steps")?.as_array()? {
+        files.extend(st.get("page").and_then(|p| p.as_str()).map(String::from));
+        for r in st.get("runs")?.as_array()? {
+            let listed = r.get("files").and_then(|f| f.as_array());
+            files.extend(
+                listed
+                    .into_iter()
+                    .flatten()
+                    .filter_map(|f| f.as_str().map(String::from)),
+            );
+            files.extend(
+                r.get("json_file")
+                    .and_then(|f| f.as_str())
+                    .map(String::from),
+            );
+        }
+    }
+    let mut folders: Vec<String> = Vec::new();
+    for f in &files {
+        let mut parts: Vec<&str> = f.split('/').collect();
+        parts.pop();
+        for i in 1..=parts.len() {
+            let d = parts[..i].join("/");
+            if !folders.contains(&d) {
+                folders.push(d);
+            }
+        }
+    }
+    Some(Listed {
+        format: FORMAT.into(),
+        folders,
+        files: files
+            .into_iter()
+            .map(|path| ListedFile {
+                path,
+                sha256: String::new(),
+            })
+            .collect(),
+        legacy: true,
+    })
 }
 
 /// Every entry under `dir` (relative, forward slashes; folders flagged), sorted;
@@ -266,18 +332,20 @@ fn clean_stale(parent: &Path, name: &str) {
         if n.ends_with(BUILDING) && e.file_type().is_ok_and(|t| t.is_dir()) && !has_manifest {
             let _ = std::fs::remove_dir_all(&p);
         } else if n.ends_with(BUILDING) || n.ends_with(OLD) {
-            remove_old(&p);
+            remove_old(&p, None);
         }
     }
 }
 
-/// Removes a replaced report: the files its manifest lists, the manifest, then its
-/// folders when empty. Anything else stays, with a warning.
-fn remove_old(dir: &Path) {
-    let listed: Option<Listed> = std::fs::read(dir.join(MANIFEST))
-        .ok()
-        .and_then(|b| serde_json::from_slice(&b).ok())
-        .filter(|l: &Listed| l.format == FORMAT);
+/// Removes a replaced report: the files `listed` (else its manifest) lists, the
+/// manifest, then its folders when empty. Anything else stays, with a warning.
+fn remove_old(dir: &Path, listed: Option<Listed>) {
+    let listed: Option<Listed> = listed.or_else(|| {
+        std::fs::read(dir.join(MANIFEST))
+            .ok()
+            .and_then(|b| serde_json::from_slice(&b).ok())
+            .filter(|l: &Listed| l.format == FORMAT)
+    });
     if let Some(l) = &listed {
         for f in &l.files {
             let _ = std::fs::remove_file(dir.join(&f.path));
@@ -344,6 +412,29 @@ mod tests {
         std::fs::write(out.join("report.json"), b"{\"edited\": 1}").unwrap();
         let e = replaceable(&out).unwrap_err().to_string();
         assert!(e.contains("report.json was changed"), "{e}");
+    }
+
+    #[test]
+    fn a_report_from_before_manifests_is_replaceable_only_with_its_own_files() {
+        let t = tempfile::tempdir().unwrap();
+        let out = t.path().join("r");
+        std::fs::create_dir_all(out.join("pile")).unwrap();
+        let rep = serde_json::json!({
+            "totals": {"exit_status": 0},
+            "steps": [{"page": "pile.html", "runs": [{"files": ["pile/pile.png"], "json_file": null}]}]
+        });
+        std::fs::write(out.join("report.json"), rep.to_string()).unwrap();
+        for f in ["index.html", "pile.html", "pile/pile.png"] {
+            std::fs::write(out.join(f), b"x").unwrap();
+        }
+        assert!(replaceable(&out).unwrap().is_some_and(|l| l.legacy));
+        std::fs::write(out.join("pile/notes.txt"), b"mine").unwrap();
+        let e = replaceable(&out).unwrap_err().to_string();
+        assert!(e.contains("pile/notes.txt is not a file"), "{e}");
+        // The issue's case: `{}` is no report.json of ours.
+        std::fs::write(out.join("report.json"), b"{}").unwrap();
+        let e = replaceable(&out).unwrap_err().to_string();
+        assert!(e.contains("not a loadercal report folder"), "{e}");
     }
 
     #[test]
