@@ -13,17 +13,23 @@ fn f(v: &serde_json::Value) -> f64 {
     v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
 }
 
-/// tests/data/scale/four-point.csv, by hand:
-/// 1 lb = 0.4536 kg x 9.81 m/s^2 / 1000 = 0.004449816 kN.
+/// The pound of the hand calculations below (kg): the default `--kg-per-lb`.
+const LB: f64 = 0.4536;
+
+/// tests/data/scale/four-point.csv, by hand (masses in kg; 1 lb = LB kg, 1 kN =
+/// 1000 / 9.81 kg):
 /// Tare: the row named "empty", 35000 lb. Scale payloads: 3300, 6600, 9900 lb
-///   = 14.6843928, 29.3687856, 44.0531784 kN (full scale = 44.0531784 kN).
-/// soa (lb): 20, 3250, 6700, 9800 = 0.08899632, 14.461902, 29.8137672, 43.6081968 kN.
+///   = 3300 LB, 6600 LB, 9900 LB kg (full scale = 9900 LB kg).
+/// soa (lb): 20, 3250, 6700, 9800.
 ///   error of reading: -50/3300 = -1.515151..%, +100/6600 = +1.515151..%, -100/9900 = -1.010101..%;
-///   of full scale: 20/9900 = 0.202020..%, -50/9900 = -0.505050..%, 100/9900 = 1.010101..%, -1.010101..%.
-/// model (kN): 0.10, 14.50, 29.10, 44.20:
+///   of full scale: 20/9900 = 0.202020..%, -50/9900 = -0.505050..%, 100/9900 = 1.010101..%, -1.010101..%;
+///   tared (less soa's 20 lb on the empty row): -70/3300, +80/6600, -120/9900.
+/// model (kN): 0.10, 14.50, 29.10, 44.20 = 1000 x kN / 9.81 kg:
 ///   error of reading (14.50 - 14.6843928) / 14.6843928 = -1.255706..%,
-///   (29.10 - 29.3687856) / 29.3687856 = -0.915208..%, (44.20 - 44.0531784) / 44.0531784 = +0.333283..%.
-/// Scale accuracy 60 lb per reading: payload u = 60 sqrt(2) lb = 84.852814 lb = 0.377579 kN.
+///   (29.10 - 29.3687856) / 29.3687856 = -0.915208..%, (44.20 - 44.0531784) / 44.0531784 = +0.333283..%
+///   (in kN at 0.4536 kg/lb: the ratio is the same in kg).
+/// Scale accuracy +-60 lb per reading, a rectangular limit: u = 60 / sqrt(3) lb per
+/// reading, payload u = 60 sqrt(2/3) lb = 48.989795 lb.
 #[test]
 fn the_hand_worked_four_point_table_is_reproduced() {
     let dir = tempdir();
@@ -43,13 +49,11 @@ fn the_hand_worked_four_point_table_is_reproduced() {
     let v = json(&out);
     let rows = v["rows"].as_array().unwrap();
     assert_eq!(rows.len(), 4);
-    let lb = 0.4536 * 9.81 / 1000.0;
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1.0);
     let tests = ["empty", "medium-low", "medium-high", "full"];
     let payload_lb = [0.0, 3300.0, 6600.0, 9900.0];
     let soa_lb = [20.0, 3250.0, 6700.0, 9800.0];
     let model_kn = [0.10, 14.50, 29.10, 44.20];
-    let hand_payload_kn = [0.0, 14.6843928, 29.3687856, 44.0531784];
     let hand_soa_pct = [
         None,
         Some(-1.515_151_515_151_5),
@@ -62,48 +66,78 @@ fn the_hand_worked_four_point_table_is_reproduced() {
         1.010_101_010_101_0,
         -1.010_101_010_101_0,
     ];
+    let hand_soa_tared = [
+        None,
+        Some(-70.0 / 33.0),
+        Some(80.0 / 66.0),
+        Some(-120.0 / 99.0),
+    ];
     let hand_model_pct = [
         None,
         Some(-1.255_706_0),
         Some(-0.915_208_4),
         Some(0.333_282_6),
     ];
+    let full_kg = 9900.0 * LB;
     for (i, r) in rows.iter().enumerate() {
         assert_eq!(r["test"], tests[i]);
-        assert!(close(f(&r["scale_payload_kn"]), hand_payload_kn[i]), "{r}");
-        assert!(close(f(&r["scale_payload_kn"]), payload_lb[i] * lb));
-        assert!(close(f(&r["soa_kn"]), soa_lb[i] * lb), "{r}");
-        assert!(close(f(&r["model_kn"]), model_kn[i]), "{r}");
-        match hand_soa_pct[i] {
-            None => assert!(
-                r["soa_error_pct"].is_null() && r["model_error_pct"].is_null(),
-                "{r}"
-            ),
-            Some(p) => assert!((f(&r["soa_error_pct"]) - p).abs() < 1e-9, "{r}"),
-        }
-        if let Some(p) = hand_model_pct[i] {
-            assert!((f(&r["model_error_pct"]) - p).abs() < 1e-6, "{r}");
-        }
+        let (soa, model) = (&r["estimates"]["soa"], &r["estimates"]["model"]);
+        assert!(close(f(&r["scale_payload_kg"]), payload_lb[i] * LB), "{r}");
+        assert!(close(f(&soa["payload_kg"]), soa_lb[i] * LB), "{r}");
         assert!(
-            (f(&r["soa_error_pct_full"]) - hand_soa_full[i]).abs() < 1e-9,
+            close(f(&model["payload_kg"]), model_kn[i] * 1000.0 / 9.81),
             "{r}"
         );
-        // model full-scale error: (model - payload) / 44.0531784.
-        let want = 100.0 * (model_kn[i] - hand_payload_kn[i]) / 44.0531784;
-        assert!((f(&r["model_error_pct_full"]) - want).abs() < 1e-9, "{r}");
+        match hand_soa_pct[i] {
+            None => assert!(
+                soa["error_pct"].is_null() && model["error_pct"].is_null(),
+                "{r}"
+            ),
+            Some(p) => assert!((f(&soa["error_pct"]) - p).abs() < 1e-9, "{r}"),
+        }
+        if let Some(p) = hand_soa_tared[i] {
+            assert!((f(&soa["tared_error_pct"]) - p).abs() < 1e-9, "{r}");
+        }
+        if let Some(p) = hand_model_pct[i] {
+            assert!((f(&model["error_pct"]) - p).abs() < 1e-6, "{r}");
+        }
+        assert!(
+            (f(&soa["error_pct_full"]) - hand_soa_full[i]).abs() < 1e-9,
+            "{r}"
+        );
+        let want = 100.0 * (model_kn[i] * 1000.0 / 9.81 - payload_lb[i] * LB) / full_kg;
+        assert!((f(&model["error_pct_full"]) - want).abs() < 1e-9, "{r}");
         assert!(r["flags"].as_array().unwrap().is_empty(), "{r}");
-        let u = if i == 0 { 0.0 } else { 0.377_579_0 };
-        assert!((f(&r["scale_payload_u_kn"]) - u).abs() < 1e-6, "{r}");
+        let u = if i == 0 {
+            0.0
+        } else {
+            48.989_794_855_663_56 * LB
+        };
+        assert!((f(&r["scale_payload_u_kg"]) - u).abs() < 1e-9, "{r}");
     }
     let s = &v["summary"];
     assert_eq!(s["tare_test"], "empty");
     assert_eq!(s["tare_rule"], "named empty");
-    assert!(close(f(&s["full_scale_payload_kn"]), 44.0531784));
-    assert!(close(f(&s["conventions"]["kg_per_lb"]), 0.4536));
+    assert!(close(f(&s["full_scale_payload_kg"]), full_kg));
+    assert!(close(f(&s["conventions"]["kg_per_lb"]), LB));
     // soa over the loaded rows: max |error| of reading 1.5151..%.
     let soa = &s["estimators"][0];
     assert_eq!(soa["estimator"], "soa");
     assert!((f(&soa["max_abs_error_pct"]) - 1.515_151_515_151_5).abs() < 1e-9);
+    // soa's line through (0, 20), (3300, 3250), (6600, 6700), (9900, 9800) lb: by hand,
+    // Sxx = 2 x (4950^2 + 1650^2) = 54.45e6 lb^2, Sxy about the means (4950, 4942.5):
+    // 4950 x (4922.5 + 4857.5) + 1650 x (1692.5 + 1757.5) = 54.1035e6 lb^2,
+    // gain = 54.1035 / 54.45 = 0.993636.., offset = 4942.5 - gain x 4950 = 24.0 lb.
+    let fit = &soa["fit"];
+    assert!((f(&fit["gain"]) - 54.1035 / 54.45).abs() < 1e-12, "{fit}");
+    assert!((f(&fit["offset_kg"]) - 24.0 * LB).abs() < 1e-9, "{fit}");
+    // With one weighing per level and no stated u for soa, its difference from the
+    // model is not resolvable.
+    let k = &s["comparisons"][0];
+    assert!(
+        k["statement"].as_str().unwrap().contains("not resolvable with one weighing per level: the repeatability of soa and model is unknown"),
+        "{k}"
+    );
     for ext in ["txt", "md", "csv", "json", "png", "svg"] {
         assert!(
             dir.path().join(format!("rep/scale-test.{ext}")).is_file(),
@@ -113,15 +147,131 @@ fn the_hand_worked_four_point_table_is_reproduced() {
     let csv = std::fs::read_to_string(dir.path().join("rep/scale-test.csv")).unwrap();
     assert!(
         csv.starts_with(
-            "test,level,scale reading,scale unit,scale reading [kN],scale payload [kN]"
+            "test,level,scale reading,scale unit,scale reading [kg],scale payload [kg]"
         ),
         "{csv}"
     );
 }
 
+/// The four-point table with its published scale payloads (kN, 2 decimals) and soa
+/// errors (% of reading), the soa errors of medium-low and medium-high swapped.
+const SWAPPED: &str = "test,scale [lb],soa [lb],scale_payload [kN],soa_error [%]
+empty,35000,20,0.00,
+medium-low,38300,3250,14.68,1.52
+medium-high,41600,6700,29.37,-1.52
+full,44900,9800,44.05,-1.01
+";
+
+#[test]
+fn a_scale_table_with_a_swapped_cell_is_flagged() {
+    // Recomputed: medium-low -50/3300 = -1.52 %, medium-high +100/6600 = +1.52 %: the
+    // two cells of column 5 (rows 3 and 4 of the file) are flagged with what they
+    // would be; the payloads (3300 lb = 14.684 kN, 29.369, 44.053) agree to their
+    // rounding. Exit 1: a check of the table failed.
+    let dir = tempdir();
+    std::fs::write(dir.path().join("t.csv"), SWAPPED).unwrap();
+    let out = run_expect(
+        dir.path(),
+        &["scale-test", "t.csv", "--format", "json", "--out", "rep"],
+        1,
+    );
+    let v = json(&out);
+    let flags = |i: usize| -> Vec<String> {
+        v["rows"][i]["flags"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_str().unwrap().to_string())
+            .collect()
+    };
+    for (i, cell, want) in [
+        (1, "row 3, column 5", "it would be -1.52 %"),
+        (2, "row 4, column 5", "it would be 1.52 %"),
+    ] {
+        let fl = flags(i);
+        assert_eq!(fl.len(), 1, "{fl:?}");
+        assert!(
+            fl[0].starts_with(&format!("{cell} (`soa_error [%]`)")),
+            "{fl:?}"
+        );
+        assert!(
+            fl[0].contains(want) && fl[0].contains("other sign"),
+            "{fl:?}"
+        );
+    }
+    assert!(flags(0).is_empty() && flags(3).is_empty());
+    assert_eq!(v["summary"]["flagged_rows"], 2);
+    // The unswapped table passes.
+    let fixed = SWAPPED
+        .replace("3250,14.68,1.52", "3250,14.68,-1.52")
+        .replace("6700,29.37,-1.52", "6700,29.37,1.52");
+    std::fs::write(dir.path().join("ok.csv"), fixed).unwrap();
+    run_expect(dir.path(), &["scale-test", "ok.csv", "--out", "rep2"], 0);
+}
+
+#[test]
+fn the_shown_unit_round_trips_to_the_kg_of_the_json() {
+    // --unit t and --unit kN show the same payloads: t x 1000 = kg, kN x 1000 / g = kg.
+    let dir = tempdir();
+    let table = root().join("tests/data/scale/four-point.csv");
+    let t = table.to_str().unwrap();
+    let js = json(&run_expect(
+        dir.path(),
+        &["scale-test", t, "--format", "json", "--out", "j"],
+        0,
+    ));
+    for (unit, to_kg) in [("t", 1000.0), ("kN", 1000.0 / 9.81), ("kg", 1.0)] {
+        let out = run_expect(
+            dir.path(),
+            &[
+                "scale-test",
+                t,
+                "--format",
+                "csv",
+                "--unit",
+                unit,
+                "--out",
+                unit,
+            ],
+            0,
+        );
+        let text = String::from_utf8(out.stdout).unwrap();
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let col = |h: &str| {
+            header
+                .iter()
+                .position(|x| *x == h)
+                .unwrap_or_else(|| panic!("{h} in {header:?}"))
+        };
+        let (cs, cm) = (
+            col(&format!("scale payload [{unit}]")),
+            col(&format!("model [{unit}]")),
+        );
+        for (i, line) in lines.enumerate() {
+            let cells: Vec<&str> = line.split(',').collect();
+            let back = |c: usize| cells[c].parse::<f64>().unwrap() * to_kg;
+            let kg = f(&js["rows"][i]["scale_payload_kg"]);
+            assert!(
+                (back(cs) - kg).abs() <= 1e-9 * kg.max(1.0),
+                "{unit}: {line}"
+            );
+            let kg = f(&js["rows"][i]["estimates"]["model"]["payload_kg"]);
+            assert!(
+                (back(cm) - kg).abs() <= 1e-9 * kg.max(1.0),
+                "{unit}: {line}"
+            );
+        }
+        let txt =
+            std::fs::read_to_string(dir.path().join(format!("{unit}/scale-test.txt"))).unwrap();
+        assert!(txt.contains(&format!("payload [{unit}]")), "{txt}");
+    }
+}
+
 #[test]
 fn the_conventions_are_flags() {
-    // With the exact pound and standard gravity, 3300 lb = 3300 x 0.45359237 x 9.80665 / 1000 kN.
+    // With the exact pound, 3300 lb = 3300 x 0.45359237 kg; with standard gravity the
+    // model's 14.50 kN = 14500 / 9.80665 kg.
     let dir = tempdir();
     let table = root().join("tests/data/scale/four-point.csv");
     let out = run_expect(
@@ -141,8 +291,10 @@ fn the_conventions_are_flags() {
         0,
     );
     let v = json(&out);
-    let want = 3300.0 * 0.45359237 * 9.80665 / 1000.0;
-    assert!((f(&v["rows"][1]["scale_payload_kn"]) - want).abs() < 1e-9);
+    let want = 3300.0 * 0.45359237;
+    assert!((f(&v["rows"][1]["scale_payload_kg"]) - want).abs() < 1e-9);
+    let want = 14500.0 / 9.80665;
+    assert!((f(&v["rows"][1]["estimates"]["model"]["payload_kg"]) - want).abs() < 1e-9);
 }
 
 #[test]
@@ -174,10 +326,11 @@ fn raw_and_converted_values_that_disagree_are_flagged() {
         "test,scale [lb],scale [kN],soa [lb]\nempty,35000,155.744,0\nmedium-low,38300,170.428,3300\nfull,44900,199.00,9900\n",
     )
     .unwrap();
+    // Exit 1: a check of the table failed.
     let out = run_expect(
         dir.path(),
         &["scale-test", "t.csv", "--format", "json", "--out", "rep"],
-        0,
+        1,
     );
     let v = json(&out);
     assert!(
@@ -194,7 +347,8 @@ fn raw_and_converted_values_that_disagree_are_flagged() {
     assert_eq!(flags.len(), 1, "{flags:?}");
     let msg = flags[0].as_str().unwrap();
     assert!(
-        msg.contains("199.00") && msg.contains("it would be 199.80 kN"),
+        msg.starts_with("row 4, column 3 (`scale [kN]`): 199.00 disagrees with `scale [lb]` 44900")
+            && msg.contains("it would be 199.80 kN"),
         "{msg}"
     );
     assert!(stderr(&out).contains("warning"), "{}", stderr(&out));
@@ -203,7 +357,7 @@ fn raw_and_converted_values_that_disagree_are_flagged() {
 #[test]
 fn a_repeated_level_gives_bias_and_repeatability() {
     // "full #1" and "full #2": soa errors +100 lb and -100 lb of 9900 lb payload:
-    // bias 0, repeatability std = sqrt((100^2 + 100^2) / 1) lb = 141.42 lb = 0.629302 kN.
+    // bias 0, repeatability std = sqrt((100^2 + 100^2) / 1) lb = 141.42 lb = 141.42 LB kg.
     let dir = tempdir();
     std::fs::write(
         dir.path().join("t.csv"),
@@ -221,19 +375,18 @@ fn a_repeated_level_gives_bias_and_repeatability() {
     let l = &levels[0];
     assert_eq!(l["level"], "full");
     assert_eq!(l["n"], 2);
-    let lb = 0.4536 * 9.81 / 1000.0;
-    assert!(f(&l["bias_kn"]).abs() < 1e-9);
+    assert!(f(&l["bias_kg"]).abs() < 1e-9);
     assert!(
-        (f(&l["repeatability_std_kn"]) - 200f64.sqrt() * 10.0 * lb).abs() < 1e-9,
+        (f(&l["repeatability_std_kg"]) - 200f64.sqrt() * 10.0 * LB).abs() < 1e-9,
         "{l}"
     );
-    assert!((f(&l["range_kn"]) - 200.0 * lb).abs() < 1e-9);
+    assert!((f(&l["range_kg"]) - 200.0 * LB).abs() < 1e-9);
 }
 
 #[test]
 fn model_estimates_come_from_the_logs() {
     // Two logs built with the model: the empty bucket and 2000 kg. The model column is
-    // the payload from each log's carry window, as a weight: 2000 kg x 9.81 m/s^2.
+    // CoG-independent payload from each log's carry window, in kg, with its u (k = 1).
     let dir = tempdir();
     write_log(dir.path(), "empty-synthetic", &cycle_phases(0.0), 0.5, 11);
     write_log(dir.path(), "load-synthetic", &cycle_phases(2000.0), 0.5, 12);
@@ -264,15 +417,21 @@ fn model_estimates_come_from_the_logs() {
     let v = json(&out);
     assert_eq!(v["synthetic"], true);
     assert_eq!(v["log_model"]["model"], "analytical");
-    let r = &v["rows"][1];
-    let (est, u) = (f(&r["model_kn"]), f(&r["model_u_kn"]));
-    let want = 2000.0 * 9.81 / 1000.0;
-    assert_eq!(r["model_from"], "log");
+    let m = &v["rows"][1]["estimates"]["model"];
+    let (est, u) = (f(&m["payload_kg"]), f(&m["u_kg"]));
+    assert_eq!(m["from"], "log");
     assert!(
-        u > 0.0 && (est - want).abs() <= 4.0 * u,
-        "{est} +- {u} kN, expected {want}"
+        u > 0.0 && (est - 2000.0).abs() <= 4.0 * u,
+        "{est} +- {u} kg, expected 2000"
     );
-    assert!(f(&v["rows"][0]["model_kn"]).abs() <= 4.0 * f(&v["rows"][0]["model_u_kn"]));
+    let m0 = &v["rows"][0]["estimates"]["model"];
+    assert!(f(&m0["payload_kg"]).abs() <= 4.0 * f(&m0["u_kg"]));
+    // The logs' estimates come with their budget.
+    assert!(
+        v["logs"][1]["estimate"]["budget"]["noise_kg"].is_number(),
+        "{}",
+        v["logs"]
+    );
 }
 
 #[test]
@@ -326,7 +485,7 @@ fn a_spreadsheet_table_reads_like_the_csv() {
 
 #[test]
 fn a_model_value_that_disagrees_with_its_log_is_flagged() {
-    // The loaded log carries 2000 kg = 19.62 kN; the table's model column says 25.00 kN
+    // The loaded log carries 2000 kg = 19.62 kN at 9.81 m/s^2; the table's model column says 25.00 kN
     // for it (flagged, with what it would be) and nothing for the empty row.
     let dir = tempdir();
     write_log(dir.path(), "empty-synthetic", &cycle_phases(0.0), 0.2, 21);
@@ -339,7 +498,7 @@ fn a_model_value_that_disagrees_with_its_log_is_flagged() {
     let out = run_expect(
         dir.path(),
         &["scale-test", "t.csv", "--format", "json", "--out", "rep"],
-        0,
+        1,
     );
     let v = json(&out);
     assert!(
@@ -352,11 +511,11 @@ fn a_model_value_that_disagrees_with_its_log_is_flagged() {
     let msg = flags[0].as_str().unwrap();
     assert!(
         msg.contains(
-            "model [kN] 25.00 disagrees with the estimate from the log load-synthetic.csv"
+            "row 3, column 3 (`model [kN]`): 25.00 disagrees with the estimate from the log load-synthetic.csv"
         ),
         "{msg}"
     );
     assert!(msg.contains("it would be 19.6"), "{msg}");
     // The estimate used is the log's.
-    assert!((f(&v["rows"][1]["model_kn"]) - 19.62).abs() < 0.1);
+    assert!((f(&v["rows"][1]["estimates"]["model"]["payload_kg"]) - 2000.0).abs() < 10.0);
 }

@@ -10,6 +10,7 @@ pub mod csv;
 pub mod draft;
 pub mod lvm;
 pub mod map;
+pub mod table;
 pub mod tdms;
 pub mod xlsx;
 pub mod zip_limits;
