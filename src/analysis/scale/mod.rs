@@ -26,7 +26,7 @@
 //! values as written is flagged, naming the cell and saying what it would be.
 //!
 //! Files: [`table`] parses text cells (read by [`crate::log::table`]) into rows,
-//! [`evaluate`] the per-row errors, [`stats`] the summaries, fits and comparisons,
+//! [`evaluate`](mod@evaluate) the per-row errors, [`stats`] the summaries, fits and comparisons,
 //! [`checks`] the self-checks, [`export`] the text, Markdown, CSV and JSON outputs,
 //! [`from_log`] the payload of a scale-test log.
 
