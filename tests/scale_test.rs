@@ -14,7 +14,7 @@ fn f(v: &serde_json::Value) -> f64 {
 }
 
 /// The pound of the hand calculations below (kg): the default `--kg-per-lb`.
-const LB: f64 = 0.4536;
+const LB: f64 = 0.453_592_37;
 
 /// tests/data/scale/four-point.csv, by hand (masses in kg; 1 lb = LB kg, 1 kN =
 /// 1000 / 9.81 kg):
@@ -27,7 +27,9 @@ const LB: f64 = 0.4536;
 /// model (kN): 0.10, 14.50, 29.10, 44.20 = 1000 x kN / 9.81 kg:
 ///   error of reading (14.50 - 14.6843928) / 14.6843928 = -1.255706..%,
 ///   (29.10 - 29.3687856) / 29.3687856 = -0.915208..%, (44.20 - 44.0531784) / 44.0531784 = +0.333283..%
-///   (in kN at 0.4536 kg/lb: the ratio is the same in kg).
+///   (in kN with the thesis's 0.4536 kg/lb; with LB the model's errors shift by
+///   (1 + error) x 0.4536 / LB - 1, about +0.0017 % of reading: -1.254045 %,
+///   -0.913542 %, +0.334970 %).
 /// Scale accuracy +-60 lb per reading, a rectangular limit: u = 60 / sqrt(3) lb per
 /// reading, payload u = 60 sqrt(2/3) lb = 48.989795 lb.
 #[test]
@@ -74,9 +76,9 @@ fn the_hand_worked_four_point_table_is_reproduced() {
     ];
     let hand_model_pct = [
         None,
-        Some(-1.255_706_0),
-        Some(-0.915_208_4),
-        Some(0.333_282_6),
+        Some(-1.254_045_0),
+        Some(-0.913_541_7),
+        Some(0.334_970_4),
     ];
     let full_kg = 9900.0 * LB;
     for (i, r) in rows.iter().enumerate() {
@@ -270,7 +272,7 @@ fn the_shown_unit_round_trips_to_the_kg_of_the_json() {
 
 #[test]
 fn the_conventions_are_flags() {
-    // With the exact pound, 3300 lb = 3300 x 0.45359237 kg; with standard gravity the
+    // With the thesis's pound, 3300 lb = 3300 x 0.4536 kg; with standard gravity the
     // model's 14.50 kN = 14500 / 9.80665 kg.
     let dir = tempdir();
     let table = root().join("tests/data/scale/four-point.csv");
@@ -284,14 +286,14 @@ fn the_conventions_are_flags() {
             "--out",
             "rep",
             "--kg-per-lb",
-            "0.45359237",
+            "0.4536",
             "--g",
             "9.80665",
         ],
         0,
     );
     let v = json(&out);
-    let want = 3300.0 * 0.45359237;
+    let want = 3300.0 * 0.4536;
     assert!((f(&v["rows"][1]["scale_payload_kg"]) - want).abs() < 1e-9);
     let want = 14500.0 / 9.80665;
     assert!((f(&v["rows"][1]["estimates"]["model"]["payload_kg"]) - want).abs() < 1e-9);
@@ -318,12 +320,15 @@ fn a_table_without_an_empty_row_is_refused_with_the_reason() {
 
 #[test]
 fn raw_and_converted_values_that_disagree_are_flagged() {
-    // Row "full": 9900 lb of payload... the kN column says 199.00 but 44900 lb is
-    // 44900 x 0.004449816 = 199.7967 kN; row "medium-low" agrees (38300 lb = 170.428 kN).
+    // 1 lb = 0.45359237 x 9.81 / 1000 kN. Row "empty" agrees (35000 lb = 155.741 kN).
+    // Row "medium-low": 38300 lb = 170.42509 kN, but the table says 170.4280, which is
+    // 38300 x 0.4536 x 9.81 / 1000 = 170.42795 (the thesis's pound): off by 0.0029 kN,
+    // beyond the rounding (half a digit of each: 0.00005 kN + 0.5 lb = 0.00222 kN).
+    // Row "full": the kN column says 199.00 but 44900 lb is 199.7934 kN.
     let dir = tempdir();
     std::fs::write(
         dir.path().join("t.csv"),
-        "test,scale [lb],scale [kN],soa [lb]\nempty,35000,155.744,0\nmedium-low,38300,170.428,3300\nfull,44900,199.00,9900\n",
+        "test,scale [lb],scale [kN],soa [lb]\nempty,35000,155.741,0\nmedium-low,38300,170.4280,3300\nfull,44900,199.00,9900\n",
     )
     .unwrap();
     // Exit 1: a check of the table failed.
@@ -333,22 +338,23 @@ fn raw_and_converted_values_that_disagree_are_flagged() {
         1,
     );
     let v = json(&out);
+    let flags = |i: usize| v["rows"][i]["flags"].as_array().unwrap().clone();
+    assert!(flags(0).is_empty(), "{}", v["rows"][0]);
+    let f1 = flags(1);
+    assert_eq!(f1.len(), 1, "{f1:?}");
+    let msg = f1[0].as_str().unwrap();
     assert!(
-        v["rows"][0]["flags"].as_array().unwrap().is_empty(),
-        "{}",
-        v["rows"][0]
+        msg.starts_with("row 3, column 3 (`scale [kN]`): 170.4280 disagrees")
+            && msg.contains("it would be 170.4251 kN")
+            && msg.contains("it agrees with the thesis's pound, 0.4536 kg/lb"),
+        "{msg}"
     );
-    assert!(
-        v["rows"][1]["flags"].as_array().unwrap().is_empty(),
-        "{}",
-        v["rows"][1]
-    );
-    let flags = v["rows"][2]["flags"].as_array().unwrap();
-    assert_eq!(flags.len(), 1, "{flags:?}");
-    let msg = flags[0].as_str().unwrap();
+    let f2 = flags(2);
+    assert_eq!(f2.len(), 1, "{f2:?}");
+    let msg = f2[0].as_str().unwrap();
     assert!(
         msg.starts_with("row 4, column 3 (`scale [kN]`): 199.00 disagrees with `scale [lb]` 44900")
-            && msg.contains("it would be 199.80 kN"),
+            && msg.contains("it would be 199.79 kN"),
         "{msg}"
     );
     assert!(stderr(&out).contains("warning"), "{}", stderr(&out));
@@ -390,9 +396,9 @@ fn model_estimates_come_from_the_logs() {
     let dir = tempdir();
     write_log(dir.path(), "empty-synthetic", &cycle_phases(0.0), 0.5, 11);
     write_log(dir.path(), "load-synthetic", &cycle_phases(2000.0), 0.5, 12);
-    // Machine 16000 kg; 2000 kg of payload = 4409.2 lb at 0.4536 kg/lb.
-    let machine_lb = 16000.0 / 0.4536;
-    let load_lb = 2000.0 / 0.4536;
+    // Machine 16000 kg; 2000 kg of payload = 4409.2 lb.
+    let machine_lb = 16000.0 / LB;
+    let load_lb = 2000.0 / LB;
     std::fs::write(
         dir.path().join("scale-synthetic.csv"),
         format!(

@@ -71,7 +71,8 @@ pub struct Args {
     /// Output folder. Default: reports/scale-test/<table file stem>/.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
-    /// Mass of a pound in kg for lb columns (the thesis's convention; exact: 0.45359237).
+    /// Mass of a pound in kg for lb columns (default: the exact pound; the thesis's
+    /// convention was 0.4536).
     #[arg(value_parser = crate::limits::finite, long, value_name = "KG", default_value_t = scale::DEFAULT_KG_PER_LB)]
     pub kg_per_lb: f64,
     /// Gravitational acceleration in m/s^2 for N and kN columns and `--unit kN`.

@@ -335,7 +335,7 @@ mod tests {
         assert!(f.contains("soa payload") && f.contains("negative"), "{f}");
         assert!(r.rows[2].flags.is_empty());
         // 20000 written in a lb column for a machine of 35000 lb: as kg it is a payload
-        // of 20000 - 35000 x 0.4536 = 4124 kg.
+        // of 20000 - 35000 x 0.45359237 = 4124.27 kg.
         let r = run("test,scale [lb]\nempty,35000\nkg,20000\nfull,44900\n");
         let f = r.rows[1].flags.join(" | ");
         assert!(

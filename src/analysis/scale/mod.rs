@@ -5,7 +5,7 @@
 //! or given in the table).
 //!
 //! Basis: everything is compared as a mass in kg (SI). lb -> kg is `lb * kg_per_lb`
-//! (the thesis's 0.4536 kg/lb by default), N -> kg is `N / g` (g = 9.81 m/s^2 by
+//! (the exact pound, 0.45359237 kg, by default; the thesis used 0.4536), N -> kg is `N / g` (g = 9.81 m/s^2 by
 //! default, the thesis's; it enters only for tables in N or kN). Shown payloads are in
 //! `--unit` (kg, t or kN); JSON keys stay in kg (`_kg`).
 //!
@@ -48,7 +48,7 @@ pub use table::{Published, Row, Table, Value, decimals_of, is_empty_name, level_
 /// The conversion conventions (not machine numbers).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Conventions {
-    /// Mass of one pound in kg (thesis: 0.4536; the exact definition is 0.45359237).
+    /// Mass of one pound in kg (exact by definition: 0.45359237; the thesis used 0.4536).
     pub kg_per_lb: f64,
     /// Gravitational acceleration in m/s^2 turning forces into masses (thesis: 9.81).
     #[serde(rename = "g_m_per_s2")]
@@ -64,8 +64,9 @@ impl Default for Conventions {
     }
 }
 
-/// The thesis's pound (kg).
-pub const DEFAULT_KG_PER_LB: f64 = 0.4536;
+/// The international pound (kg), exact by definition; the same as `units::Unit::Lb`
+/// and synth's. The thesis's 0.4536 reads payloads 0.0017 % heavier.
+pub const DEFAULT_KG_PER_LB: f64 = 0.453_592_37;
 /// The thesis's g (m/s^2).
 pub const DEFAULT_G: f64 = 9.81;
 
