@@ -255,3 +255,44 @@ fn noisy_campaigns_give_every_parameter_within_three_standard_errors() {
 fn noisy_campaigns_over_five_seeds() {
     within_three_se(&[1, 2, 3, 4, 5]);
 }
+
+/// Fits a Dahl-friction campaign (the default truth: pre-sliding friction the
+/// estimator does not model) of seed `s` and returns, per held-out calibration lift of
+/// seed `s + 100`, its RMS cylinder-force residual over the sliding samples as a
+/// multiple of the pressure noise's force (0.5 bar on both chambers of one cylinder:
+/// 928 N lift, 1591 N tilt) [lift, tilt].
+fn dahl_held_out(s: u64) -> Vec<[Real; 2]> {
+    let m = Machine::reference();
+    let t = DynamicTruth::default_truth();
+    let noise = [&m.lift, &m.tilt]
+        .map(|c| c.piston_area().hypot(c.annulus_area()) * t.pressure_noise_bar * 1e5);
+    let lifts = campaign(&t, &m, s, Derivs::Differentiated);
+    let sel = Selection::default();
+    let (fit, _) = fit(&m, ModelKind::Analytical, &lifts, &sel).unwrap();
+    let held = campaign(&t, &m, s + 100, Derivs::Differentiated);
+    (0..held.len())
+        .map(|l| {
+            let one = &held[l..=l];
+            let regs = vec![regressors(&m, ModelKind::Analytical, &one[0].data)];
+            let mut ss = [0.0; 2];
+            let mut n = [0.0; 2];
+            for r in rows(&m, one, &regs, &fit.weights, &sel) {
+                let e = crate::calibrate::dynamics_solve::residual(&r, &fit.estimate);
+                ss[r.actuator] += e * e;
+                n[r.actuator] += 1.0;
+            }
+            [0, 1].map(|i| (ss[i] / n[i]).sqrt() / noise[i])
+        })
+        .collect()
+}
+
+#[test]
+fn dahl_friction_held_out_residual_is_within_one_and_a_half_times_the_noise() {
+    // Measured over seeds 1-5 (all six lifts together): 1.16-1.23 x the noise on the
+    // lift, 1.01-1.09 on the tilt; the angle noise through the accelerations adds
+    // ~580 N to the lift's 928 N of pressure noise (sqrt(928^2 + 580^2) = 1.18 x).
+    let r = dahl_held_out(1);
+    for (l, v) in r.iter().enumerate() {
+        assert!(v[0] < 1.5 && v[1] < 1.5, "lift {l}: {r:?}");
+    }
+}
