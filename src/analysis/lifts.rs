@@ -558,4 +558,7 @@ pub fn text(lifts: &[Lift], trucks: &[Truck]) -> String {
 }
 
 #[cfg(test)]
+#[path = "lifts/synth_tests.rs"]
+mod synth_tests;
+#[cfg(test)]
 mod tests;

@@ -299,6 +299,19 @@ pub fn identify(
             data: prepare(m, &s, half_s),
         });
     }
+    identified(m, kind, lifts, sel, half_s, table)
+}
+
+/// Fits prepared calibration lifts into an [`Identified`] (the fit, its rows, the
+/// weighing window the lifts cover and the dynamics file naming `table`).
+pub fn identified(
+    m: &Machine,
+    kind: ModelKind,
+    lifts: Vec<Lift>,
+    sel: Selection,
+    half_s: Real,
+    table: &Path,
+) -> anyhow::Result<Identified> {
     let (fit, regs) = fit(m, kind, &lifts, &sel)?;
     let rows = rows(m, &lifts, &regs, &fit.weights, &sel);
     let mut w = Window {
@@ -452,7 +465,7 @@ pub fn summary(id: &Identified) -> String {
 
 #[cfg(test)]
 #[path = "dynamics_synth_tests.rs"]
-mod synth_tests;
+pub(crate) mod synth_tests;
 #[cfg(test)]
 #[path = "dynamics_tests.rs"]
 mod tests;

@@ -38,15 +38,34 @@ pub(super) fn truth(noise: bool, slender_minor: bool, m: &Machine) -> DynamicTru
 
 /// How the lifts' motion is obtained.
 #[derive(Clone, Copy, PartialEq)]
-pub(super) enum Derivs {
+pub(crate) enum Derivs {
     /// From the commanded path (exact extensions, rates and accelerations).
     Exact,
     /// From the logged angles through inverse kinematics and the differentiator.
     Differentiated,
 }
 
+/// A SYNTHETIC log (angles in deg, pressures in bar) as the analyses see it: the
+/// extensions by inverse kinematics, pressures in Pa.
+pub(crate) fn samples_of(table: &crate::synth::Table, m: &Machine) -> Samples {
+    let col = |j: usize| -> Vec<Real> { table.rows.iter().map(|r| r[j].unwrap()).collect() };
+    let (boom, bc) = (col(1), col(2));
+    let ext: Vec<_> = (0..boom.len())
+        .map(|k| kinematics::inverse(m, rad(boom[k]), rad(bc[k])))
+        .collect();
+    Samples {
+        time: col(0),
+        l1ex: ext.iter().map(|e| e.l1ex).collect(),
+        l2ex: ext.iter().map(|e| e.l2ex).collect(),
+        p: [3, 4, 5, 6].map(|j| col(j).iter().map(|b| b * 1e5).collect()),
+        angles: None,
+        angle_u: None,
+        pressure_u: None,
+    }
+}
+
 /// The calibration lifts of a truth as the fit sees them.
-pub(super) fn campaign(t: &DynamicTruth, m: &Machine, seed: u64, d: Derivs) -> Vec<Lift> {
+pub(crate) fn campaign(t: &DynamicTruth, m: &Machine, seed: u64, d: Derivs) -> Vec<Lift> {
     let mut out = Vec::new();
     for c in calibration_lifts(t) {
         let table = calibration_log(t, m, seed, &c).unwrap();
@@ -81,22 +100,7 @@ pub(super) fn campaign(t: &DynamicTruth, m: &Machine, seed: u64, d: Derivs) -> V
                     half_window_s: 0.0,
                 }
             }
-            Derivs::Differentiated => {
-                let (boom, bc) = (col(1), col(2));
-                let ext: Vec<_> = (0..time.len())
-                    .map(|k| kinematics::inverse(m, rad(boom[k]), rad(bc[k])))
-                    .collect();
-                let s = Samples {
-                    time,
-                    l1ex: ext.iter().map(|e| e.l1ex).collect(),
-                    l2ex: ext.iter().map(|e| e.l2ex).collect(),
-                    p,
-                    angles: None,
-                    angle_u: None,
-                    pressure_u: None,
-                };
-                prepare(m, &s, DEFAULT_HALF_WINDOW_S)
-            }
+            Derivs::Differentiated => prepare(m, &samples_of(&table, m), DEFAULT_HALF_WINDOW_S),
         };
         out.push(Lift {
             name: c.file.clone(),
