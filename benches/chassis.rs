@@ -45,13 +45,16 @@ fn bench(c: &mut Criterion) {
     let s = hour_log(&m);
     let st = Defaults::bundled().payload;
     let opts = Options { minor_masses: true };
+    let setup = chassis::Setup {
+        kind: ModelKind::Analytical,
+        opts,
+        contact_point: chassis::ContactPoint::Edge,
+        min_obs: st.min_obs,
+    };
     let mut g = c.benchmark_group("chassis");
     g.sample_size(10);
     g.bench_function("one hour at 50 Hz, analytical", |b| {
-        b.iter(|| {
-            chassis::analyse(&m, ModelKind::Analytical, opts, black_box(&s), &st, None)
-                .expect("the stage runs")
-        })
+        b.iter(|| chassis::analyse(&m, &setup, black_box(&s), &st, None).expect("the stage runs"))
     });
     g.finish();
 }

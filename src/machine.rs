@@ -71,6 +71,14 @@ pub struct RawChassis {
     /// moment about it (`loadercal chassis`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub front_axle: Option<[Real; 2]>,
+    /// Optional: the rear axle's centre (m, chassis frame, articulation straight);
+    /// with the front axle, the implement's axle load transfer (docs/model.md §20).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rear_axle: Option<[Real; 2]>,
+    /// Optional: the tyres' static loaded radius (m): the ground contacts lie this far
+    /// below the axle centres (without it, at the axles' height; docs/model.md §20).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wheel_radius: Option<Real>,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -204,6 +212,10 @@ pub struct Machine {
     pub c: Vec2,
     /// The front axle's centre (chassis frame), if the file gives it.
     pub front_axle: Option<Vec2>,
+    /// The rear axle's centre (chassis frame, articulation straight), if given.
+    pub rear_axle: Option<Vec2>,
+    /// The tyres' static loaded radius (m), if given.
+    pub wheel_radius: Option<Real>,
     /// Boom frame: origin O, x along O->H.
     pub boom_b: Vec2,
     pub boom_e: Vec2,
@@ -336,13 +348,40 @@ impl Machine {
                 ));
             }
         }
-        if let Some(x) = raw.chassis.front_axle
-            && !(x[0].is_finite() && x[1].is_finite() && x[0].hypot(x[1]) <= 50.0)
+        for (key, axle, what) in [
+            ("chassis.front_axle", raw.chassis.front_axle, "front"),
+            ("chassis.rear_axle", raw.chassis.rear_axle, "rear"),
+        ] {
+            if let Some(x) = axle
+                && !(x[0].is_finite() && x[1].is_finite() && x[0].hypot(x[1]) <= 50.0)
+            {
+                return Err(bad(
+                    key,
+                    format!("{x:?}"),
+                    &format!(
+                        "expected [x, z] in m, the {what} axle's centre in the chassis frame (origin O), within 50 m of O"
+                    ),
+                ));
+            }
+        }
+        if let (Some(f), Some(r)) = (raw.chassis.front_axle, raw.chassis.rear_axle)
+            && f[0] - r[0] <= 0.1
         {
             return Err(bad(
-                "chassis.front_axle",
-                format!("{x:?}"),
-                "expected [x, z] in m, the front axle's centre in the chassis frame (origin O), within 50 m of O",
+                "chassis.rear_axle",
+                format!("{r:?}"),
+                &format!(
+                    "expected the rear axle behind the front axle {f:?} (x smaller by more than 0.1 m)"
+                ),
+            ));
+        }
+        if let Some(r) = raw.chassis.wheel_radius
+            && !(r.is_finite() && r > 0.0 && r <= 5.0)
+        {
+            return Err(bad(
+                "chassis.wheel_radius",
+                format!("{r}"),
+                "expected the tyres' static loaded radius in m, in (0, 5]",
             ));
         }
         let positive = [
@@ -419,6 +458,8 @@ impl Machine {
             a: p(raw.chassis.A),
             c: p(raw.chassis.C),
             front_axle: raw.chassis.front_axle.map(p),
+            rear_axle: raw.chassis.rear_axle.map(p),
+            wheel_radius: raw.chassis.wheel_radius,
             boom_b: p(raw.boom.B),
             boom_e: p(raw.boom.E),
             boom_h: p(raw.boom.H),

@@ -35,6 +35,9 @@ pub struct Analysis {
     pub weigh: WeighSeries,
     /// Loaded stretches ending in a dump without a weighed carry, with the reason.
     pub rejected: Vec<LoadingCycle>,
+    /// Every loading cycle the cycle finder found, each with all its weighed carries
+    /// (the chassis loads' carry states come from these).
+    pub loading: Vec<LoadingCycle>,
 }
 
 /// Reads a log into [`Samples`] (calibrated; angle uncertainties from the calibration's
@@ -233,6 +236,7 @@ pub fn analyse_with(
         cycles,
         weigh,
         rejected,
+        loading,
     })
 }
 

@@ -8,7 +8,7 @@ use std::process::ExitCode;
 
 use serde::Serialize;
 
-use crate::analysis::chassis::{self as ch, ChassisLoads, PinSeries, Summary};
+use crate::analysis::chassis::{self as ch, ChassisLoads, ContactPoint, PinSeries, Summary};
 use crate::analysis::payload::{Defaults, Settings};
 use crate::analysis::weighing::load_samples;
 use crate::cli::Global;
@@ -20,21 +20,29 @@ use crate::output::{Format, print_stdout, to_json, write_atomic};
 ///
 /// The log is read through its channel map and calibration (as every command does).
 /// Per sample, from the pressures (lift: one cylinder's, times the count) and the
-/// pose: the external load on the bucket (in contact the (Fx, Fz) estimate at the
-/// bucket CoG P; out of contact the CoG-independent weighing, a vertical load m g at
-/// P + dx; the column external_load says which per sample), then every hinge reaction O..H
-/// in the chassis frame, in N: the force the body on the chassis side of the pin
-/// applies to the body on the bucket side (O chassis -> boom, A chassis -> lift
-/// cylinders, C chassis -> tilt cylinder). The front frame's load from the
+/// pose: the external load on the bucket, then every hinge reaction O..H in the
+/// chassis frame (x forward, z up), in N: the force the body on the chassis side of
+/// the pin applies to the body on the bucket side (O chassis -> boom, A chassis ->
+/// lift cylinders, C chassis -> tilt cylinder). The front frame's load from the
 /// implement is -(O + A + C) (front_frame_fz < 0 for a hanging implement) with its
-/// moment about O in N m (counter-clockwise in the side view positive: the sense
-/// that lifts the front), and about the front axle when the machine file gives
-/// chassis.front_axle = [x, z]. Load states from the payload analysis: contact (Fx
-/// more than --contact-fx below its out-of-contact level), carry (a steady window
-/// off the ground, out of contact), rest (another steady window), moving, blank
-/// (with the reason). Quasi-static: the bodies' inertia is not included. Rainflow
-/// counts (ASTM E1049-85) of O, A, C (magnitude, x, z) and of the front-frame force,
-/// with damage-equivalent ranges for S-N slopes 3, 5 and 10 over --reference-cycles.
+/// moment about O in N m (counter-clockwise in the side view positive: the sense that
+/// lifts the front), about the front axle when the machine file gives
+/// chassis.front_axle = [x, z], and the front and rear axle load changes (N, + = more
+/// ground load) when it also gives chassis.rear_axle = [x, z] (optional
+/// chassis.wheel_radius; docs/model.md §20).
+///
+/// Load states come from the weighing (docs/model.md §17), never from Fx at P:
+/// contact (the weighing's per-sample contact flags: the load point off the bucket
+/// floor, a negative mass, or no fixed load point over a rotation), carry (the carry
+/// windows the loading-cycle finder weighs, as `payload` lists them), rest (another
+/// steady window), moving, blank (with the reason). External load per sample
+/// (column external_load): in contact the (Fx, Fz) estimate at --contact-point (the
+/// cutting edge by default, or P); out of contact the CoG-independent weighing, a
+/// vertical load m g at P + dx. Quasi-static: the bodies' inertia is not included.
+/// Rainflow counts (ASTM E1049-85) of O, A, C (magnitude, x, z) and of the
+/// front-frame force, with damage-equivalent ranges for S-N slopes 3, 5 and 10 over
+/// --reference-cycles. Every weighed carry window's mean O + A + C is listed with
+/// the mass it carries (implement + payload), beside the weighed payload.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// The log (.xlsx, .csv, .lvm, .tdms, ...).
@@ -53,15 +61,16 @@ pub struct Args {
     pub model: ModelKind,
     #[command(flatten)]
     pub masses: crate::cmd::MinorMassArgs,
-    /// How far (N) Fx must fall below its out-of-contact level for a contact.
-    /// Default: 5000 (src/analysis/payload-defaults.toml).
-    #[arg(long, value_name = "N")]
-    pub contact_fx: Option<f64>,
-    /// Steady windows with a mean L1ex below this (m) are rest, not carry. Default: 0.05.
+    /// Where a contact force acts: `edge` (the bucket's cutting edge, where a pile
+    /// pushes) or `p` (the bucket CoG P, the thesis' estimate).
+    #[arg(long, value_enum, default_value_t = ContactPoint::Edge)]
+    pub contact_point: ContactPoint,
+    /// Still windows with a mean L1ex below this (m) are no carry (the bucket may rest
+    /// on the ground). Default: 0.05 (src/analysis/payload-defaults.toml).
     #[arg(long, value_name = "M")]
     pub min_l1ex: Option<f64>,
-    /// Samples with |obs| below this are blank (near the line O-H the estimate is
-    /// singular). Default: 0.05.
+    /// Contact samples with |obs| below this are blank (the contact point near the
+    /// line O-H: the estimate is singular). Default: 0.05.
     #[arg(long, value_name = "OBS")]
     pub min_obs: Option<f64>,
     /// Reference cycles N_ref of the damage-equivalent loads,
@@ -85,8 +94,12 @@ struct Out<'a> {
     model: ModelKind,
     minor_masses: bool,
     machine: &'a str,
-    /// The front axle's centre (m), when the machine file gives it.
+    /// The front and rear axles' centres and the wheel radius (m), when the machine
+    /// file gives them.
     front_axle_m: Option<[f64; 2]>,
+    rear_axle_m: Option<[f64; 2]>,
+    wheel_radius_m: Option<f64>,
+    contact_point: ContactPoint,
     samples: usize,
     duration_s: f64,
     /// Bodies' inertia: not included (quasi-static).
@@ -99,12 +112,6 @@ struct Out<'a> {
 /// The payload settings with the flags applied.
 fn settings(args: &Args) -> anyhow::Result<Settings> {
     let mut st = Defaults::bundled().payload;
-    if let Some(f) = args.contact_fx {
-        if !(f.is_finite() && f > 0.0) {
-            anyhow::bail!("--contact-fx {f}: expected a positive force in N");
-        }
-        st.contact_fx_n = f;
-    }
     if let Some(l) = args.min_l1ex {
         if !l.is_finite() {
             anyhow::bail!("--min-l1ex {l}: expected an extension in m");
@@ -140,7 +147,13 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     if s.time.is_empty() {
         anyhow::bail!("{}: the log has no samples", args.log.display());
     }
-    let loads = ch::analyse(&m, args.model, opts, &s, &st, args.reference_cycles)?;
+    let su = ch::Setup {
+        kind: args.model,
+        opts,
+        contact_point: args.contact_point,
+        min_obs: st.min_obs,
+    };
+    let loads = ch::analyse(&m, &su, &s, &st, args.reference_cycles)?;
     let src = args.log.display().to_string();
     let synthetic = src.to_ascii_lowercase().contains("synthetic");
     let out = Out {
@@ -150,6 +163,9 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         minor_masses: args.masses.on(),
         machine: &m.name,
         front_axle_m: m.front_axle.map(|v| [v.x, v.y]),
+        rear_axle_m: m.rear_axle.map(|v| [v.x, v.y]),
+        wheel_radius_m: m.wheel_radius,
+        contact_point: args.contact_point,
         samples: s.time.len(),
         duration_s: s.time[s.time.len() - 1] - s.time[0],
         dynamics: false,
@@ -235,6 +251,9 @@ pub fn per_sample_csv(p: &PinSeries) -> String {
     if p.axle_my.is_some() {
         t += ",front_axle_my [N m]";
     }
+    if p.axle_dn.is_some() {
+        t += ",front_axle_dn [N],rear_axle_dn [N]";
+    }
     t += ",external_load,external_fx [N],external_fz [N],state,blank_reason\n";
     for i in 0..p.len() {
         let mut row = vec![format!("{}", p.time[i])];
@@ -247,6 +266,10 @@ pub fn per_sample_csv(p: &PinSeries) -> String {
         row.push(f(p.front_my[i], 1));
         if let Some(v) = &p.axle_my {
             row.push(f(v[i], 1));
+        }
+        if let Some([df, dr]) = &p.axle_dn {
+            row.push(f(df[i], 1));
+            row.push(f(dr[i], 1));
         }
         row.push(p.load[i].map(|l| l.name()).unwrap_or_default().to_string());
         row.push(f(p.external[i].x, 1));
@@ -300,8 +323,11 @@ fn text(o: &Out) -> String {
         st.blank_near_singular
     );
     t += &format!(
-        "external load: the (Fx, Fz) estimate at P on {} samples (contact), the weighed vertical load at P + dx on {} (out of contact); implement mass {:.1} kg\n\n",
-        s.external_fx_fz_at_p, s.external_weighed_at_p_dx, s.implement_mass_kg
+        "external load: the (Fx, Fz) estimate at the cutting edge on {} samples and at P on {} (contact), the weighed vertical load at P + dx on {} (out of contact); implement mass {:.1} kg\n\n",
+        s.external_fx_fz_at_edge,
+        s.external_fx_fz_at_p,
+        s.external_weighed_at_p_dx,
+        s.implement_mass_kg
     );
     t += "pin           peak [kN]   at [s]   state    L1ex [m] L2ex [m]  dir [deg]  p50 [kN]  p95 [kN]  p99 [kN]  mean dir [deg] (p05..p95 rel)\n";
     for p in s.pins.iter().chain(&s.front_frame) {
@@ -350,12 +376,56 @@ fn text(o: &Out) -> String {
             fa.del_m10_n / 1e3
         );
     }
-    if !s.carry.is_empty() {
-        t += "\ncarry windows: mean O + A + C and the mass it carries\n  start [s]  end [s]  sum_x [N]   sum_z [N]  carried [kg]  payload [kg]\n";
-        for c in &s.carry {
+    t + &balances_text(s)
+}
+
+/// The axle load changes and the still windows' balances.
+fn balances_text(s: &Summary) -> String {
+    let mut t = String::new();
+    if !s.axles.is_empty() {
+        t += "\naxle load change from the implement [kN] (+ = more ground load; docs/model.md §20)\naxle    min (at [s], state)           max (at [s], state)            p05     p50     p95\n";
+        for a in &s.axles {
             t += &format!(
-                "  {:>9.2} {:>8.2} {:>10.1} {:>11.1} {:>13.1} {:>13.1}\n",
-                c.start_s, c.end_s, c.sum_x_n, c.sum_z_n, c.carried_kg, c.payload_kg
+                "{:<6} {:>8.2} ({:>7.2}, {:<8}) {:>8.2} ({:>7.2}, {:<8}) {:>7.2} {:>7.2} {:>7.2}\n",
+                a.axle,
+                a.min_n / 1e3,
+                a.min_s,
+                a.min_state.name(),
+                a.max_n / 1e3,
+                a.max_s,
+                a.max_state.name(),
+                a.p05_n / 1e3,
+                a.p50_n / 1e3,
+                a.p95_n / 1e3
+            );
+        }
+    }
+    for (title, list) in [
+        ("carry windows the loading-cycle finder weighed", &s.carry),
+        (
+            "other still windows off the ground (held, not weighed)",
+            &s.held,
+        ),
+    ] {
+        if list.is_empty() {
+            continue;
+        }
+        t += &format!(
+            "\n{title}: mean O + A + C and the mass it carries\n  cycle  start [s]  end [s]  sum_x [N]   sum_z [N]  carried [kg]  payload [kg]  weighed [kg]\n"
+        );
+        for c in list {
+            t += &format!(
+                "  {:>5} {:>9.2} {:>8.2} {:>10.1} {:>11.1} {:>13.1} {:>13.1} {:>13}\n",
+                c.cycle.map(|k| k.to_string()).unwrap_or_default(),
+                c.start_s,
+                c.end_s,
+                c.sum_x_n,
+                c.sum_z_n,
+                c.carried_kg,
+                c.payload_kg,
+                c.weighed_payload_kg
+                    .map(|v| format!("{v:.1}"))
+                    .unwrap_or_default()
             );
         }
     }

@@ -369,6 +369,9 @@ pub fn machine_from_drawing(
             A: tidy(p("A")),
             C: tidy(p("C")),
             front_axle: pins.points.get(AXLE).map(|&v| tidy(v - o)),
+            // Not in a pin table: machine-file keys only (docs/model.md §20).
+            rear_axle: None,
+            wheel_radius: None,
         },
         boom: RawBoom {
             mass: spec.boom.mass,
