@@ -95,7 +95,7 @@ where
         Command::FitMasses(a) => cmd::fit_masses::run(a, g).map(|f| ExitCode::from(f.exit)),
         Command::ScaleTest(a) => cmd::scale_test::run(a, g).map(|f| ExitCode::from(f.exit)),
         Command::Payload(a) => cmd::payload::run(a, g).map(|f| ExitCode::from(f.exit)),
-        Command::Chassis(a) => cmd::chassis::run(a, g),
+        Command::Chassis(a) => cmd::chassis::run(a, g).map(|f| ExitCode::from(f.exit)),
         Command::Pile(a) => cmd::pile::run(a, g).map(|f| ExitCode::from(f.exit)),
         Command::Report(a) => cmd::report::run(a, g),
         Command::Init(a) => cmd::init::run(a, g),

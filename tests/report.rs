@@ -132,7 +132,8 @@ fn demo_report_pages_images_numbers_and_identical_reruns() {
             "scale-test",
             "payload",
             "compare-models",
-            "pile"
+            "pile",
+            "chassis"
         ]
     );
     assert_eq!(rep["synthetic"], true);

@@ -4,7 +4,6 @@
 //! chassis.csv, spectra.csv, chassis.json, chassis.txt and the figures to `--out`.
 
 use std::path::PathBuf;
-use std::process::ExitCode;
 
 use serde::Serialize;
 
@@ -13,6 +12,7 @@ use crate::analysis::payload::{Defaults, Settings};
 use crate::analysis::weighing::load_samples;
 use crate::cli::Global;
 use crate::cmd::load_machine;
+use crate::console::Finished;
 use crate::model::{ModelKind, PIN_NAMES};
 use crate::output::{Format, print_stdout, to_json, write_atomic};
 
@@ -105,6 +105,8 @@ struct Out<'a> {
     /// Bodies' inertia: not included (quasi-static).
     dynamics: bool,
     settings: &'a Settings,
+    /// Per pin and the front frame: the peak, when, at which pose and load state.
+    peaks: Vec<ch::PeakRow>,
     #[serde(flatten)]
     summary: &'a Summary,
 }
@@ -132,7 +134,7 @@ fn settings(args: &Args) -> anyhow::Result<Settings> {
     Ok(st)
 }
 
-pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
+pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Summary>> {
     let m = load_machine(g)?;
     let st = settings(args)?;
     let opts = args.masses.options();
@@ -170,6 +172,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         duration_s: s.time[s.time.len() - 1] - s.time[0],
         dynamics: false,
         settings: &st,
+        peaks: ch::peak_rows(&loads.summary),
         summary: &loads.summary,
     };
     let dir = match &args.out {
@@ -206,7 +209,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         Format::Json => print_stdout(&js)?,
         Format::Text => print_stdout(&txt)?,
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(Finished::ok(loads.summary))
 }
 
 /// Renders every chassis figure into `dir`; returns how many.

@@ -278,6 +278,19 @@ pub fn command_of(input: &StepInput) -> anyhow::Result<Cli> {
             a.format = Format::Json;
             (&l.machine, Command::Payload(a))
         }
+        StepInput::Chassis(c) => {
+            let l = &c.log;
+            let mut a: cmd::chassis::Args = defaults(&["-"])?;
+            a.log = l.log.clone().into();
+            a.map = path(&l.map);
+            a.calibration = path(&l.calibration);
+            a.model = model(&c.model, a.model)?;
+            a.masses.no_minor_masses = c.minor_masses == Some(false);
+            a.reference_cycles = c.reference_cycles;
+            a.out = Some(l.out.clone().into());
+            a.format = Format::Json;
+            (&l.machine, Command::Chassis(a))
+        }
         StepInput::CompareModels(c) => {
             let mut a: cmd::compare_models::Args = defaults(&[])?;
             if let Some(n) = c.n {
@@ -339,6 +352,10 @@ fn dispatch(cli: &Cli) -> anyhow::Result<(u8, StepResult)> {
         Command::Pile(a) => {
             let f = cmd::pile::run(a, g)?;
             (f.exit, StepResult::Pile(f.result.map(Box::new)))
+        }
+        Command::Chassis(a) => {
+            let f = cmd::chassis::run(a, g)?;
+            (f.exit, StepResult::Chassis(Box::new(f.result)))
         }
         other => bail!("{other:?} is not a report step"),
     })
@@ -416,8 +433,8 @@ mod tests {
         }
         // The demo: fit-sensors, 2 validate, fit-masses, 2 validate-corrected,
         // scale-test, 4 payload (lift and tilt cycles, push test, the loading-cycle
-        // log), compare-models, pile.
-        assert_eq!(runs, 13);
+        // log), compare-models, pile, chassis (the loading-cycle log).
+        assert_eq!(runs, 14);
         std::fs::remove_dir_all(&dir).ok();
     }
 }

@@ -47,6 +47,7 @@ pub struct RawCampaign {
     pub payload: Option<RawPayload>,
     pub compare_models: Option<RawCompareModels>,
     pub pile: Option<RawPile>,
+    pub chassis: Option<RawChassisStep>,
     #[serde(default)]
     pub tolerances: Tolerances,
 }
@@ -120,6 +121,22 @@ pub struct RawPayload {
     pub model: Option<String>,
     /// false: `--no-minor-masses` (the thesis's massless-link model); default true.
     pub minor_masses: Option<bool>,
+    /// Default: `corrected` when there is a `[fit_masses]` step.
+    pub machine: Option<MachineChoice>,
+}
+
+/// `[chassis]`: pin loads over logs (`loadercal chassis`).
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawChassisStep {
+    /// The logs to analyse (continuous loading cycles).
+    #[serde(default)]
+    pub logs: Vec<String>,
+    pub model: Option<String>,
+    /// false: `--no-minor-masses`; default true.
+    pub minor_masses: Option<bool>,
+    /// `--reference-cycles` of the damage-equivalent loads (default: one per second).
+    pub reference_cycles: Option<f64>,
     /// Default: `corrected` when there is a `[fit_masses]` step.
     pub machine: Option<MachineChoice>,
 }
@@ -266,6 +283,20 @@ fn value_problems(raw: &RawCampaign) -> Vec<String> {
     if let Some(p) = &raw.payload {
         twice(&mut out, "[payload] cycles", &p.cycles);
         model(&mut out, "[payload] model", &p.model);
+    }
+    if let Some(c) = &raw.chassis {
+        twice(&mut out, "[chassis] logs", &c.logs);
+        model(&mut out, "[chassis] model", &c.model);
+        if c.logs.is_empty() {
+            out.push("[chassis] names no log; give logs = [...]".into());
+        }
+        if let Some(n) = c.reference_cycles
+            && !(n.is_finite() && n > 0.0)
+        {
+            out.push(format!(
+                "[chassis] reference_cycles = {n}: expected a positive number of cycles"
+            ));
+        }
     }
     if let Some(c) = &raw.compare_models
         && let Some(n) = c.n
@@ -462,6 +493,9 @@ impl Campaign {
                     bail!("{f}: [fit_masses] needs logs (or a [validate] table whose logs it fits)")
                 }
             }
+        }
+        if let Some(c) = &raw.chassis {
+            logs.extend(&c.logs);
         }
         if let Some(p) = &raw.payload {
             logs.extend(&p.cycles);

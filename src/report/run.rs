@@ -31,7 +31,7 @@ pub const CORRECTED: &str = "corrected-machine.toml";
 pub const JSON_DIR: &str = "json";
 
 /// The steps in the order they run: (id, title).
-pub const STEPS: [(&str, &str); 8] = [
+pub const STEPS: [(&str, &str); 9] = [
     ("fit-sensors", "Sensor calibration (fit-sensors)"),
     ("validate", "Steady-state validation (validate)"),
     ("fit-masses", "Mass and CoG correction (fit-masses)"),
@@ -46,6 +46,7 @@ pub const STEPS: [(&str, &str); 8] = [
         "Analytical vs numerical model (compare-models)",
     ),
     ("pile", "Work-pile digging forces (pile)"),
+    ("chassis", "Chassis pin loads over a log (chassis)"),
 ];
 
 /// What a run needs from an earlier step.
@@ -128,6 +129,16 @@ pub struct PayloadInput {
     pub minor_masses: Option<bool>,
 }
 
+/// What a `chassis` run is given.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChassisInput {
+    pub log: LogInput,
+    pub model: Option<String>,
+    /// false: `--no-minor-masses`; default (None) with them.
+    pub minor_masses: Option<bool>,
+    pub reference_cycles: Option<f64>,
+}
+
 /// What a `compare-models` run is given.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CompareModelsInput {
@@ -156,6 +167,7 @@ pub enum StepInput {
     Payload(PayloadInput),
     CompareModels(CompareModelsInput),
     Pile(PileInput),
+    Chassis(ChassisInput),
 }
 
 /// `[flag, value]` when there is a value.
@@ -248,6 +260,23 @@ impl StepInput {
                 a.extend(tail("--out", &c.out));
                 a
             }
+            StepInput::Chassis(c) => {
+                let l = &c.log;
+                let mut a = vec!["chassis".to_string(), l.log.clone()];
+                a.extend(opt("--map", l.map.clone()));
+                a.extend(opt("--calibration", l.calibration.clone()));
+                a.extend(machine(&l.machine));
+                a.extend(opt("--model", c.model.clone()));
+                if c.minor_masses == Some(false) {
+                    a.push("--no-minor-masses".into());
+                }
+                a.extend(opt(
+                    "--reference-cycles",
+                    c.reference_cycles.map(|v| v.to_string()),
+                ));
+                a.extend(tail("--out", &l.out));
+                a
+            }
             StepInput::Pile(p) => {
                 let mut a = vec!["pile".to_string()];
                 a.extend(machine(&p.machine));
@@ -272,6 +301,7 @@ pub enum StepResult {
     Payload(Box<Analysis>),
     CompareModels(Vec<Difference>),
     Pile(Option<Box<pile::Summary>>),
+    Chassis(Box<crate::analysis::chassis::Summary>),
 }
 
 /// What running one input gave: the exit status (0 ok, 1 a check failed, 2 an
@@ -682,6 +712,32 @@ pub fn plan(
         let needs = with_machine_need(vec![], choice);
         let run = spec("pile", label, input, "pile", needs, machine_note(choice));
         push("pile", vec![run]);
+    }
+    if let Some(ch) = &raw.chassis {
+        let choice = ch.machine.unwrap_or(default_estimate);
+        let mut runs = Vec::new();
+        let mut keys: Vec<String> = Vec::new();
+        for written in &ch.logs {
+            let key = key_of(written, &keys);
+            keys.push(key.clone());
+            let out = format!("chassis/{key}");
+            let input = StepInput::Chassis(ChassisInput {
+                log: log_input(written, choice, &out),
+                model: ch.model.clone(),
+                minor_masses: ch.minor_masses,
+                reference_cycles: ch.reference_cycles,
+            });
+            let needs = with_machine_need(cal_need.clone(), choice);
+            runs.push(spec(
+                &key,
+                written.clone(),
+                input,
+                &out,
+                needs,
+                machine_note(choice),
+            ));
+        }
+        push("chassis", runs);
     }
     Ok(steps)
 }

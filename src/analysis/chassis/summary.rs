@@ -46,6 +46,49 @@ pub struct Peak {
     pub theta_bkt_deg: f64,
 }
 
+/// One row of the peaks table: a pin's (or the front frame's) peak with its time,
+/// pose and load state, and the 95th percentile beside.
+#[derive(Debug, Clone, Serialize)]
+pub struct PeakRow {
+    pub pin: &'static str,
+    pub peak_n: f64,
+    pub x_n: f64,
+    pub z_n: f64,
+    pub direction_deg: f64,
+    pub time_s: f64,
+    pub state: LoadState,
+    pub l1ex_m: f64,
+    pub l2ex_m: f64,
+    pub theta_boom_deg: f64,
+    pub theta_bkt_deg: f64,
+    pub p95_n: f64,
+}
+
+/// The peaks table of the pins and the front frame (those with a sample).
+pub fn peak_rows(s: &Summary) -> Vec<PeakRow> {
+    s.pins
+        .iter()
+        .chain(&s.front_frame)
+        .filter_map(|p| {
+            let k = p.peak.as_ref()?;
+            Some(PeakRow {
+                pin: p.pin,
+                peak_n: k.magnitude_n,
+                x_n: k.x_n,
+                z_n: k.z_n,
+                direction_deg: k.direction_deg,
+                time_s: k.time_s,
+                state: k.state,
+                l1ex_m: k.l1ex_m,
+                l2ex_m: k.l2ex_m,
+                theta_boom_deg: k.theta_boom_deg,
+                theta_bkt_deg: k.theta_bkt_deg,
+                p95_n: p.magnitude.p95_n,
+            })
+        })
+        .collect()
+}
+
 /// Percentiles of a pin's load magnitude over the non-blank samples (N).
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct Percentiles {
