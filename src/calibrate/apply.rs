@@ -322,9 +322,61 @@ pub fn calibrate_frame(
     machine: &Machine,
     opts: &ApplyOptions,
 ) -> anyhow::Result<(Calibrated, Vec<String>)> {
-    let mut notes = Vec::new();
-    let needs = needs_calibration(&frame);
+    let mut notes = check_calibration(&frame, cal, machine)?;
     let src = frame.source.clone();
+    let mut flags = Vec::new();
+    let mut angles: [Option<Vec<Real>>; 2] = [None, None];
+    for (k, sensor) in AngleSensor::ALL.into_iter().enumerate() {
+        angles[k] = angle_channel(&frame, sensor, cal, opts, &mut flags)?;
+    }
+    let [boom, bellcrank] = angles;
+    let pose = pose_channels(&frame, machine, boom, bellcrank, &mut notes)?;
+    let mut pressures: [Option<Vec<Real>>; 4] = [None, None, None, None];
+    let roles = [
+        Role::PLiftPiston,
+        Role::PLiftRod,
+        Role::PTiltPiston,
+        Role::PTiltRod,
+    ];
+    for (k, role) in roles.iter().enumerate() {
+        pressures[k] = pressure_channel(&frame, role, cal, opts, &mut flags)?;
+    }
+    for f in &flags {
+        notes.push(f.note(&src, &frame.time));
+    }
+    let [p_lift_piston, p_lift_rod, p_tilt_piston, p_tilt_rod] = pressures;
+    Ok((
+        Calibrated {
+            source: src,
+            start_time: frame.start_time.clone(),
+            time: frame.time.clone(),
+            boom_angle: pose.boom,
+            bellcrank_angle: pose.bellcrank,
+            l1ex: pose.l1ex,
+            l2ex: pose.l2ex,
+            p_lift_piston,
+            p_lift_rod,
+            p_tilt_piston,
+            p_tilt_rod,
+            extensions_from_log: pose.extensions_from_log,
+            calibration: cal.map(|(_, p)| p.to_path_buf()),
+            flags,
+            frame,
+        },
+        notes,
+    ))
+}
+
+/// Refuses sensor outputs without a calibration; warns when the calibration was
+/// fitted for another machine's geometry.
+fn check_calibration(
+    frame: &Frame,
+    cal: Option<(&Calibration, &Path)>,
+    machine: &Machine,
+) -> anyhow::Result<Vec<String>> {
+    let mut notes = Vec::new();
+    let needs = needs_calibration(frame);
+    let src = &frame.source;
     if !needs.is_empty() && cal.is_none() {
         let list: Vec<String> = needs
             .iter()
@@ -354,59 +406,76 @@ pub fn calibrate_frame(
             ));
         }
     }
-    let n = frame.len();
-    let mut flags = Vec::new();
-    let mut angles: [Option<Vec<Real>>; 2] = [None, None];
-    for (k, sensor) in AngleSensor::ALL.into_iter().enumerate() {
-        let role = role_of(sensor);
-        let Some(col) = frame.get(&role) else {
-            continue;
-        };
-        angles[k] = Some(match col.unit.quantity() {
-            Quantity::Angle => col.values.clone(),
-            Quantity::Voltage | Quantity::Current => {
-                let (c, p) = cal.expect("checked above");
-                let Some(fit) = c.angle(sensor) else {
-                    bail!(
-                        "{src}: {role} is a sensor output ({}), but the calibration {} has no [{role}] fit",
-                        col.unit,
-                        p.display()
-                    );
-                };
-                let unit = fit
-                    .unit()
-                    .map_err(|e| anyhow::anyhow!("{}: [{role}] {e}", p.display()))?;
-                let x = to_input(col, unit, &role, &src, p)?;
-                let mut out = Vec::with_capacity(n);
-                let mut flag = new_flag(
-                    &role,
-                    fit.valid_min - fit.tolerance,
-                    fit.valid_max + fit.tolerance,
-                    unit,
-                    opts,
+    Ok(notes)
+}
+
+/// One angle sensor's channel in rad: as logged when it is an angle, else through
+/// its fitted curve (outside the valid range: flagged, and blank unless
+/// extrapolation is allowed); `None` when the log has no such channel.
+fn angle_channel(
+    frame: &Frame,
+    sensor: AngleSensor,
+    cal: Option<(&Calibration, &Path)>,
+    opts: &ApplyOptions,
+    flags: &mut Vec<RangeFlag>,
+) -> anyhow::Result<Option<Vec<Real>>> {
+    let src = &frame.source;
+    let role = role_of(sensor);
+    let Some(col) = frame.get(&role) else {
+        return Ok(None);
+    };
+    Ok(Some(match col.unit.quantity() {
+        Quantity::Angle => col.values.clone(),
+        Quantity::Voltage | Quantity::Current => {
+            let (c, p) = cal.expect("checked above");
+            let Some(fit) = c.angle(sensor) else {
+                bail!(
+                    "{src}: {role} is a sensor output ({}), but the calibration {} has no [{role}] fit",
+                    col.unit,
+                    p.display()
                 );
-                for (i, &xi) in x.iter().enumerate() {
-                    if xi.is_finite() && !fit.in_range(xi) {
-                        flag.hit(i, xi);
-                        if !opts.allow_extrapolation {
-                            out.push(Real::NAN);
-                            continue;
-                        }
-                    }
-                    out.push(rad(fit.angle_deg(xi)));
-                }
-                if flag.count > 0 {
-                    flags.push(flag);
-                }
-                out
-            }
-            q => bail!(
-                "{src}: {role} is in {} ({q:?}): expected an angle or a sensor output",
-                col.unit
-            ),
-        });
-    }
-    let [boom, bellcrank] = angles;
+            };
+            let unit = fit
+                .unit()
+                .map_err(|e| anyhow::anyhow!("{}: [{role}] {e}", p.display()))?;
+            let x = to_input(col, unit, &role, src, p)?;
+            let flag = new_flag(
+                &role,
+                fit.valid_min - fit.tolerance,
+                fit.valid_max + fit.tolerance,
+                unit,
+                opts,
+            );
+            let convert = |xi| rad(fit.angle_deg(xi));
+            through(&x, |xi| fit.in_range(xi), convert, flag, opts, flags)
+        }
+        q => bail!(
+            "{src}: {role} is in {} ({q:?}): expected an angle or a sensor output",
+            col.unit
+        ),
+    }))
+}
+
+/// The pose channels of a log, each complete.
+struct PoseChannels {
+    boom: Vec<Real>,
+    bellcrank: Vec<Real>,
+    l1ex: Vec<Real>,
+    l2ex: Vec<Real>,
+    extensions_from_log: bool,
+}
+
+/// Both angles and both extensions: the logged ones, the missing pair from the other
+/// by inverse (extensions from angles) or forward (angles from extensions)
+/// kinematics. Extensions in V or mA are ignored with a note.
+fn pose_channels(
+    frame: &Frame,
+    machine: &Machine,
+    boom: Option<Vec<Real>>,
+    bellcrank: Option<Vec<Real>>,
+    notes: &mut Vec<String>,
+) -> anyhow::Result<PoseChannels> {
+    let src = &frame.source;
     let length_col = |r: &Role| {
         frame
             .get(r)
@@ -430,54 +499,11 @@ pub fn calibrate_frame(
     let (boom, bellcrank, l1ex, l2ex) = match (boom, bellcrank, ext) {
         (Some(th), Some(ps), Some((l1, l2))) => (th, ps, l1, l2),
         (Some(th), Some(ps), None) => {
-            let mut l1 = Vec::with_capacity(n);
-            let mut l2 = Vec::with_capacity(n);
-            for (&t, &p) in th.iter().zip(&ps) {
-                if t.is_finite() && p.is_finite() {
-                    let e = kinematics::inverse(machine, t, p);
-                    l1.push(e.l1ex);
-                    l2.push(e.l2ex);
-                } else {
-                    l1.push(Real::NAN);
-                    l2.push(Real::NAN);
-                }
-            }
+            let (l1, l2) = extensions_of(machine, &th, &ps);
             (th, ps, l1, l2)
         }
         (_, _, Some((l1, l2))) => {
-            let (mut th, mut ps) = (Vec::with_capacity(n), Vec::with_capacity(n));
-            let mut unsolved = (0usize, None);
-            for (i, (&a, &b)) in l1.iter().zip(&l2).enumerate() {
-                let pose = (a.is_finite() && b.is_finite())
-                    .then(|| {
-                        kinematics::solve_boom(machine, a)
-                            .and_then(|bp| kinematics::solve_linkage(machine, &bp, b).ok())
-                    })
-                    .flatten();
-                match pose {
-                    Some(p) => {
-                        th.push(p.theta_boom);
-                        ps.push(p.bellcrank_rel());
-                    }
-                    None => {
-                        if a.is_finite() && b.is_finite() {
-                            unsolved.0 += 1;
-                            unsolved.1.get_or_insert(i);
-                        }
-                        th.push(Real::NAN);
-                        ps.push(Real::NAN);
-                    }
-                }
-            }
-            notes.push(format!(
-                "{src}: no angle channels; boom and bellcrank angles from the logged extensions by forward kinematics"
-            ));
-            if let (count, Some(first)) = unsolved {
-                notes.push(format!(
-                    "warning: {src}: {count} samples have extensions the linkage cannot assemble (first at sample {}); their angles are blank",
-                    first + 1
-                ));
-            }
+            let (th, ps) = angles_of(machine, &l1, &l2, src, notes);
             (th, ps, l1, l2)
         }
         (boom, bellcrank, None) => {
@@ -496,78 +522,144 @@ pub fn calibrate_frame(
             );
         }
     };
-    let mut pressures: [Option<Vec<Real>>; 4] = [None, None, None, None];
-    let roles = [
-        Role::PLiftPiston,
-        Role::PLiftRod,
-        Role::PTiltPiston,
-        Role::PTiltRod,
-    ];
-    for (k, role) in roles.iter().enumerate() {
-        let Some(col) = frame.get(role) else { continue };
-        pressures[k] = Some(match col.unit.quantity() {
-            Quantity::Pressure => col.values.clone(),
-            Quantity::Voltage | Quantity::Current => {
-                let (c, p) = cal.expect("checked above");
-                let Some(map) = c.pressure.get(role.as_str()) else {
-                    bail!(
-                        "{src}: {role} is a sensor output ({}), but the calibration {} has no [pressure.{role}] map",
-                        col.unit,
-                        p.display()
-                    );
-                };
-                let unit: Unit = map
-                    .input_unit
-                    .parse()
-                    .map_err(|e| anyhow::anyhow!("{}: [pressure.{role}] {e}", p.display()))?;
-                let x = to_input(col, unit, role, &src, p)?;
-                let mut flag = new_flag(role, map.valid_min, map.valid_max, unit, opts);
-                let mut out = Vec::with_capacity(n);
-                for (i, &xi) in x.iter().enumerate() {
-                    if xi.is_finite() && !(xi >= map.valid_min && xi <= map.valid_max) {
-                        flag.hit(i, xi);
-                        if !opts.allow_extrapolation {
-                            out.push(Real::NAN);
-                            continue;
-                        }
-                    }
-                    out.push(map.pressure_pa(xi));
-                }
-                if flag.count > 0 {
-                    flags.push(flag);
-                }
-                out
+    Ok(PoseChannels {
+        boom,
+        bellcrank,
+        l1ex,
+        l2ex,
+        extensions_from_log,
+    })
+}
+
+/// L1ex, L2ex (m) from the two angles (rad) by inverse kinematics; blank where an
+/// angle is.
+fn extensions_of(machine: &Machine, th: &[Real], ps: &[Real]) -> (Vec<Real>, Vec<Real>) {
+    let mut l1 = Vec::with_capacity(th.len());
+    let mut l2 = Vec::with_capacity(th.len());
+    for (&t, &p) in th.iter().zip(ps) {
+        if t.is_finite() && p.is_finite() {
+            let e = kinematics::inverse(machine, t, p);
+            l1.push(e.l1ex);
+            l2.push(e.l2ex);
+        } else {
+            l1.push(Real::NAN);
+            l2.push(Real::NAN);
+        }
+    }
+    (l1, l2)
+}
+
+/// The boom and bellcrank angles (rad) from the logged extensions by forward
+/// kinematics; blank (and counted in a warning) where the linkage cannot assemble.
+fn angles_of(
+    machine: &Machine,
+    l1: &[Real],
+    l2: &[Real],
+    src: &str,
+    notes: &mut Vec<String>,
+) -> (Vec<Real>, Vec<Real>) {
+    let (mut th, mut ps) = (Vec::with_capacity(l1.len()), Vec::with_capacity(l1.len()));
+    let mut unsolved = (0usize, None);
+    for (i, (&a, &b)) in l1.iter().zip(l2).enumerate() {
+        let pose = (a.is_finite() && b.is_finite())
+            .then(|| {
+                kinematics::solve_boom(machine, a)
+                    .and_then(|bp| kinematics::solve_linkage(machine, &bp, b).ok())
+            })
+            .flatten();
+        match pose {
+            Some(p) => {
+                th.push(p.theta_boom);
+                ps.push(p.bellcrank_rel());
             }
-            q => bail!(
-                "{src}: {role} is in {} ({q:?}): expected a pressure or a sensor output",
-                col.unit
-            ),
-        });
+            None => {
+                if a.is_finite() && b.is_finite() {
+                    unsolved.0 += 1;
+                    unsolved.1.get_or_insert(i);
+                }
+                th.push(Real::NAN);
+                ps.push(Real::NAN);
+            }
+        }
     }
-    for f in &flags {
-        notes.push(f.note(&src, &frame.time));
+    notes.push(format!(
+        "{src}: no angle channels; boom and bellcrank angles from the logged extensions by forward kinematics"
+    ));
+    if let (count, Some(first)) = unsolved {
+        notes.push(format!(
+            "warning: {src}: {count} samples have extensions the linkage cannot assemble (first at sample {}); their angles are blank",
+            first + 1
+        ));
     }
-    let [p_lift_piston, p_lift_rod, p_tilt_piston, p_tilt_rod] = pressures;
-    Ok((
-        Calibrated {
-            source: src,
-            start_time: frame.start_time.clone(),
-            time: frame.time.clone(),
-            boom_angle: boom,
-            bellcrank_angle: bellcrank,
-            l1ex,
-            l2ex,
-            p_lift_piston,
-            p_lift_rod,
-            p_tilt_piston,
-            p_tilt_rod,
-            extensions_from_log,
-            calibration: cal.map(|(_, p)| p.to_path_buf()),
-            flags,
-            frame,
-        },
-        notes,
-    ))
+    (th, ps)
+}
+
+/// One pressure channel in Pa: as logged when it is a pressure, else through its
+/// map (outside the valid range: flagged, and blank unless extrapolation is
+/// allowed); `None` when the log has no such channel.
+fn pressure_channel(
+    frame: &Frame,
+    role: &Role,
+    cal: Option<(&Calibration, &Path)>,
+    opts: &ApplyOptions,
+    flags: &mut Vec<RangeFlag>,
+) -> anyhow::Result<Option<Vec<Real>>> {
+    let src = &frame.source;
+    let Some(col) = frame.get(role) else {
+        return Ok(None);
+    };
+    Ok(Some(match col.unit.quantity() {
+        Quantity::Pressure => col.values.clone(),
+        Quantity::Voltage | Quantity::Current => {
+            let (c, p) = cal.expect("checked above");
+            let Some(map) = c.pressure.get(role.as_str()) else {
+                bail!(
+                    "{src}: {role} is a sensor output ({}), but the calibration {} has no [pressure.{role}] map",
+                    col.unit,
+                    p.display()
+                );
+            };
+            let unit: Unit = map
+                .input_unit
+                .parse()
+                .map_err(|e| anyhow::anyhow!("{}: [pressure.{role}] {e}", p.display()))?;
+            let x = to_input(col, unit, role, src, p)?;
+            let flag = new_flag(role, map.valid_min, map.valid_max, unit, opts);
+            let in_range = |xi| xi >= map.valid_min && xi <= map.valid_max;
+            through(&x, in_range, |xi| map.pressure_pa(xi), flag, opts, flags)
+        }
+        q => bail!(
+            "{src}: {role} is in {} ({q:?}): expected a pressure or a sensor output",
+            col.unit
+        ),
+    }))
+}
+
+/// A sensor output through its fit: a finite sample outside the valid range is
+/// flagged, and blank unless extrapolation is allowed; the flag is kept if it hit.
+fn through(
+    x: &[Real],
+    in_range: impl Fn(Real) -> bool,
+    convert: impl Fn(Real) -> Real,
+    mut flag: RangeFlag,
+    opts: &ApplyOptions,
+    flags: &mut Vec<RangeFlag>,
+) -> Vec<Real> {
+    let mut out = Vec::with_capacity(x.len());
+    for (i, &xi) in x.iter().enumerate() {
+        if xi.is_finite() && !in_range(xi) {
+            flag.hit(i, xi);
+            if !opts.allow_extrapolation {
+                out.push(Real::NAN);
+                continue;
+            }
+        }
+        out.push(convert(xi));
+    }
+    if flag.count > 0 {
+        flags.push(flag);
+    }
+    out
 }
 
 /// The role of an angle sensor.
