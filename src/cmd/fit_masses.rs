@@ -9,18 +9,17 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, bail};
+use anyhow::bail;
 
 use crate::calibrate::masses::{
-    self, Bounds, Param, Regression, ResidualStats, Sample, WindowRules, WindowSample,
+    self, Bounds, FitOptions, MassFit, Param, Summary, WindowRules, WindowSample,
 };
 use crate::cli::Global;
 use crate::cmd::{LogArgs, SteadyArgs, load_machine};
 use crate::console::Finished;
-use crate::machine::Machine;
 use crate::model::ModelKind;
 use crate::output::{Format, print_stdout, to_json, write_atomic, write_toml};
-use crate::plot::{self, LineChart, Panel, Series};
+use crate::plot;
 
 /// Fit masses and centres of gravity to steady-state cylinder forces.
 ///
@@ -84,68 +83,6 @@ pub struct Args {
     pub format: Format,
 }
 
-/// One parameter row of the result.
-#[derive(Debug, serde::Serialize)]
-struct ParamOut {
-    name: &'static str,
-    unit: &'static str,
-    nominal: f64,
-    fitted: f64,
-    correction: f64,
-    /// Standard error of the unbounded estimate (same unit).
-    std_error: f64,
-    unbounded: f64,
-}
-
-#[derive(Debug, serde::Serialize)]
-struct HeldOut {
-    name: &'static str,
-    reason: String,
-    would_identify: &'static str,
-}
-
-#[derive(Debug, serde::Serialize)]
-struct WindowOut {
-    log: String,
-    start_s: f64,
-    end_s: f64,
-    samples: usize,
-    l1ex_m: f64,
-    l2ex_m: f64,
-    lift_total_n: f64,
-    tilt_n: f64,
-    excluded: bool,
-    lift_residual_before_n: Option<f64>,
-    lift_residual_after_n: Option<f64>,
-    tilt_residual_before_n: Option<f64>,
-    tilt_residual_after_n: Option<f64>,
-}
-
-#[derive(Debug, serde::Serialize)]
-struct Summary {
-    nominal_machine: String,
-    corrected_machine: String,
-    model: ModelKind,
-    windows_used: usize,
-    windows_excluded: usize,
-    distinct_poses: usize,
-    parameterisation: &'static str,
-    params: Vec<ParamOut>,
-    held: Vec<HeldOut>,
-    rank: usize,
-    condition_number: f64,
-    /// Residual std of the weighted rows (1 = as large as the measurement uncertainty).
-    weighted_residual_sigma: f64,
-    correlations: Vec<Vec<f64>>,
-    bounds_active: usize,
-    /// Largest |bounded - unbounded| / (std error) over the parameters.
-    bounded_vs_unbounded_max_se: f64,
-    before: ResidualStats,
-    after: ResidualStats,
-    offsets_n: Vec<(String, f64)>,
-    windows: Vec<WindowOut>,
-}
-
 pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<masses::ResidualStats>> {
     let nominal = load_machine(g)?;
     let params = parse_params(&args.params)?;
@@ -159,8 +96,6 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<masses::ResidualS
             args.out.display()
         );
     }
-
-    // Windows from every log.
     let rules = WindowRules {
         steady: args.steady.steady(),
         max_extension_rate: args.steady.max_extension_rate,
@@ -171,18 +106,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<masses::ResidualS
     let mut windows: Vec<(String, WindowSample)> = Vec::new();
     for log in &args.logs {
         let cal = args.log.load(log, &nominal, g)?;
-        let [plp, plr, ptp, ptr] = cal.pressures()?;
-        let arrays = crate::analysis::steady::Samples {
-            time: &cal.time,
-            l1ex: &cal.l1ex,
-            l2ex: &cal.l2ex,
-            p_lift_piston: plp,
-            p_lift_rod: plr,
-            p_tilt_piston: ptp,
-            p_tilt_rod: ptr,
-        };
-        let found = masses::window_samples(&nominal, &arrays, &rules)
-            .with_context(|| format!("{}", log.display()))?;
+        let found = masses::log_windows(&nominal, &cal, &rules, &log.display().to_string())?;
         if found.is_empty() && !g.quiet {
             crate::message!(
                 "loadercal: warning: {}: no steady-state window found",
@@ -191,122 +115,37 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<masses::ResidualS
         }
         windows.extend(found.into_iter().map(|w| (log.display().to_string(), w)));
     }
-    let used: Vec<&(String, WindowSample)> = windows.iter().filter(|(_, w)| !w.excluded).collect();
-    let samples: Vec<Sample> = used.iter().map(|(_, w)| w.sample).collect();
-    let poses = distinct_poses(&samples, 0.005);
-    if samples.is_empty() {
-        bail!(
-            "no steady-state window above L1ex {} m in {} log(s): fit-masses needs still periods at many poses",
-            args.steady.min_l1ex,
-            args.logs.len()
-        );
-    }
-    if poses < 2 {
-        let s = samples[0];
-        bail!(
-            "all {} steady-state windows are at one pose (L1ex {:.4} m, L2ex {:.4} m): the cylinder forces at one pose cannot separate masses from centres of gravity; record windows over many poses (a lift sweep and a tilt sweep)",
-            samples.len(),
-            s.l1ex,
-            s.l2ex
-        );
-    }
-
-    let reg = masses::build(&nominal, args.model, &samples, &params)?;
-    let fit = masses::solve_unbounded(&reg);
-    if fit.fitted.is_empty() {
-        bail!(
-            "the data identify none of {}: {}",
-            args.params.join(","),
-            fit.held
-                .iter()
-                .map(|p| format!("{} needs {}", p.name(), p.hint()))
-                .collect::<Vec<_>>()
-                .join("; ")
-        );
-    }
-    let bounds = Bounds {
-        mass_fraction: args.mass_tolerance,
-        cog_box_m: args.cog_box,
-        ..Bounds::default()
-    };
-    let bounded =
-        masses::solve_bounded(&nominal, &reg, &fit, &bounds).map_err(anyhow::Error::msg)?;
-    let max_se = fit
-        .corrections
-        .iter()
-        .zip(&bounded.corrections)
-        .zip(&fit.std_errors)
-        .map(|((u, b), se)| (u - b).abs() / se.max(1e-12))
-        .fold(0.0, f64::max);
-    if bounded.active == 0 && max_se > 1e-3 && !g.quiet {
-        crate::message!(
-            "loadercal: warning: no bound is active but the bounded and unbounded fits differ by {max_se:.3} standard errors"
-        );
-    }
-
-    let values: Vec<f64> = fit
-        .fitted
-        .iter()
-        .zip(&bounded.corrections)
-        .map(|(p, c)| masses::nominal(&nominal, *p) + c)
-        .collect();
-    let mut corrected = masses::corrected_machine(&nominal, &fit.fitted, &values);
-    corrected.raw.name = format!("{} (mass-corrected by loadercal fit-masses)", nominal.name);
-    corrected.name = corrected.raw.name.clone();
-    let nominal_name = g
-        .machine
-        .as_ref()
-        .map(|p| p.display().to_string())
-        .unwrap_or_else(|| crate::machine::REFERENCE_PATH.to_string());
-    // The corrected file must load as a valid machine.
-    let text = format!(
-        "# Machine corrected by `loadercal fit-masses` from {} steady-state windows of {}\n# nominal machine: {}; fitted: {}; held at nominal: {}\n{}",
-        samples.len(),
-        args.logs
-            .iter()
+    let opts = FitOptions {
+        nominal_name: g
+            .machine
+            .as_ref()
             .map(|p| p.display().to_string())
-            .collect::<Vec<_>>()
-            .join(", "),
-        nominal_name,
-        fit.fitted
-            .iter()
-            .map(|p| p.name())
-            .collect::<Vec<_>>()
-            .join(", "),
-        if fit.held.is_empty() {
-            "none".to_string()
-        } else {
-            fit.held
-                .iter()
-                .map(|p| p.name())
-                .collect::<Vec<_>>()
-                .join(", ")
+            .unwrap_or_else(|| crate::machine::REFERENCE_PATH.to_string()),
+        out_name: args.out.display().to_string(),
+        logs: args.logs.iter().map(|p| p.display().to_string()).collect(),
+        params,
+        params_typed: args.params.clone(),
+        model: args.model,
+        bounds: Bounds {
+            mass_fraction: args.mass_tolerance,
+            cog_box_m: args.cog_box,
+            ..Bounds::default()
         },
-        corrected.to_toml()
-    );
-    Machine::from_toml_str(&text, &args.out.display().to_string())
-        .context("the corrected machine does not validate (a bound too loose?)")?;
-
-    let before = masses::residual_stats(&reg, &reg.residual0);
-    let after_res = masses::residual_after(&reg, &fit.fitted, &bounded.corrections);
-    let after = masses::residual_stats(&reg, &after_res);
-    let summary = summarise(
-        &nominal,
-        &nominal_name,
-        args,
-        &reg,
-        &fit,
-        &bounded,
-        max_se,
-        &windows,
-        &after_res,
-        before,
-        after,
-        poses,
-    );
+        min_l1ex_m: args.steady.min_l1ex,
+    };
+    let MassFit {
+        summary,
+        machine_toml,
+        warnings,
+    } = masses::fit(&nominal, &windows, &opts)?;
+    if !g.quiet {
+        for w in &warnings {
+            crate::message!("loadercal: warning: {w}");
+        }
+    }
 
     // Write: the machine, then the report.
-    write_toml(&args.out, &text, args.force)?;
+    write_toml(&args.out, &machine_toml, args.force)?;
     let dir = args.report_dir.clone().unwrap_or_else(|| {
         PathBuf::from("reports/fit-masses").join(args.out.file_stem().unwrap_or_default())
     });
@@ -343,129 +182,6 @@ fn parse_params(list: &[String]) -> anyhow::Result<Vec<Param>> {
     }
     out.sort();
     Ok(out)
-}
-
-/// Number of distinct poses: samples closer than `tol` (m) in both extensions are one.
-fn distinct_poses(samples: &[Sample], tol: f64) -> usize {
-    let mut reps: Vec<(f64, f64)> = Vec::new();
-    for s in samples {
-        if !reps
-            .iter()
-            .any(|(a, b)| (a - s.l1ex).abs() < tol && (b - s.l2ex).abs() < tol)
-        {
-            reps.push((s.l1ex, s.l2ex));
-        }
-    }
-    reps.len()
-}
-
-#[allow(clippy::too_many_arguments)]
-fn summarise(
-    nominal: &Machine,
-    nominal_name: &str,
-    args: &Args,
-    reg: &Regression,
-    fit: &masses::Fit,
-    bounded: &masses::BoundedFit,
-    max_se: f64,
-    windows: &[(String, WindowSample)],
-    after_res: &nalgebra::DVector<f64>,
-    before: ResidualStats,
-    after: ResidualStats,
-    poses: usize,
-) -> Summary {
-    let params: Vec<ParamOut> = fit
-        .fitted
-        .iter()
-        .enumerate()
-        .map(|(i, p)| {
-            let nom = masses::nominal(nominal, *p);
-            ParamOut {
-                name: p.name(),
-                unit: p.unit(),
-                nominal: nom,
-                fitted: nom + bounded.corrections[i],
-                correction: bounded.corrections[i],
-                std_error: fit.std_errors[i],
-                unbounded: nom + fit.corrections[i],
-            }
-        })
-        .collect();
-    let held = fit
-        .held
-        .iter()
-        .map(|p| HeldOut {
-            name: p.name(),
-            reason: "not identifiable from these windows (aliased with the fitted parameters or without effect on the cylinder forces); held at nominal".into(),
-            would_identify: p.hint(),
-        })
-        .collect();
-    let offsets_n = params
-        .iter()
-        .filter(|p| p.unit == "N")
-        .map(|p| (p.name.to_string(), p.fitted))
-        .collect();
-    // Residuals per window row (N), before and after.
-    let mut rows_out = Vec::new();
-    let mut used_idx = 0usize;
-    for (log, w) in windows {
-        let mut wo = WindowOut {
-            log: log.clone(),
-            start_s: w.start_s,
-            end_s: w.end_s,
-            samples: w.samples,
-            l1ex_m: w.sample.l1ex,
-            l2ex_m: w.sample.l2ex,
-            lift_total_n: w.sample.lift_total.unwrap_or(f64::NAN),
-            tilt_n: w.sample.tilt.unwrap_or(f64::NAN),
-            excluded: w.excluded,
-            lift_residual_before_n: None,
-            lift_residual_after_n: None,
-            tilt_residual_before_n: None,
-            tilt_residual_after_n: None,
-        };
-        if !w.excluded {
-            for (r, &(i, lift)) in reg.rows.iter().enumerate() {
-                if i != used_idx {
-                    continue;
-                }
-                let (b, a) = (
-                    reg.residual0[r] / reg.weights[r],
-                    after_res[r] / reg.weights[r],
-                );
-                if lift {
-                    wo.lift_residual_before_n = Some(b);
-                    wo.lift_residual_after_n = Some(a);
-                } else {
-                    wo.tilt_residual_before_n = Some(b);
-                    wo.tilt_residual_after_n = Some(a);
-                }
-            }
-            used_idx += 1;
-        }
-        rows_out.push(wo);
-    }
-    Summary {
-        nominal_machine: nominal_name.to_string(),
-        corrected_machine: args.out.display().to_string(),
-        model: args.model,
-        windows_used: used_idx,
-        windows_excluded: windows.len() - used_idx,
-        distinct_poses: poses,
-        parameterisation: "mass and first moment (mass x CoG in the body frame, kg m) per body; the boom by its first moments only (it turns about the fixed pin O), its mass held at nominal",
-        params,
-        held,
-        rank: fit.rank,
-        condition_number: fit.condition,
-        weighted_residual_sigma: fit.sigma,
-        correlations: fit.correlations.clone(),
-        bounds_active: bounded.active,
-        bounded_vs_unbounded_max_se: max_se,
-        before,
-        after,
-        offsets_n,
-        windows: rows_out,
-    }
 }
 
 fn summary_text(s: &Summary) -> String {
@@ -522,13 +238,6 @@ fn summary_text(s: &Summary) -> String {
     t
 }
 
-fn titled(title: &str, x: &str, y: &str, series: Vec<Series>) -> Panel {
-    Panel {
-        title: Some(title.to_string()),
-        ..Panel::new(x, y, series)
-    }
-}
-
 fn write_report(dir: &Path, s: &Summary) -> anyhow::Result<()> {
     write_atomic(&dir.join("summary.json"), to_json(s).as_bytes())?;
     let mut csv = String::from("parameter,unit,nominal,fitted,correction,std_error,unbounded\n");
@@ -568,44 +277,5 @@ fn write_report(dir: &Path, s: &Summary) -> anyhow::Result<()> {
     }
     write_atomic(&dir.join("windows.csv"), w.as_bytes())?;
 
-    let pts = |f: &dyn Fn(&WindowOut) -> Option<(f64, f64)>| -> Vec<(f64, f64)> {
-        s.windows.iter().filter_map(f).collect()
-    };
-    let kn = 1e-3;
-    let lift = titled(
-        "lift force residual over the lift extension",
-        "lift extension L1ex [m]",
-        "measured - model, total [kN]",
-        vec![
-            Series::points(
-                "before (nominal)",
-                pts(&|r| r.lift_residual_before_n.map(|v| (r.l1ex_m, v * kn))),
-            ),
-            Series::points(
-                "after (corrected)",
-                pts(&|r| r.lift_residual_after_n.map(|v| (r.l1ex_m, v * kn))),
-            ),
-        ],
-    );
-    let tilt = titled(
-        "tilt force residual over the tilt extension",
-        "tilt extension L2ex [m]",
-        "measured - model [kN]",
-        vec![
-            Series::points(
-                "before (nominal)",
-                pts(&|r| r.tilt_residual_before_n.map(|v| (r.l2ex_m, v * kn))),
-            ),
-            Series::points(
-                "after (corrected)",
-                pts(&|r| r.tilt_residual_after_n.map(|v| (r.l2ex_m, v * kn))),
-            ),
-        ],
-    );
-    let chart = LineChart::stacked(
-        "fit-masses: steady-state force residuals before and after",
-        vec![lift, tilt],
-    );
-    plot::render(&chart, &dir.join("residuals"))?;
-    Ok(())
+    plot::masses::residuals(&s.windows, &dir.join("residuals"))
 }

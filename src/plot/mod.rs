@@ -14,8 +14,8 @@
 //! Adding a figure:
 //! - a new chart of lines/points: build a [`LineChart`] (one or more stacked
 //!   [`Panel`]s; [`LineChart::with_differences`] for a main panel over a difference
-//!   panel) in your analysis or command code and call [`render`]`(&chart, stem)`.
-//!   No plotting code is needed.
+//!   panel) in `src/plot/<figure>.rs` (one file per figure kind, taking the stage's
+//!   typed result) and call [`render`]`(&chart, stem)`. No drawing code is needed.
 //! - a surface over a grid: fill a [`HeatMap`] (NaN = masked) and call [`render`];
 //!   the SVG carries the cells as an embedded PNG raster, the axes stay vector.
 //! - a new kind of figure: add `src/plot/<kind>.rs` with a data struct that
@@ -31,6 +31,7 @@ pub mod dynamics;
 pub mod heatmap;
 pub mod line;
 pub mod linkage;
+pub mod masses;
 pub mod payload;
 pub mod scale;
 pub mod timeseries;
