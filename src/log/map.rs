@@ -25,6 +25,14 @@ use std::path::Path;
 use anyhow::{Context, bail};
 use serde::Deserialize;
 
+mod find;
+mod frame;
+
+#[cfg(test)]
+use find::edit_distance;
+pub use find::find_channel;
+pub use frame::{Column, Frame, output_unit};
+
 use super::{Channel, Log, XAxis, split_unit};
 use crate::units::{Quantity, Unit};
 
@@ -671,171 +679,6 @@ fn resolve_unit(
         );
     }
     Ok(unit)
-}
-
-/// The index of the channel a selector names. Matches the exact name, then the
-/// name without its bracketed unit, then the same ignoring case and spacing.
-pub fn find_channel(log: &Log, sel: &Selector) -> anyhow::Result<usize> {
-    let in_group = |c: &Channel| match &sel.group {
-        Some(g) => c.group.as_deref() == Some(g.as_str()),
-        None => true,
-    };
-    let want = sel.name.trim();
-    let want_bare = split_unit(want).0;
-    let qualified_eq = |c: &Channel| {
-        c.group
-            .as_ref()
-            .is_some_and(|g| format!("{g}/{}", c.name) == want)
-    };
-    let tests: [&dyn Fn(&Channel) -> bool; 4] = [
-        &|c: &Channel| c.name.trim() == want,
-        // `group/channel` in one string (TDMS), when no group is given apart.
-        &|c: &Channel| sel.group.is_none() && qualified_eq(c),
-        &|c: &Channel| split_unit(&c.name).0 == want_bare,
-        &|c: &Channel| normalise(split_unit(&c.name).0) == normalise(want_bare),
-    ];
-    for t in tests {
-        let hits: Vec<usize> = (0..log.channels.len())
-            .filter(|&i| in_group(&log.channels[i]) && t(&log.channels[i]))
-            .collect();
-        match hits.len() {
-            0 => continue,
-            1 => return Ok(hits[0]),
-            _ => {
-                let groups: Vec<String> = hits
-                    .iter()
-                    .map(|&i| format!("\"{}\"", log.channels[i].group.clone().unwrap_or_default()))
-                    .collect();
-                bail!(
-                    "{}: channel {sel} is ambiguous: it is in {}; add `group = ...` (the sheet or TDMS group) to the map or pass --sheet",
-                    log.source,
-                    groups.join(", ")
-                );
-            }
-        }
-    }
-    let names: Vec<String> = log.channels.iter().map(qualified).collect();
-    let want_norm = normalise(want_bare);
-    let best = log
-        .channels
-        .iter()
-        .zip(&names)
-        .map(|(c, n)| {
-            (
-                edit_distance(&normalise(split_unit(&c.name).0), &want_norm),
-                n,
-            )
-        })
-        .min_by_key(|(d, _)| *d);
-    let hint = match best {
-        Some((d, n)) if d <= (want.len() / 2).max(3) => format!("; did you mean {n}?"),
-        _ => String::new(),
-    };
-    bail!(
-        "{}: no channel {sel}{hint} (the log has: {}; see `loadercal inspect`)",
-        log.source,
-        names.join(", ")
-    )
-}
-
-fn qualified(c: &Channel) -> String {
-    match &c.group {
-        Some(g) => format!("\"{g}/{}\"", c.name),
-        None => format!("\"{}\"", c.name),
-    }
-}
-
-/// Levenshtein distance in characters.
-pub(crate) fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut cur = vec![i + 1; b.len() + 1];
-        for (j, cb) in b.iter().enumerate() {
-            let sub = prev[j] + usize::from(ca != *cb);
-            cur[j + 1] = sub.min(prev[j + 1] + 1).min(cur[j] + 1);
-        }
-        prev = cur;
-    }
-    prev[b.len()]
-}
-
-/// The unit loadercal writes a quantity in (the README's unit table): time s,
-/// angles deg, lengths (extensions) m, pressures bar, forces N, masses kg,
-/// voltages V, currents mA.
-pub fn output_unit(q: Quantity) -> Unit {
-    match q {
-        Quantity::Voltage => Unit::V,
-        Quantity::Current => Unit::MilliA,
-        Quantity::Pressure => Unit::Bar,
-        Quantity::Angle => Unit::Deg,
-        Quantity::Length => Unit::M,
-        Quantity::Time => Unit::S,
-        Quantity::Mass => Unit::Kg,
-        Quantity::Force => Unit::N,
-    }
-}
-
-/// One mapped channel in SI.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Column {
-    /// Samples in SI (V, A, Pa, rad, m, s, kg, N); NaN for blanks.
-    pub values: Vec<f64>,
-    /// The unit the log used (the map's where it gave one).
-    pub unit: Unit,
-    /// The log's column (channel) name.
-    pub column: String,
-}
-
-/// A log seen through a channel map: one column per role, all of the same length.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Frame {
-    /// The log file (for messages).
-    pub source: String,
-    /// Seconds since the first sample.
-    pub time: Vec<f64>,
-    /// The absolute start time, if the log gives one (ISO 8601 text).
-    pub start_time: Option<String>,
-    pub columns: BTreeMap<Role, Column>,
-    /// The map file used, or "header names".
-    pub map_used: String,
-}
-
-impl Column {
-    /// The unit outputs use for this column (see [`output_unit`]).
-    pub fn output_unit(&self) -> Unit {
-        output_unit(self.unit.quantity())
-    }
-}
-
-impl Frame {
-    /// Number of samples.
-    pub fn len(&self) -> usize {
-        self.time.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.time.is_empty()
-    }
-
-    pub fn get(&self, role: &Role) -> Option<&Column> {
-        self.columns.get(role)
-    }
-
-    /// The column of a role a command needs; the error names the log, the role, the
-    /// map and the roles present.
-    pub fn require(&self, role: &Role) -> anyhow::Result<&Column> {
-        self.columns.get(role).ok_or_else(|| {
-            let present: Vec<&str> = self.columns.keys().map(Role::as_str).collect();
-            anyhow::anyhow!(
-                "{}: no channel for role {role} (map: {}); the mapped roles are: time{}{}",
-                self.source,
-                self.map_used,
-                if present.is_empty() { "" } else { ", " },
-                present.join(", ")
-            )
-        })
-    }
 }
 
 #[cfg(test)]
