@@ -49,8 +49,10 @@ fn total_weight(m: &Machine, minor: bool) -> f64 {
     kg * m.gravity
 }
 
-/// Checks every identity at (u1, u2) in stroke fractions; poses that do not
-/// assemble are skipped (the machine need not assemble everywhere).
+/// Checks every identity at (u1, u2) in stroke fractions. A pose that does not
+/// assemble is rejected with `prop_assume!` (the machine need not assemble
+/// everywhere): proptest draws another case, so each test checks its full count of
+/// assembled poses, and fails if too many are rejected (max_global_rejects).
 fn check_identities(
     m: &Machine,
     u1: f64,
@@ -59,9 +61,9 @@ fn check_identities(
     minor: bool,
 ) -> Result<(), TestCaseError> {
     let (l1, l2) = (u1 * m.lift.stroke, u2 * m.tilt.stroke);
-    let Ok(pose) = kinematics::forward(m, l1, l2) else {
-        return Ok(());
-    };
+    let pose = kinematics::forward(m, l1, l2);
+    prop_assume!(pose.is_ok(), "the pose does not assemble");
+    let pose = pose.unwrap();
     // Inverse kinematics of the sensor angles gives the extensions back.
     let ex = kinematics::inverse(m, pose.theta_boom, pose.bellcrank_rel());
     prop_assert!((ex.l1ex - l1).abs() < 1e-9, "l1ex {} vs {}", ex.l1ex, l1);
@@ -84,6 +86,8 @@ fn check_identities(
 
     // The inverse problem gives the external load back (away from the singular curve).
     let e = statics::estimate(m, &pose, f.lift_total, f.tilt, opts);
+    // Near the singular curve (|obs| <= 0.01) the estimate is ill-conditioned; the
+    // zero-load grid test below counts how many poses pass this test.
     if e.obs.abs() > 0.01 {
         prop_assert!(
             (e.force - ext).norm() < 1e-6,
@@ -135,6 +139,7 @@ fn zero_load_estimate_is_zero_to_round_off() {
     // docs/model.md §7's consistency check: the thesis saw +-2 N; double precision allows far less.
     let m = Machine::reference();
     let mut worst: f64 = 0.0;
+    let (mut assembled, mut checked) = (0, 0);
     for i in 0..=20 {
         for j in 0..=20 {
             let Ok(pose) = kinematics::forward(
@@ -144,13 +149,21 @@ fn zero_load_estimate_is_zero_to_round_off() {
             ) else {
                 continue;
             };
+            assembled += 1;
             let f = statics::forces(&m, &pose, Vec2::zeros(), Options::default());
             let e = statics::estimate(&m, &pose, f.lift_total, f.tilt, Options::default());
             if e.obs.abs() > 0.01 {
                 worst = worst.max(e.force.norm());
+                checked += 1;
             }
         }
     }
+    // A filter that skipped every pose would pass on nothing: most of the 21 x 21
+    // grid over both strokes assembles and is well conditioned.
+    assert!(
+        assembled > 441 / 2 && checked > assembled * 3 / 4,
+        "{assembled} of 441 grid poses assemble, {checked} well conditioned"
+    );
     assert!(
         worst < 1e-6,
         "largest |F| of a zero-load estimate: {worst} N"

@@ -164,7 +164,9 @@ fn every_reachable_case_matches_points_angles_forces_reactions() {
 fn pressure_cases_give_force_and_payload() {
     let m = machine();
     let v = vectors();
+    let mut n = 0;
     for case in v["pressure_cases"].as_array().unwrap() {
+        n += 1;
         let g = |k: &str| case[k].as_f64().unwrap();
         let tag = format!("pressure case l1ex={} l2ex={}", g("l1ex"), g("l2ex"));
         let lift = m
@@ -206,6 +208,8 @@ fn pressure_cases_give_force_and_payload() {
             );
         }
     }
+    // The file holds 3 pressure cases; an emptied list would pass on none.
+    assert_eq!(n, 3, "pressure cases");
 }
 
 #[test]
