@@ -16,6 +16,7 @@ mod properties;
 mod report;
 mod report_folder;
 mod scale_test;
+mod snapshots;
 mod synth;
 mod util;
 mod validate;
