@@ -9,6 +9,11 @@ fn stderr(out: &std::process::Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
 }
 
+/// An estimator's value on a row of the JSON: `<name>_<key>`.
+fn e<'a>(row: &'a serde_json::Value, name: &str, key: &str) -> &'a serde_json::Value {
+    &row[format!("{name}_{key}")]
+}
+
 fn f(v: &serde_json::Value) -> f64 {
     v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
 }
@@ -83,32 +88,34 @@ fn the_hand_worked_four_point_table_is_reproduced() {
     let full_kg = 9900.0 * LB;
     for (i, r) in rows.iter().enumerate() {
         assert_eq!(r["test"], tests[i]);
-        let (soa, model) = (&r["estimates"]["soa"], &r["estimates"]["model"]);
         assert!(close(f(&r["scale_payload_kg"]), payload_lb[i] * LB), "{r}");
-        assert!(close(f(&soa["payload_kg"]), soa_lb[i] * LB), "{r}");
+        assert!(close(f(e(r, "soa", "payload_kg")), soa_lb[i] * LB), "{r}");
         assert!(
-            close(f(&model["payload_kg"]), model_kn[i] * 1000.0 / 9.81),
+            close(f(e(r, "model", "payload_kg")), model_kn[i] * 1000.0 / 9.81),
             "{r}"
         );
         match hand_soa_pct[i] {
             None => assert!(
-                soa["error_pct"].is_null() && model["error_pct"].is_null(),
+                e(r, "soa", "error_pct").is_null() && e(r, "model", "error_pct").is_null(),
                 "{r}"
             ),
-            Some(p) => assert!((f(&soa["error_pct"]) - p).abs() < 1e-9, "{r}"),
+            Some(p) => assert!((f(e(r, "soa", "error_pct")) - p).abs() < 1e-9, "{r}"),
         }
         if let Some(p) = hand_soa_tared[i] {
-            assert!((f(&soa["tared_error_pct"]) - p).abs() < 1e-9, "{r}");
+            assert!((f(e(r, "soa", "tared_error_pct")) - p).abs() < 1e-9, "{r}");
         }
         if let Some(p) = hand_model_pct[i] {
-            assert!((f(&model["error_pct"]) - p).abs() < 1e-6, "{r}");
+            assert!((f(e(r, "model", "error_pct")) - p).abs() < 1e-6, "{r}");
         }
         assert!(
-            (f(&soa["error_pct_full"]) - hand_soa_full[i]).abs() < 1e-9,
+            (f(e(r, "soa", "error_pct_full")) - hand_soa_full[i]).abs() < 1e-9,
             "{r}"
         );
         let want = 100.0 * (model_kn[i] * 1000.0 / 9.81 - payload_lb[i] * LB) / full_kg;
-        assert!((f(&model["error_pct_full"]) - want).abs() < 1e-9, "{r}");
+        assert!(
+            (f(e(r, "model", "error_pct_full")) - want).abs() < 1e-9,
+            "{r}"
+        );
         assert!(r["flags"].as_array().unwrap().is_empty(), "{r}");
         let u = if i == 0 {
             0.0
@@ -258,7 +265,7 @@ fn the_shown_unit_round_trips_to_the_kg_of_the_json() {
                 (back(cs) - kg).abs() <= 1e-9 * kg.max(1.0),
                 "{unit}: {line}"
             );
-            let kg = f(&js["rows"][i]["estimates"]["model"]["payload_kg"]);
+            let kg = f(e(&js["rows"][i], "model", "payload_kg"));
             assert!(
                 (back(cm) - kg).abs() <= 1e-9 * kg.max(1.0),
                 "{unit}: {line}"
@@ -296,7 +303,7 @@ fn the_conventions_are_flags() {
     let want = 3300.0 * 0.4536;
     assert!((f(&v["rows"][1]["scale_payload_kg"]) - want).abs() < 1e-9);
     let want = 14500.0 / 9.80665;
-    assert!((f(&v["rows"][1]["estimates"]["model"]["payload_kg"]) - want).abs() < 1e-9);
+    assert!((f(e(&v["rows"][1], "model", "payload_kg")) - want).abs() < 1e-9);
 }
 
 #[test]
@@ -423,15 +430,15 @@ fn model_estimates_come_from_the_logs() {
     let v = json(&out);
     assert_eq!(v["synthetic"], true);
     assert_eq!(v["log_model"]["model"], "analytical");
-    let m = &v["rows"][1]["estimates"]["model"];
-    let (est, u) = (f(&m["payload_kg"]), f(&m["u_kg"]));
-    assert_eq!(m["from"], "log");
+    let r = &v["rows"][1];
+    let (est, u) = (f(e(r, "model", "payload_kg")), f(e(r, "model", "u_kg")));
+    assert_eq!(r["model_from"], "log");
     assert!(
         u > 0.0 && (est - 2000.0).abs() <= 4.0 * u,
         "{est} +- {u} kg, expected 2000"
     );
-    let m0 = &v["rows"][0]["estimates"]["model"];
-    assert!(f(&m0["payload_kg"]).abs() <= 4.0 * f(&m0["u_kg"]));
+    let r0 = &v["rows"][0];
+    assert!(f(e(r0, "model", "payload_kg")).abs() <= 4.0 * f(e(r0, "model", "u_kg")));
     // The logs' estimates come with their budget.
     assert!(
         v["logs"][1]["estimate"]["budget"]["noise_kg"].is_number(),
@@ -523,5 +530,5 @@ fn a_model_value_that_disagrees_with_its_log_is_flagged() {
     );
     assert!(msg.contains("it would be 19.6"), "{msg}");
     // The estimate used is the log's.
-    assert!((f(&v["rows"][1]["estimates"]["model"]["payload_kg"]) - 2000.0).abs() < 10.0);
+    assert!((f(e(&v["rows"][1], "model", "payload_kg")) - 2000.0).abs() < 10.0);
 }

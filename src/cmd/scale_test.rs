@@ -24,7 +24,7 @@ pub enum TableFormat {
     /// A readable table with units.
     #[default]
     Text,
-    /// JSON (masses in kg): `rows` (test, scale_payload_kg, estimates.<name>.error_pct, ..., flags), `summary`, `logs`.
+    /// JSON (masses in kg): `rows` (`test`, `scale_payload_kg`, `<name>_payload_kg`, `<name>_error_pct`, ..., `flags`), `summary`, `logs`.
     Json,
     /// A Markdown table.
     Markdown,
@@ -101,30 +101,19 @@ fn log_estimates(
     g: &Global,
     t: &scale::Table,
 ) -> anyhow::Result<(BTreeMap<usize, scale::LogEstimate>, Option<String>)> {
-    let mut logs = BTreeMap::new();
     if !t.rows.iter().any(|r| r.log.is_some()) {
-        return Ok((logs, None));
+        return Ok((BTreeMap::new(), None));
     }
     let m = load_machine(g)?;
     let opts = Options {
         minor_masses: args.masses.on(),
     };
-    let st = Defaults::bundled().payload;
     let dir = args.table.parent().unwrap_or(Path::new(""));
-    for (i, r) in t.rows.iter().enumerate() {
-        let Some(log) = &r.log else { continue };
-        let (est, notes) = scale::from_log::estimate(
-            &dir.join(log),
-            &m,
-            args.model,
-            opts,
-            args.calibration.as_deref(),
-            &st,
-        )
-        .with_context(|| format!("{}: {} (test \"{}\"): log {log}", t.source, r.at, r.test))?;
-        crate::cmd::print_notes(&notes, g.quiet);
-        logs.insert(i, est);
-    }
+    let st = Defaults::bundled().payload;
+    let calibration = args.calibration.as_deref();
+    let (logs, notes) =
+        scale::from_log::estimate_rows(t, dir, &m, args.model, opts, calibration, &st)?;
+    crate::cmd::print_notes(&notes, g.quiet);
     let with = if args.masses.on() { "with" } else { "without" };
     let note = format!(
         "model: {} ({with} minor masses) on {}",

@@ -8,6 +8,7 @@ use std::collections::BTreeMap;
 
 use anyhow::bail;
 use serde::Serialize;
+use serde::ser::{SerializeMap, Serializer};
 
 use super::stats::{self, Comparison, EstimatorSummary, LevelStats};
 use super::{Conventions, LogEstimate, ScaleSettings, Table, checks, is_empty_name};
@@ -39,8 +40,29 @@ pub struct EstimatorResult {
     pub tared_error_pct: Option<f64>,
 }
 
-/// One row's results.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+impl EstimatorResult {
+    /// The numbers, by key (JSON: `<estimator>_<key>`).
+    fn numbers(&self) -> [(&'static str, Option<f64>); 12] {
+        [
+            ("payload_kg", Some(self.payload_kg)),
+            ("u_kg", self.u_kg),
+            ("error_kg", Some(self.error_kg)),
+            ("error_u_kg", self.error_u_kg),
+            ("error_pct", self.error_pct),
+            ("error_pct_u", self.error_pct_u),
+            ("error_pct_full", Some(self.error_pct_full)),
+            ("error_pct_full_u", self.error_pct_full_u),
+            ("tared_payload_kg", self.tared_payload_kg),
+            ("tared_error_kg", self.tared_error_kg),
+            ("tared_error_u_kg", self.tared_error_u_kg),
+            ("tared_error_pct", self.tared_error_pct),
+        ]
+    }
+}
+
+/// One row's results. In JSON one flat object: the row's keys, then each
+/// estimator's as `<estimator>_<key>` (`soa_error_pct`, `model_payload_kg`, ...).
+#[derive(Debug, Clone, PartialEq)]
 pub struct RowResult {
     pub test: String,
     pub level: String,
@@ -60,6 +82,30 @@ pub struct RowResult {
     pub estimates: BTreeMap<String, EstimatorResult>,
     /// Every self-check that failed, naming the cell and what it would be.
     pub flags: Vec<String>,
+}
+
+impl Serialize for RowResult {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut m = s.serialize_map(None)?;
+        m.serialize_entry("test", &self.test)?;
+        m.serialize_entry("level", &self.level)?;
+        m.serialize_entry("at", &self.at)?;
+        m.serialize_entry("is_tare", &self.is_tare)?;
+        m.serialize_entry("scale_reading", &self.scale_reading)?;
+        m.serialize_entry("scale_unit", &self.scale_unit)?;
+        m.serialize_entry("scale_reading_kg", &self.scale_reading_kg)?;
+        m.serialize_entry("scale_accuracy_kg", &self.scale_accuracy_kg)?;
+        m.serialize_entry("scale_payload_kg", &self.scale_payload_kg)?;
+        m.serialize_entry("scale_payload_u_kg", &self.scale_payload_u_kg)?;
+        for (name, e) in &self.estimates {
+            m.serialize_entry(&format!("{name}_from"), e.from)?;
+            for (k, v) in e.numbers() {
+                m.serialize_entry(&format!("{name}_{k}"), &v)?;
+            }
+        }
+        m.serialize_entry("flags", &self.flags)?;
+        m.end()
+    }
 }
 
 /// The summary of a scale test.

@@ -4,9 +4,10 @@
 //! longest one is the log's payload (kg), with its standard uncertainty
 //! `payload_u_kg` (k = 1) and budget.
 
+use std::collections::BTreeMap;
 use std::path::Path;
 
-use anyhow::bail;
+use anyhow::{Context, bail};
 use serde::Serialize;
 
 use crate::analysis::carry::Budget;
@@ -85,4 +86,27 @@ pub fn estimate(
         end_s: c.end_s,
     };
     Ok((est, notes))
+}
+
+/// The payload of every row of `t` that names a log (relative to `dir`), by row
+/// index, and the notes for stderr.
+pub fn estimate_rows(
+    t: &super::Table,
+    dir: &Path,
+    m: &Machine,
+    kind: ModelKind,
+    opts: Options,
+    calibration: Option<&Path>,
+    st: &Settings,
+) -> anyhow::Result<(BTreeMap<usize, LogEstimate>, Vec<String>)> {
+    let mut logs = BTreeMap::new();
+    let mut notes = Vec::new();
+    for (i, r) in t.rows.iter().enumerate() {
+        let Some(log) = &r.log else { continue };
+        let (est, n) = estimate(&dir.join(log), m, kind, opts, calibration, st)
+            .with_context(|| format!("{}: {} (test \"{}\"): log {log}", t.source, r.at, r.test))?;
+        notes.extend(n);
+        logs.insert(i, est);
+    }
+    Ok((logs, notes))
 }
