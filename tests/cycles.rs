@@ -215,3 +215,40 @@ fn coverage_over_200_cycles_with_pressure_offsets() {
     );
     assert!(covered >= 190, "{covered} of 200 within 2 u");
 }
+
+/// With synth's sticky friction on (per cylinder Coulomb 1400 N lift and 900 N tilt,
+/// the dynamics truth's magnitudes, viscous 10 kN s/m; at rest half the last
+/// motion's Coulomb force holds), the default plan, seeds 1-5: only the coverage is
+/// checked (issue 14), at least 95 % of the 40 cycles within 2 u (a cycle not
+/// weighed counts as outside). Measured: 40 of 40 weighed and within 2 u; the
+/// errors are -55 to -82 kg (the creeping carry's friction: its longest
+/// quasi-static window lies where the lift retracts, the friction carrying part of
+/// the load), none within max(0.5 %, 15 kg). Before the creeping carries were
+/// exempt from the fixed-load-point fit, friction flipping with the creep flagged 3
+/// of the 40 as in contact.
+#[test]
+fn payload_u_covers_the_truth_with_sticky_friction() {
+    let dir = tempdir();
+    let s = study(
+        dir.path(),
+        "lift_friction = { coulomb_n = 1400.0, viscous_n_s_per_m = 10000.0 }\n\
+         tilt_friction = { coulomb_n = 900.0, viscous_n_s_per_m = 10000.0 }\n",
+        &[1, 2, 3, 4, 5],
+    );
+    assert_eq!(s.cases.len(), 40);
+    let covered = s.cases.iter().filter(|c| c.within_2u()).count();
+    eprintln!(
+        "friction on: {covered} of 40 within 2 u, worst error {:.1} kg",
+        worst(&s.cases)
+    );
+    assert!(
+        covered as f64 >= 0.95 * s.cases.len() as f64,
+        "{covered} of {} within 2 u: {:#?}",
+        s.cases.len(),
+        s.cases
+            .iter()
+            .filter(|c| !c.within_2u())
+            .map(Case::show)
+            .collect::<Vec<_>>()
+    );
+}

@@ -159,6 +159,23 @@ pub fn analyse_with(
         },
     )
     .map_err(|e| anyhow::anyhow!("steady-state windows: {e}"))?;
+    // A loading cycle's carry may creep (quasi-static); a scale-test hold is still.
+    // The holds are exempt from the fixed-load-point fit (they hold one pose).
+    let (holds, still) = if min_payload_kg > 0.0 {
+        let holds = pl::steady_windows(
+            s,
+            &Settings {
+                min_duration_s: st.fit_window_s,
+                max_extension_rate_m_per_s: wst.carry_rate_m_per_s,
+                ..*st
+            },
+        )
+        .map_err(|e| anyhow::anyhow!("carry windows: {e}"))?
+        .windows;
+        (holds, &short.still[..])
+    } else {
+        (short.windows.clone(), &[][..])
+    };
     let acc = s.pressure_u.unwrap_or_else(bundled_accuracy);
     let weigh = loading::weigh_series(
         m,
@@ -168,7 +185,7 @@ pub fn analyse_with(
         wst,
         &acc,
         st.smooth_s,
-        &short.windows,
+        &holds,
         &short.still,
     );
     let free: Vec<Window> = found
@@ -186,22 +203,6 @@ pub fn analyse_with(
         .iter()
         .filter(|w| crate::analysis::steady::stats(&s.l1ex[w.range()]).mean >= st.min_l1ex_m)
         .count();
-    // A loading cycle's carry may creep (quasi-static); a scale-test hold is still.
-    let (holds, still) = if min_payload_kg > 0.0 {
-        let holds = pl::steady_windows(
-            s,
-            &Settings {
-                min_duration_s: st.fit_window_s,
-                max_extension_rate_m_per_s: wst.carry_rate_m_per_s,
-                ..*st
-            },
-        )
-        .map_err(|e| anyhow::anyhow!("carry windows: {e}"))?
-        .windows;
-        (holds, &short.still[..])
-    } else {
-        (short.windows.clone(), &[][..])
-    };
     let cx = carry::Context {
         m,
         kind,
