@@ -557,4 +557,57 @@ fn every_demo_loading_cycle_is_weighed_within_half_a_percent_of_its_truth() {
             "{m} kg against the truth's {truth} kg"
         );
     }
+    // The truth table (what the report's payload page shows): the truth file's masses,
+    // in order, against the cycles weighed: error = payload - truth, in kg and in % of
+    // the reading, and the truth within 2 u.
+    let t = &j["synthetic_truth"];
+    assert!(t["note"].as_str().unwrap().contains("SYNTHETIC"));
+    assert_eq!(t["cycles"], 8);
+    assert_eq!(t["weighed"], 8);
+    assert_eq!(t["unmatched_weighed"], 0);
+    let rows = t["rows"].as_array().unwrap();
+    let mut covered = 0;
+    for ((r, c), truth) in rows.iter().zip(cycles).zip(&masses) {
+        assert_eq!(r["truth_kg"].as_f64(), Some(*truth));
+        assert_eq!(r["status"], "weighed");
+        let m = c["payload_kg"].as_f64().unwrap();
+        assert_eq!(r["payload_kg"].as_f64(), Some(m));
+        assert_eq!(r["error_kg"].as_f64(), Some(m - truth));
+        let pct = r["error_pct_of_reading"].as_f64().unwrap();
+        assert!((pct - 100.0 * (m - truth) / m).abs() < 1e-12, "{r}");
+        let u = c["payload_u_kg"].as_f64().unwrap();
+        assert_eq!(r["within_2u"].as_bool(), Some((m - truth).abs() <= 2.0 * u));
+        covered += usize::from((m - truth).abs() <= 2.0 * u);
+    }
+    assert_eq!(t["within_2u"], covered);
+}
+
+/// A log without a truth beside it has no truth table; a file of that name that is
+/// not a loading truth is named in a warning and left out (the payload still runs).
+#[test]
+fn the_truth_table_needs_a_loading_truth_beside_the_log() {
+    let dir = tempdir();
+    write_log(dir.path(), "plain-synthetic", &cycle_phases(2000.0), 0.2, 3);
+    let args = [
+        "payload",
+        "plain-synthetic.csv",
+        "--out",
+        "out",
+        "--format",
+        "json",
+    ];
+    let j = json(&run_expect(dir.path(), &args, 0));
+    assert!(
+        j.get("synthetic_truth").is_none(),
+        "{}",
+        j["synthetic_truth"]
+    );
+    std::fs::write(dir.path().join("plain-synthetic.truth.toml"), "seed = 1\n").unwrap();
+    let out = run_expect(dir.path(), &args, 0);
+    assert!(json(&out).get("synthetic_truth").is_none());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("plain-synthetic.truth.toml: not a loading-log truth"),
+        "{err}"
+    );
 }

@@ -198,6 +198,7 @@ fn demo_report_pages_images_numbers_and_identical_reruns() {
         );
     }
     assert!(images >= 8, "{images} figures");
+    truth_table_check(&out);
 
     // The summary's numbers are the steps' own: the stdout each step printed (kept
     // verbatim in json/), the JSON files the steps wrote themselves where they hold
@@ -263,6 +264,35 @@ fn demo_report_pages_images_numbers_and_identical_reruns() {
     }
 
     render_check(&out.join("index.html"), t1.path());
+}
+
+/// The payload page lists each of the demo loading log's 8 cycles with its mass
+/// against the truth synth wrote beside the log (six significant digits, as the
+/// page's tables show numbers), each weighed.
+fn truth_table_check(out: &Path) {
+    let page = std::fs::read_to_string(out.join("payload.html")).unwrap();
+    let table = page
+        .split("<h3>synthetic_truth.rows</h3>")
+        .nth(1)
+        .expect("the payload page has the truth table");
+    let table = &table[..table.find("</table>").unwrap()];
+    let truth: toml::Value = toml::from_str(
+        &std::fs::read_to_string(root().join("data/demo/loading-cycles-synthetic.truth.toml"))
+            .unwrap(),
+    )
+    .unwrap();
+    let rows: Vec<&str> = table.split("<tr>").skip(2).collect();
+    let cycles = truth["cycles"].as_array().unwrap();
+    assert_eq!((rows.len(), cycles.len()), (8, 8), "{table}");
+    for (row, c) in rows.iter().zip(cycles) {
+        let m = c["mass_kg"].as_float().unwrap();
+        let d = (5 - m.log10().floor() as i32).max(0) as usize;
+        let v = format!("{m:.d$}");
+        let v = v.trim_end_matches('0').trim_end_matches('.');
+        let shown = format!("<td class=\"num\">{v}</td>");
+        assert!(row.contains(&shown), "{shown} in {row}");
+        assert!(row.contains("<td>weighed</td>"), "{row}");
+    }
 }
 
 /// Splits `rel` (relative to `base`, a folder inside the report) and resolves `..`;

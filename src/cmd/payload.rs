@@ -3,11 +3,12 @@
 //! peaks (pile contacts, or the pushes of a push test). Writes a per-sample CSV, a
 //! cycles CSV, a JSON summary and a figure over time to `--out`.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
 use crate::analysis::carry::LoadingCycle;
+use crate::analysis::cycle_truth::{self, TruthCheck};
 use crate::analysis::loading::{WeighSeries, WeighSettings};
 use crate::analysis::payload::{Contact, Cycle, Defaults, Samples, Series, Settings};
 use crate::analysis::weighing::{Analysis, analyse_with, load_samples};
@@ -16,6 +17,7 @@ use crate::cmd::load_machine;
 use crate::console::Finished;
 use crate::model::ModelKind;
 use crate::output::{Format, print_stdout, to_json, write_atomic};
+use crate::synth::cycles::LoadingTruth;
 
 /// Per-sample payload of a log, every loading cycle weighed, horizontal-force peaks.
 ///
@@ -141,6 +143,29 @@ struct Summary<'a> {
     /// Fx over the first and the last second of the log (N): near zero out of contact.
     fx_start_n: f64,
     fx_end_n: f64,
+    /// With a SYNTHETIC truth `<stem>.truth.toml` beside the log: each truth cycle's
+    /// mass against the payload weighed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    synthetic_truth: Option<TruthCheck>,
+}
+
+/// The truth synth writes beside a loading log (`<stem>.truth.toml`), if there is
+/// one; one that does not read as a loading truth is named in a warning and left out.
+fn truth_beside(log: &Path) -> Option<(String, LoadingTruth)> {
+    let stem = log.file_stem()?.to_string_lossy().into_owned();
+    let path = log.with_file_name(format!("{stem}.truth.toml"));
+    let text = std::fs::read_to_string(&path).ok()?;
+    match toml::from_str::<LoadingTruth>(&text) {
+        Ok(t) => Some((path.display().to_string(), t)),
+        Err(e) => {
+            crate::message!(
+                "loadercal: warning: {}: not a loading-log truth, no truth table: {}",
+                path.display(),
+                e.message()
+            );
+            None
+        }
+    }
 }
 
 #[derive(Debug, Serialize)]
@@ -315,6 +340,8 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Option<Analysis>>
         rejected_cycles: &a.rejected,
         fx_start_n: mean_over(&s.time, &a.series.fx_n, t0, true),
         fx_end_n: mean_over(&s.time, &a.series.fx_n, t1, false),
+        synthetic_truth: truth_beside(&args.log)
+            .map(|(f, t)| cycle_truth::check(&f, &t, &a.cycles, &a.rejected)),
     };
     let out = match &args.out {
         Some(d) => d.clone(),
