@@ -25,8 +25,11 @@ use super::sensors::AngleSensor;
 use crate::log::{Column, Frame, ReadOptions, Role};
 use crate::machine::Machine;
 use crate::math::{Real, rad};
-use crate::model::kinematics;
 use crate::units::{Quantity, Unit};
+
+mod pose;
+
+use pose::pose_channels;
 
 /// The file a log's calibration is looked for beside it.
 pub const BESIDE_LOG: &str = "calibration.toml";
@@ -454,144 +457,6 @@ fn angle_channel(
             col.unit
         ),
     }))
-}
-
-/// The pose channels of a log, each complete.
-struct PoseChannels {
-    boom: Vec<Real>,
-    bellcrank: Vec<Real>,
-    l1ex: Vec<Real>,
-    l2ex: Vec<Real>,
-    extensions_from_log: bool,
-}
-
-/// Both angles and both extensions: the logged ones, the missing pair from the other
-/// by inverse (extensions from angles) or forward (angles from extensions)
-/// kinematics. Extensions in V or mA are ignored with a note.
-fn pose_channels(
-    frame: &Frame,
-    machine: &Machine,
-    boom: Option<Vec<Real>>,
-    bellcrank: Option<Vec<Real>>,
-    notes: &mut Vec<String>,
-) -> anyhow::Result<PoseChannels> {
-    let src = &frame.source;
-    let length_col = |r: &Role| {
-        frame
-            .get(r)
-            .filter(|c| c.unit.quantity() == Quantity::Length)
-    };
-    let ext = match (length_col(&Role::L1ex), length_col(&Role::L2ex)) {
-        (Some(a), Some(b)) => Some((a.values.clone(), b.values.clone())),
-        _ => None,
-    };
-    for r in [Role::L1ex, Role::L2ex] {
-        if let Some(c) = frame.get(&r)
-            && c.unit.quantity() != Quantity::Length
-        {
-            notes.push(format!(
-                "{src}: {r} is a sensor output ({}); loadercal has no calibration for extension sensors, so it is ignored",
-                c.unit
-            ));
-        }
-    }
-    let extensions_from_log = ext.is_some();
-    let (boom, bellcrank, l1ex, l2ex) = match (boom, bellcrank, ext) {
-        (Some(th), Some(ps), Some((l1, l2))) => (th, ps, l1, l2),
-        (Some(th), Some(ps), None) => {
-            let (l1, l2) = extensions_of(machine, &th, &ps);
-            (th, ps, l1, l2)
-        }
-        (_, _, Some((l1, l2))) => {
-            let (th, ps) = angles_of(machine, &l1, &l2, src, notes);
-            (th, ps, l1, l2)
-        }
-        (boom, bellcrank, None) => {
-            let missing: Vec<&str> = [
-                ("boom_angle", boom.is_none()),
-                ("bellcrank_angle", bellcrank.is_none()),
-            ]
-            .iter()
-            .filter(|(_, m)| *m)
-            .map(|(r, _)| *r)
-            .collect();
-            bail!(
-                "{src}: no channel for {} and no l1ex/l2ex in m or mm (map: {}): the pose needs both angle sensors or both extensions",
-                missing.join(" and "),
-                frame.map_used
-            );
-        }
-    };
-    Ok(PoseChannels {
-        boom,
-        bellcrank,
-        l1ex,
-        l2ex,
-        extensions_from_log,
-    })
-}
-
-/// L1ex, L2ex (m) from the two angles (rad) by inverse kinematics; blank where an
-/// angle is.
-fn extensions_of(machine: &Machine, th: &[Real], ps: &[Real]) -> (Vec<Real>, Vec<Real>) {
-    let mut l1 = Vec::with_capacity(th.len());
-    let mut l2 = Vec::with_capacity(th.len());
-    for (&t, &p) in th.iter().zip(ps) {
-        if t.is_finite() && p.is_finite() {
-            let e = kinematics::inverse(machine, t, p);
-            l1.push(e.l1ex);
-            l2.push(e.l2ex);
-        } else {
-            l1.push(Real::NAN);
-            l2.push(Real::NAN);
-        }
-    }
-    (l1, l2)
-}
-
-/// The boom and bellcrank angles (rad) from the logged extensions by forward
-/// kinematics; blank (and counted in a warning) where the linkage cannot assemble.
-fn angles_of(
-    machine: &Machine,
-    l1: &[Real],
-    l2: &[Real],
-    src: &str,
-    notes: &mut Vec<String>,
-) -> (Vec<Real>, Vec<Real>) {
-    let (mut th, mut ps) = (Vec::with_capacity(l1.len()), Vec::with_capacity(l1.len()));
-    let mut unsolved = (0usize, None);
-    for (i, (&a, &b)) in l1.iter().zip(l2).enumerate() {
-        let pose = (a.is_finite() && b.is_finite())
-            .then(|| {
-                kinematics::solve_boom(machine, a)
-                    .and_then(|bp| kinematics::solve_linkage(machine, &bp, b).ok())
-            })
-            .flatten();
-        match pose {
-            Some(p) => {
-                th.push(p.theta_boom);
-                ps.push(p.bellcrank_rel());
-            }
-            None => {
-                if a.is_finite() && b.is_finite() {
-                    unsolved.0 += 1;
-                    unsolved.1.get_or_insert(i);
-                }
-                th.push(Real::NAN);
-                ps.push(Real::NAN);
-            }
-        }
-    }
-    notes.push(format!(
-        "{src}: no angle channels; boom and bellcrank angles from the logged extensions by forward kinematics"
-    ));
-    if let (count, Some(first)) = unsolved {
-        notes.push(format!(
-            "warning: {src}: {count} samples have extensions the linkage cannot assemble (first at sample {}); their angles are blank",
-            first + 1
-        ));
-    }
-    (th, ps)
 }
 
 /// One pressure channel in Pa: as logged when it is a pressure, else through its
