@@ -440,6 +440,11 @@ pub fn summary(id: &Identified) -> String {
         s.push_str(&strong.join("\n"));
         s.push('\n');
     }
+    s.push_str(if f.noise_compensated {
+        "normal equations corrected for the differentiated accelerations' noise (docs/model.md §18)\n"
+    } else {
+        "not corrected for the accelerations' noise (the correction left the normal equations indefinite): inertias may be biased\n"
+    });
     if f.unidentified.is_empty() {
         s.push_str("every parameter is identifiable from these lifts\n");
     }

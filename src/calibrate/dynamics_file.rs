@@ -6,7 +6,7 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, bail};
+use anyhow::bail;
 use serde::{Deserialize, Serialize};
 
 use crate::calibrate::dynamics::{Fit, Selection, Unidentified};
@@ -163,10 +163,8 @@ impl DynamicsFile {
 
     /// Reads and checks a dynamics file.
     pub fn load(path: &Path) -> anyhow::Result<DynamicsFile> {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("{}: cannot read the dynamics file", path.display()))?;
-        let f: DynamicsFile = toml::from_str(&text)
-            .map_err(|e| anyhow::anyhow!("{}: {}", path.display(), e.to_string().trim_end()))?;
+        let text = crate::input::read_text(path, "the dynamics file")?;
+        let f: DynamicsFile = crate::input::parse_toml(&text, &path.display().to_string())?;
         if f.schema != SCHEMA {
             bail!(
                 "{}: schema {} is not supported (expected {SCHEMA})",
@@ -205,8 +203,7 @@ pub struct TableRow {
 /// Reads a calibration table (csv): a header with `log` and `payload [kg]` (or
 /// `[t]`, `[lb]`), one row per log; `#` lines are comments.
 pub fn read_table(path: &Path) -> anyhow::Result<Vec<TableRow>> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("{}: cannot read the calibration table", path.display()))?;
+    let text = crate::input::read_text(path, "the calibration table")?;
     let base = path.parent().unwrap_or(Path::new("."));
     let mut lines = text
         .lines()

@@ -130,14 +130,12 @@ impl DynamicTruth {
         DynamicTruth::from_toml_str(DEFAULT_TOML, DEFAULT_PATH).expect("the bundled truth is valid")
     }
     pub fn from_toml_str(text: &str, file: &str) -> anyhow::Result<DynamicTruth> {
-        let t: DynamicTruth = toml::from_str(text)
-            .map_err(|e| anyhow::anyhow!("{file}: {}", e.to_string().trim_end()))?;
+        let t: DynamicTruth = crate::input::parse_toml(text, file)?;
         t.check().with_context(|| file.to_string())?;
         Ok(t)
     }
     pub fn load(path: &Path) -> anyhow::Result<DynamicTruth> {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("{}: cannot read the truth file", path.display()))?;
+        let text = crate::input::read_text(path, "the truth file")?;
         DynamicTruth::from_toml_str(&text, &path.display().to_string())
     }
     pub fn to_toml(&self) -> String {
