@@ -50,6 +50,7 @@ fn bench(c: &mut Criterion) {
         opts,
         contact_point: chassis::ContactPoint::Edge,
         min_obs: st.min_obs,
+        dynamics: None,
     };
     let mut g = c.benchmark_group("chassis");
     g.sample_size(10);

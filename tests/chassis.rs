@@ -19,6 +19,7 @@ const SETUP: ch::Setup = ch::Setup {
     opts: MINOR,
     contact_point: ContactPoint::Edge,
     min_obs: 0.05,
+    dynamics: None,
 };
 /// Pressure noise of the synthetic log (Pa, standard deviation, each channel).
 const NOISE_PA: f64 = 0.5e5;

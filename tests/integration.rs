@@ -1,6 +1,7 @@
 //! The one integration-test binary; each module below is one area.
 
 mod chassis;
+mod chassis_dynamics;
 mod cli;
 mod cycles;
 mod fit_masses;

@@ -27,10 +27,12 @@
 //! contact the (Fx, Fz) estimate at the cutting edge (default) or at the bucket CoG
 //! P (§7); out of contact the CoG-independent weighing (§17): a vertical point load
 //! m g at P + dx, m and dx from the two cylinder forces, then forward statics with
-//! that load. Quasi-static: no inertia of the bodies.
+//! that load. Quasi-static, unless [`Setup::dynamics`] adds the bodies' inertial
+//! loads ([`inertia`], d'Alembert).
 //!
 //! SI inside: s, m, N, N m.
 
+pub mod inertia;
 pub mod summary;
 
 pub use summary::*;
@@ -42,7 +44,9 @@ use crate::analysis::weighing::Analysis;
 use crate::machine::Machine;
 use crate::math::{Real, Vec2, cross, v2};
 use crate::model::numerical::{self, Start};
-use crate::model::{self, Forces, ModelError, ModelKind, Options, Pose, Reactions, statics};
+use crate::model::{
+    self, Forces, ModelError, ModelKind, Options, Pose, Reactions, dynamics, statics,
+};
 
 /// A sample's load state.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -227,10 +231,49 @@ pub fn pins_at(
     state: LoadState,
     at: ContactPoint,
 ) -> Result<PinSample, ModelError> {
-    let load = external_load(state, at);
-    let lift = m.lift.force_from_pressures(p[0], p[1]) * m.lift.count as Real;
-    let tilt = m.tilt.force_from_pressures(p[2], p[3]) * m.tilt.count as Real;
     let pose = model::pose(m, kind, l1ex, l2ex)?;
+    pins_from_forces(m, kind, opts, &pose, cylinder_forces(m, p), state, at)
+}
+
+/// The total lift and the tilt force (N) from the four pressures (Pa).
+fn cylinder_forces(m: &Machine, p: [Real; 4]) -> [Real; 2] {
+    [
+        m.lift.force_from_pressures(p[0], p[1]) * m.lift.count as Real,
+        m.tilt.force_from_pressures(p[2], p[3]) * m.tilt.count as Real,
+    ]
+}
+
+/// The pin reactions with the bodies' inertial loads at motion `mo`: the external
+/// load from the cylinder forces less friction and inertia, its quasi-static
+/// reactions plus those of the inertial loads ([`inertia`]).
+pub fn pins_in_motion(
+    m: &Machine,
+    su: &Setup,
+    dy: &inertia::Dynamics,
+    mo: &dynamics::Motion,
+    p: [Real; 4],
+    state: LoadState,
+) -> Result<PinSample, ModelError> {
+    let pose = model::pose(m, su.kind, mo.q[0], mo.q[1])?;
+    let held = inertia::inertial_forces(m, su.kind, su.opts, dy, mo)?;
+    let f = inertia::static_part(m, dy, mo, cylinder_forces(m, p), &held);
+    let mut ps = pins_from_forces(m, su.kind, su.opts, &pose, f, state, su.contact_point)?;
+    ps.reactions = inertia::add(&ps.reactions, &held.reactions);
+    Ok(ps)
+}
+
+/// The pin reactions at a pose from the total lift and tilt forces (N) the weights
+/// and the external load take.
+pub fn pins_from_forces(
+    m: &Machine,
+    kind: ModelKind,
+    opts: Options,
+    pose: &Pose,
+    [lift, tilt]: [Real; 2],
+    state: LoadState,
+    at: ContactPoint,
+) -> Result<PinSample, ModelError> {
+    let load = external_load(state, at);
     let obs_at = |q: Vec2| {
         let (oh, hq) = (pose.h - pose.o, q - pose.h);
         cross(oh / oh.norm(), hq / hq.norm())
@@ -242,7 +285,7 @@ pub fn pins_at(
             } else {
                 pose.p
             };
-            let (external, reactions) = estimate_at_point(m, kind, opts, &pose, lift, tilt, q)?;
+            let (external, reactions) = estimate_at_point(m, kind, opts, pose, lift, tilt, q)?;
             Ok(PinSample {
                 reactions,
                 load,
@@ -252,10 +295,10 @@ pub fn pins_at(
             })
         }
         ExternalLoad::WeighedAtPDx => {
-            let w = model::weigh(m, kind, &pose, lift, tilt, opts)?;
+            let w = model::weigh(m, kind, pose, lift, tilt, opts)?;
             // m dx is defined for any mass; with no mass the point does not matter.
             let dx = if w.dx.is_finite() { w.dx } else { 0.0 };
-            let f = model::forces_with_point_load(m, kind, &pose, w.mass, dx, opts)?;
+            let f = model::forces_with_point_load(m, kind, pose, w.mass, dx, opts)?;
             Ok(PinSample {
                 reactions: f.reactions,
                 load,
@@ -376,6 +419,8 @@ pub struct Setup {
     pub contact_point: ContactPoint,
     /// In contact, |obs| below this is blank.
     pub min_obs: f64,
+    /// With a fit-dynamics file: the bodies' inertial loads are included.
+    pub dynamics: Option<inertia::Dynamics>,
 }
 
 /// Pin loads at every sample of an analysed log.
@@ -384,6 +429,7 @@ pub fn series(m: &Machine, su: &Setup, s: &Samples, a: &Analysis) -> PinSeries {
     let nan2 = Vec2::new(f64::NAN, f64::NAN);
     let axle = m.front_axle;
     let both = m.front_axle.is_some() && m.rear_axle.is_some();
+    let motion = su.dynamics.map(|d| inertia::motions(s, d.half_window_s));
     let mut out = PinSeries {
         time: s.time.clone(),
         reactions: vec![blank_reactions(); n],
@@ -401,16 +447,24 @@ pub fn series(m: &Machine, su: &Setup, s: &Samples, a: &Analysis) -> PinSeries {
         let finite =
             s.l1ex[i].is_finite() && s.l2ex[i].is_finite() && p.iter().all(|v| v.is_finite());
         let got = if finite {
-            pins_at(
-                m,
-                su.kind,
-                su.opts,
-                s.l1ex[i],
-                s.l2ex[i],
-                p,
-                out.state[i],
-                su.contact_point,
-            )
+            let st = out.state[i];
+            match (&su.dynamics, &motion) {
+                (Some(dy), Some(mo))
+                    if mo[i].qd.iter().chain(&mo[i].qdd).all(|v| v.is_finite()) =>
+                {
+                    pins_in_motion(m, su, dy, &mo[i], p, st)
+                }
+                _ => pins_at(
+                    m,
+                    su.kind,
+                    su.opts,
+                    s.l1ex[i],
+                    s.l2ex[i],
+                    p,
+                    st,
+                    su.contact_point,
+                ),
+            }
             .map_err(|_| BlankReason::Unreachable)
             .and_then(|ps| {
                 if ps.load != ExternalLoad::WeighedAtPDx && ps.obs.abs() < su.min_obs {

@@ -38,7 +38,8 @@ use crate::output::{Format, print_stdout, to_json, write_atomic};
 /// steady window), moving, blank (with the reason). External load per sample
 /// (column external_load): in contact the (Fx, Fz) estimate at --contact-point (the
 /// cutting edge by default, or P); out of contact the CoG-independent weighing, a
-/// vertical load m g at P + dx. Quasi-static: the bodies' inertia is not included.
+/// vertical load m g at P + dx. Quasi-static unless --dynamics FILE adds the bodies'
+/// inertial loads.
 /// Rainflow counts (ASTM E1049-85) of O, A, C (magnitude, x, z) and of the
 /// front-frame force, with damage-equivalent ranges for S-N slopes 3, 5 and 10 over
 /// --reference-cycles. Every weighed carry window's mean O + A + C is listed with
@@ -78,6 +79,12 @@ pub struct Args {
     /// equivalent).
     #[arg(long, value_name = "N")]
     pub reference_cycles: Option<f64>,
+    /// A dynamics file from `fit-dynamics`: the bodies' inertial loads (d'Alembert,
+    /// with its inertias, friction and Savitzky-Golay half window) are included in the
+    /// pin reactions, and the external load is estimated from the cylinder forces less
+    /// friction and inertia (docs/model.md §18, §19). Default: quasi-static.
+    #[arg(long, value_name = "FILE")]
+    pub dynamics: Option<PathBuf>,
     /// Output folder. Default: reports/chassis/<log file stem>/.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
@@ -102,7 +109,7 @@ struct Out<'a> {
     contact_point: ContactPoint,
     samples: usize,
     duration_s: f64,
-    /// Bodies' inertia: not included (quasi-static).
+    /// Bodies' inertial loads included (a dynamics file given), else quasi-static.
     dynamics: bool,
     settings: &'a Settings,
     /// Per pin and the front frame: the peak, when, at which pose and load state.
@@ -154,6 +161,12 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Summary>> {
         opts,
         contact_point: args.contact_point,
         min_obs: st.min_obs,
+        dynamics: match &args.dynamics {
+            Some(p) => Some(ch::inertia::Dynamics::of_file(
+                &crate::calibrate::dynamics_file::DynamicsFile::load(p)?,
+            )),
+            None => None,
+        },
     };
     let loads = ch::analyse(&m, &su, &s, &st, args.reference_cycles)?;
     let src = args.log.display().to_string();
@@ -170,7 +183,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Summary>> {
         contact_point: args.contact_point,
         samples: s.time.len(),
         duration_s: s.time[s.time.len() - 1] - s.time[0],
-        dynamics: false,
+        dynamics: args.dynamics.is_some(),
         settings: &st,
         peaks: ch::peak_rows(&loads.summary),
         summary: &loads.summary,
@@ -305,12 +318,17 @@ fn text(o: &Out) -> String {
     let s = o.summary;
     let st = &s.states;
     let mut t = format!(
-        "log: {}{}\nmodel: {} ({} minor masses) on {}; quasi-static (the bodies' inertia not included)\n",
+        "log: {}{}\nmodel: {} ({} minor masses) on {}; {}\n",
         o.log,
         if o.synthetic { " (SYNTHETIC data)" } else { "" },
         o.model.name(),
         if o.minor_masses { "with" } else { "without" },
-        o.machine
+        o.machine,
+        if o.dynamics {
+            "with the bodies' inertial loads (d'Alembert, the dynamics file's inertias and friction)"
+        } else {
+            "quasi-static (the bodies' inertia not included)"
+        }
     );
     t += &format!(
         "samples: {} over {:.2} s: carry {}, contact {}, rest {}, moving {}, blank {} (missing value {}, unreachable {}, near singular {})\n",

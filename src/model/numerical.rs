@@ -221,6 +221,44 @@ pub fn forces_with_load_at(
     })
 }
 
+/// Cylinder forces and hinge reactions that hold per-body loads alone (no weights):
+/// body i in [`system`] order (boom, bellcrank, link, bucket, lift case, lift rod,
+/// tilt case, tilt rod) carries `loads[i].0` (N) at its CoG and the couple
+/// `loads[i].1` (N m, counter-clockwise). Used for d'Alembert's inertial loads
+/// (docs/model.md §18, §19).
+pub fn forces_from_body_loads(
+    m: &Machine,
+    sol: &Solution,
+    loads: &[(Vec2, Real); 8],
+) -> Result<Forces, ModelError> {
+    let s = system::build(
+        m,
+        &sol.angles,
+        m.lift.length(sol.pose.l1ex),
+        m.tilt.length(sol.pose.l2ex),
+        true,
+    );
+    let mut q = system::Vector::zeros();
+    for (i, b) in s.bodies.iter().enumerate() {
+        let (f, t) = loads[i];
+        let arm = crate::math::rotate(b.cog, b.theta);
+        q[3 * i] = f.x;
+        q[3 * i + 1] = f.y;
+        q[3 * i + 2] = cross(arm, f) + t;
+    }
+    let lambda = system::jacobian_t(m, &s)
+        .lu()
+        .solve(&(-q))
+        .ok_or_else(|| singular(sol, "body loads"))?;
+    let r = reactions(&lambda);
+    Ok(Forces {
+        lift_total: lambda[system::row::LIFT],
+        tilt: lambda[system::row::TILT],
+        link_tension: link_tension(&sol.pose, &r),
+        reactions: r,
+    })
+}
+
 /// Static forces at the extensions of `pose`: the positions are solved again here,
 /// from `pose` as the Newton start; `ext` (N) acts at P in addition to the bucket's weight.
 pub fn forces(m: &Machine, pose: &Pose, ext: Vec2, opts: Options) -> Result<Forces, ModelError> {
