@@ -224,3 +224,38 @@ fn an_earlier_report_holding_a_users_file_is_refused_and_the_file_survives() {
     assert_eq!(std::fs::read_to_string(&index).unwrap(), page);
     assert_eq!(siblings(&out), Vec::<String>::new());
 }
+
+/// Two reports into one folder at once: each exits 0, or 2 with one line naming the
+/// folder (the other took it first); either way the folder is one whole report, no
+/// temporary sibling stays, and a third run succeeds.
+#[test]
+fn two_reports_at_once_leave_one_whole_report() {
+    let t = tempdir();
+    let c = pile_campaign(t.path());
+    let out = t.path().join("r");
+    let children: Vec<_> = [1u64, 2]
+        .iter()
+        .map(|e| {
+            report_cmd(&c, &out, *e)
+                .stdout(Stdio::null())
+                .stderr(Stdio::piped())
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    let mut ok = 0;
+    for child in children {
+        let o = child.wait_with_output().unwrap();
+        let e = String::from_utf8_lossy(&o.stderr);
+        match o.status.code() {
+            Some(0) => ok += 1,
+            Some(2) => assert!(e.contains(out.to_str().unwrap()), "{e}"),
+            other => panic!("exit {other:?}: {e}"),
+        }
+    }
+    assert!(ok >= 1, "at least one of the two wrote its report");
+    assert_whole(&out, "after two at once");
+    assert_eq!(siblings(&out), Vec::<String>::new());
+    run(&c, &out, 3, 0);
+    assert_whole(&out, "after a third run");
+}
