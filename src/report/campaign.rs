@@ -309,6 +309,7 @@ fn value_problems(raw: &RawCampaign) -> Vec<String> {
         out.push(e.to_string());
     }
     absent_steps(raw, &mut out);
+    tolerance_problems(&raw.tolerances, &mut out);
     for k in raw.tolerances.scale_test_max_abs_error_pct.keys() {
         if !crate::analysis::scale::ESTIMATORS.contains(&k.as_str()) {
             out.push(format!(
@@ -318,6 +319,53 @@ fn value_problems(raw: &RawCampaign) -> Vec<String> {
         }
     }
     out
+}
+
+/// The tolerances' problems: unknown models, values not finite or negative.
+fn tolerance_problems(t: &Tolerances, out: &mut Vec<String>) {
+    for (key, map) in [
+        ("validate_rms_n", &t.validate_rms_n),
+        ("validate_rms_pct", &t.validate_rms_pct),
+        ("validate_corrected_rms_n", &t.validate_corrected_rms_n),
+        ("validate_corrected_rms_pct", &t.validate_corrected_rms_pct),
+    ] {
+        for k in map.keys() {
+            if !MODELS.contains(&k.as_str()) {
+                out.push(format!(
+                    "[tolerances] {key}: unknown model {k:?}, expected analytical or numerical"
+                ));
+            }
+        }
+    }
+    let mut tols: Vec<(String, f64)> = [
+        ("sensor_fit_rms_deg", t.sensor_fit_rms_deg),
+        ("fit_masses_after_rms_n", t.fit_masses_after_rms_n),
+        ("compare_models_max_abs_deg", t.compare_models_max_abs_deg),
+        ("compare_models_max_abs_n", t.compare_models_max_abs_n),
+        ("pile_payload_check_rel", t.pile_payload_check_rel),
+    ]
+    .into_iter()
+    .filter_map(|(k, v)| v.map(|v| (k.to_string(), v)))
+    .collect();
+    for (key, map) in [
+        ("validate_rms_n", &t.validate_rms_n),
+        ("validate_rms_pct", &t.validate_rms_pct),
+        ("validate_corrected_rms_n", &t.validate_corrected_rms_n),
+        ("validate_corrected_rms_pct", &t.validate_corrected_rms_pct),
+        (
+            "scale_test_max_abs_error_pct",
+            &t.scale_test_max_abs_error_pct,
+        ),
+    ] {
+        tols.extend(map.iter().map(|(k, v)| (format!("{key}.{k}"), *v)));
+    }
+    for (k, v) in tols {
+        if !(v.is_finite() && v >= 0.0) {
+            out.push(format!(
+                "[tolerances] {k} = {v}: expected a number >= 0 (a check passes when its value is at most its tolerance)"
+            ));
+        }
+    }
 }
 
 /// A tolerance whose step the campaign does not run could never be checked.
@@ -428,50 +476,6 @@ impl Campaign {
         if !problems.is_empty() {
             let lines: Vec<String> = problems.iter().map(|p| format!("{f}: {p}")).collect();
             bail!("{}", lines.join("\n"));
-        }
-        let t = &raw.tolerances;
-        for (key, map) in [
-            ("validate_rms_n", &t.validate_rms_n),
-            ("validate_rms_pct", &t.validate_rms_pct),
-            ("validate_corrected_rms_n", &t.validate_corrected_rms_n),
-            ("validate_corrected_rms_pct", &t.validate_corrected_rms_pct),
-        ] {
-            for k in map.keys() {
-                if !MODELS.contains(&k.as_str()) {
-                    bail!(
-                        "{f}: [tolerances] {key}: unknown model {k:?}, expected analytical or numerical"
-                    );
-                }
-            }
-        }
-        let mut tols: Vec<(String, f64)> = [
-            ("sensor_fit_rms_deg", t.sensor_fit_rms_deg),
-            ("fit_masses_after_rms_n", t.fit_masses_after_rms_n),
-            ("compare_models_max_abs_deg", t.compare_models_max_abs_deg),
-            ("compare_models_max_abs_n", t.compare_models_max_abs_n),
-            ("pile_payload_check_rel", t.pile_payload_check_rel),
-        ]
-        .into_iter()
-        .filter_map(|(k, v)| v.map(|v| (k.to_string(), v)))
-        .collect();
-        for (key, map) in [
-            ("validate_rms_n", &t.validate_rms_n),
-            ("validate_rms_pct", &t.validate_rms_pct),
-            ("validate_corrected_rms_n", &t.validate_corrected_rms_n),
-            ("validate_corrected_rms_pct", &t.validate_corrected_rms_pct),
-            (
-                "scale_test_max_abs_error_pct",
-                &t.scale_test_max_abs_error_pct,
-            ),
-        ] {
-            tols.extend(map.iter().map(|(k, v)| (format!("{key}.{k}"), *v)));
-        }
-        for (k, v) in tols {
-            if !(v.is_finite() && v >= 0.0) {
-                bail!(
-                    "{f}: [tolerances] {k} = {v}: expected a number >= 0 (a check passes when its value is at most its tolerance)"
-                );
-            }
         }
         let mut logs: Vec<&String> = Vec::new();
         if let Some(s) = &raw.fit_sensors {
