@@ -96,6 +96,49 @@ fn the_bucket_without_its_cutting_edge_is_recovered() {
     ] {
         assert!(dir.join("fm").join(f).is_file(), "missing {f}");
     }
+    // The thesis's massless-link model (--no-minor-masses) cannot represent the
+    // truth's link (82 kg) and cylinder masses: the bucket absorbs them (its fitted mass
+    // more than 10 % off the truth: 1355 against 1180 kg on the demo) and the lift
+    // residual stays above twice the one with them (473 against 120 N on the demo).
+    let thesis = json(&run_expect(
+        dir,
+        &[
+            "fit-masses",
+            "camp/lift-synthetic.xlsx",
+            "camp/tilt-synthetic.xlsx",
+            "--out",
+            "massless.toml",
+            "--no-minor-masses",
+            "--format",
+            "json",
+            "--quiet",
+        ],
+        0,
+    ));
+    assert_eq!(thesis["minor_masses"], false);
+    assert_eq!(v["minor_masses"], true);
+    let m0 = thesis["params"][0]["fitted"].as_f64().unwrap();
+    assert_eq!(thesis["params"][0]["name"], "bucket.mass");
+    assert!(
+        (m0 - truth.bucket.mass).abs() > 0.1 * truth.bucket.mass,
+        "{m0}"
+    );
+    let after0 = thesis["after"]["lift_rms_n"].as_f64().unwrap();
+    assert!(after0 > 2.0 * after, "lift RMS {after0} vs {after}");
+    let out = run_expect(
+        dir,
+        &[
+            "fit-masses",
+            "camp/lift-synthetic.xlsx",
+            "--out",
+            "x.toml",
+            "--params",
+            "bucket,minor",
+            "--no-minor-masses",
+        ],
+        2,
+    );
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--params minor with --no-minor-masses"));
     // A second run refuses to overwrite the corrected machine without --force.
     let out = run_expect(
         dir,

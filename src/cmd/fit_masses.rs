@@ -15,7 +15,7 @@ use crate::calibrate::masses::{
     self, Bounds, FitOptions, MassFit, Param, Summary, WindowRules, WindowSample,
 };
 use crate::cli::Global;
-use crate::cmd::{LogArgs, SteadyArgs, load_machine};
+use crate::cmd::{LogArgs, MinorMassArgs, SteadyArgs, load_machine};
 use crate::console::Finished;
 use crate::model::ModelKind;
 use crate::output::{Format, print_stdout, to_json, write_atomic, write_toml};
@@ -26,7 +26,8 @@ use crate::plot;
 /// Takes one or more empty-bucket logs (lift and tilt sweeps together: the more
 /// different poses, the more the data can identify), finds their still windows
 /// (as `validate` does) and fits the chosen bodies' parameters so that the model's
-/// cylinder forces (link and cylinder masses included) match the measured ones.
+/// cylinder forces (link and cylinder masses included; `--no-minor-masses`: the
+/// thesis's massless-link model, for comparison) match the measured ones.
 /// Bodies are fitted by mass and first moment (mass x CoG, kg m, body frame); the
 /// boom turns about the fixed pin O, so only its first moment shows in the cylinder
 /// forces: its mass is held at nominal and its CoG follows from the first moment.
@@ -66,6 +67,8 @@ pub struct Args {
     /// The model the regression is built from (both carry the link and cylinder masses).
     #[arg(long, value_enum, default_value_t = ModelKind::Analytical)]
     pub model: ModelKind,
+    #[command(flatten)]
+    pub minor: MinorMassArgs,
     /// Largest mass correction, as a fraction of the nominal mass.
     #[arg(value_parser = crate::limits::finite, long, value_name = "FRACTION", default_value_t = 0.3)]
     pub mass_tolerance: f64,
@@ -86,6 +89,11 @@ pub struct Args {
 pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<masses::ResidualStats>> {
     let nominal = load_machine(g)?;
     let params = parse_params(&args.params)?;
+    if !args.minor.on() && params.contains(&Param::MinorScale) {
+        bail!(
+            "--params minor with --no-minor-masses: the massless-link model has no link and cylinder masses to scale; leave out one of the two"
+        );
+    }
     crate::output::check_toml_name(&args.out)?;
     crate::input::distinct(&args.logs, "log")?;
     // The machine is an input: never the output (also through a link).
@@ -126,6 +134,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<masses::ResidualS
         params,
         params_typed: args.params.clone(),
         model: args.model,
+        minor_masses: args.minor.on(),
         bounds: Bounds {
             mass_fraction: args.mass_tolerance,
             cog_box_m: args.cog_box,

@@ -6,7 +6,7 @@
 use anyhow::{Context, bail};
 
 use super::{
-    BoundedFit, Bounds, Fit, Param, Regression, ResidualStats, Sample, WindowSample, build,
+    BoundedFit, Bounds, Fit, Param, Regression, ResidualStats, Sample, WindowSample, build_with,
     corrected_machine, nominal, residual_after, residual_stats, solve_bounded, solve_unbounded,
 };
 use crate::machine::Machine;
@@ -26,6 +26,8 @@ pub struct FitOptions {
     /// `--params` as typed, for the message when none is identifiable.
     pub params_typed: Vec<String>,
     pub model: ModelKind,
+    /// false: the thesis's massless-link model (`--no-minor-masses`).
+    pub minor_masses: bool,
     pub bounds: Bounds,
     /// The ground-contact limit the windows were cut at (m), for messages.
     pub min_l1ex_m: f64,
@@ -76,6 +78,8 @@ pub struct Summary {
     pub nominal_machine: String,
     pub corrected_machine: String,
     pub model: ModelKind,
+    /// false: fitted with the thesis's massless-link model (`--no-minor-masses`).
+    pub minor_masses: bool,
     pub windows_used: usize,
     pub windows_excluded: usize,
     pub distinct_poses: usize,
@@ -135,7 +139,16 @@ pub fn fit(
             s.l2ex
         );
     }
-    let reg = build(nominal_machine, opts.model, &samples, &opts.params)?;
+    let model_opts = crate::model::Options {
+        minor_masses: opts.minor_masses,
+    };
+    let reg = build_with(
+        nominal_machine,
+        opts.model,
+        model_opts,
+        &samples,
+        &opts.params,
+    )?;
     let fit = solve_unbounded(&reg);
     if fit.fitted.is_empty() {
         bail!(
@@ -287,6 +300,7 @@ fn summarise(
         nominal_machine: opts.nominal_name.clone(),
         corrected_machine: opts.out_name.clone(),
         model: opts.model,
+        minor_masses: opts.minor_masses,
         windows_used: used,
         windows_excluded: windows.len() - used,
         distinct_poses: poses,

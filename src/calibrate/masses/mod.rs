@@ -27,7 +27,7 @@ mod solve;
 mod windows;
 
 pub use fit::{FitOptions, HeldOut, MassFit, ParamOut, Summary, WindowOut, fit};
-pub use regression::{Regression, build, corrected_machine};
+pub use regression::{Regression, build, build_with, corrected_machine};
 pub use solve::{
     BoundedFit, Fit, ResidualStats, residual_after, residual_stats, solve_bounded, solve_unbounded,
 };

@@ -92,12 +92,12 @@ pub fn corrected_machine(m: &Machine, params: &[Param], values: &[Real]) -> Mach
 fn model_forces(
     m: &Machine,
     kind: ModelKind,
+    opts: Options,
     poses: &[Pose],
     params: &[Param],
     values: &[Real],
 ) -> Result<Vec<(Real, Real)>, ModelError> {
     let (mm, off) = apply(m, params, values);
-    let opts = Options { minor_masses: true };
     // The CoG points of a pose belong to the machine: solve the pose again for this one.
     poses
         .iter()
@@ -117,12 +117,24 @@ pub fn build(
     samples: &[Sample],
     params: &[Param],
 ) -> Result<Regression, ModelError> {
+    build_with(m, kind, Options { minor_masses: true }, samples, params)
+}
+
+/// [`build`] with the model's options (`minor_masses: false`: the thesis's
+/// massless-link model, for comparison).
+pub fn build_with(
+    m: &Machine,
+    kind: ModelKind,
+    opts: Options,
+    samples: &[Sample],
+    params: &[Param],
+) -> Result<Regression, ModelError> {
     let poses: Vec<Pose> = samples
         .iter()
         .map(|s| model::pose(m, kind, s.l1ex, s.l2ex))
         .collect::<Result<_, _>>()?;
     let nominal_values: Vec<Real> = params.iter().map(|p| nominal(m, *p)).collect();
-    let f0 = model_forces(m, kind, &poses, params, &nominal_values)?;
+    let f0 = model_forces(m, kind, opts, &poses, params, &nominal_values)?;
     let mut rows = Vec::new();
     for (i, s) in samples.iter().enumerate() {
         if s.lift_total.is_some() {
@@ -139,7 +151,7 @@ pub fn build(
         let step = column_step(params[j]);
         let mut v = nominal_values.clone();
         v[j] += step;
-        let f1 = model_forces(m, kind, &poses, params, &v)?;
+        let f1 = model_forces(m, kind, opts, &poses, params, &v)?;
         for (r, row) in rows.iter().enumerate() {
             phi[(r, j)] = (pick(&f1, *row) - pick(&f0, *row)) / step;
         }
