@@ -245,25 +245,26 @@ pub fn smooth(time: &[f64], v: &[f64], width: f64) -> Vec<f64> {
 }
 
 /// Fx out of contact (N): the median of the steady windows' mean Fx (give the
-/// windows out of contact); 0 without windows. A robust statistic: one window in
+/// windows out of contact); None without a window (no statistic over zero
+/// windows). A robust statistic: one window in
 /// a pile does not move it. Not zero where the model misses something (masses,
 /// calibration, a load off P): a diagnostic of its own.
-pub fn fx_baseline(est: &Series, windows: &[Window]) -> f64 {
+pub fn fx_baseline(est: &Series, windows: &[Window]) -> Option<f64> {
     let mut v: Vec<f64> = windows
         .iter()
         .map(|w| steady::stats(&est.fx_n[w.range()]).mean)
         .filter(|v| v.is_finite())
         .collect();
     if v.is_empty() {
-        return 0.0;
+        return None;
     }
     v.sort_by(f64::total_cmp);
     let k = v.len() / 2;
-    if v.len() % 2 == 1 {
+    Some(if v.len() % 2 == 1 {
         v[k]
     } else {
         0.5 * (v[k - 1] + v[k])
-    }
+    })
 }
 
 /// The contacts: excursions of the push `baseline - Fx` (Fx averaged over `smooth_s`)
@@ -487,6 +488,37 @@ mod tests {
             peak_smooth_s: 0.25,
             ..Defaults::bundled().payload
         }
+    }
+
+    /// The baseline is the median of the windows' mean Fx (here of 10, 30 and 1000 N:
+    /// 30 N, the pile window does not move it), and absent without a window rather
+    /// than 0 N (issue 18: no statistic over zero windows).
+    #[test]
+    fn the_fx_baseline_is_a_median_and_absent_without_windows() {
+        let mut fx = vec![10.0; 10];
+        fx.extend(vec![30.0; 10]);
+        fx.extend(vec![1000.0; 10]);
+        let n = fx.len();
+        let est = Series {
+            fx_n: fx,
+            fz_n: vec![0.0; n],
+            payload_kg: vec![0.0; n],
+            obs: vec![1.0; n],
+            lift_n: vec![0.0; n],
+            tilt_n: vec![0.0; n],
+            blank: 0,
+            failed: 0,
+            first_failure: None,
+            near_singular: 0,
+            first_near_singular: None,
+        };
+        let w = |start, end| Window { start, end };
+        assert_eq!(
+            fx_baseline(&est, &[w(0, 10), w(10, 20), w(20, 30)]),
+            Some(30.0)
+        );
+        assert_eq!(fx_baseline(&est, &[w(0, 10), w(10, 20)]), Some(20.0));
+        assert_eq!(fx_baseline(&est, &[]), None);
     }
 
     #[test]

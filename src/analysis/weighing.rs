@@ -21,8 +21,9 @@ use crate::units::{Quantity, Unit};
 /// A log analysed.
 #[derive(Debug, Clone)]
 pub struct Analysis {
-    /// Fx out of contact (N): see [`pl::fx_baseline`].
-    pub fx_baseline_n: f64,
+    /// Fx out of contact (N): see [`pl::fx_baseline`]; None without a steady
+    /// window out of contact.
+    pub fx_baseline_n: Option<f64>,
     pub series: Series,
     pub windows: Vec<Window>,
     /// Windows that qualify as carry windows (off the ground, out of contact).
@@ -195,7 +196,8 @@ pub fn analyse_with(
         .filter(|w| !weigh.contact[w.range()].iter().any(|c| *c))
         .collect();
     let baseline = pl::fx_baseline(&series, &free);
-    let contacts: Vec<Contact> = pl::contacts_of(&s.time, &series, baseline, st)
+    // Without a steady window out of contact, contacts are measured from Fx = 0.
+    let contacts: Vec<Contact> = pl::contacts_of(&s.time, &series, baseline.unwrap_or(0.0), st)
         .into_iter()
         .filter(|c| weigh.contact[c.start..c.end].iter().any(|f| *f))
         .collect();

@@ -130,9 +130,9 @@ struct Summary<'a> {
     contact_samples: usize,
     steady_windows: usize,
     carry_windows: usize,
-    /// Fx out of contact (N): the highest mean Fx of the steady windows; not zero
-    /// where the model misses something.
-    fx_baseline_n: f64,
+    /// Fx out of contact (N): the median of the steady windows' mean Fx; not zero
+    /// where the model misses something. Null without a steady window out of contact.
+    fx_baseline_n: Option<f64>,
     /// The horizontal-force peaks (pile contacts or pushes).
     peaks: Peaks<'a>,
     /// Loading cycles found (the length of `cycles`).
@@ -411,9 +411,13 @@ fn text(s: &Summary, model_name: &str) -> String {
         "Fx over the first second {:.1} N, over the last second {:.1} N\n",
         s.fx_start_n, s.fx_end_n
     );
+    let baseline = match s.fx_baseline_n {
+        Some(v) => format!("{v:.1} N"),
+        None => "absent (no steady window out of contact; peaks measured from 0 N)".into(),
+    };
     t += &format!(
-        "\nFx at P out of contact (median steady-window mean) {:.1} N\nhorizontal-force peaks (Fx more than {} N below it, where a contact is flagged): {}\n",
-        s.fx_baseline_n, s.settings.contact_fx_n, s.peaks.count
+        "\nFx at P out of contact (median steady-window mean) {baseline}\nhorizontal-force peaks (Fx more than {} N below it, where a contact is flagged): {}\n",
+        s.settings.contact_fx_n, s.peaks.count
     );
     for (k, c) in s.peaks.contacts.iter().enumerate() {
         t += &format!(

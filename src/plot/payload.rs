@@ -16,14 +16,11 @@ pub fn figure(s: &Samples, a: &Analysis, title: &str) -> LineChart {
         Series::line("Fx (+ = forward)", pts(&a.series.fx_n, 1e-3)).with_color(color(0)),
         Series::line("Fz (+ = up)", pts(&a.series.fz_n, 1e-3)).with_color(color(1)),
     ];
-    if let (Some(t0), Some(t1)) = (t.first(), t.last()) {
+    if let (Some(t0), Some(t1), Some(b)) = (t.first(), t.last(), a.fx_baseline_n) {
         force.push(
-            Series::line(
-                "Fx out of contact",
-                vec![(*t0, a.fx_baseline_n * 1e-3), (*t1, a.fx_baseline_n * 1e-3)],
-            )
-            .with_style(SeriesStyle::Dashed)
-            .with_color(crate::plot::PALETTE[7]),
+            Series::line("Fx out of contact", vec![(*t0, b * 1e-3), (*t1, b * 1e-3)])
+                .with_style(SeriesStyle::Dashed)
+                .with_color(crate::plot::PALETTE[7]),
         );
     }
     if !a.contacts.is_empty() {
