@@ -167,6 +167,20 @@ fn every_cycle_of_the_default_plan_is_found_and_weighed_within_half_a_percent() 
 /// default plan (8 cycles) and seeds 1-5: at least 95 % of the 40 cycles within 2 u
 /// of the truth (a cycle not weighed counts as outside). Measured: 40 of 40 within
 /// 2 u, worst error 83.4 kg. The full 200-cycle study is the ignored test below.
+/// At least 95 % of the cases within 2 u (issue 14), the others shown on failure.
+fn assert_coverage(cases: &[Case], covered: usize) {
+    assert!(
+        covered as f64 >= 0.95 * cases.len() as f64,
+        "{covered} of {} within 2 u: {:#?}",
+        cases.len(),
+        cases
+            .iter()
+            .filter(|c| !c.within_2u())
+            .map(Case::show)
+            .collect::<Vec<_>>()
+    );
+}
+
 #[test]
 fn payload_u_covers_the_truth_with_pressure_offsets_within_the_spec_accuracy() {
     let dir = tempdir();
@@ -179,16 +193,7 @@ fn payload_u_covers_the_truth_with_pressure_offsets_within_the_spec_accuracy() {
     );
     assert_eq!(s.cases.len(), 40);
     let covered = s.cases.iter().filter(|c| c.within_2u()).count();
-    assert!(
-        covered as f64 >= 0.95 * s.cases.len() as f64,
-        "{covered} of {} within 2 u: {:#?}",
-        s.cases.len(),
-        s.cases
-            .iter()
-            .filter(|c| !c.within_2u())
-            .map(Case::show)
-            .collect::<Vec<_>>()
-    );
+    assert_coverage(&s.cases, covered);
 }
 
 /// The 200-cycle study of issue 14: 5 seeds x 40 cycles, pressure offsets within
@@ -243,14 +248,5 @@ fn payload_u_covers_the_truth_with_sticky_friction() {
         "friction on: {covered} of 40 within 2 u, worst error {:.1} kg",
         worst(&s.cases)
     );
-    assert!(
-        covered as f64 >= 0.95 * s.cases.len() as f64,
-        "{covered} of {} within 2 u: {:#?}",
-        s.cases.len(),
-        s.cases
-            .iter()
-            .filter(|c| !c.within_2u())
-            .map(Case::show)
-            .collect::<Vec<_>>()
-    );
+    assert_coverage(&s.cases, covered);
 }

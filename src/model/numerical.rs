@@ -208,10 +208,22 @@ pub fn forces_with_load_at(
     );
     let (fx, fz) = system::load_columns_at(arm);
     let q = system::weights(&s) + fx * ext.x + fz * ext.y;
-    let lambda = system::jacobian_t(m, &s)
+    hold(m, sol, &s, q, "equilibrium")
+}
+
+/// The cylinder forces and hinge reactions (the multipliers of J^T lambda = -q)
+/// that hold the generalised loads `q` on the system `s` built at `sol`.
+fn hold(
+    m: &Machine,
+    sol: &Solution,
+    s: &system::System,
+    q: system::Vector,
+    what: &str,
+) -> Result<Forces, ModelError> {
+    let lambda = system::jacobian_t(m, s)
         .lu()
         .solve(&(-q))
-        .ok_or_else(|| singular(sol, "equilibrium"))?;
+        .ok_or_else(|| singular(sol, what))?;
     let r = reactions(&lambda);
     Ok(Forces {
         lift_total: lambda[system::row::LIFT],
@@ -246,17 +258,7 @@ pub fn forces_from_body_loads(
         q[3 * i + 1] = f.y;
         q[3 * i + 2] = cross(arm, f) + t;
     }
-    let lambda = system::jacobian_t(m, &s)
-        .lu()
-        .solve(&(-q))
-        .ok_or_else(|| singular(sol, "body loads"))?;
-    let r = reactions(&lambda);
-    Ok(Forces {
-        lift_total: lambda[system::row::LIFT],
-        tilt: lambda[system::row::TILT],
-        link_tension: link_tension(&sol.pose, &r),
-        reactions: r,
-    })
+    hold(m, sol, &s, q, "body loads")
 }
 
 /// Static forces at the extensions of `pose`: the positions are solved again here,
