@@ -287,23 +287,30 @@ pub fn one_line(msg: &str) -> String {
     out.trim_end().to_string()
 }
 
-/// `text` quoted for a message: at most 80 characters (then `...`), control
-/// characters escaped.
+/// `text` quoted for a message: control characters escaped, and at most 80
+/// characters between the quotes, escapes included (a longer text is cut to 77
+/// and ends in `...`).
 pub fn quote(text: &str) -> String {
-    let mut out = String::from("\"");
-    for (n, c) in text.chars().enumerate() {
-        if n == 80 {
-            out.push_str("...");
+    let mut inner = String::new();
+    let mut n = 0;
+    for c in text.chars() {
+        let piece: String = if c.is_control() {
+            c.escape_default().collect()
+        } else {
+            c.to_string()
+        };
+        n += piece.chars().count();
+        if n > 80 {
+            // Cut back to room for the `...`.
+            while inner.chars().count() > 77 {
+                inner.pop();
+            }
+            inner.push_str("...");
             break;
         }
-        if c.is_control() {
-            out.extend(c.escape_default());
-        } else {
-            out.push(c);
-        }
+        inner.push_str(&piece);
     }
-    out.push('"');
-    out
+    format!("\"{inner}\"")
 }
 
 #[cfg(test)]
@@ -351,8 +358,14 @@ mod tests {
 
     #[test]
     fn quotes_are_short_and_escaped() {
+        // 77 characters, `...`, two quotes.
         let long = "x".repeat(200);
-        assert_eq!(quote(&long).chars().count(), 80 + 5);
+        assert_eq!(quote(&long), format!("\"{}...\"", "x".repeat(77)));
+        assert_eq!(quote(&"x".repeat(80)).chars().count(), 82, "80 fit");
         assert_eq!(quote("a\0b"), "\"a\\u{0}b\"");
+        // Escapes count: 20 NULs are 120 escaped characters, cut to 77 + `...`.
+        let q = quote(&"\0".repeat(20));
+        assert_eq!(q.chars().count(), 82, "{q}");
+        assert!(q.ends_with("...\""), "{q}");
     }
 }

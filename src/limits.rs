@@ -99,6 +99,24 @@ pub fn bad_number(v: &toml::Value, key: &str) -> Option<(String, f64)> {
     }
 }
 
+/// The first point of the tables `sections` of a parsed TOML tree (a machine's
+/// `[chassis]`, `[boom]`, ...) that is an array of numbers without exactly two
+/// (x, z): its dotted key and how many numbers it has. serde reads the first two
+/// of `[x, z, y]` and would drop the third silently.
+pub fn bad_point(v: &toml::Value, sections: &[&str]) -> Option<(String, usize)> {
+    let t = v.as_table()?;
+    sections.iter().find_map(|s| {
+        t.get(*s)?.as_table()?.iter().find_map(|(k, v)| match v {
+            toml::Value::Array(a)
+                if a.len() != 2 && a.iter().all(|x| x.is_float() || x.is_integer()) =>
+            {
+                Some((format!("{s}.{k}"), a.len()))
+            }
+            _ => None,
+        })
+    })
+}
+
 /// clap value parser: a finite number of magnitude at most [`MAX_MAGNITUDE`].
 pub fn finite(s: &str) -> Result<f64, String> {
     let x: f64 = s
@@ -137,6 +155,19 @@ pub fn positive(s: &str) -> Result<f64, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_point_of_three_numbers_is_found_and_other_arrays_are_not_points() {
+        let tree: toml::Value = toml::from_str(
+            "[chassis]\nO = [0.0, 0.0]\nA = [1, 2, 3]\n[sensors]\nc = [1.0, 2.0, 3.0]\n",
+        )
+        .unwrap();
+        assert_eq!(
+            bad_point(&tree, &["chassis", "boom"]),
+            Some(("chassis.A".to_string(), 3))
+        );
+        assert_eq!(bad_point(&tree, &["boom", "sensors_not"]), None);
+    }
 
     #[test]
     fn flags_refuse_nan_inf_and_overflow() {

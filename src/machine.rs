@@ -287,6 +287,15 @@ impl Machine {
                 ),
             });
         }
+        let points = ["chassis", "boom", "bellcrank", "bucket", "link"];
+        if let Some((key, n)) = crate::limits::bad_point(&tree, &points) {
+            return Err(MachineError::Invalid {
+                file: file.to_string(),
+                key,
+                value: format!("an array of {n} numbers"),
+                expected: "expected a point [x, z] of two numbers (m)".into(),
+            });
+        }
         let raw: RawMachine = toml::from_str(text).map_err(|e| MachineError::Parse {
             file: file.to_string(),
             message: crate::input::toml_error(text, file, &e),

@@ -35,8 +35,13 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    std::fs::create_dir_all(dir)
-        .with_context(|| format!("cannot create the folder '{}'", dir.display()))?;
+    std::fs::create_dir_all(dir).with_context(|| {
+        format!(
+            "cannot write '{}': cannot create its folder '{}'",
+            path.display(),
+            dir.display()
+        )
+    })?;
     clean_stale(dir);
     let name = path
         .file_name()

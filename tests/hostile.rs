@@ -1,17 +1,24 @@
 //! Hostile and odd inputs (issue 18), table-driven. Each case builds its fixtures
 //! in a fresh folder (a copy of the SYNTHETIC demo campaign under `d/`, plus what
 //! the case makes), runs the binary once and asserts: the exit status; a message
-//! line on stderr naming the offending thing, at most 300 characters; no panic;
-//! every file that existed before is byte-identical afterwards (unless the case
-//! lists it as an output); no temporary file left anywhere in the folder. The 60 s
-//! timeout is hang detection only: `tests/hostile-timing.sh` shows that no case
-//! takes more than a few seconds.
+//! line on stderr naming the offending thing, at most 300 characters, none of its
+//! quoted runs over 80 characters; no panic; every file that existed before is
+//! byte-identical afterwards (unless the case lists it as an output); nothing new
+//! outside the case's outputs and the folders its `--out`/`--to`/`--report-dir`
+//! name; no temporary file left anywhere in the folder. The 60 s timeout is hang
+//! detection only: `scripts/hostile-times.sh` runs every case with the release
+//! binary (`LOADERCAL_BIN`) and prints each one's wall time.
+//!
+//! `HOSTILE_CASE=text` runs only the cases whose name holds `text`.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use crate::util::root;
+
+#[path = "hostile_more.rs"]
+mod more;
 
 /// One hostile case.
 struct Case {
@@ -82,19 +89,64 @@ fn args(list: &[&str]) -> Vec<String> {
     list.iter().map(|a| a.to_string()).collect()
 }
 
+/// The binary under test: `LOADERCAL_BIN` (e.g. the release build, for
+/// `scripts/hostile-times.sh`), else the one cargo built for these tests.
+pub(crate) fn binary() -> assert_cmd::Command {
+    match std::env::var_os("LOADERCAL_BIN") {
+        Some(b) => assert_cmd::Command::new(b),
+        None => crate::util::bin(),
+    }
+}
+
+/// Whether `HOSTILE_CASE` (unset: every case) selects the case `name`.
+fn selected(name: &str) -> bool {
+    std::env::var("HOSTILE_CASE").map_or(true, |f| name.contains(&f))
+}
+
+/// Every run of text between double quotes in `line` is at most 80 characters.
+fn quotes_short(line: &str) -> bool {
+    line.split('"')
+        .skip(1)
+        .step_by(2)
+        .all(|q| q.chars().count() <= 80)
+}
+
+/// The folders a run may write into: the values of `--out`, `--to`, `--report-dir`.
+fn output_args(argv: &[String]) -> Vec<PathBuf> {
+    argv.windows(2)
+        .filter(|w| matches!(w[0].as_str(), "--out" | "--to" | "--report-dir"))
+        .map(|w| PathBuf::from(&w[1]))
+        .collect()
+}
+
+/// Runs every case of `cases` selected by `HOSTILE_CASE` and not `skip`ped, then
+/// fails naming every case that failed (not only the first).
+fn run_all(cases: &[Case], skip: impl Fn(&Case) -> bool) {
+    let failed: Vec<String> = cases
+        .iter()
+        .filter(|c| selected(c.name) && !skip(c))
+        .filter_map(|c| {
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run_case(c)))
+                .err()
+                .map(|_| c.name.to_string())
+        })
+        .collect();
+    assert!(failed.is_empty(), "failed hostile cases: {failed:#?}");
+}
+
 fn run_case(c: &Case) {
     let tmp = crate::util::tempdir();
     let dir = tmp.path();
     let argv = (c.setup)(dir);
     let before = snapshot(dir);
     let started = std::time::Instant::now();
-    let out = crate::util::bin()
+    let out = binary()
         .current_dir(dir)
         .args(&argv)
         .timeout(Duration::from_secs(60))
         .output()
         .expect("loadercal runs");
-    // For tests/hostile-timing.sh (shown with --nocapture); not asserted.
+    // For scripts/hostile-times.sh (shown with --nocapture); not asserted.
     eprintln!(
         "hostile case {:>7.2} s  {}",
         started.elapsed().as_secs_f64(),
@@ -115,6 +167,7 @@ fn run_case(c: &Case) {
         let line = stderr.lines().find(|l| l.contains(c.says));
         assert!(line.is_some(), "no line says `{}`: {}", c.says, show());
         assert!(line.unwrap().len() <= 300, "a long message: {}", show());
+        assert!(quotes_short(line.unwrap()), "a long quote: {}", show());
     }
     assert!(stderr.lines().count() <= 20, "a long stderr: {}", show());
     let after = snapshot(dir);
@@ -125,6 +178,20 @@ fn run_case(c: &Case) {
         assert!(
             after.get(p) == Some(bytes),
             "{} changed or vanished: {}",
+            p.display(),
+            show()
+        );
+    }
+    let allowed: Vec<PathBuf> = c
+        .outputs
+        .iter()
+        .map(|o| dir.join(o))
+        .chain(output_args(&argv).into_iter().map(|o| dir.join(o)))
+        .collect();
+    for p in after.keys().filter(|p| !before.contains_key(*p)) {
+        assert!(
+            allowed.iter().any(|a| dir.join(p).starts_with(a)),
+            "{} was written outside the outputs {allowed:?}: {}",
             p.display(),
             show()
         );
@@ -812,9 +879,7 @@ const CASES: &[Case] = &[
 
 #[test]
 fn every_hostile_case_fails_cleanly() {
-    for c in CASES {
-        run_case(c);
-    }
+    run_all(CASES, |_| false);
 }
 
 /// A deterministic byte soup (a linear congruential generator).
@@ -834,12 +899,17 @@ fn garbage(n: usize, seed: u64) -> Vec<u8> {
 /// statuses allowed (a truncated TDMS may be read up to its last whole segment).
 fn check(name: &str, dir: &Path, argv: &[String], codes: &[i32], says: &str) {
     let before = snapshot(dir);
-    let out = crate::util::bin()
+    let started = std::time::Instant::now();
+    let out = binary()
         .current_dir(dir)
         .args(argv)
         .timeout(Duration::from_secs(60))
         .output()
         .expect("loadercal runs");
+    eprintln!(
+        "hostile case {:>7.2} s  {name}",
+        started.elapsed().as_secs_f64()
+    );
     let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
     let show = format!("case `{name}`: status {:?}\n{stderr}", out.status.code());
     let code = out.status.code().unwrap_or(-1);
@@ -848,7 +918,7 @@ fn check(name: &str, dir: &Path, argv: &[String], codes: &[i32], says: &str) {
     if code == 2 {
         let line = stderr.lines().find(|l| l.contains(says));
         assert!(
-            line.is_some_and(|l| l.len() <= 300),
+            line.is_some_and(|l| l.len() <= 300 && quotes_short(l)),
             "no short line says `{says}`: {show}"
         );
     }

@@ -117,7 +117,7 @@ pub enum SteadyError {
         before: f64,
         after: f64,
     },
-    #[error("the time stamp of sample {} is blank", index + 1)]
+    #[error("the time stamp of sample {} is blank (empty or NaN in the log)", index + 1)]
     BlankTime { index: usize },
     #[error("{what} must be a positive number of seconds, not {value}")]
     Option { what: &'static str, value: f64 },

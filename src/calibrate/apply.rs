@@ -219,6 +219,17 @@ impl Calibrated {
                 self.frame.map_used
             );
         }
+        // A pressure blank in every sample leaves nothing to estimate (issue 18).
+        if let Some((n, _)) = all
+            .iter()
+            .find(|(_, v)| v.as_ref().is_some_and(|v| v.iter().all(|x| x.is_nan())))
+        {
+            bail!(
+                "{}: {n} is blank in every sample (an empty or non-numeric column, or every reading outside the calibrated range; map: {})",
+                self.source,
+                self.frame.map_used
+            );
+        }
         Ok(all.map(|(_, v)| v.as_deref().unwrap_or_default()))
     }
 }

@@ -272,7 +272,14 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Option<Analysis>>
         )?;
         return Ok(Finished::ok(None));
     }
-    let a = analyse_with(&m, args.model, opts, &s, &st, &wst, st.min_cycle_payload_kg)?;
+    // Name the log in errors that do not (the steady windows' time checks).
+    let src = args.log.display().to_string();
+    let a = analyse_with(&m, args.model, opts, &s, &st, &wst, st.min_cycle_payload_kg).map_err(
+        |e| match e.to_string().starts_with(&src) {
+            true => e,
+            false => anyhow::anyhow!("{src}: {e}"),
+        },
+    )?;
     let src = args.log.display().to_string();
     if let Some((i, why)) = &a.series.first_failure {
         crate::message!(

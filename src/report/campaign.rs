@@ -591,6 +591,28 @@ impl Campaign {
         out
     }
 
+    /// The logs the `[scale_test]` table names in its `log` column (relative to the
+    /// table), as written there; empty without the step, or when the table cannot
+    /// be read (the step then reports why).
+    pub fn scale_table_logs(&self) -> Vec<Input> {
+        let Some(st) = &self.raw.scale_test else {
+            return Vec::new();
+        };
+        let table = self.input(&st.table).path;
+        let dir = table.parent().unwrap_or(Path::new("")).to_path_buf();
+        let rows = crate::log::table::read(&table, "the scale table", None)
+            .and_then(|g| crate::analysis::scale::table::parse(&g))
+            .map(|t| t.rows)
+            .unwrap_or_default();
+        rows.into_iter()
+            .filter_map(|r| r.log)
+            .map(|l| Input {
+                path: dir.join(&l),
+                written: l,
+            })
+            .collect()
+    }
+
     /// A path of this campaign (as written) resolved.
     pub fn input(&self, written: &str) -> Input {
         let dir = self.file.parent().unwrap_or(Path::new(""));

@@ -14,6 +14,12 @@
 //! - temporary siblings left by a killed run (their pid no longer lives) are removed
 //!   on the next run: a half-built one entirely (it is ours by its exclusive name), an
 //!   old one from its manifest.
+//! - Outside Linux the swap is two renames (old report aside, new one in), not
+//!   atomic: a kill between them leaves no `out`, the old report whole under its
+//!   `.loadercal-old` name and the new one under its `.loadercal-report` name. The
+//!   next run then first renames the old report back to `out` (so the user always
+//!   finds one whole report after the next start), then proceeds as usual. On Linux
+//!   `out` is never absent during a swap.
 //!
 //! No physics here; paths only.
 
@@ -77,7 +83,9 @@ impl Staging {
         replaceable(out)?;
         std::fs::create_dir_all(&parent)
             .with_context(|| format!("cannot create the folder '{}'", parent.display()))?;
-        clean_stale(&parent, &name);
+        // Only the two-rename swap leaves `out` absent with a whole old report aside.
+        let restore = !cfg!(target_os = "linux") && std::fs::symlink_metadata(out).is_err();
+        clean_stale(&parent, &name, restore);
         let dir = tempfile::Builder::new()
             .prefix(&format!(".{name}.~{}.", std::process::id()))
             .suffix(BUILDING)
@@ -314,7 +322,7 @@ pub fn walk(dir: &Path) -> Vec<(String, bool)> {
 }
 
 /// Removes the temporary siblings of `name` in `parent` left by runs that are gone.
-fn clean_stale(parent: &Path, name: &str) {
+fn clean_stale(parent: &Path, name: &str, mut restore: bool) {
     let Ok(rd) = std::fs::read_dir(parent) else {
         return;
     };
@@ -331,6 +339,9 @@ fn clean_stale(parent: &Path, name: &str) {
         let has_manifest = p.join(MANIFEST).is_file();
         if n.ends_with(BUILDING) && e.file_type().is_ok_and(|t| t.is_dir()) && !has_manifest {
             let _ = std::fs::remove_dir_all(&p);
+        } else if restore && n.ends_with(OLD) && std::fs::rename(&p, parent.join(name)).is_ok() {
+            // A two-rename swap killed between its renames: the old report goes back.
+            restore = false;
         } else if n.ends_with(BUILDING) || n.ends_with(OLD) {
             remove_old(&p, None);
         }
@@ -467,8 +478,32 @@ mod tests {
         std::fs::write(old.join(MANIFEST), manifest(&[("a.html", b"a")], &[])).unwrap();
         let s = Staging::begin(&out).unwrap();
         assert!(!half.exists() && !old.exists());
+        assert_eq!(
+            out.exists(),
+            !cfg!(target_os = "linux"),
+            "restored elsewhere"
+        );
         let tmp = s.path().to_path_buf();
         drop(s);
         assert!(!tmp.exists() && !out.exists());
+    }
+
+    /// A two-rename swap (outside Linux) killed between its renames leaves no
+    /// `out` and the old report aside: the next start puts the old one back.
+    #[test]
+    fn an_old_report_left_aside_by_a_killed_two_rename_swap_comes_back() {
+        let t = tempfile::tempdir().unwrap();
+        let out = t.path().join("r");
+        let old = t.path().join(format!(".r.~0.def{OLD}"));
+        std::fs::create_dir(&old).unwrap();
+        std::fs::write(old.join("a.html"), b"a").unwrap();
+        std::fs::write(old.join(MANIFEST), manifest(&[("a.html", b"a")], &[])).unwrap();
+        clean_stale(t.path(), "r", true);
+        assert!(!old.exists());
+        assert_eq!(std::fs::read(out.join("a.html")).unwrap(), b"a");
+        assert!(
+            replaceable(&out).unwrap().is_some(),
+            "an earlier report again"
+        );
     }
 }

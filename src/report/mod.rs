@@ -103,6 +103,8 @@ fn refuse_inputs_inside(c: &Campaign, out: &Path, machine: Option<&Path>) -> any
             },
         ));
     }
+    let table_logs = c.scale_table_logs();
+    named.extend(table_logs.into_iter().map(|i| ("scale table's log", i)));
     for (role, i) in named {
         if resolved(&i.path).starts_with(&o) {
             bail!(
