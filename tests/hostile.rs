@@ -775,7 +775,7 @@ const CASES: &[Case] = &[
             args(&["inspect", &s(&dir.join("q.csv"))])
         },
         code: 2,
-        says: "q.csv: line 3, column",
+        says: "q.csv: line 3: a quoted field is not closed before the line ends",
         outputs: &[],
     },
     Case {
@@ -852,8 +852,8 @@ const CASES: &[Case] = &[
             wb.save(dir.join("b.xlsx")).unwrap();
             args(&["inspect", &s(&dir.join("b.xlsx"))])
         },
-        code: 2,
-        says: "TRUE (a boolean)",
+        code: 0,
+        says: "1 boolean cell(s) (TRUE/FALSE) in number columns read as blanks, the first at B4",
         outputs: &[],
     },
     Case {

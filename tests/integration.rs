@@ -9,6 +9,7 @@ mod fit_sensors;
 mod hostile;
 mod ingest;
 mod init;
+mod labels;
 mod labview;
 mod numerical;
 mod payload;

@@ -193,6 +193,7 @@ impl Calibrated {
             time: self.time.clone(),
             start_time: self.start_time.clone(),
             columns,
+            labels: self.frame.labels.clone(),
             map_used: self.frame.map_used.clone(),
         }
     }

@@ -244,6 +244,7 @@ mod tests {
                     (r, c)
                 })
                 .collect(),
+            labels: Default::default(),
             map_used: "header names".into(),
         }
     }

@@ -1,7 +1,9 @@
 //! `loadercal convert`: a log through its channel map to CSV or Parquet, one column
 //! per mapped role named `role [unit]` in loadercal's output units (time s, angles
 //! deg, extensions m, pressures bar, forces N, masses kg, voltages V, currents mA).
-//! Blanks stay empty (CSV) or null (Parquet). The core is `table(&Frame)`, so a
+//! Blanks stay empty (CSV) or null (Parquet). Label (text) channels the map gives
+//! a role (`event`) follow as text columns named by the role (no unit; CSV quoted
+//! where needed, Parquet strings). The core is `table(&Frame)`, so a
 //! calibration step (frame -> frame) can slot in before it.
 
 use std::path::Path;
@@ -20,7 +22,9 @@ use crate::log::{self, Frame};
 /// `p_tilt_piston`, `p_tilt_rod`, `l1ex`, `l2ex`, extra channels by name), each as
 /// `role [unit]`: angles in deg, extensions in m, pressures in bar, forces in N,
 /// masses in kg, voltages in V, currents in mA (raw sensor channels stay voltages).
-/// Blanks stay empty (CSV) or null (Parquet). The output is written atomically, is
+/// Blanks stay empty (CSV) or null (Parquet). Text (label) columns mapped to a role
+/// (`event = { column = "Event" }`; a header `Event` without a map) follow as text
+/// columns named by the role. The output is written atomically, is
 /// never the log itself, and an existing file is replaced only with --force.
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -50,6 +54,8 @@ pub struct Args {
 pub struct Table {
     pub names: Vec<String>,
     pub columns: Vec<Vec<f64>>,
+    /// Text columns (mapped label channels) after the numeric ones: name, labels.
+    pub texts: Vec<(String, crate::log::Labels)>,
 }
 
 /// The frame as an output table: time, then every role, in output units.
@@ -62,7 +68,25 @@ pub fn table(frame: &Frame) -> Table {
         names.push(format!("{role} [{out}]"));
         columns.push(col.values.iter().map(|v| v * f).collect());
     }
-    Table { names, columns }
+    let texts = frame
+        .labels
+        .iter()
+        .map(|(role, c)| (role.to_string(), c.labels.clone()))
+        .collect();
+    Table {
+        names,
+        columns,
+        texts,
+    }
+}
+
+/// A CSV field, quoted when it holds a delimiter, a quote, a line end or edge spaces.
+fn csv_field(text: &str) -> std::borrow::Cow<'_, str> {
+    if text.contains([',', '"', '\n', '\r']) || text.trim() != text {
+        format!("\"{}\"", text.replace('"', "\"\"")).into()
+    } else {
+        text.into()
+    }
 }
 
 /// Rounds away conversion noise (12 significant digits), so `10.3 bar` stays `10.3`.
@@ -78,20 +102,8 @@ pub fn csv_bytes(t: &Table) -> Vec<u8> {
     use std::fmt::Write;
     let n = t.columns.first().map_or(0, Vec::len);
     let mut s = String::with_capacity(n * t.columns.len() * 10 + 64);
-    let quote = |name: &str| {
-        if name.contains([',', '"', '\n']) {
-            format!("\"{}\"", name.replace('"', "\"\""))
-        } else {
-            name.to_string()
-        }
-    };
-    s.push_str(
-        &t.names
-            .iter()
-            .map(|n| quote(n))
-            .collect::<Vec<_>>()
-            .join(","),
-    );
+    let names = t.names.iter().chain(t.texts.iter().map(|(n, _)| n));
+    s.push_str(&names.map(|n| csv_field(n)).collect::<Vec<_>>().join(","));
     s.push('\n');
     for i in 0..n {
         for (k, c) in t.columns.iter().enumerate() {
@@ -103,16 +115,21 @@ pub fn csv_bytes(t: &Table) -> Vec<u8> {
                 let _ = write!(s, "{}", clean(v));
             }
         }
+        for (_, l) in &t.texts {
+            s.push(',');
+            s.push_str(&csv_field(l.get(i).unwrap_or_default()));
+        }
         s.push('\n');
     }
     s.into_bytes()
 }
 
-/// The table as Parquet (Float64 columns, nulls for blanks, uncompressed).
+/// The table as Parquet (Float64 columns, String columns for labels, nulls for
+/// blanks, uncompressed).
 pub fn parquet_bytes(t: &Table) -> anyhow::Result<Vec<u8>> {
     use polars::prelude::{Column as PlColumn, DataFrame, ParquetCompression, ParquetWriter};
     let n = t.columns.first().map_or(0, Vec::len);
-    let cols: Vec<PlColumn> = t
+    let mut cols: Vec<PlColumn> = t
         .names
         .iter()
         .zip(&t.columns)
@@ -121,6 +138,10 @@ pub fn parquet_bytes(t: &Table) -> anyhow::Result<Vec<u8>> {
             PlColumn::new(name.as_str().into(), v)
         })
         .collect();
+    for (name, l) in &t.texts {
+        let v: Vec<Option<&str>> = l.iter().collect();
+        cols.push(PlColumn::new(name.as_str().into(), v));
+    }
     let mut df = DataFrame::new(n, cols).context("cannot build the output table")?;
     let mut buf = Vec::new();
     ParquetWriter::new(&mut buf)
@@ -206,7 +227,12 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
             "loadercal: wrote {} ({} samples, columns: {})",
             args.to.display(),
             frame.len(),
-            t.names.join(", ")
+            t.names
+                .iter()
+                .chain(t.texts.iter().map(|(n, _)| n))
+                .cloned()
+                .collect::<Vec<_>>()
+                .join(", ")
         );
     }
     Ok(ExitCode::SUCCESS)

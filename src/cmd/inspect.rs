@@ -76,6 +76,20 @@ struct ChannelReport {
     stats: ChannelStats,
 }
 
+/// A label (text) channel: how many samples hold a text, the distinct texts.
+#[derive(Debug, Serialize)]
+struct LabelReport {
+    name: String,
+    group: Option<String>,
+    role: Option<String>,
+    samples: usize,
+    /// Samples that hold a text (the others are blank).
+    filled: usize,
+    distinct: usize,
+    /// The first distinct texts (at most 5), in order of appearance.
+    texts: Vec<String>,
+}
+
 #[derive(Debug, Serialize)]
 struct MapReport {
     /// The map file, "header names", or None when it could not be applied.
@@ -103,6 +117,8 @@ struct Report {
     map: MapReport,
     time: Option<TimeReport>,
     channels: Vec<ChannelReport>,
+    /// Text columns, kept as labels (not numbers).
+    labels: Vec<LabelReport>,
     flags: Vec<String>,
     warnings: Vec<String>,
     properties: BTreeMap<String, String>,
@@ -204,6 +220,11 @@ fn inspect(data: &Log, path: &Path, map: Option<&Path>) -> anyhow::Result<Report
                 .columns
                 .iter()
                 .map(|(r, c)| (r.to_string(), c.column.clone()))
+                .chain(
+                    f.labels
+                        .iter()
+                        .map(|(r, c)| (r.to_string(), c.column.clone())),
+                )
                 .collect();
             roles.insert("time".into(), time_source_name(data, path, map));
             let m = MapReport {
@@ -224,16 +245,17 @@ fn inspect(data: &Log, path: &Path, map: Option<&Path>) -> anyhow::Result<Report
         ),
     };
     // Roles per channel: match the frame's columns back to the log's channels.
-    let role_of = |c: &log::Channel| -> Option<String> {
+    let role_of = |name: &str| -> Option<String> {
         frame.as_ref()?;
         let names: Vec<&str> = map_report
             .roles
             .iter()
-            .filter(|(_, col)| **col == c.name)
+            .filter(|(_, col)| **col == name)
             .map(|(r, _)| r.as_str())
             .collect();
         (!names.is_empty()).then(|| names.join(", "))
     };
+    let labels = label_reports(data, role_of);
     let stats: Vec<ChannelStats> = {
         use rayon::prelude::*;
         data.channels
@@ -275,7 +297,7 @@ fn inspect(data: &Log, path: &Path, map: Option<&Path>) -> anyhow::Result<Report
             group: c.group.clone(),
             unit: c.unit.clone(),
             unit_known,
-            role: role_of(c),
+            role: role_of(&c.name),
             stats: s,
         });
     }
@@ -345,10 +367,26 @@ fn inspect(data: &Log, path: &Path, map: Option<&Path>) -> anyhow::Result<Report
         map: map_report,
         time,
         channels,
+        labels,
         flags,
         warnings,
         properties: data.properties.clone(),
     })
+}
+
+/// The log's label channels with their roles (`role_of` a column name).
+fn label_reports(data: &Log, role_of: impl Fn(&str) -> Option<String>) -> Vec<LabelReport> {
+    (data.labels.iter())
+        .map(|c| LabelReport {
+            name: c.name.clone(),
+            group: c.group.clone(),
+            role: role_of(&c.name),
+            samples: c.labels.len(),
+            filled: c.labels.filled(),
+            distinct: c.labels.texts.len(),
+            texts: c.labels.texts.iter().take(5).cloned().collect(),
+        })
+        .collect()
 }
 
 /// Where the map takes time from, for the roles table.
@@ -466,6 +504,29 @@ fn text(r: &Report) -> String {
     out.push_str(&line(&head.map(String::from)));
     for row in &rows {
         out.push_str(&line(row));
+    }
+    if !r.labels.is_empty() {
+        out.push_str(&format!("labels (text channels): {}\n", r.labels.len()));
+    }
+    for l in &r.labels {
+        let texts: Vec<String> = l.texts.iter().map(|t| crate::input::quote(t)).collect();
+        out.push_str(&format!(
+            "  {}{}: {} of {} samples hold a text, {} distinct: {}{}{}\n",
+            l.group.as_ref().map_or(String::new(), |g| format!("{g}/")),
+            l.name,
+            l.filled,
+            l.samples,
+            l.distinct,
+            texts.join(", "),
+            if l.distinct > texts.len() {
+                ", ..."
+            } else {
+                ""
+            },
+            l.role
+                .as_ref()
+                .map_or(String::new(), |r| format!(" (role {r})"))
+        ));
     }
     if r.flags.is_empty() {
         out.push_str("flags: none\n");

@@ -20,14 +20,21 @@ mod fields;
 mod sniff;
 
 use fields::*;
-pub(crate) use fields::{days_from_civil, iso};
+pub(crate) use fields::{days_from_civil, iso, time_of_day_text};
 use sniff::*;
 
 /// Where a data line went wrong.
 #[derive(Debug)]
 enum LineErr {
-    Bad { col: usize, value: String },
-    TooMany { found: usize },
+    Bad {
+        col: usize,
+        value: String,
+    },
+    TooMany {
+        found: usize,
+    },
+    /// A quote opened on this line is not closed before the line ends.
+    Quote,
 }
 
 struct Ctx<'a> {
@@ -36,10 +43,53 @@ struct Ctx<'a> {
     kinds: &'a [Kind],
 }
 
+/// The text cells of label columns (and of unknown columns that hold text):
+/// (column, row, text as written, unquoted).
+type Texts = Vec<(usize, usize, Vec<u8>)>;
+
+/// The parsed columns (NaN for blanks and text) and the text cells.
+type Parsed = (Vec<Vec<f64>>, Texts);
+
+/// Where a chunk's fields go: its rows of every column, and the text cells.
+struct Sink<'c> {
+    cols: Vec<&'c mut [f64]>,
+    texts: Texts,
+}
+
+/// Puts field `f` of column `k` into row `row`: a number into `cols`, the text of a
+/// label column (or of an unknown one) into `texts`; text in a number column is
+/// an error.
+#[inline]
+fn put_field(f: &[u8], ctx: &Ctx, k: usize, row: usize, sink: &mut Sink) -> Result<(), LineErr> {
+    let kind = ctx.kinds[k];
+    if kind == Kind::Text {
+        let t = unquote(f);
+        if !t.is_empty() {
+            sink.texts.push((k, row, t));
+        }
+        return Ok(());
+    }
+    sink.cols[k][row] = match classify(f, ctx.comma, kind) {
+        Field::Blank => f64::NAN,
+        Field::Num(v) | Field::Clock(v) => v,
+        Field::Bad if kind == Kind::Unknown => {
+            sink.texts.push((k, row, unquote(f)));
+            f64::NAN
+        }
+        Field::Bad => {
+            return Err(LineErr::Bad {
+                col: k,
+                value: String::from_utf8_lossy(trim(f)).into_owned(),
+            });
+        }
+    };
+    Ok(())
+}
+
 /// Parses one data line into row `row` of `cols` (columns left out stay NaN).
 #[inline]
-fn parse_line(line: &[u8], ctx: &Ctx, row: usize, cols: &mut [&mut [f64]]) -> Result<(), LineErr> {
-    let n = cols.len();
+fn parse_line(line: &[u8], ctx: &Ctx, row: usize, sink: &mut Sink) -> Result<(), LineErr> {
+    let n = sink.cols.len();
     let mut k = 0;
     let mut put = |k: usize, f: &[u8]| -> Result<(), LineErr> {
         if k >= n {
@@ -48,17 +98,7 @@ fn parse_line(line: &[u8], ctx: &Ctx, row: usize, cols: &mut [&mut [f64]]) -> Re
             }
             return Err(LineErr::TooMany { found: k + 1 });
         }
-        cols[k][row] = match classify(f, ctx.comma, ctx.kinds[k]) {
-            Field::Blank => f64::NAN,
-            Field::Num(v) | Field::Clock(v) => v,
-            Field::Bad => {
-                return Err(LineErr::Bad {
-                    col: k,
-                    value: String::from_utf8_lossy(trim(f)).into_owned(),
-                });
-            }
-        };
-        Ok(())
+        put_field(f, ctx, k, row, sink)
     };
     match ctx.delim {
         Delim::Byte(d) => {
@@ -92,12 +132,12 @@ fn parse_region(
     region: &[u8],
     base: usize,
     ctx: &Ctx,
-    cols: &mut [&mut [f64]],
+    sink: &mut Sink,
 ) -> Result<usize, (usize, LineErr)> {
     let Delim::Byte(d) = ctx.delim else {
-        return parse_lines(region, base, ctx, cols);
+        return parse_lines(region, base, ctx, sink);
     };
-    let n = cols.len();
+    let n = sink.cols.len();
     let len = region.len();
     let (mut pos, mut row) = (0, 0);
     while pos < len {
@@ -111,7 +151,7 @@ fn parse_region(
             }
             let t = trim(line);
             if !t.is_empty() && !is_comment(t) {
-                parse_line(line, ctx, row, cols).map_err(|e| (base + pos, e))?;
+                parse_line(line, ctx, row, sink).map_err(|e| (base + pos, e))?;
                 row += 1;
             }
             pos = end + 1;
@@ -133,22 +173,15 @@ fn parse_region(
             }
             if k < n {
                 let kind = ctx.kinds[k];
-                let fast = if kind == Kind::Number {
-                    decimal(f).or_else(|| fast_float2::parse::<f64, _>(f).ok())
+                let fast = if matches!(kind, Kind::Number | Kind::Unknown) {
+                    decimal(f).or_else(|| fast_float2::parse(f).ok().map(crate::log::mark_nan))
                 } else {
                     None
                 };
-                cols[k][row] = match fast {
-                    Some(v) => v,
-                    None => match classify(f, ctx.comma, kind) {
-                        Field::Blank => f64::NAN,
-                        Field::Num(v) | Field::Clock(v) => v,
-                        Field::Bad => {
-                            let value = String::from_utf8_lossy(trim(f)).into_owned();
-                            return Err((base + start, LineErr::Bad { col: k, value }));
-                        }
-                    },
-                };
+                match fast {
+                    Some(v) => sink.cols[k][row] = v,
+                    None => put_field(f, ctx, k, row, sink).map_err(|e| (base + start, e))?,
+                }
             } else if !trim(f).is_empty() {
                 return Err((base + start, LineErr::TooMany { found: k + 1 }));
             }
@@ -169,7 +202,7 @@ fn parse_lines(
     region: &[u8],
     base: usize,
     ctx: &Ctx,
-    cols: &mut [&mut [f64]],
+    sink: &mut Sink,
 ) -> Result<usize, (usize, LineErr)> {
     let mut start = 0;
     let mut row = 0;
@@ -181,7 +214,7 @@ fn parse_lines(
         }
         let t = trim(line);
         if !t.is_empty() && !is_comment(t) {
-            parse_line(line, ctx, row, cols).map_err(|e| (base + start, e))?;
+            parse_line(line, ctx, row, sink).map_err(|e| (base + start, e))?;
             row += 1;
         }
         start = end + 1;
@@ -196,7 +229,7 @@ fn parse_parallel(
     base: usize,
     ctx: &Ctx,
     ncols: usize,
-) -> Result<Vec<Vec<f64>>, (usize, LineErr)> {
+) -> Result<Parsed, (usize, LineErr)> {
     let parts = rayon::current_num_threads()
         .max(1)
         .min(region.len() / (1 << 20) + 1);
@@ -232,14 +265,26 @@ fn parse_parallel(
             rest = tail;
         }
     }
-    let used: Vec<Result<usize, (usize, LineErr)>> = per_chunk
+    let used: Vec<Result<(usize, Texts), (usize, LineErr)>> = per_chunk
         .into_par_iter()
         .zip(ranges.par_iter())
-        .map(|(mut slices, &(a, b))| parse_region(&region[a..b], base + a, ctx, &mut slices))
+        .map(|(slices, &(a, b))| {
+            let mut sink = Sink {
+                cols: slices,
+                texts: Texts::new(),
+            };
+            let rows = parse_region(&region[a..b], base + a, ctx, &mut sink)?;
+            Ok((rows, sink.texts))
+        })
         .collect();
     let mut rows = Vec::with_capacity(used.len());
+    let mut texts = Texts::new();
     for u in used {
-        rows.push(u?);
+        let (r, t) = u?;
+        // Chunk rows -> rows of the file's data (after the holes are closed).
+        let before: usize = rows.iter().sum();
+        texts.extend(t.into_iter().map(|(k, row, s)| (k, before + row, s)));
+        rows.push(r);
     }
     // Close the holes left by blank and comment lines.
     if rows.iter().zip(&caps).any(|(r, c)| r != c) {
@@ -253,7 +298,7 @@ fn parse_parallel(
             col.truncate(dst);
         }
     }
-    Ok(cols)
+    Ok((cols, texts))
 }
 
 /// Refuses, with a hint, text this reader cannot split: UTF-16 (a BOM, or NUL
@@ -276,22 +321,7 @@ fn encoding_hint(bytes: &[u8], source: &str) -> anyhow::Result<()> {
 pub fn read(bytes: &[u8], source: &str, opts: &ReadOptions) -> anyhow::Result<Log> {
     let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
     encoding_hint(bytes, source)?;
-    // The first content lines (not blank, not comments) decide the layout.
-    let mut lines = Vec::new();
-    let mut start = 0;
-    let mut no = 0;
-    while start < bytes.len() && lines.len() < 100 {
-        no += 1;
-        let end = memchr::memchr(b'\n', &bytes[start..]).map_or(bytes.len(), |i| start + i);
-        let mut text = &bytes[start..end];
-        if text.last() == Some(&b'\r') {
-            text = &text[..text.len() - 1];
-        }
-        if !trim(text).is_empty() && !is_comment(text) {
-            lines.push(Line { no, start, text });
-        }
-        start = end + 1;
-    }
+    let lines = first_lines(bytes);
     if lines.is_empty() {
         bail!("{source}: no data: the file holds only blank or comment lines");
     }
@@ -299,25 +329,7 @@ pub fn read(bytes: &[u8], source: &str, opts: &ReadOptions) -> anyhow::Result<Lo
     // Bounded before the columns are allocated: rows estimated by the line count.
     let rows = memchr::memchr_iter(b'\n', bytes).count() + 1;
     crate::limits::table(rows, lay.ncols, source)?;
-    let split = |i: usize| split_quoted(lines[i].text, lay.delim);
-    let header: Vec<Vec<u8>> = lay.header.map(split).unwrap_or_default();
-    let units: Vec<Vec<u8>> = lay.units.map(split).unwrap_or_default();
-    let mut names: Vec<String> = (0..lay.ncols)
-        .map(|k| {
-            let n = header
-                .get(k)
-                .map(|f| decode(trim(f)).trim().to_string())
-                .unwrap_or_default();
-            if n.is_empty() {
-                format!("column {}", k + 1)
-            } else {
-                n
-            }
-        })
-        .collect();
-    // Duplicate names get LabVIEW's suffixes before the unit: `A [V]`, `A 1 [V]`.
-    super::unique_names(&mut names);
-
+    let names = column_names(&lines, &lay);
     let first = lines[lay.data];
     let region = &bytes[first.start..];
     let ctx = Ctx {
@@ -331,30 +343,14 @@ pub fn read(bytes: &[u8], source: &str, opts: &ReadOptions) -> anyhow::Result<Lo
     } else {
         parse_parallel(region, first.start, &ctx, lay.ncols)
     };
-    let mut cols = match result {
-        Ok(c) => c,
-        Err((offset, e)) => {
-            let line = bytes[..offset].iter().filter(|&&b| b == b'\n').count() + 1;
-            match e {
-                LineErr::Bad { col, value } => bail!(
-                    "{source}: line {line}, column {} ({}): expected a number, found {}",
-                    col + 1,
-                    crate::input::quote(&names[col]),
-                    crate::input::quote(&value)
-                ),
-                LineErr::TooMany { found } => bail!(
-                    "{source}: line {line} has {found} fields, the header has {} (delimiter {})",
-                    lay.ncols,
-                    lay.delim.describe()
-                ),
-            }
-        }
-    };
+    let (cols, texts) =
+        result.map_err(|(offset, e)| line_error(bytes, source, offset, e, &names, &lay))?;
 
     let mut log = Log {
         source: source.to_string(),
         format: LogFormat::Csv,
         channels: Vec::with_capacity(lay.ncols),
+        labels: Vec::new(),
         start_time: None,
         properties: BTreeMap::new(),
         warnings: Vec::new(),
@@ -379,10 +375,77 @@ pub fn read(bytes: &[u8], source: &str, opts: &ReadOptions) -> anyhow::Result<Lo
             "{source}: skipped {preamble_end} line(s) before the header (kept as properties)"
         ));
     }
+    let units: Vec<Vec<u8>> = lay
+        .units
+        .map(|i| split_quoted(lines[i].text, lay.delim))
+        .unwrap_or_default();
+    add_columns(&mut log, names, cols, texts, &units, &lay, first.no);
+    Ok(log)
+}
+
+/// The first content lines (not blank, not comments; at most 100): they decide the layout.
+fn first_lines(bytes: &[u8]) -> Vec<Line<'_>> {
+    let mut lines = Vec::new();
+    let mut start = 0;
+    let mut no = 0;
+    while start < bytes.len() && lines.len() < 100 {
+        no += 1;
+        let end = memchr::memchr(b'\n', &bytes[start..]).map_or(bytes.len(), |i| start + i);
+        let mut text = &bytes[start..end];
+        if text.last() == Some(&b'\r') {
+            text = &text[..text.len() - 1];
+        }
+        if !trim(text).is_empty() && !is_comment(text) {
+            lines.push(Line { no, start, text });
+        }
+        start = end + 1;
+    }
+    lines
+}
+
+/// The header's names (`column 3` where it has none), duplicates made distinct
+/// with LabVIEW's suffixes before the unit: `A [V]`, `A 1 [V]`.
+fn column_names(lines: &[Line], lay: &Layout) -> Vec<String> {
+    let header: Vec<Vec<u8>> = lay
+        .header
+        .map(|i| split_quoted(lines[i].text, lay.delim))
+        .unwrap_or_default();
+    let mut names: Vec<String> = (0..lay.ncols)
+        .map(|k| {
+            let n = header
+                .get(k)
+                .map(|f| decode(trim(f)).trim().to_string())
+                .unwrap_or_default();
+            if n.is_empty() {
+                format!("column {}", k + 1)
+            } else {
+                n
+            }
+        })
+        .collect();
+    super::unique_names(&mut names);
+    names
+}
+
+/// The parsed columns into the log: numbers (and clock times, as seconds since
+/// their first value) as channels, text columns as label channels.
+fn add_columns(
+    log: &mut Log,
+    names: Vec<String>,
+    mut cols: Vec<Vec<f64>>,
+    texts: Texts,
+    units: &[Vec<u8>],
+    lay: &Layout,
+    first_row: usize,
+) {
+    let mut texts_of: Vec<Vec<(usize, Vec<u8>)>> = vec![Vec::new(); lay.ncols];
+    for (k, row, t) in texts {
+        texts_of[k].push((row, t));
+    }
     for (k, (name, values)) in names.into_iter().zip(cols.iter_mut()).enumerate() {
-        let values = std::mem::take(values);
+        let mut values = std::mem::take(values);
         let mut properties = BTreeMap::new();
-        properties.insert("first_row".to_string(), first.no.to_string());
+        properties.insert("first_row".to_string(), first_row.to_string());
         let mut unit = match units.get(k) {
             Some(u) if !trim(u).is_empty() => {
                 let s = decode(trim(u));
@@ -396,17 +459,27 @@ pub fn read(bytes: &[u8], source: &str, opts: &ReadOptions) -> anyhow::Result<Lo
             }
             _ => split_unit(&name).1.map(str::to_string),
         };
-        let mut values = values;
         if lay.kinds[k] == Kind::Clock {
             let (rel, start) = clock_to_relative(&values);
             values = rel;
             if let Some(st) = start {
                 properties.insert("start_time".into(), st.clone());
-                if log.start_time.is_none() {
-                    log.start_time = Some(st);
-                }
+                log.start_time.get_or_insert(st);
             }
             unit = Some("s".into());
+        }
+        if lay.kinds[k] == Kind::Text || !texts_of[k].is_empty() {
+            let texts: Vec<(usize, String)> = std::mem::take(&mut texts_of[k])
+                .into_iter()
+                .map(|(r, t)| (r, decode(&t)))
+                .collect();
+            if lay.kinds[k] == Kind::Unknown {
+                let w = super::labels::late_text_warning(&log.source, &name, &texts);
+                log.warnings.push(w);
+            }
+            let label = super::labels::from_column(name, None, &values, texts, properties);
+            log.labels.push(label);
+            continue;
         }
         // A trailing delimiter makes an unnamed, empty last column: drop it.
         if k + 1 == lay.ncols
@@ -425,7 +498,40 @@ pub fn read(bytes: &[u8], source: &str, opts: &ReadOptions) -> anyhow::Result<Lo
             properties,
         });
     }
-    Ok(log)
+}
+
+/// The one-line message of a data line that cannot be read: the file, the line,
+/// the column and its header name, at most 80 quoted characters of the value.
+fn line_error(
+    bytes: &[u8],
+    source: &str,
+    offset: usize,
+    e: LineErr,
+    names: &[String],
+    lay: &Layout,
+) -> anyhow::Error {
+    let line = memchr::memchr_iter(b'\n', &bytes[..offset]).count() + 1;
+    match e {
+        LineErr::Bad { col, value } => anyhow::anyhow!(
+            "{source}: line {line}, column {} ({}): expected a number, found {}",
+            col + 1,
+            crate::input::quote(&names[col]),
+            crate::input::quote(&value)
+        ),
+        LineErr::TooMany { found } => anyhow::anyhow!(
+            "{source}: line {line} has {found} fields, the header has {} (delimiter {})",
+            lay.ncols,
+            lay.delim.describe()
+        ),
+        LineErr::Quote => {
+            let rest = &bytes[offset..bytes.len().min(offset + 400)];
+            let text = rest.split(|&b| b == b'\n').next().unwrap_or_default();
+            anyhow::anyhow!(
+                "{source}: line {line}: a quoted field is not closed before the line ends (an unterminated \"?): {}",
+                crate::input::quote(&decode(text))
+            )
+        }
+    }
 }
 
 /// A clock column (seconds of day, or DATE_OFFSET + seconds since 1970) as seconds
@@ -438,14 +544,7 @@ fn clock_to_relative(v: &[f64]) -> (Vec<f64>, Option<String>) {
     let start = if dated {
         iso(t0 - DATE_OFFSET)
     } else {
-        let ms = (t0 * 1000.0).round() as i64;
-        format!(
-            "{:02}:{:02}:{:02}.{:03}",
-            ms / 3_600_000,
-            ms / 60_000 % 60,
-            ms / 1000 % 60,
-            ms % 1000
-        )
+        time_of_day_text(t0)
     };
     let mut day = 0.0;
     let mut prev = t0;
@@ -466,17 +565,24 @@ fn clock_to_relative(v: &[f64]) -> (Vec<f64>, Option<String>) {
     (out, Some(start))
 }
 
-/// The general path for data with quoted fields (csv crate, one thread).
+/// The general path for data with quoted fields (csv crate, one thread). A quoted
+/// field that runs over a line end is an unterminated quote.
 fn parse_quoted(
     region: &[u8],
     base: usize,
     ctx: &Ctx,
     ncols: usize,
-) -> Result<Vec<Vec<f64>>, (usize, LineErr)> {
-    let mut cols: Vec<Vec<f64>> = (0..ncols).map(|_| Vec::new()).collect();
+) -> Result<Parsed, (usize, LineErr)> {
     let Delim::Byte(d) = ctx.delim else {
         // Quotes with whitespace-separated fields: strip them field by field.
         return parse_parallel(region, base, ctx, ncols);
+    };
+    // Lines bound the records: the columns are allocated once.
+    let cap = memchr::memchr_iter(b'\n', region).count() + 1;
+    let mut cols: Vec<Vec<f64>> = (0..ncols).map(|_| vec![f64::NAN; cap]).collect();
+    let mut sink = Sink {
+        cols: cols.iter_mut().map(|c| c.as_mut_slice()).collect(),
+        texts: Texts::new(),
     };
     let mut rdr = csv::ReaderBuilder::new()
         .delimiter(d)
@@ -485,58 +591,37 @@ fn parse_quoted(
         .comment(Some(b'#'))
         .from_reader(region);
     let mut rec = csv::ByteRecord::new();
-    let plain = Ctx {
-        delim: Delim::Byte(0),
-        comma: ctx.comma,
-        kinds: ctx.kinds,
-    };
+    let mut row = 0;
     loop {
         let pos = rdr.position().byte() as usize;
+        let unreadable = |pos| (base + pos, LineErr::Quote);
         match rdr.read_byte_record(&mut rec) {
             Ok(false) => break,
             Ok(true) => {}
-            Err(_) => {
-                return Err((
-                    base + pos,
-                    LineErr::Bad {
-                        col: 0,
-                        value: "(unreadable quoted text)".into(),
-                    },
-                ));
-            }
+            Err(_) => return Err(unreadable(pos)),
         }
         if rec.iter().all(|f| trim(f).is_empty()) || rec.get(0).is_some_and(is_comment) {
             continue;
         }
-        let mut k = 0;
-        for f in rec.iter() {
+        for (k, f) in rec.iter().enumerate() {
+            if memchr::memchr(b'\n', f).is_some() || row >= cap {
+                return Err(unreadable(pos));
+            }
             if k >= ncols {
                 if !trim(f).is_empty() {
                     return Err((base + pos, LineErr::TooMany { found: rec.len() }));
                 }
                 continue;
             }
-            let v = match classify(f, plain.comma, plain.kinds[k]) {
-                Field::Blank => f64::NAN,
-                Field::Num(v) | Field::Clock(v) => v,
-                Field::Bad => {
-                    return Err((
-                        base + pos,
-                        LineErr::Bad {
-                            col: k,
-                            value: String::from_utf8_lossy(trim(f)).into_owned(),
-                        },
-                    ));
-                }
-            };
-            cols[k].push(v);
-            k += 1;
+            put_field(f, ctx, k, row, &mut sink).map_err(|e| (base + pos, e))?;
         }
-        for c in cols.iter_mut().skip(k) {
-            c.push(f64::NAN);
-        }
+        row += 1;
     }
-    Ok(cols)
+    let texts = sink.texts;
+    for c in cols.iter_mut() {
+        c.truncate(row);
+    }
+    Ok((cols, texts))
 }
 
 #[cfg(test)]
@@ -727,6 +812,107 @@ mod tests {
                 lines_before + 1
             )
         );
+    }
+
+    #[test]
+    fn an_event_column_is_a_label_channel_and_the_header_stays_the_header() {
+        // The first data row carries an event, so a numbers-only rule would make it
+        // the header; "dump, fast" is quoted (it holds the delimiter).
+        let log = rd("Time [s],P [bar],Event\n0,1,start\n0.02,2,\n0.04,3,\"dump, fast\"\n");
+        assert_eq!(log.channels.len(), 2);
+        assert_eq!(log.channels[1].values, vec![1.0, 2.0, 3.0]);
+        assert_eq!(log.labels.len(), 1);
+        let ev = &log.labels[0];
+        assert_eq!(ev.name, "Event");
+        assert_eq!(
+            ev.labels.iter().collect::<Vec<_>>(),
+            [Some("start"), None, Some("dump, fast")]
+        );
+        // Unquoted (no quote anywhere: the parallel path), semicolons, a label on
+        // every row, a preamble line with a number above the header.
+        let log = rd("run;3\nt;p;phase\n0;1;dig\n1;2;carry\n2;;carry\n");
+        assert_eq!(log.channels[0].name, "t");
+        assert_eq!(log.channels[1].values[..2], [1.0, 2.0]);
+        assert!(log.channels[1].values[2].is_nan());
+        assert_eq!(log.labels[0].labels.texts, ["dig", "carry"]);
+        assert_eq!(log.labels[0].labels.filled(), 3);
+    }
+
+    #[test]
+    fn a_column_blank_in_the_first_lines_then_text_becomes_labels_with_a_warning() {
+        // 150 rows (past the 100 sniffed lines); the Note column is blank until row
+        // 120, then "3" (kept as text) and "pause".
+        let mut t = String::from("t,p,Note\n");
+        for i in 0..150 {
+            let note = match i {
+                120 => "3",
+                130 => "pause",
+                _ => "",
+            };
+            t.push_str(&format!("{i},{},{note}\n", 2 * i));
+        }
+        let log = rd(&t);
+        assert_eq!(log.channels.len(), 2);
+        let l = &log.labels[0].labels;
+        assert_eq!(
+            (l.len(), l.get(120), l.get(130), l.filled()),
+            (150, Some("3"), Some("pause"), 2)
+        );
+        assert!(
+            log.warnings.iter().any(|w| w.contains(
+                "\"Note\": blank in the first rows, then text (\"pause\" at sample 130)"
+            )),
+            "{:?}",
+            log.warnings
+        );
+        // Text in a number column far down is still an error naming the header's column.
+        let bad = t.replace("140,280,", "140,dump fast,");
+        assert_eq!(
+            err(&bad),
+            "t.csv: line 142, column 2 (\"p\"): expected a number, found \"dump fast\""
+        );
+    }
+
+    #[test]
+    fn nan_samples_are_blanks_counted_in_a_warning() {
+        let log = crate::log::read_bytes(
+            b"t,p\n0,NaN\n1,nan\n2,\n3,inf\n",
+            "t.csv",
+            LogFormat::Csv,
+            &ReadOptions::default(),
+        )
+        .unwrap();
+        assert!(log.channels[1].values.iter().all(|v| v.is_nan()));
+        // Two NaN, one blank (not counted), one infinite.
+        assert!(
+            log.warnings.contains(
+                &"t.csv: channel \"p\": 2 NaN (not-a-number) value(s) read as blanks".to_string()
+            ),
+            "{:?}",
+            log.warnings
+        );
+        assert!(
+            log.warnings
+                .contains(&"t.csv: channel \"p\": 1 infinite value(s) read as blanks".to_string())
+        );
+    }
+
+    #[test]
+    fn an_unterminated_quote_is_one_line_with_at_most_80_quoted_characters() {
+        // The quote opened on line 3 swallows the 500 lines after it (with a NUL).
+        let mut t = String::from("t,p\n0,1\n1,\"2\n");
+        for i in 0..500 {
+            t.push_str(&format!("{i},\0{i}\n"));
+        }
+        let e = err(&t);
+        assert_eq!(e.lines().count(), 1, "{e}");
+        assert!(
+            e.starts_with("t.csv: line 3: a quoted field is not closed before the line ends"),
+            "{e}"
+        );
+        assert!(!e.contains('\0'));
+        let quoted = &e[e.find(": \"").unwrap() + 2..];
+        assert!(quoted.chars().count() <= 80 + 5, "{quoted}");
     }
 
     proptest::proptest! {

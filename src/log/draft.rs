@@ -204,6 +204,7 @@ mod tests {
                     properties: Default::default(),
                 })
                 .collect(),
+            labels: Vec::new(),
             start_time: None,
             properties: Default::default(),
             warnings: Vec::new(),

@@ -15,7 +15,9 @@
 //! - Segments with the same channel names are concatenated (also data blocks that
 //!   follow one header, `Multi_Headings No`); segments with other names add channels.
 //! - Blanks are NaN; a short row pads with NaN. The `Comment` column is text: it goes
-//!   into `Log.properties["Comment"]` as `text: rows a-b, c` (0-based sample indices).
+//!   into `Log.properties["Comment"]` as `text: rows a-b, c` (0-based sample indices),
+//!   and is a label channel `Comment` (`Comment 1`, ... for later blocks) sample for
+//!   sample with its block's channels.
 //! - Tab or comma separators (`Separator`), decimal comma (`Decimal_Separator ,`, in
 //!   header values too), UTF-8 or else Windows-1252, CRLF or LF, a file without any
 //!   header (data rows, perhaps after a name row).
@@ -97,6 +99,7 @@ fn new_log(
         source: source.to_string(),
         format: LogFormat::Lvm,
         channels,
+        labels: Vec::new(),
         start_time,
         properties,
         warnings,
@@ -237,13 +240,16 @@ impl<'a> Reader<'a> {
         }
         self.finish_segment();
         self.finish_comments();
-        Ok(new_log(
+        let labels = self.comment_labels();
+        let mut log = new_log(
             self.source,
             self.channels,
             self.start_time,
             self.properties,
             self.warnings,
-        ))
+        );
+        log.labels = labels;
+        Ok(log)
     }
 
     fn cells(&self, line: &'a str) -> Cells<'a> {
@@ -571,9 +577,13 @@ fn parse_number(cell: &str, decimal_comma: bool) -> Option<f64> {
         for (d, &s) in buf.iter_mut().zip(bytes) {
             *d = if s == b',' { b'.' } else { s };
         }
-        std::str::from_utf8(&buf[..bytes.len()]).ok()?.parse().ok()
+        let v: f64 = std::str::from_utf8(&buf[..bytes.len()])
+            .ok()?
+            .parse()
+            .ok()?;
+        Some(crate::log::mark_nan(v))
     } else {
-        cell.parse().ok()
+        cell.parse().ok().map(crate::log::mark_nan)
     }
 }
 

@@ -456,6 +456,7 @@ impl ChannelMap {
                 },
             );
         }
+        super::labels::event_from_headers(log, &mut map);
         (map, notes)
     }
 
@@ -481,8 +482,12 @@ impl ChannelMap {
         let mut columns = BTreeMap::new();
         let mut lens: BTreeMap<Role, usize> = BTreeMap::new();
         let mut first_x: Option<&XAxis> = None;
+        let mut label_roles = Vec::new();
         for (role, spec) in &self.channels {
-            let idx = find_channel(log, &spec.selector)?;
+            let Some(idx) = super::labels::channel_or_label(log, role, spec, &mut label_roles)?
+            else {
+                continue;
+            };
             let ch = &log.channels[idx];
             let unit = resolve_unit(log, role, spec, ch, &mut notes)?;
             if first_x.is_none() && ch.x != XAxis::None {
@@ -600,11 +605,13 @@ impl ChannelMap {
                 c.values.resize(n, f64::NAN);
             }
         }
+        let labels = super::labels::mapped(log, &label_roles, n, &mut notes)?;
         let frame = Frame {
             source: log.source.clone(),
             time,
             start_time,
             columns,
+            labels,
             map_used: map_used.to_string(),
         };
         Ok((frame, notes))

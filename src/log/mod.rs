@@ -2,12 +2,17 @@
 //! (values as f64, NaN for blanks, units as found in the file), then mapped by a
 //! channel map onto roles in SI units ([`map`]).
 //!
+//! Text columns (an `Event` column of `dump, fast`) are label channels
+//! ([`labels`]), kept beside the numeric ones.
+//!
 //! Readers: [`xlsx`] (calamine: .xlsx/.xlsm/.xls/.ods), [`csv`] (.csv/.tsv/.txt),
 //! [`lvm`] (LabVIEW text), [`tdms`] (LabVIEW binary).
 
 pub mod checks;
 pub mod csv;
 pub mod draft;
+pub mod labels;
+pub(crate) mod layout;
 pub mod lvm;
 pub mod map;
 pub mod table;
@@ -20,6 +25,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::bail;
 
+pub use labels::{LabelChannel, LabelColumn, Labels};
 pub use map::{ChannelMap, Column, Frame, Role};
 
 /// Which reader a log came through.
@@ -69,6 +75,8 @@ pub struct Log {
     pub source: String,
     pub format: LogFormat,
     pub channels: Vec<Channel>,
+    /// Text columns (an `Event` column), kept as labels beside the numeric channels.
+    pub labels: Vec<LabelChannel>,
     /// Absolute start time if the file gives one (ISO 8601 text), kept as metadata.
     pub start_time: Option<String>,
     /// File-level properties (LVM header, TDMS root properties).
@@ -110,6 +118,14 @@ pub fn read(path: &Path, opts: &ReadOptions) -> anyhow::Result<Log> {
         ),
         other => bail!("{source}: unknown log format `.{other}` (expected {EXTENSIONS})"),
     };
+    if let Some(sheet) = &opts.sheet
+        && format == LogFormat::Csv
+    {
+        bail!(
+            "{source}: --sheet {}: a text log has no sheets or groups (only spreadsheets and TDMS files do); leave --sheet out",
+            crate::input::quote(sheet)
+        );
+    }
     let mut log = if matches!(format, LogFormat::Xlsx | LogFormat::Xls | LogFormat::Ods) {
         // Spreadsheets are read from the file (zip members are inflated as needed).
         let (mut file, len) = crate::input::open(path, "the log", crate::input::MAX_LOG_BYTES)?;
@@ -132,31 +148,56 @@ pub fn read(path: &Path, opts: &ReadOptions) -> anyhow::Result<Log> {
     {
         select_group(&mut log, sheet)?;
     }
-    if opts.sheet.is_some() && format == LogFormat::Csv {
-        log.warnings.push(format!(
-            "{source}: --sheet is ignored: a text log has no sheets"
-        ));
+    if matches!(format, LogFormat::Xlsx | LogFormat::Xls | LogFormat::Ods) {
+        not_numbers_to_blanks(&mut log);
     }
-    infinite_to_blanks(&mut log);
     Ok(log)
 }
 
-/// Samples of +-inf (an overflowed logger, `inf` in a text log) become blanks like
-/// NaN, counted in a warning per channel.
-fn infinite_to_blanks(log: &mut Log) {
-    for ch in &mut log.channels {
-        let mut n = 0usize;
-        for v in &mut ch.values {
-            if v.is_infinite() {
-                *v = f64::NAN;
-                n += 1;
+/// The bits of a NaN the text readers give a sample written as `NaN` (a blank is
+/// `f64::NAN`), so that [`not_numbers_to_blanks`] can count them.
+const NAN_SAMPLE_BITS: u64 = 0x7FF8_0000_0000_4E41;
+
+/// A parsed number, with a NaN marked as a NaN sample (written `NaN`, not blank).
+#[inline]
+pub(crate) fn mark_nan(v: f64) -> f64 {
+    if v.is_nan() {
+        f64::from_bits(NAN_SAMPLE_BITS)
+    } else {
+        v
+    }
+}
+
+/// Samples of +-inf (an overflowed logger, `inf` in a text log) and of NaN (`NaN`
+/// written in a text log or a spreadsheet cell, any NaN in a TDMS file, which has
+/// no blanks) become blanks, counted in a warning per channel.
+fn not_numbers_to_blanks(log: &mut Log) {
+    use rayon::prelude::*;
+    let tdms = log.format == LogFormat::Tdms;
+    let counts: Vec<(usize, usize)> = log
+        .channels
+        .par_iter_mut()
+        .map(|ch| {
+            let (mut inf, mut nan) = (0usize, 0usize);
+            for v in &mut ch.values {
+                let marked = v.to_bits() == NAN_SAMPLE_BITS || (tdms && v.is_nan());
+                if v.is_infinite() || marked {
+                    inf += usize::from(v.is_infinite());
+                    nan += usize::from(marked);
+                    *v = f64::NAN;
+                }
             }
-        }
-        if n > 0 {
-            log.warnings.push(format!(
-                "{}: channel \"{}\": {n} infinite value(s) read as blanks",
-                log.source, ch.name
-            ));
+            (inf, nan)
+        })
+        .collect();
+    for (ch, (inf, nan)) in log.channels.iter().zip(counts) {
+        for (n, what) in [(inf, "infinite"), (nan, "NaN (not-a-number)")] {
+            if n > 0 {
+                log.warnings.push(format!(
+                    "{}: channel \"{}\": {n} {what} value(s) read as blanks",
+                    log.source, ch.name
+                ));
+            }
         }
     }
 }
@@ -198,14 +239,16 @@ pub fn read_bytes(
         }
         _ => {}
     }
-    match format {
+    let mut log = match format {
         LogFormat::Xlsx | LogFormat::Xls | LogFormat::Ods => {
             xlsx::read(bytes, source, format, opts)
         }
         LogFormat::Csv => csv::read(bytes, source, opts),
         LogFormat::Lvm => read_lvm(bytes, source),
         LogFormat::Tdms => read_tdms(bytes, source),
-    }
+    }?;
+    not_numbers_to_blanks(&mut log);
+    Ok(log)
 }
 
 fn read_lvm(bytes: &[u8], source: &str) -> anyhow::Result<Log> {

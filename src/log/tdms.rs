@@ -119,6 +119,7 @@ fn new_log(
         source: source.to_string(),
         format: LogFormat::Tdms,
         channels,
+        labels: Vec::new(),
         start_time,
         properties,
         warnings,

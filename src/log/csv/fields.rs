@@ -30,10 +30,15 @@ pub(super) enum Field {
     Bad,
 }
 
+/// What a column holds, from the first lines.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(super) enum Kind {
     Number,
     Clock,
+    /// Text only (an `Event` column): a label channel.
+    Text,
+    /// Blank in every first line: numbers, unless text turns up (then labels).
+    Unknown,
 }
 
 /// One text line of the file.
@@ -170,9 +175,13 @@ pub(super) fn number(f: &[u8], comma: bool) -> Option<f64> {
         for (i, &c) in f.iter().enumerate() {
             buf[i] = if c == b',' { b'.' } else { c };
         }
-        fast_float2::parse::<f64, _>(&buf[..f.len()]).ok()
+        fast_float2::parse::<f64, _>(&buf[..f.len()])
+            .ok()
+            .map(crate::log::mark_nan)
     } else {
-        fast_float2::parse::<f64, _>(f).ok()
+        fast_float2::parse::<f64, _>(f)
+            .ok()
+            .map(crate::log::mark_nan)
     }
 }
 
@@ -253,6 +262,18 @@ pub(crate) fn civil_from_days(z: i64) -> (i64, u32, u32) {
     let d = (doy - (153 * mp + 2) / 5 + 1) as u32;
     let m = if mp < 10 { mp + 3 } else { mp - 9 } as u32;
     (yoe + era * 400 + i64::from(m <= 2), m, d)
+}
+
+/// Seconds since midnight as `HH:MM:SS.mmm`.
+pub(crate) fn time_of_day_text(seconds: f64) -> String {
+    let ms = (seconds * 1000.0).round() as i64;
+    format!(
+        "{:02}:{:02}:{:02}.{:03}",
+        ms / 3_600_000,
+        ms / 60_000 % 60,
+        ms / 1000 % 60,
+        ms % 1000
+    )
 }
 
 /// Seconds since 1970 as ISO 8601 text (milliseconds).

@@ -8,6 +8,7 @@ use anyhow::bail;
 
 use super::fields::*;
 use crate::log::ReadOptions;
+use crate::log::layout::{self, Class, ColumnKind};
 use crate::units::Unit;
 
 /// What the first lines tell about the layout.
@@ -23,6 +24,17 @@ pub(super) struct Layout {
     pub(super) kinds: Vec<Kind>,
 }
 
+/// At least one number or clock time (text allowed beside it: label columns).
+pub(super) fn has_number(fields: &[Vec<u8>], comma: bool) -> bool {
+    fields.iter().any(|f| {
+        matches!(
+            classify(f, comma, Kind::Number),
+            Field::Num(_) | Field::Clock(_)
+        )
+    })
+}
+
+/// Numbers, clock times and blanks only, at least one number.
 pub(super) fn is_data_like(fields: &[Vec<u8>], comma: bool) -> bool {
     let mut any = false;
     for f in fields {
@@ -73,22 +85,16 @@ pub(super) fn too_wide(lines: &[Line], d: Delim, source: &str) -> anyhow::Result
     Ok(())
 }
 
-pub(super) fn sniff(lines: &[Line], source: &str, opts: &ReadOptions) -> anyhow::Result<Layout> {
-    let candidates: Vec<Delim> = match opts.delimiter {
-        Some(b' ') => vec![Delim::Whitespace],
-        Some(b) => vec![Delim::Byte(b)],
-        None => vec![
-            Delim::Byte(b'\t'),
-            Delim::Byte(b';'),
-            Delim::Byte(b','),
-            Delim::Byte(b'|'),
-            Delim::Whitespace,
-        ],
-    };
-    // Score: the number of data-like lines of the modal width (>= 2 fields).
+/// The best (delimiter, decimal comma, width) by the number of lines that count as
+/// data (`data_like`) of the modal width (at least 2 fields), and that number.
+fn score(
+    lines: &[Line],
+    candidates: &[Delim],
+    opts: &ReadOptions,
+    data_like: fn(&[Vec<u8>], bool) -> bool,
+) -> Option<(usize, Delim, bool, usize)> {
     let mut best: Option<(usize, Delim, bool, usize)> = None;
-    for &d in &candidates {
-        too_wide(lines, d, source)?;
+    for &d in candidates {
         let split: Vec<Vec<Vec<u8>>> = lines.iter().map(|l| split_quoted(l.text, d)).collect();
         for comma in [false, true] {
             if comma && d == Delim::Byte(b',') {
@@ -96,7 +102,7 @@ pub(super) fn sniff(lines: &[Line], source: &str, opts: &ReadOptions) -> anyhow:
             }
             let mut counts: BTreeMap<usize, usize> = BTreeMap::new();
             for f in &split {
-                if is_data_like(f, comma) {
+                if data_like(f, comma) {
                     *counts.entry(width(f)).or_default() += 1;
                 }
             }
@@ -114,6 +120,65 @@ pub(super) fn sniff(lines: &[Line], source: &str, opts: &ReadOptions) -> anyhow:
             }
         }
     }
+    best
+}
+
+/// The class of each field (for [`layout::first_data`] and [`layout::kinds`]).
+fn classes(split: &[Vec<Vec<u8>>], comma: bool) -> Vec<Vec<Class>> {
+    split
+        .iter()
+        .map(|f| {
+            f.iter()
+                .map(|x| match classify(x, comma, Kind::Number) {
+                    Field::Blank => Class::Blank,
+                    Field::Num(_) | Field::Clock(_) => Class::Number,
+                    Field::Bad => Class::Text,
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// Each column's kind from the first data lines: clock times if any field is one,
+/// else as [`layout::kinds`] (numbers, text, unknown).
+fn kinds(data: &[Vec<Vec<u8>>], comma: bool, ncols: usize) -> Vec<Kind> {
+    let mut kinds: Vec<Kind> = layout::kinds(&classes(data, comma), ncols)
+        .into_iter()
+        .map(|k| match k {
+            ColumnKind::Number => Kind::Number,
+            ColumnKind::Text => Kind::Text,
+            ColumnKind::Unknown => Kind::Unknown,
+        })
+        .collect();
+    for f in data {
+        for (k, field) in f.iter().enumerate().take(ncols) {
+            if matches!(classify(field, comma, Kind::Number), Field::Clock(_)) {
+                kinds[k] = Kind::Clock;
+            }
+        }
+    }
+    kinds
+}
+
+pub(super) fn sniff(lines: &[Line], source: &str, opts: &ReadOptions) -> anyhow::Result<Layout> {
+    let candidates: Vec<Delim> = match opts.delimiter {
+        Some(b' ') => vec![Delim::Whitespace],
+        Some(b) => vec![Delim::Byte(b)],
+        None => vec![
+            Delim::Byte(b'\t'),
+            Delim::Byte(b';'),
+            Delim::Byte(b','),
+            Delim::Byte(b'|'),
+            Delim::Whitespace,
+        ],
+    };
+    for &d in &candidates {
+        too_wide(lines, d, source)?;
+    }
+    // Lines of numbers only decide; when every data line holds text too (a label
+    // column filled on every row), lines with any number do.
+    let best = score(lines, &candidates, opts, is_data_like)
+        .or_else(|| score(lines, &candidates, opts, has_number));
     let (delim, comma, w) = match best {
         Some((_, d, c, w)) => (d, c, w),
         // One column (or nothing numeric at all): comma-separated, one field.
@@ -123,9 +188,7 @@ pub(super) fn sniff(lines: &[Line], source: &str, opts: &ReadOptions) -> anyhow:
     let data = if opts.header == Some(false) {
         0
     } else {
-        match (0..split.len())
-            .find(|&i| is_data_like(&split[i], comma) && width(&split[i]) >= w.min(2))
-        {
+        match layout::first_data(&classes(&split, comma), w.min(2)) {
             Some(i) => i,
             None => bail!(
                 "{source}: no numeric data rows found (read with delimiter {})",
@@ -165,14 +228,7 @@ pub(super) fn sniff(lines: &[Line], source: &str, opts: &ReadOptions) -> anyhow:
             .unwrap_or(w)
             .max(w),
     };
-    let mut kinds = vec![Kind::Number; ncols];
-    for f in split.iter().skip(data) {
-        for (k, field) in f.iter().enumerate().take(ncols) {
-            if matches!(classify(field, comma, Kind::Number), Field::Clock(_)) {
-                kinds[k] = Kind::Clock;
-            }
-        }
-    }
+    let kinds = kinds(&split[data..], comma, ncols);
     Ok(Layout {
         delim,
         comma,

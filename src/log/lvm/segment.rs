@@ -336,6 +336,29 @@ impl<'a> Reader<'a> {
         self.rows_since_header = 0;
     }
 
+    /// Each block's Comment column as a label channel, one text per row of the block.
+    pub(super) fn comment_labels(&self) -> Vec<crate::log::LabelChannel> {
+        let mut out = Vec::new();
+        for b in self.blocks.iter().filter(|b| !b.comments.is_empty()) {
+            let cells = b.comments.iter().flat_map(|(text, runs)| {
+                runs.iter()
+                    .flat_map(|&(a, z)| a..=z)
+                    .map(move |i| (i, text.as_str()))
+            });
+            let name = match out.len() {
+                0 => "Comment".to_string(),
+                n => format!("Comment {n}"),
+            };
+            out.push(crate::log::LabelChannel {
+                name,
+                group: None,
+                labels: crate::log::Labels::from_cells(b.rows, cells),
+                properties: BTreeMap::new(),
+            });
+        }
+        out
+    }
+
     pub(super) fn finish_comments(&mut self) {
         let several = self
             .blocks

@@ -44,6 +44,8 @@ pub struct Frame {
     /// The absolute start time, if the log gives one (ISO 8601 text).
     pub start_time: Option<String>,
     pub columns: BTreeMap<Role, Column>,
+    /// Label (text) channels the map gives a role (`event`), as long as `time`.
+    pub labels: BTreeMap<Role, crate::log::LabelColumn>,
     /// The map file used, or "header names".
     pub map_used: String,
 }
