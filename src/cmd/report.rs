@@ -1,6 +1,6 @@
 //! `loadercal report CAMPAIGN.toml`: the whole field campaign in one command. Runs
 //! every step the campaign names in this process (from the typed inputs
-//! [`report::run::plan`] builds; outputs inside the report folder; nothing under
+//! [`report::steps::plan`] builds; outputs inside the report folder; nothing under
 //! calibrations/ changes) and writes index.html, one page per step and report.json.
 //! Prints the summary's checks on stdout.
 
@@ -16,7 +16,8 @@ use crate::cmd;
 use crate::model::ModelKind;
 use crate::output::{Format, print_stdout, to_json};
 use crate::report::checks::Verdict;
-use crate::report::run::{StepInput, StepResult, StepRun};
+use crate::report::run::StepRun;
+use crate::report::steps::{StepInput, StepResult};
 use crate::report::{self, campaign::Campaign, html::num};
 
 /// Run a whole field campaign and write its report pages.
@@ -414,7 +415,7 @@ mod tests {
             std::env::temp_dir().join(format!("loadercal-report-plan-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let c = Campaign::load(Path::new("data/demo/campaign.toml")).unwrap();
-        let steps = report::run::plan(&c, &dir, None).unwrap();
+        let steps = report::steps::plan(&c, &dir, None).unwrap();
         let mut runs = 0;
         for s in &steps {
             for r in &s.runs {

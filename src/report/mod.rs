@@ -1,6 +1,6 @@
 //! A field campaign's report: `CAMPAIGN.toml` ([`campaign`]) names the inputs; each
 //! step runs in-process from a typed input, with its outputs inside the report folder
-//! ([`run`]); the summary checks the steps' own numbers against the campaign's
+//! ([`steps`] plans them, [`run`] runs them); the summary checks the steps' own numbers against the campaign's
 //! tolerances ([`checks`]); [`html`] writes `index.html`, one page per step and
 //! `report.json`. The pages need no network (figures are files beside them, CSS is
 //! inline) and hold relative paths only; the same inputs give the same bytes.
@@ -11,6 +11,7 @@ pub mod folder;
 pub mod html;
 pub mod manifest;
 pub mod run;
+pub mod steps;
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -125,7 +126,7 @@ pub fn build(c: &Campaign, o: &Options, runner: &run::Runner) -> anyhow::Result<
     // Built in a temporary sibling, swapped in whole at the end (see [`folder`]).
     let staging = folder::Staging::begin(&o.out)?;
     let out = &staging.path().to_path_buf();
-    let steps = run::plan(c, out, o.machine.as_deref())?;
+    let steps = steps::plan(c, out, o.machine.as_deref())?;
     if steps.is_empty() {
         bail!(
             "{}: the campaign names no step; add e.g. [validate] logs = [...] or [pile]",
@@ -161,8 +162,8 @@ pub fn build(c: &Campaign, o: &Options, runner: &run::Runner) -> anyhow::Result<
         }
         let ok = runs.iter().all(|r| r.ran());
         match s.id {
-            "fit-sensors" => calibration_ok = ok && out.join(run::CALIBRATION).is_file(),
-            "fit-masses" => corrected_ok = ok && out.join(run::CORRECTED).is_file(),
+            steps::fit_sensors::ID => calibration_ok = ok && out.join(run::CALIBRATION).is_file(),
+            steps::fit_masses::ID => corrected_ok = ok && out.join(run::CORRECTED).is_file(),
             _ => {}
         }
         done.push(StepOutcome {
