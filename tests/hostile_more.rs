@@ -71,8 +71,8 @@ const MORE: &[Case] = &[
             let log = s(&d.join("lift-cycle-synthetic.csv"));
             args(&["inspect", &log, "--sheet", "Log"])
         },
-        code: 0,
-        says: "lift-cycle-synthetic.csv: --sheet is ignored: a text log has no sheets",
+        code: 2,
+        says: "lift-cycle-synthetic.csv: --sheet \"Log\": a text log has no sheets or groups",
         outputs: &[],
     },
     Case {
