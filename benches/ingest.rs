@@ -6,6 +6,12 @@
 //! `ingest-100k.xlsx`. `benches/compare_pandas.py` times `loadercal inspect` as a
 //! whole process against pandas on the same files.
 //!
+//! `payload` (issue 19 item 4): the payload pipeline (read the log through its map,
+//! per-sample weighing, steady windows, contacts, loading cycles) on SYNTHETIC
+//! loading-cycle logs at 50 Hz from `synth::cycles` (`payload-90c.csv`, about an
+//! hour; `payload-500c.csv`, about 1 M samples), written into `target/bench-data/`;
+//! the group's throughput is in samples (elements/s).
+//!
 //! Run: `cargo bench --bench ingest`.
 //!
 //! Figures on the 2-core development machine (2026-12-15, criterion means):
@@ -18,7 +24,12 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use loadercal::analysis::payload::Defaults;
+use loadercal::analysis::weighing::{analyse_with, load_samples};
 use loadercal::log::{self, ReadOptions, checks};
+use loadercal::machine::Machine;
+use loadercal::model::{ModelKind, Options};
+use loadercal::synth::cycles::{LoadingSpec, generate};
 
 /// The bench-data folder under the target dir.
 pub fn data_dir() -> PathBuf {
@@ -121,6 +132,60 @@ fn inspect(path: &Path) -> usize {
     n + t.samples
 }
 
+/// A SYNTHETIC loading-cycle log of `cycles` cycles at 50 Hz with its map (written
+/// once); the path of the log.
+fn loading_log(cycles: usize) -> PathBuf {
+    let dir = data_dir().join(format!("payload-{cycles}c"));
+    let mut t = toml::Table::new();
+    t.insert("cycles".into(), toml::Value::Integer(cycles as i64));
+    t.insert("sample_rate_hz".into(), toml::Value::Float(50.0));
+    let spec = LoadingSpec::with_overrides(&t, "benches/ingest.rs").unwrap();
+    let path = dir.join(&spec.file);
+    if !path.exists() {
+        std::fs::create_dir_all(&dir).unwrap();
+        generate(&spec, &Machine::reference(), None, 1)
+            .unwrap()
+            .write(&dir)
+            .unwrap();
+    }
+    path
+}
+
+/// What `payload` computes for a log (no files written): the samples weighed.
+fn payload(path: &Path, m: &Machine) -> usize {
+    let d = Defaults::bundled();
+    let (s, _) = load_samples(path, None, None, m, false).unwrap();
+    let opts = Options { minor_masses: true };
+    let a = analyse_with(
+        m,
+        ModelKind::Analytical,
+        opts,
+        &s,
+        &d.payload,
+        &d.weigh,
+        d.payload.min_cycle_payload_kg,
+    )
+    .unwrap();
+    a.cycles.len() + s.time.len()
+}
+
+fn bench_payload(c: &mut Criterion) {
+    let m = Machine::reference();
+    let mut g = c.benchmark_group("payload");
+    g.sample_size(10)
+        .measurement_time(Duration::from_secs(20))
+        .warm_up_time(Duration::from_secs(1));
+    for cycles in [90, 500] {
+        let path = loading_log(cycles);
+        let (s, _) = load_samples(&path, None, None, &m, false).unwrap();
+        g.throughput(criterion::Throughput::Elements(s.time.len() as u64));
+        g.bench_function(format!("payload {} samples", s.time.len()), |b| {
+            b.iter(|| black_box(payload(&path, &m)))
+        });
+    }
+    g.finish();
+}
+
 fn bench(c: &mut Criterion) {
     let csv = csv_file(1_000_000);
     let xlsx = xlsx_file(100_000);
@@ -157,5 +222,5 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+criterion_group!(benches, bench, bench_payload);
 criterion_main!(benches);
