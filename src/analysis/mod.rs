@@ -15,4 +15,5 @@ pub mod scale;
 pub mod steady;
 pub mod sweep;
 pub mod validate;
+pub mod validate_summary;
 pub mod weighing;

@@ -1,13 +1,19 @@
 //! The validation figure (`loadercal validate`): the tested cylinder's force over the
 //! swept extension, with the analytical and numerical model curves at the held
 //! extension, the continuous measured trace and the steady-state windows as points
-//! with spread bars (mean +- 1 std); below it, measured - model per window.
+//! with spread bars (mean +- 1 std); below it, measured - model per window
+//! ([`figure`]). Also the log's check plot against time (pressures, extensions,
+//! the measured force, windows shaded) and the histogram of the windows'
+//! differences ([`check_figures`]).
 //!
 //! Input in SI (m, N); the figure shows extensions in m and forces in kN.
 
 use std::path::{Path, PathBuf};
 
 use plotters::style::RGBColor;
+
+use crate::analysis::validate::{Samples, Test, Validation, WindowResult};
+use crate::analysis::validate_summary::Summary;
 
 use super::{Legend, LineChart, Panel, Series, SeriesStyle, color, render};
 
@@ -208,6 +214,148 @@ impl ValidationFigure {
     /// Writes `<stem>.png` and `<stem>.svg`; returns the paths.
     pub fn render(&self, stem: &Path) -> anyhow::Result<Vec<PathBuf>> {
         render(&self.chart(), stem)
+    }
+}
+
+/// The time-series check plot of the log (pressures, extensions, the measured
+/// force against time with the windows shaded) and the histogram of the windows'
+/// differences measured - model, per model.
+pub fn check_figures(
+    r: &Summary,
+    s: &Samples<'_>,
+    v: &Validation,
+    dir: &Path,
+) -> anyhow::Result<Vec<PathBuf>> {
+    use crate::plot::timeseries::{Shading, Track, check_chart, histogram_chart};
+    let name = Path::new(&r.source)
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let syn = if r.synthetic { "SYNTHETIC: " } else { "" };
+    let bar = |p: &[f64]| p.iter().map(|x| x / 1e5).collect::<Vec<f64>>();
+    let tracks = vec![
+        Track {
+            y_label: "pressure [bar]".into(),
+            series: vec![
+                ("lift piston".into(), bar(s.p_lift_piston)),
+                ("lift rod".into(), bar(s.p_lift_rod)),
+                ("tilt piston".into(), bar(s.p_tilt_piston)),
+                ("tilt rod".into(), bar(s.p_tilt_rod)),
+            ],
+        },
+        Track {
+            y_label: "extension [m]".into(),
+            series: vec![
+                ("L1ex".into(), s.l1ex.to_vec()),
+                ("L2ex".into(), s.l2ex.to_vec()),
+            ],
+        },
+        Track {
+            y_label: format!("{} [kN]", r.force_label(v.test)),
+            series: vec![(
+                "measured".into(),
+                v.measured_trace.iter().map(|f| f / 1e3).collect(),
+            )],
+        },
+    ];
+    let span = |w: &WindowResult| (w.start_s, w.end_s);
+    let shade = Shading {
+        steady: v
+            .windows
+            .iter()
+            .filter(|w| w.in_statistics)
+            .map(span)
+            .collect(),
+        rejected: v
+            .windows
+            .iter()
+            .filter(|w| !w.in_statistics)
+            .map(span)
+            .collect(),
+        rejected_label: "windows left out (below --min-l1ex)".into(),
+    };
+    let title = format!("{syn}{name}: the log against time");
+    let chart = check_chart(&title, s.time, &tracks, &shade);
+    let mut files = crate::plot::render(&chart, &dir.join("time-series"))?;
+    let diffs = |f: &dyn Fn(&WindowResult) -> f64| -> Vec<f64> {
+        v.windows
+            .iter()
+            .filter(|w| w.in_statistics)
+            .map(f)
+            .map(|d| d / 1e3)
+            .collect()
+    };
+    let sets = vec![
+        (
+            "measured - analytical".to_string(),
+            diffs(&|w| w.analytical.diff),
+        ),
+        (
+            "measured - numerical".to_string(),
+            diffs(&|w| w.numerical.diff),
+        ),
+    ];
+    let n = sets[0].1.len();
+    let bins = ((n as f64).sqrt().ceil() as usize).clamp(3, 10);
+    let title = format!("{syn}{name}: differences of the steady-state windows ({n})");
+    let x = format!("difference of the {} [kN]", r.force_label(v.test));
+    let chart = histogram_chart(&title, &x, &sets, bins);
+    files.extend(crate::plot::render(
+        &chart,
+        &dir.join("residuals-histogram"),
+    )?);
+    Ok(files)
+}
+
+pub fn figure(
+    r: &Summary,
+    s: &Samples<'_>,
+    v: &Validation,
+    curves: &[(f64, f64, f64)],
+) -> ValidationFigure {
+    let swept = match v.test {
+        Test::Lift => s.l1ex,
+        Test::Tilt => s.l2ex,
+    };
+    let name = Path::new(&r.source)
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let title = format!(
+        "{}steady-state {} test at {} = {:.3} m: {name}",
+        if r.synthetic { "SYNTHETIC: " } else { "" },
+        v.test.as_str(),
+        v.test.held_name(),
+        v.held.mean,
+    );
+    let x_label = match v.test {
+        Test::Lift => "lift extension L1ex [m]",
+        Test::Tilt => "tilt extension L2ex [m]",
+    };
+    ValidationFigure {
+        minor_masses: r.cfg.minor_masses,
+        title,
+        x_label: x_label.to_string(),
+        force_label: r.force_label(v.test),
+        trace: swept
+            .iter()
+            .zip(&v.measured_trace)
+            .map(|(x, f)| (*x, *f))
+            .collect(),
+        analytical: curves.iter().map(|c| (c.0, c.1)).collect(),
+        numerical: curves.iter().map(|c| (c.0, c.2)).collect(),
+        windows: v
+            .windows
+            .iter()
+            .map(|w| WindowPoint {
+                x: w.swept(v.test),
+                measured: w.measured.mean,
+                spread: w.measured.std,
+                diff_analytical: w.analytical.diff,
+                diff_numerical: w.numerical.diff,
+                in_statistics: w.in_statistics,
+            })
+            .collect(),
     }
 }
 

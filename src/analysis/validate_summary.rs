@@ -1,0 +1,387 @@
+//! The outputs of `validate` (docs/model.md §9, §11) built from its typed result
+//! ([`Validation`]): the summary as text and JSON (SI: forces in N, extensions in
+//! m; pressures in bar, as labelled), and the CSV tables of the windows, the model
+//! curves and the trace. Differences are measured - model; forces per actuator,
+//! + = push.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use crate::analysis::steady;
+use crate::analysis::validate::{Config, Samples, Test, TestSource, Validation, WindowResult};
+use crate::calibrate::file::FileRef;
+use crate::machine::Machine;
+use crate::model::ModelKind;
+
+/// Whether a log says it is synthetic (synth puts "synthetic" in every file name).
+fn is_synthetic(log: &Path) -> bool {
+    log.to_string_lossy()
+        .to_ascii_lowercase()
+        .contains("synthetic")
+}
+
+/// What the summaries (text, JSON) say besides the stage's result.
+pub struct Summary {
+    pub source: String,
+    pub synthetic: bool,
+    pub machine: String,
+    pub lift_count: u32,
+    pub tilt_count: u32,
+    pub cfg: Config,
+    pub files: Vec<String>,
+    pub calibration: Option<FileRef>,
+}
+
+impl Summary {
+    pub fn new(m: &Machine, log: &Path, source: &str, cfg: &Config) -> Summary {
+        Summary {
+            source: source.to_string(),
+            synthetic: is_synthetic(log),
+            machine: m.name.clone(),
+            lift_count: m.lift.count,
+            tilt_count: m.tilt.count,
+            cfg: *cfg,
+            files: Vec::new(),
+            calibration: None,
+        }
+    }
+
+    pub fn with_files(mut self, files: &[PathBuf]) -> Summary {
+        self.files = files.iter().map(|p| p.display().to_string()).collect();
+        self
+    }
+
+    pub fn force_label(&self, test: Test) -> String {
+        match test {
+            Test::Lift => format!("lift force per cylinder ({} cylinders)", self.lift_count),
+            Test::Tilt if self.tilt_count > 1 => {
+                format!("tilt force per cylinder ({} cylinders)", self.tilt_count)
+            }
+            Test::Tilt => "tilt cylinder force".to_string(),
+        }
+    }
+
+    pub fn text(&self, v: &Validation) -> String {
+        let mut s = String::new();
+        if self.synthetic {
+            s += "SYNTHETIC DATA (the file name says so): not a measurement\n";
+        }
+        let _ = writeln!(s, "log: {}", self.source);
+        let _ = writeln!(s, "machine: {}", self.machine);
+        if let Some(c) = &self.calibration {
+            let _ = writeln!(s, "calibration: {} (sha256 {})", c.file, &c.sha256[..16]);
+        }
+        let how = match v.test_source {
+            TestSource::Given => "given by --test".to_string(),
+            TestSource::Detected => format!(
+                "detected: L1ex moves over {:.4} m, L2ex over {:.4} m",
+                v.l1ex_range, v.l2ex_range
+            ),
+        };
+        let _ = writeln!(s, "test: {} ({how})", v.test.as_str());
+        let _ = writeln!(
+            s,
+            "held extension {}: {:.4} m (std {:.4} m, {:.4} .. {:.4} m over {} windows)",
+            v.test.held_name(),
+            v.held.mean,
+            v.held.std,
+            v.held.min,
+            v.held.max,
+            v.held.n
+        );
+        let _ = writeln!(
+            s,
+            "steady state: extensions slower than {} m/s and pressures slower than {} bar/s \
+             (slopes over {} s) for at least {} s; windows below L1ex {} m are not in the statistics",
+            self.cfg.max_extension_rate,
+            self.cfg.max_pressure_rate / 1e5,
+            self.cfg.steady.fit_window,
+            self.cfg.steady.min_duration,
+            self.cfg.min_l1ex
+        );
+        let _ = writeln!(
+            s,
+            "forces: {} (N, + = push); differences are measured - model; analytical = no link or cylinder \
+             masses, numerical = with them\n",
+            self.force_label(v.test)
+        );
+        let _ = writeln!(
+            s,
+            "{:>3} {:>9} {:>9} {:>6} {:>8} {:>8} {:>11} {:>9} {:>11} {:>10} {:>7} {:>11} {:>10} {:>7}",
+            "#",
+            "start [s]",
+            "end [s]",
+            "n",
+            "L1ex [m]",
+            "L2ex [m]",
+            "measured",
+            "std",
+            "analytical",
+            "diff",
+            "[%]",
+            "numerical",
+            "diff",
+            "[%]"
+        );
+        for (i, w) in v.windows.iter().enumerate() {
+            let _ = writeln!(
+                s,
+                "{:>3} {:>9.2} {:>9.2} {:>6} {:>8.4} {:>8.4} {:>11.1} {:>9.1} {:>11} {:>10} {:>7} {:>11} {:>10} {:>7}{}",
+                i + 1,
+                w.start_s,
+                w.end_s,
+                w.window.samples(),
+                w.l1ex.mean,
+                w.l2ex.mean,
+                w.measured.mean,
+                w.measured.std,
+                num(w.analytical.model.as_ref().ok().copied(), 1),
+                num(Some(w.analytical.diff), 1),
+                num(Some(w.analytical.diff_pct), 2),
+                num(w.numerical.model.as_ref().ok().copied(), 1),
+                num(Some(w.numerical.diff), 1),
+                num(Some(w.numerical.diff_pct), 2),
+                if w.in_statistics {
+                    ""
+                } else {
+                    "  (below --min-l1ex)"
+                }
+            );
+        }
+        for (i, w) in v.windows.iter().enumerate() {
+            for (name, c) in [("analytical", &w.analytical), ("numerical", &w.numerical)] {
+                if let Err(e) = &c.model {
+                    let _ = writeln!(s, "window {}: {name} model: {e}", i + 1);
+                }
+            }
+        }
+        s += "\nspread (std) within each window; pressures mean / std [bar]\n";
+        let _ = writeln!(
+            s,
+            "{:>3} {:>9} {:>9} {:>13} {:>13} {:>13} {:>13}",
+            "#", "L1ex [mm]", "L2ex [mm]", "lift piston", "lift rod", "tilt piston", "tilt rod"
+        );
+        for (i, w) in v.windows.iter().enumerate() {
+            let p = |st: &steady::Stats| format!("{:.2} / {:.2}", st.mean / 1e5, st.std / 1e5);
+            let _ = writeln!(
+                s,
+                "{:>3} {:>9.2} {:>9.2} {:>13} {:>13} {:>13} {:>13}",
+                i + 1,
+                w.l1ex.std * 1e3,
+                w.l2ex.std * 1e3,
+                p(&w.p_lift_piston),
+                p(&w.p_lift_rod),
+                p(&w.p_tilt_piston),
+                p(&w.p_tilt_rod)
+            );
+        }
+        let _ = writeln!(
+            s,
+            "\nmodel       windows    RMS [N]  max |diff| [N]   mean [N]  RMS [%]"
+        );
+        for (name, m) in [("analytical", &v.analytical), ("numerical", &v.numerical)] {
+            let _ = writeln!(
+                s,
+                "{name:<11} {:>7} {:>10} {:>15} {:>10} {:>8}",
+                m.windows,
+                num(Some(m.rms_n), 1),
+                num(Some(m.max_abs_n), 1),
+                num(Some(m.mean_n), 1),
+                num(Some(m.rms_pct), 2)
+            );
+        }
+        s += "RMS [%]: the RMS difference in % of the RMS measured force over the same windows\n";
+        match v.closer {
+            Some(k) => {
+                let _ = writeln!(
+                    s,
+                    "closer to the measurement: {} model (smaller RMS difference)",
+                    k.name()
+                );
+            }
+            None => {
+                s += "closer to the measurement: no comparison (no window in the statistics with both models)\n"
+            }
+        }
+        if !self.files.is_empty() {
+            s += "\nfiles:\n";
+            for f in &self.files {
+                let _ = writeln!(s, "  {f}");
+            }
+        }
+        s
+    }
+
+    pub fn json(&self, v: &Validation) -> serde_json::Value {
+        use serde_json::json;
+        let windows: Vec<serde_json::Value> = v.windows.iter().map(window_json).collect();
+        let model = |m: &crate::analysis::validate::ModelSummary, minor: bool| {
+            json!({
+                "windows": m.windows,
+                "rms_n": m.rms_n,
+                "max_abs_n": m.max_abs_n,
+                "mean_n": m.mean_n,
+                "rms_pct": m.rms_pct,
+                "minor_masses": minor,
+            })
+        };
+        json!({
+            "source": self.source,
+            "synthetic": self.synthetic,
+            "machine": self.machine,
+            "calibration": self.calibration,
+            "test": v.test.as_str(),
+            "test_source": v.test_source,
+            "swept_extension": v.test.swept_name(),
+            "held_extension": v.test.held_name(),
+            "held_extension_m": v.held.mean,
+            "held_extension_std_m": v.held.std,
+            "l1ex_range_m": v.l1ex_range,
+            "l2ex_range_m": v.l2ex_range,
+            "force_basis": self.force_label(v.test),
+            "difference": "measured - model",
+            "steady_state": {
+                "max_extension_rate_m_per_s": self.cfg.max_extension_rate,
+                "max_pressure_rate_bar_per_s": self.cfg.max_pressure_rate / 1e5,
+                "fit_window_s": self.cfg.steady.fit_window,
+                "min_duration_s": self.cfg.steady.min_duration,
+                "min_l1ex_m": self.cfg.min_l1ex,
+            },
+            "windows": windows,
+            "models": {
+                "analytical": model(&v.analytical, self.cfg.minor_masses),
+                "numerical": model(&v.numerical, self.cfg.minor_masses),
+            },
+            "closer": v.closer.map(ModelKind::name),
+            "files": self.files,
+        })
+    }
+}
+
+fn window_json(w: &WindowResult) -> serde_json::Value {
+    use serde_json::json;
+    let st = |s: &steady::Stats, f: f64| json!({"mean": s.mean / f, "std": s.std / f, "min": s.min / f, "max": s.max / f});
+    json!({
+        "start_s": w.start_s,
+        "end_s": w.end_s,
+        "samples": w.window.samples(),
+        "first_sample": w.window.start,
+        "in_statistics": w.in_statistics,
+        "l1ex_m": w.l1ex.mean,
+        "l1ex_std_m": w.l1ex.std,
+        "l2ex_m": w.l2ex.mean,
+        "l2ex_std_m": w.l2ex.std,
+        "pressures_bar": {
+            "p_lift_piston": st(&w.p_lift_piston, 1e5),
+            "p_lift_rod": st(&w.p_lift_rod, 1e5),
+            "p_tilt_piston": st(&w.p_tilt_piston, 1e5),
+            "p_tilt_rod": st(&w.p_tilt_rod, 1e5),
+        },
+        "measured_n": w.measured.mean,
+        "measured_std_n": w.measured.std,
+        "analytical_n": w.analytical.model.as_ref().ok(),
+        "analytical_error": w.analytical.model.as_ref().err(),
+        "measured_minus_analytical_n": w.analytical.diff,
+        "measured_minus_analytical_pct": w.analytical.diff_pct,
+        "numerical_n": w.numerical.model.as_ref().ok(),
+        "numerical_error": w.numerical.model.as_ref().err(),
+        "measured_minus_numerical_n": w.numerical.diff,
+        "measured_minus_numerical_pct": w.numerical.diff_pct,
+    })
+}
+
+/// A number with `d` decimals, or `-` for none / NaN.
+fn num(v: Option<f64>, d: usize) -> String {
+    match v {
+        Some(x) if x.is_finite() => format!("{x:.d$}"),
+        _ => "-".to_string(),
+    }
+}
+
+/// A CSV cell: full precision, empty for NaN.
+fn cell(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v}")
+    } else {
+        String::new()
+    }
+}
+
+pub fn windows_csv(v: &Validation) -> String {
+    let mut s = String::from(
+        "window,in_statistics,start [s],end [s],samples,l1ex [m],l1ex std [m],l2ex [m],l2ex std [m],\
+         p_lift_piston [bar],p_lift_piston std [bar],p_lift_rod [bar],p_lift_rod std [bar],\
+         p_tilt_piston [bar],p_tilt_piston std [bar],p_tilt_rod [bar],p_tilt_rod std [bar],\
+         measured [N],measured std [N],analytical [N],measured - analytical [N],measured - analytical [%],\
+         numerical [N],measured - numerical [N],measured - numerical [%]\n",
+    );
+    for (i, w) in v.windows.iter().enumerate() {
+        let mut row = vec![
+            (i + 1).to_string(),
+            w.in_statistics.to_string(),
+            cell(w.start_s),
+            cell(w.end_s),
+            w.window.samples().to_string(),
+            cell(w.l1ex.mean),
+            cell(w.l1ex.std),
+            cell(w.l2ex.mean),
+            cell(w.l2ex.std),
+        ];
+        for p in [
+            &w.p_lift_piston,
+            &w.p_lift_rod,
+            &w.p_tilt_piston,
+            &w.p_tilt_rod,
+        ] {
+            row.push(cell(p.mean / 1e5));
+            row.push(cell(p.std / 1e5));
+        }
+        row.push(cell(w.measured.mean));
+        row.push(cell(w.measured.std));
+        for c in [&w.analytical, &w.numerical] {
+            row.push(cell(c.model.as_ref().ok().copied().unwrap_or(f64::NAN)));
+            row.push(cell(c.diff));
+            row.push(cell(c.diff_pct));
+        }
+        s += &row.join(",");
+        s.push('\n');
+    }
+    s
+}
+
+pub fn curves_csv(v: &Validation, curves: &[(f64, f64, f64)]) -> String {
+    let mut s = format!(
+        "{} [m],analytical [N],numerical [N]\n",
+        v.test.swept_name().to_ascii_lowercase()
+    );
+    for (x, a, n) in curves {
+        let _ = writeln!(s, "{},{},{}", cell(*x), cell(*a), cell(*n));
+    }
+    s
+}
+
+pub fn trace_csv(s: &Samples<'_>, v: &Validation) -> String {
+    let mut window = vec![0usize; s.time.len()];
+    for (i, w) in v.windows.iter().enumerate() {
+        for k in w.window.range() {
+            window[k] = i + 1;
+        }
+    }
+    let mut out = String::from("time [s],l1ex [m],l2ex [m],measured [N],window\n");
+    for k in 0..s.time.len() {
+        let _ = writeln!(
+            out,
+            "{},{},{},{},{}",
+            cell(s.time[k]),
+            cell(s.l1ex[k]),
+            cell(s.l2ex[k]),
+            cell(v.measured_trace[k]),
+            if window[k] > 0 {
+                window[k].to_string()
+            } else {
+                String::new()
+            }
+        );
+    }
+    out
+}
