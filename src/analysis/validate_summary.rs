@@ -105,76 +105,7 @@ impl Summary {
              masses, numerical = with them\n",
             self.force_label(v.test)
         );
-        let _ = writeln!(
-            s,
-            "{:>3} {:>9} {:>9} {:>6} {:>8} {:>8} {:>11} {:>9} {:>11} {:>10} {:>7} {:>11} {:>10} {:>7}",
-            "#",
-            "start [s]",
-            "end [s]",
-            "n",
-            "L1ex [m]",
-            "L2ex [m]",
-            "measured",
-            "std",
-            "analytical",
-            "diff",
-            "[%]",
-            "numerical",
-            "diff",
-            "[%]"
-        );
-        for (i, w) in v.windows.iter().enumerate() {
-            let _ = writeln!(
-                s,
-                "{:>3} {:>9.2} {:>9.2} {:>6} {:>8.4} {:>8.4} {:>11.1} {:>9.1} {:>11} {:>10} {:>7} {:>11} {:>10} {:>7}{}",
-                i + 1,
-                w.start_s,
-                w.end_s,
-                w.window.samples(),
-                w.l1ex.mean,
-                w.l2ex.mean,
-                w.measured.mean,
-                w.measured.std,
-                num(w.analytical.model.as_ref().ok().copied(), 1),
-                num(Some(w.analytical.diff), 1),
-                num(Some(w.analytical.diff_pct), 2),
-                num(w.numerical.model.as_ref().ok().copied(), 1),
-                num(Some(w.numerical.diff), 1),
-                num(Some(w.numerical.diff_pct), 2),
-                if w.in_statistics {
-                    ""
-                } else {
-                    "  (below --min-l1ex)"
-                }
-            );
-        }
-        for (i, w) in v.windows.iter().enumerate() {
-            for (name, c) in [("analytical", &w.analytical), ("numerical", &w.numerical)] {
-                if let Err(e) = &c.model {
-                    let _ = writeln!(s, "window {}: {name} model: {e}", i + 1);
-                }
-            }
-        }
-        s += "\nspread (std) within each window; pressures mean / std [bar]\n";
-        let _ = writeln!(
-            s,
-            "{:>3} {:>9} {:>9} {:>13} {:>13} {:>13} {:>13}",
-            "#", "L1ex [mm]", "L2ex [mm]", "lift piston", "lift rod", "tilt piston", "tilt rod"
-        );
-        for (i, w) in v.windows.iter().enumerate() {
-            let p = |st: &steady::Stats| format!("{:.2} / {:.2}", st.mean / 1e5, st.std / 1e5);
-            let _ = writeln!(
-                s,
-                "{:>3} {:>9.2} {:>9.2} {:>13} {:>13} {:>13} {:>13}",
-                i + 1,
-                w.l1ex.std * 1e3,
-                w.l2ex.std * 1e3,
-                p(&w.p_lift_piston),
-                p(&w.p_lift_rod),
-                p(&w.p_tilt_piston),
-                p(&w.p_tilt_rod)
-            );
-        }
+        window_tables(&mut s, v);
         let _ = writeln!(
             s,
             "\nmodel       windows    RMS [N]  max |diff| [N]   mean [N]  RMS [%]"
@@ -304,6 +235,81 @@ fn cell(v: f64) -> String {
         format!("{v}")
     } else {
         String::new()
+    }
+}
+
+/// The windows' table (measured vs both models, N) and their spread (std: mm,
+/// pressures in bar), with the model errors of any window.
+fn window_tables(s: &mut String, v: &Validation) {
+    let _ = writeln!(
+        s,
+        "{:>3} {:>9} {:>9} {:>6} {:>8} {:>8} {:>11} {:>9} {:>11} {:>10} {:>7} {:>11} {:>10} {:>7}",
+        "#",
+        "start [s]",
+        "end [s]",
+        "n",
+        "L1ex [m]",
+        "L2ex [m]",
+        "measured",
+        "std",
+        "analytical",
+        "diff",
+        "[%]",
+        "numerical",
+        "diff",
+        "[%]"
+    );
+    for (i, w) in v.windows.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "{:>3} {:>9.2} {:>9.2} {:>6} {:>8.4} {:>8.4} {:>11.1} {:>9.1} {:>11} {:>10} {:>7} {:>11} {:>10} {:>7}{}",
+            i + 1,
+            w.start_s,
+            w.end_s,
+            w.window.samples(),
+            w.l1ex.mean,
+            w.l2ex.mean,
+            w.measured.mean,
+            w.measured.std,
+            num(w.analytical.model.as_ref().ok().copied(), 1),
+            num(Some(w.analytical.diff), 1),
+            num(Some(w.analytical.diff_pct), 2),
+            num(w.numerical.model.as_ref().ok().copied(), 1),
+            num(Some(w.numerical.diff), 1),
+            num(Some(w.numerical.diff_pct), 2),
+            if w.in_statistics {
+                ""
+            } else {
+                "  (below --min-l1ex)"
+            }
+        );
+    }
+    for (i, w) in v.windows.iter().enumerate() {
+        for (name, c) in [("analytical", &w.analytical), ("numerical", &w.numerical)] {
+            if let Err(e) = &c.model {
+                let _ = writeln!(s, "window {}: {name} model: {e}", i + 1);
+            }
+        }
+    }
+    *s += "\nspread (std) within each window; pressures mean / std [bar]\n";
+    let _ = writeln!(
+        s,
+        "{:>3} {:>9} {:>9} {:>13} {:>13} {:>13} {:>13}",
+        "#", "L1ex [mm]", "L2ex [mm]", "lift piston", "lift rod", "tilt piston", "tilt rod"
+    );
+    for (i, w) in v.windows.iter().enumerate() {
+        let p = |st: &steady::Stats| format!("{:.2} / {:.2}", st.mean / 1e5, st.std / 1e5);
+        let _ = writeln!(
+            s,
+            "{:>3} {:>9.2} {:>9.2} {:>13} {:>13} {:>13} {:>13}",
+            i + 1,
+            w.l1ex.std * 1e3,
+            w.l2ex.std * 1e3,
+            p(&w.p_lift_piston),
+            p(&w.p_lift_rod),
+            p(&w.p_tilt_piston),
+            p(&w.p_tilt_rod)
+        );
     }
 }
 
