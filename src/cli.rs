@@ -62,6 +62,8 @@ pub enum Command {
     Pile(cmd::pile::Args),
     Report(cmd::report::Args),
     Init(cmd::init::Args),
+    Batch(cmd::batch::Args),
+    Fleet(cmd::fleet::Args),
 }
 
 /// Parses `args` and runs the command. `Ok` carries the exit status (0 or 1).
@@ -99,6 +101,8 @@ where
         Command::Pile(a) => cmd::pile::run(a, g).map(|f| ExitCode::from(f.exit)),
         Command::Report(a) => cmd::report::run(a, g),
         Command::Init(a) => cmd::init::run(a, g),
+        Command::Batch(a) => cmd::batch::run(a, g),
+        Command::Fleet(a) => cmd::fleet::run(a, g),
     }
 }
 

@@ -18,6 +18,7 @@ pub mod calibrate;
 pub mod cli;
 pub mod cmd;
 pub mod console;
+pub mod fleet;
 pub mod input;
 pub mod limits;
 pub mod log;

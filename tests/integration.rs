@@ -6,6 +6,7 @@ mod cli;
 mod cycles;
 mod fit_masses;
 mod fit_sensors;
+mod fleet;
 mod hostile;
 mod ingest;
 mod init;

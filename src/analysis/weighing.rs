@@ -50,6 +50,19 @@ pub fn load_samples(
     m: &Machine,
     allow_extrapolation: bool,
 ) -> anyhow::Result<(Samples, Vec<String>)> {
+    let (s, notes, _) = load_samples_timed(path, map, calibration, m, allow_extrapolation)?;
+    Ok((s, notes))
+}
+
+/// [`load_samples`], with the log's start time stamp (ISO 8601, the logger's clock) if
+/// it has one (the fleet batch dates its rows by it).
+pub fn load_samples_timed(
+    path: &Path,
+    map: Option<&Path>,
+    calibration: Option<&Path>,
+    m: &Machine,
+    allow_extrapolation: bool,
+) -> anyhow::Result<(Samples, Vec<String>, Option<String>)> {
     let opts = ApplyOptions {
         allow_extrapolation,
         ..Default::default()
@@ -108,6 +121,7 @@ pub fn load_samples(
             pressure_u,
         },
         notes,
+        c.start_time.clone(),
     ))
 }
 

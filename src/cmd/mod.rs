@@ -6,6 +6,7 @@
 // would read them as links and HTML, clap prints them as written.
 #![allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_html_tags)]
 
+pub mod batch;
 pub mod chassis;
 pub mod compare_models;
 pub mod convert;
@@ -13,6 +14,7 @@ pub mod estimate;
 pub mod fit_dynamics;
 pub mod fit_masses;
 pub mod fit_sensors;
+pub mod fleet;
 pub mod forces;
 pub mod init;
 pub mod inspect;

@@ -60,6 +60,23 @@ pub struct Args {
     /// lift_friction, angle_unit, ...). Implies --loading-cycles.
     #[arg(long, value_name = "PATH")]
     pub loading_spec: Option<PathBuf>,
+    /// Write a SYNTHETIC fleet of N machines instead: `<machine_id>/<date>/shift-<k>-synthetic.tdms`
+    /// loading logs (each with its truth), every machine's machine file and channel map
+    /// under machines/, manifest.toml (for `loadercal batch`), scale_tickets-synthetic.csv
+    /// (each log's truck net mass, kg, with a 0.2 % scale error) and the fleet's truth
+    /// (each real bucket up to +-60 kg off its file; the last machine's lift piston
+    /// sensor drifts 0.5 bar per day).
+    #[arg(long, value_name = "N", conflicts_with_all = ["fit_sensors", "loading_cycles", "loading_spec"])]
+    pub fleet: Option<usize>,
+    /// With --fleet: days of logs per machine, from 2025-06-02.
+    #[arg(long, value_name = "D", default_value_t = 1, requires = "fleet")]
+    pub days: usize,
+    /// With --fleet: logs per machine and day (shifts, 2 h apart from 06:00).
+    #[arg(long, value_name = "K", default_value_t = 2, requires = "fleet")]
+    pub logs_per_day: usize,
+    /// With --fleet: loading cycles per log (about 20 s each at 50 Hz: 3 make a one-minute log).
+    #[arg(long, value_name = "C", default_value_t = 3, requires = "fleet")]
+    pub cycles_per_log: usize,
 }
 
 pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
@@ -86,6 +103,9 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
                 args.out.display()
             );
         }
+    }
+    if let Some(n) = args.fleet {
+        return fleet(args, g, &machine, n, seed);
     }
     if args.loading_cycles || args.loading_spec.is_some() {
         return loading_cycles(args, &truth, &machine, seed);
@@ -148,6 +168,45 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         }
         return crate::cli::run(argv);
     }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `--fleet N`: the fleet's logs, machine files, maps, manifest, tickets and truth.
+fn fleet(
+    args: &Args,
+    g: &Global,
+    machine: &crate::machine::Machine,
+    machines: usize,
+    seed: u64,
+) -> anyhow::Result<ExitCode> {
+    let text = match &g.machine {
+        Some(p) => crate::input::read_text(p, "the machine file")?,
+        None => crate::machine::REFERENCE_TOML.to_string(),
+    };
+    let plan = synth::fleet::FleetPlan {
+        machines,
+        days: args.days,
+        logs_per_day: args.logs_per_day,
+        cycles: args.cycles_per_log,
+        ..Default::default()
+    };
+    let out = synth::fleet::generate(&plan, machine, &text, seed)?;
+    let bytes: usize = out.files.iter().map(|(_, b)| b.len()).sum();
+    for (name, b) in &out.files {
+        output::write_atomic(&args.out.join(name), b)?;
+    }
+    output::print_stdout(&format!(
+        "SYNTHETIC fleet (seed {seed}, machine {}) written to {}: {machines} machines x {} days x {} logs = {} logs ({} samples), {} files, {:.1} MB; then: loadercal batch {} --out DATASET\n",
+        machine.name,
+        args.out.display(),
+        plan.days,
+        plan.logs_per_day,
+        out.logs,
+        out.samples,
+        out.files.len(),
+        bytes as f64 / 1e6,
+        args.out.join("manifest.toml").display()
+    ))?;
     Ok(ExitCode::SUCCESS)
 }
 

@@ -16,7 +16,7 @@ use rayon::prelude::*;
 
 use super::{Channel, Log, LogFormat, ReadOptions, XAxis, split_unit};
 
-mod fields;
+pub(crate) mod fields;
 mod sniff;
 
 use fields::*;

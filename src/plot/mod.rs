@@ -28,6 +28,7 @@
 pub mod backend;
 pub mod chassis;
 pub mod dynamics;
+pub mod fleet;
 pub mod heatmap;
 pub mod line;
 pub mod linkage;

@@ -20,6 +20,7 @@ pub mod cycles;
 pub mod dynamic;
 pub mod dynamic_plan;
 pub mod dynamic_truth;
+pub mod fleet;
 pub mod heap;
 pub mod lagrange;
 pub mod lvm;

@@ -1,0 +1,178 @@
+//! `loadercal batch MANIFEST --out DATASET`: reads the flags, runs the fleet batch
+//! (`fleet::batch`) over the manifest's logs (or one shard of them), prints what
+//! happened to each log and the totals; exit 2 when any log failed.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::atomic::Ordering;
+use std::time::Instant;
+
+use crate::cli::Global;
+use crate::fleet::batch::{self, Outcome, Progress, Status};
+use crate::fleet::manifest::{Manifest, parse_shard};
+use crate::fleet::weigh::Settings;
+use crate::model::ModelKind;
+use crate::output::{Format, print_stdout, to_json};
+
+/// Weigh every log of a fleet manifest into a Hive-partitioned Parquet dataset.
+///
+/// MANIFEST (TOML, schema 1; `synth --fleet` writes one) lists per `[[machine]]` its
+/// `machine_id`, `machine` file, channel `map`, `calibration` and `dynamics` (all
+/// optional; paths relative to the manifest) and `logs` (paths or globs, `*` within
+/// one path segment; default: the folder layout `<machine_id>/<date>/<log>`), and
+/// optionally `scale_tickets` (CSV: machine_id, time, truck, net_kg). Each log runs
+/// ingest -> calibration -> payload (every loading cycle weighed at its carry; with
+/// `dynamics`, every lift weighed in motion) and lands in
+/// DATASET/<table>/machine_id=<id>/date=<YYYY-MM-DD>/part-<hash>.parquet, tables
+/// `lifts` (payload_kg, payload_u_kg (k = 1), times in s from the log's start and
+/// start_epoch_s), `trucks` (lifts grouped by --truck-gap-s), `logs` (one row per
+/// log: input SHA-256, tool version, parameters' hash, channel statistics, warnings,
+/// error; written last: the commit marker) and `scale_tickets`. Every column has its
+/// unit in the Parquet field metadata (`unit`). The date is the log's start time
+/// stamp, else a YYYY-MM-DD folder of its path. A re-run skips logs whose input and
+/// parameters are unchanged and replaces the parts of those that changed; a log that
+/// fails is recorded in `logs` with its error, the others still run, exit status 2.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The fleet manifest (TOML).
+    pub manifest: PathBuf,
+    /// The dataset folder (created if missing; the parts of earlier runs are kept or replaced).
+    #[arg(long, value_name = "DATASET")]
+    pub out: PathBuf,
+    /// Process only shard K of N (1 <= K <= N): the logs whose manifest-relative path
+    /// hashes (SHA-256) to K-1 modulo N. N copies with K = 1..N write the same dataset
+    /// as one run. Scale tickets are written by shard 1.
+    #[arg(long, value_name = "K/N", default_value = "1/1", value_parser = parse_shard)]
+    pub shard: (u32, u32),
+    /// Lifts with no gap longer than this (s) load one truck.
+    #[arg(long, value_name = "S", default_value_t = 120.0, value_parser = crate::limits::finite)]
+    pub truck_gap_s: f64,
+    /// In motion (a machine with `dynamics`): a load's radius of gyration about its CoG (m).
+    #[arg(long, value_name = "M", default_value_t = 0.3, value_parser = crate::limits::finite)]
+    pub payload_gyration_m: f64,
+    /// The model: `analytical` or `numerical`.
+    #[arg(long, value_enum, default_value_t = ModelKind::Analytical)]
+    pub model: ModelKind,
+    /// What stdout carries: a readable summary, or JSON (every log's outcome).
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
+}
+
+#[derive(serde::Serialize)]
+struct Summary<'a> {
+    manifest: String,
+    dataset: String,
+    shard: String,
+    logs: usize,
+    weighed: usize,
+    unchanged: usize,
+    failed: usize,
+    lifts: usize,
+    total_kg: f64,
+    outcomes: Vec<OutcomeOut<'a>>,
+}
+
+#[derive(serde::Serialize)]
+struct OutcomeOut<'a> {
+    log_path: &'a str,
+    status: &'static str,
+    lifts: Option<usize>,
+    total_kg: Option<f64>,
+    error: Option<&'a str>,
+}
+
+fn out_of(o: &Outcome) -> OutcomeOut<'_> {
+    let (status, lifts, total_kg, error) = match &o.status {
+        Status::Unchanged { error } => ("unchanged", None, None, error.as_deref()),
+        Status::Weighed { lifts, total_kg } => ("weighed", Some(*lifts), Some(*total_kg), None),
+        Status::Failed(e) => ("failed", None, None, Some(e.as_str())),
+    };
+    OutcomeOut {
+        log_path: &o.rel,
+        status,
+        lifts,
+        total_kg,
+        error,
+    }
+}
+
+pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
+    if g.machine.is_some() {
+        anyhow::bail!(
+            "--machine: batch takes each machine's file from the manifest's [[machine]] tables"
+        );
+    }
+    for (flag, v) in [
+        ("--truck-gap-s", args.truck_gap_s),
+        ("--payload-gyration-m", args.payload_gyration_m),
+    ] {
+        if v < 0.0 {
+            anyhow::bail!("{flag} {v}: expected a number >= 0");
+        }
+    }
+    let man = Manifest::load(&args.manifest)?;
+    if args.out.is_file() {
+        anyhow::bail!(
+            "{}: expected a folder for --out, found a file",
+            args.out.display()
+        );
+    }
+    let st = Settings {
+        truck_gap_s: args.truck_gap_s,
+        payload_gyration_m: args.payload_gyration_m,
+        model: args.model,
+    };
+    let progress = Progress::default();
+    let t0 = Instant::now();
+    let outcomes = batch::run(&man, &args.out, args.shard, &st, &progress)?;
+    let secs = t0.elapsed().as_secs_f64();
+    let list: Vec<OutcomeOut> = outcomes.iter().map(out_of).collect();
+    let count = |s: &str| list.iter().filter(|o| o.status == s).count();
+    let failed = list.iter().filter(|o| o.error.is_some()).count();
+    let summary = Summary {
+        manifest: args.manifest.display().to_string(),
+        dataset: args.out.display().to_string(),
+        shard: format!("{}/{}", args.shard.0, args.shard.1),
+        logs: list.len(),
+        weighed: count("weighed"),
+        unchanged: count("unchanged"),
+        failed,
+        lifts: list.iter().filter_map(|o| o.lifts).sum(),
+        // + 0.0: an empty f64 sum is -0.0.
+        total_kg: list.iter().filter_map(|o| o.total_kg).sum::<f64>() + 0.0,
+        outcomes: list,
+    };
+    if !g.quiet {
+        let mb = progress.bytes.load(Ordering::Relaxed) as f64 / 1e6;
+        let n = progress.logs.load(Ordering::Relaxed) as f64;
+        crate::message!(
+            "loadercal: batch: {n} logs, {mb:.1} MB in {secs:.2} s ({:.1} logs/s, {:.1} MB/s)",
+            n / secs.max(1e-9),
+            mb / secs.max(1e-9)
+        );
+    }
+    match args.format {
+        Format::Json => print_stdout(&to_json(&summary))?,
+        Format::Text => print_stdout(&text(&summary))?,
+    }
+    Ok(ExitCode::from(if failed > 0 { 2 } else { 0 }))
+}
+
+fn text(s: &Summary) -> String {
+    let mut t = format!(
+        "batch {} -> {} (shard {}): {} logs: {} weighed, {} unchanged (skipped), {} failed; {} lifts weighed now, {:.3} t\n",
+        s.manifest,
+        s.dataset,
+        s.shard,
+        s.logs,
+        s.weighed,
+        s.unchanged,
+        s.failed,
+        s.lifts,
+        s.total_kg / 1000.0
+    );
+    for o in s.outcomes.iter().filter(|o| o.error.is_some()) {
+        t += &format!("  failed: {}: {}\n", o.log_path, o.error.unwrap_or(""));
+    }
+    t
+}

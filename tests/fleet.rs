@@ -1,0 +1,336 @@
+//! The fleet path: `synth --fleet` -> `batch` -> `fleet`, on a small SYNTHETIC fleet
+//! (2 machines x 2 days x 1 log of 2 loading cycles at 50 Hz). Checks what issue 19's
+//! "Done when" asks: the lifts are the payload command's cycles, log by log; two
+//! shards write byte-identical parts to one run; a batch killed between a log's parts
+//! and its commit marker re-runs to the same dataset; new parameters replace a log's
+//! parts; a bad log is a `logs` row with its error and exit 2; and an engine that is
+//! not loadercal (DuckDB or PyArrow, Python) reads the same lift count and tonnes.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use crate::util::{json, run_expect, tempdir};
+
+/// Every file under `dir` (relative path -> bytes).
+fn tree(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    let mut out = BTreeMap::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                let rel = p.strip_prefix(dir).unwrap().to_string_lossy().into_owned();
+                out.insert(rel, std::fs::read(&p).unwrap());
+            }
+        }
+    }
+    out
+}
+
+/// A small fleet in `dir/fleet`; returns the manifest's path.
+fn fleet(dir: &Path) -> PathBuf {
+    let out = dir.join("fleet");
+    let o = out.to_str().unwrap();
+    run_expect(
+        dir,
+        &[
+            "synth",
+            "--fleet",
+            "2",
+            "--days",
+            "2",
+            "--logs-per-day",
+            "1",
+            "--cycles-per-log",
+            "2",
+            "--out",
+            o,
+        ],
+        0,
+    );
+    out.join("manifest.toml")
+}
+
+fn batch(dir: &Path, manifest: &Path, ds: &str, extra: &[&str], status: i32) -> serde_json::Value {
+    let mut args = vec![
+        "batch",
+        manifest.to_str().unwrap(),
+        "--out",
+        ds,
+        "--format",
+        "json",
+        "-q",
+    ];
+    args.extend_from_slice(extra);
+    json(&run_expect(dir, &args, status))
+}
+
+fn parts(tree: &BTreeMap<String, Vec<u8>>, table: &str) -> usize {
+    tree.keys()
+        .filter(|k| k.starts_with(&format!("{table}/")))
+        .count()
+}
+
+#[test]
+fn lifts_are_the_payload_cycles_of_each_log_and_fleet_counts_them() {
+    let dir = tempdir();
+    let man = fleet(dir.path());
+    let b = batch(dir.path(), &man, "ds", &[], 0);
+    assert_eq!(b["logs"], 4);
+    assert_eq!(b["weighed"], 4);
+    let fl = man.parent().unwrap();
+    let mut total = 0;
+    for o in b["outcomes"].as_array().unwrap() {
+        let rel = o["log_path"].as_str().unwrap();
+        let id = rel.split('/').next().unwrap();
+        let machine = fl.join(format!("machines/{id}/machine.toml"));
+        let map = fl.join(format!("machines/{id}/channels.map.toml"));
+        let p = json(&run_expect(
+            dir.path(),
+            &[
+                "--machine",
+                machine.to_str().unwrap(),
+                "payload",
+                fl.join(rel).to_str().unwrap(),
+                "--map",
+                map.to_str().unwrap(),
+                "--out",
+                "payload-out",
+                "--format",
+                "json",
+                "-q",
+            ],
+            0,
+        ));
+        // The same pipeline: the batch's lifts of the log are payload's weighed cycles.
+        assert_eq!(o["lifts"], p["cycle_count"], "{rel}");
+        let kg: f64 = p["cycles"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c["payload_kg"].as_f64().unwrap())
+            .sum();
+        assert!(
+            (o["total_kg"].as_f64().unwrap() - kg).abs() < 1e-6,
+            "{rel}: {} vs {kg}",
+            o["total_kg"]
+        );
+        total += p["cycle_count"].as_u64().unwrap();
+    }
+    // Each log has 2 cycles with loads above the cycle finder's 100 kg... or fewer when
+    // a draw falls below it; the batch must find what payload finds, and some.
+    assert!(total >= 4, "{total} lifts");
+    let f = json(&run_expect(
+        dir.path(),
+        &["fleet", "ds", "--out", "rep", "--format", "json", "-q"],
+        0,
+    ));
+    assert_eq!(f["lifts"].as_u64(), Some(total));
+    assert_eq!(f["logs"], 4);
+    // Every ticket (one per log, 60 s after its last dump) matches that log's truck.
+    assert_eq!(f["tickets"].as_array().unwrap().len(), 4);
+    assert!(
+        f["tickets"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|t| t["truck"] == 1)
+    );
+    // A machine filter pushed down to the partitions reads only that machine's rows.
+    let one = json(&run_expect(
+        dir.path(),
+        &[
+            "fleet",
+            "ds",
+            "--machine-id",
+            "SYN-WL-002",
+            "--from",
+            "2025-06-03",
+            "--out",
+            "rep2",
+            "--format",
+            "json",
+            "-q",
+        ],
+        0,
+    ));
+    assert_eq!(one["logs"], 1);
+    assert!(
+        one["days"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|d| d["machine_id"] == "SYN-WL-002" && d["date"] == "2025-06-03")
+    );
+}
+
+#[test]
+fn two_shards_write_the_same_parts_as_one_run_and_a_rerun_changes_nothing() {
+    let dir = tempdir();
+    let man = fleet(dir.path());
+    batch(dir.path(), &man, "one", &[], 0);
+    let a = batch(dir.path(), &man, "two", &["--shard", "1/2"], 0);
+    let b = batch(dir.path(), &man, "two", &["--shard", "2/2"], 0);
+    assert_eq!(a["logs"].as_u64().unwrap() + b["logs"].as_u64().unwrap(), 4);
+    let one = tree(&dir.path().join("one"));
+    assert_eq!(parts(&one, "lifts"), 4);
+    assert_eq!(parts(&one, "logs"), 4);
+    // Byte-identical parts, names included: the same lifts rows in the same files.
+    assert!(
+        one == tree(&dir.path().join("two")),
+        "the sharded dataset differs"
+    );
+    let again = batch(dir.path(), &man, "one", &[], 0);
+    assert_eq!(again["unchanged"], 4);
+    assert!(one == tree(&dir.path().join("one")));
+}
+
+#[test]
+fn a_killed_batch_reruns_to_the_same_dataset_and_new_parameters_replace_parts() {
+    let dir = tempdir();
+    let man = fleet(dir.path());
+    batch(dir.path(), &man, "ds", &[], 0);
+    let ds = dir.path().join("ds");
+    let before = tree(&ds);
+    // A kill after a log's lifts and trucks parts, before its logs part: remove one
+    // commit marker, and leave a stale lifts part a killed run of other parameters made.
+    let marker = before
+        .keys()
+        .find(|k| k.starts_with("logs/"))
+        .unwrap()
+        .clone();
+    std::fs::remove_file(ds.join(&marker)).unwrap();
+    let lifts = before
+        .keys()
+        .find(|k| k.starts_with("lifts/"))
+        .unwrap()
+        .clone();
+    let stale = ds
+        .join(&lifts)
+        .with_file_name(format!("part-{}.parquet", "0".repeat(64)));
+    std::fs::copy(ds.join(&lifts), &stale).unwrap();
+    let r = batch(dir.path(), &man, "ds", &[], 0);
+    assert_eq!(
+        (r["weighed"].as_u64(), r["unchanged"].as_u64()),
+        (Some(1), Some(3))
+    );
+    assert!(
+        before == tree(&ds),
+        "the re-run dataset differs from the first run's"
+    );
+    // New parameters: every log's parts are replaced, none stays beside them.
+    let r = batch(dir.path(), &man, "ds", &["--truck-gap-s", "1"], 0);
+    assert_eq!(r["weighed"], 4);
+    let after = tree(&ds);
+    for t in ["lifts", "trucks", "logs"] {
+        assert_eq!(parts(&after, t), 4, "{t}");
+    }
+    assert!(
+        after
+            .keys()
+            .all(|k| !before.contains_key(k) || k.starts_with("scale_tickets/"))
+    );
+}
+
+#[test]
+fn a_bad_log_is_a_logs_row_with_its_error_and_exit_2() {
+    let dir = tempdir();
+    let man = fleet(dir.path());
+    let bad = man
+        .parent()
+        .unwrap()
+        .join("SYN-WL-001/2025-06-02/shift-9-synthetic.tdms");
+    std::fs::write(&bad, b"not a TDMS file").unwrap();
+    let r = batch(dir.path(), &man, "ds", &[], 2);
+    assert_eq!(
+        (r["weighed"].as_u64(), r["failed"].as_u64()),
+        (Some(4), Some(1))
+    );
+    let failed = r["outcomes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|o| o["status"] == "failed")
+        .unwrap();
+    assert_eq!(
+        failed["log_path"],
+        "SYN-WL-001/2025-06-02/shift-9-synthetic.tdms"
+    );
+    assert!(
+        failed["error"]
+            .as_str()
+            .unwrap()
+            .contains("shift-9-synthetic.tdms"),
+        "{failed}"
+    );
+    // Recorded in `logs` (dated by its folder), so a re-run skips it and still exits 2.
+    let f = json(&run_expect(
+        dir.path(),
+        &["fleet", "ds", "--out", "rep", "--format", "json", "-q"],
+        0,
+    ));
+    assert_eq!(
+        (f["logs"].as_u64(), f["failed_logs"].as_u64()),
+        (Some(5), Some(1))
+    );
+    let r = batch(dir.path(), &man, "ds", &[], 2);
+    assert_eq!(r["unchanged"], 5);
+}
+
+/// A Python engine that reads Parquet: DuckDB first, then PyArrow.
+const READ_PY: &str = r#"
+import sys
+ds = sys.argv[1]
+try:
+    import duckdb
+    n, kg = duckdb.sql(f"select count(*), sum(payload_kg) from read_parquet('{ds}/lifts/**/*.parquet', hive_partitioning=true)").fetchall()[0]
+    print("duckdb", n, kg)
+except ImportError:
+    import pyarrow.dataset as pads
+    t = pads.dataset(f"{ds}/lifts", format="parquet", partitioning="hive").to_table()
+    print("pyarrow", t.num_rows, sum(v for v in t.column("payload_kg").to_pylist() if v is not None))
+"#;
+
+#[test]
+fn another_engine_reads_the_same_lift_count_and_tonnes() {
+    let have = std::process::Command::new("python3")
+        .args(["-c", "import importlib.util as u, sys; sys.exit(0 if (u.find_spec('duckdb') or u.find_spec('pyarrow')) else 1)"])
+        .status()
+        .is_ok_and(|s| s.success());
+    if !have {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI: .ci/run must install duckdb or pyarrow (pip)"
+        );
+        eprintln!("skipped: neither duckdb nor pyarrow is installed for python3");
+        return;
+    }
+    let dir = tempdir();
+    let man = fleet(dir.path());
+    batch(dir.path(), &man, "ds", &[], 0);
+    let f = json(&run_expect(
+        dir.path(),
+        &["fleet", "ds", "--out", "rep", "--format", "json", "-q"],
+        0,
+    ));
+    let out = std::process::Command::new("python3")
+        .args(["-c", READ_PY, dir.path().join("ds").to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    let v: Vec<&str> = text.split_whitespace().collect();
+    assert_eq!(v[1].parse::<u64>().ok(), f["lifts"].as_u64(), "{text}");
+    let tonnes = v[2].parse::<f64>().unwrap() / 1000.0;
+    assert!(
+        (tonnes - f["tonnes"].as_f64().unwrap()).abs() < 1e-9,
+        "{text} vs {}",
+        f["tonnes"]
+    );
+}
