@@ -7,7 +7,9 @@
 //! -> `model` (poses and forces: analytical and numerical)
 //! -> `analysis` (steady-state windows, validation, scale test, payload, pile)
 //! -> `plot` / `report` (figures and pages). `cmd` holds one file per subcommand
-//! and is the only place that touches both files and models.
+//! and is the only place that touches both files and models. Text for people goes
+//! through `format` (one number formatter) and `table` (one table writer: CSV,
+//! Markdown, HTML).
 //!
 //! The mechanics (frames, signs, units, every equation, and where we depart from
 //! the thesis) are written up in `docs/model.md` in the repository; comments cite
@@ -19,6 +21,7 @@ pub mod cli;
 pub mod cmd;
 pub mod console;
 pub mod fleet;
+pub mod format;
 pub mod input;
 pub mod limits;
 pub mod log;
@@ -29,6 +32,7 @@ pub mod output;
 pub mod plot;
 pub mod report;
 pub mod synth;
+pub mod table;
 pub mod units;
 
 pub use cli::run;

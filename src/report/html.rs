@@ -19,21 +19,7 @@ const STYLE: &str = include_str!("templates/style.css");
 /// Largest number of rows shown of one JSON array (the rest is in report.json).
 const MAX_ROWS: usize = 200;
 
-/// Escapes text for HTML content and attribute values.
-pub fn esc(s: &str) -> String {
-    let mut o = String::with_capacity(s.len());
-    for c in s.chars() {
-        match c {
-            '&' => o.push_str("&amp;"),
-            '<' => o.push_str("&lt;"),
-            '>' => o.push_str("&gt;"),
-            '"' => o.push_str("&quot;"),
-            '\'' => o.push_str("&#39;"),
-            _ => o.push(c),
-        }
-    }
-    o
-}
+pub use crate::table::esc;
 
 /// A relative path as a URL (each byte outside the unreserved set percent-encoded),
 /// escaped for an attribute.
@@ -215,7 +201,7 @@ fn json_tables(v: &Json) -> String {
     s
 }
 
-fn status_badge(st: &RunStatus) -> &'static str {
+pub(super) fn status_badge(st: &RunStatus) -> &'static str {
     match st {
         RunStatus::Ok => "<span class=\"badge ok\">ok</span>",
         RunStatus::CheckFailed => {
@@ -226,7 +212,7 @@ fn status_badge(st: &RunStatus) -> &'static str {
     }
 }
 
-fn verdict_badge(v: Verdict) -> &'static str {
+pub(super) fn verdict_badge(v: Verdict) -> &'static str {
     match v {
         Verdict::Pass => "<span class=\"badge pass\">pass</span>",
         Verdict::Fail => "<span class=\"badge fail\">FAIL</span>",
@@ -248,7 +234,7 @@ fn nav(r: &Report, here: &str) -> String {
     s
 }
 
-fn page(r: &Report, here: &str, title: &str, body: &str) -> String {
+pub(super) fn page(r: &Report, here: &str, title: &str, body: &str) -> String {
     let banner = if r.synthetic {
         "<div class=\"synthetic\">SYNTHETIC DATA: the inputs of this campaign were generated, not measured. No number on this page is a measurement.</div>\n"
     } else {
@@ -285,152 +271,6 @@ fn page(r: &Report, here: &str, title: &str, body: &str) -> String {
     }
     out.push_str(rest);
     out
-}
-
-fn check_value(c: &Check) -> String {
-    match c.value {
-        Some(v) => format!(
-            "<td class=\"num\" title=\"{}\">{}</td>",
-            esc(&format!("{v}")),
-            esc(&num(v))
-        ),
-        None => "<td class=\"num\">–</td>".into(),
-    }
-}
-
-fn checks_table(r: &Report, checks: &[&Check], with_step: bool) -> String {
-    let mut s = String::from("<div class=\"scroll\"><table>\n<tr>");
-    if with_step {
-        s.push_str("<th>step</th>");
-    }
-    s.push_str("<th>check</th><th>value</th><th>tolerance</th><th>unit</th><th>result</th></tr>\n");
-    for c in checks {
-        let class = match c.verdict {
-            Verdict::Fail => " class=\"fail\"",
-            Verdict::Pass => " class=\"pass\"",
-            _ => "",
-        };
-        let _ = write!(s, "<tr{class}>");
-        if with_step {
-            let page = r
-                .steps
-                .iter()
-                .find(|st| st.step == c.step)
-                .map(|st| st.page.clone())
-                .unwrap_or_default();
-            let _ = write!(
-                s,
-                "<td><a href=\"{}\">{}</a></td>",
-                href(&page),
-                esc(&c.step)
-            );
-        }
-        let mut label = esc(&c.label);
-        if let Some(n) = &c.note {
-            let _ = write!(label, " <span class=\"note\">({})</span>", esc(n));
-        }
-        let tol = match c.tolerance {
-            Some(t) => format!("<td class=\"num\">≤ {}</td>", esc(&num(t))),
-            None => "<td class=\"num\">–</td>".into(),
-        };
-        let _ = writeln!(
-            s,
-            "<td>{label}</td>{}{tol}<td>{}</td><td class=\"verdict\">{}</td></tr>",
-            check_value(c),
-            esc(&c.unit),
-            verdict_badge(c.verdict)
-        );
-    }
-    s.push_str("</table></div>\n");
-    s
-}
-
-fn first_png(st: &StepOutcome) -> Option<&str> {
-    st.runs
-        .iter()
-        .flat_map(|r| &r.files)
-        .find(|f| f.ends_with(".png"))
-        .map(String::as_str)
-}
-
-fn index_page(r: &Report) -> String {
-    let t = &r.totals;
-    let mut b = String::new();
-    if let Some(d) = &r.description {
-        let _ = writeln!(b, "<p>{}</p>", esc(d));
-    }
-    let ids = [
-        ("Machine serial", &r.machine_serial),
-        ("Operator", &r.operator),
-        ("Site", &r.site),
-    ];
-    let ids: Vec<String> = ids
-        .iter()
-        .filter_map(|(k, v)| v.as_ref().map(|v| format!("{k}: {}", esc(v))))
-        .collect();
-    if !ids.is_empty() {
-        let _ = writeln!(b, "<p>{}.</p>", ids.join(" · "));
-    }
-    let _ = writeln!(
-        b,
-        "<p class=\"note\">Campaign file (a copy): <a href=\"{}\">{}</a>; every input with its SHA-256, the log start times and the run date: <a href=\"manifest.json\">manifest.json</a>.</p>",
-        href(&r.campaign_file),
-        esc(&r.campaign_file)
-    );
-    b.push_str("<h2>Summary</h2>\n");
-    let not_run = t.runs_failed + t.runs_skipped;
-    if not_run > 0 {
-        let _ = writeln!(
-            b,
-            "<p class=\"overall\"><span class=\"badge fail\">INCOMPLETE</span> {not_run} of {} runs could not run ({} failed, {} skipped; see the steps below): the report is incomplete (exit status 2).</p>",
-            t.runs, t.runs_failed, t.runs_skipped
-        );
-    }
-    let overall = if t.checks_failed > 0 || not_run > 0 {
-        "<span class=\"badge fail\">FAIL</span>"
-    } else {
-        "<span class=\"badge pass\">PASS</span>"
-    };
-    let _ = writeln!(
-        b,
-        "<p class=\"overall\">{overall} {} of {} checks with a tolerance passed, {} failed; runs: {} ran, {} failed, {} skipped (of {}).</p>",
-        t.checks_passed,
-        t.checks_passed + t.checks_failed,
-        t.checks_failed,
-        t.runs_ok,
-        t.runs_failed,
-        t.runs_skipped,
-        t.runs
-    );
-    let all: Vec<&Check> = r.checks.iter().collect();
-    b.push_str(&checks_table(r, &all, true));
-    b.push_str("<h2>Steps</h2>\n<table>\n<tr><th>step</th><th>run</th><th>status</th></tr>\n");
-    for st in &r.steps {
-        for run in &st.runs {
-            let _ = writeln!(
-                b,
-                "<tr><td><a href=\"{}\">{}</a></td><td>{}</td><td>{}</td></tr>",
-                href(&st.page),
-                esc(st.title),
-                esc(&run.spec.label),
-                status_badge(&run.status)
-            );
-        }
-    }
-    b.push_str("</table>\n<h2>Figures</h2>\n");
-    for st in &r.steps {
-        if let Some(png) = first_png(st) {
-            let _ = writeln!(
-                b,
-                "<figure class=\"thumb\"><a href=\"{}\"><img src=\"{}\" alt=\"{}\"></a><figcaption>{}</figcaption></figure>",
-                href(&st.page),
-                href(png),
-                esc(png),
-                esc(st.title)
-            );
-        }
-    }
-    page(r, "index.html", &r.title, &b)
 }
 
 fn run_section(r: &RunOutcome) -> String {
@@ -512,8 +352,9 @@ fn step_page(r: &Report, st: &StepOutcome) -> String {
     let mut b = String::new();
     let mine: Vec<&Check> = r.checks.iter().filter(|c| c.step == st.step).collect();
     if !mine.is_empty() {
+        let mine = super::index::failing_first(mine.into_iter());
         b.push_str("<h2>Checks</h2>\n");
-        b.push_str(&checks_table(r, &mine, false));
+        b.push_str(&super::index::checks_table(r, &mine, "").to_html());
     }
     for run in &st.runs {
         b.push_str(&run_section(run));
@@ -523,7 +364,10 @@ fn step_page(r: &Report, st: &StepOutcome) -> String {
 
 /// Writes index.html and every step page into `out`.
 pub fn write_all(r: &Report, out: &Path) -> anyhow::Result<()> {
-    crate::output::write_atomic(&out.join("index.html"), index_page(r).as_bytes())?;
+    crate::output::write_atomic(
+        &out.join("index.html"),
+        super::index::index_page(r).as_bytes(),
+    )?;
     for st in &r.steps {
         crate::output::write_atomic(&out.join(&st.page), step_page(r, st).as_bytes())?;
     }

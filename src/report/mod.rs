@@ -9,6 +9,7 @@ pub mod campaign;
 pub mod checks;
 pub mod folder;
 pub mod html;
+pub mod index;
 pub mod manifest;
 pub mod run;
 pub mod steps;

@@ -85,6 +85,8 @@ pub struct Summary {
     pub distinct_poses: usize,
     pub parameterisation: &'static str,
     pub params: Vec<ParamOut>,
+    /// Each body's fitted mass and CoG in metres (body frame) with uncertainties.
+    pub cog: Vec<super::CogOut>,
     pub held: Vec<HeldOut>,
     pub rank: usize,
     pub condition_number: f64,
@@ -296,6 +298,17 @@ fn summarise(
         .map(|p| (p.name.to_string(), p.fitted))
         .collect();
     let (rows_out, used) = window_rows(f.reg, f.after_res, windows);
+    let names: Vec<&str> = params.iter().map(|p| p.name).collect();
+    let values: Vec<(f64, f64)> = params.iter().map(|p| (p.fitted, p.std_error)).collect();
+    let cog = super::cog::cogs(&names, &values, &fit.correlations, |body| {
+        let b = match body {
+            "boom" => &nominal_machine.boom,
+            "bellcrank" => &nominal_machine.bellcrank,
+            "bucket" => &nominal_machine.bucket,
+            _ => return None,
+        };
+        Some((b.mass, [b.cog.x, b.cog.y]))
+    });
     Summary {
         nominal_machine: opts.nominal_name.clone(),
         corrected_machine: opts.out_name.clone(),
@@ -306,6 +319,7 @@ fn summarise(
         distinct_poses: poses,
         parameterisation: "mass and first moment (mass x CoG in the body frame, kg m) per body; the boom by its first moments only (it turns about the fixed pin O), its mass held at nominal",
         params,
+        cog,
         held,
         rank: fit.rank,
         condition_number: fit.condition,

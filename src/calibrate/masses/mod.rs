@@ -19,13 +19,16 @@
 //! Files: this one (the parameters, samples and bounds), `regression.rs` (the
 //! regressor by superposition, the corrected machine), `solve.rs` (SVD and the
 //! bounded QP, residual statistics), `windows.rs` (steady windows -> samples),
-//! `fit.rs` (the whole fit-masses stage over the windows of several logs).
+//! `fit.rs` (the whole fit-masses stage over the windows of several logs), `cog.rs`
+//! (each body's CoG in metres with its uncertainty).
 
+mod cog;
 mod fit;
 mod regression;
 mod solve;
 mod windows;
 
+pub use cog::CogOut;
 pub use fit::{FitOptions, HeldOut, MassFit, ParamOut, Summary, WindowOut, fit};
 pub use regression::{Regression, build, build_with, corrected_machine};
 pub use solve::{

@@ -108,7 +108,7 @@ pub fn checks(s: &StepOutcome, r: &RunOutcome, t: &Tolerances, out: &mut Vec<Che
         out.push(check(
             s,
             r,
-            format!("{what} RMS residual after the correction"),
+            format!("{what} RMS residual after the correction, {what} total"),
             "N",
             (v.and_then(finite), vec![format!("/after/{key}")]),
             t.fit_masses_after_rms_n,

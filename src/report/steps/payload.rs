@@ -3,7 +3,7 @@
 //! push test's contact peaks of Fx).
 
 use super::super::campaign::Tolerances;
-use super::super::checks::{Check, check};
+use super::super::checks::{Check, Verdict, check};
 use super::super::run::{RunOutcome, StepOutcome};
 use super::validate::LogInput;
 use super::{Planner, StepInput, StepResult, StepSpec, minor_masses_flag, opt, tail};
@@ -70,7 +70,8 @@ pub fn checks(s: &StepOutcome, r: &RunOutcome, _t: &Tolerances, out: &mut Vec<Ch
     // A push test is about its peaks; continuous cycles about the loads they carry
     // (their Fx "peaks" may be friction read near the singular curve, see the run's
     // page).
-    let (what, pointer, v) = if r.spec.label.ends_with(&format!("({PUSH_RUN})")) {
+    let push = r.spec.label.ends_with(&format!("({PUSH_RUN})"));
+    let (what, pointer, v) = if push {
         (
             "contact peaks of Fx",
             "/peaks/count",
@@ -83,12 +84,30 @@ pub fn checks(s: &StepOutcome, r: &RunOutcome, _t: &Tolerances, out: &mut Vec<Ch
             a.map(|a| a.cycles.len()),
         )
     };
-    out.push(check(
+    let mut c = check(
         s,
         r,
         format!("{}: {what}", r.spec.label),
         "",
         (v.map(|n| n as f64), vec![pointer.into()]),
         None,
-    ));
+    );
+    // A log where the bucket dug (contact samples) holds loading cycles to weigh:
+    // finding none is a failure, not information. A log without any contact (a lift
+    // or tilt cycle with the bucket in the air) has nothing to weigh.
+    if let Some(a) = a
+        && !push
+        && v == Some(0)
+    {
+        let contact = a.weigh.contact.iter().filter(|&&x| x).count();
+        if contact > 0 {
+            c.verdict = Verdict::Fail;
+            c.note = Some(format!(
+                "the bucket was in contact at {contact} samples, yet no loading cycle was found"
+            ));
+        } else {
+            c.note = Some("no contact sample in the log: nothing to weigh".into());
+        }
+    }
+    out.push(c);
 }

@@ -108,7 +108,7 @@ pub fn checks(s: &StepOutcome, r: &RunOutcome, t: &Tolerances, out: &mut Vec<Che
         out.push(check(
             s,
             r,
-            format!("{}: {m} RMS (measured - model)", r.spec.label),
+            format!("{}: {m} RMS (measured - model), per cylinder", r.spec.label),
             "N",
             (
                 summary.and_then(|x| finite(x.rms_n)),
@@ -120,7 +120,7 @@ pub fn checks(s: &StepOutcome, r: &RunOutcome, t: &Tolerances, out: &mut Vec<Che
             s,
             r,
             format!(
-                "{}: {m} RMS (measured - model) / RMS measured",
+                "{}: {m} RMS (measured - model) / RMS measured, per cylinder",
                 r.spec.label
             ),
             "%",
