@@ -57,6 +57,13 @@ pub enum Cell {
         value: f64,
         shown: String,
     },
+    /// A number with a tooltip on the page (e.g. the full-precision value in the
+    /// unit of the JSON it came from).
+    Titled {
+        value: f64,
+        shown: String,
+        title: String,
+    },
     /// Markup for the HTML page (a link, a badge); `text` for CSV, Markdown, xlsx.
     Html {
         html: String,
@@ -116,7 +123,7 @@ impl Cell {
         match self {
             Cell::Blank => String::new(),
             Cell::Text(s) => s.clone(),
-            Cell::Num { shown, .. } => shown.clone(),
+            Cell::Num { shown, .. } | Cell::Titled { shown, .. } => shown.clone(),
             Cell::Html { text, .. } => text.clone(),
         }
     }
@@ -126,6 +133,11 @@ impl Cell {
             Cell::Blank => "<td class=\"num\">–</td>".into(),
             Cell::Text(s) => format!("<td>{}</td>", esc(s)),
             Cell::Num { shown, .. } => format!("<td class=\"num\">{}</td>", esc(shown)),
+            Cell::Titled { shown, title, .. } => format!(
+                "<td class=\"num\" title=\"{}\">{}</td>",
+                esc(title),
+                esc(shown)
+            ),
             Cell::Html { html, .. } => format!("<td>{html}</td>"),
         }
     }
@@ -189,7 +201,7 @@ impl Table {
         w.write_record(self.columns.iter().map(Column::header))?;
         for r in &self.rows {
             w.write_record(r.cells.iter().map(|c| match c {
-                Cell::Num { value, .. } => format!("{value}"),
+                Cell::Num { value, .. } | Cell::Titled { value, .. } => format!("{value}"),
                 other => other.plain(),
             }))?;
         }
@@ -208,7 +220,7 @@ impl Table {
             let numeric = self
                 .rows
                 .iter()
-                .any(|r| matches!(r.cells.get(i), Some(Cell::Num { .. })));
+                .any(|r| matches!(r.cells.get(i), Some(Cell::Num { .. } | Cell::Titled { .. })));
             s.push_str(if numeric { "---:|" } else { "---|" });
         }
         s.push('\n');

@@ -12,6 +12,7 @@ mod ingest;
 mod init;
 mod labels;
 mod labview;
+mod layout;
 mod numerical;
 mod payload;
 mod pile;

@@ -202,7 +202,8 @@ fn demo_report_pages_images_numbers_and_identical_reruns() {
 
     // The summary's numbers are the steps' own: the stdout each step printed (kept
     // verbatim in json/), the JSON files the steps wrote themselves where they hold
-    // the same key, and the number in index.html (full precision in its title).
+    // the same key, and the number in index.html (full precision, in the JSON's
+    // unit, in its title).
     let index = std::fs::read_to_string(out.join("index.html")).unwrap();
     let checks = rep["checks"].as_array().unwrap();
     assert!(checks.len() >= 10, "{} checks", checks.len());
@@ -214,7 +215,12 @@ fn demo_report_pages_images_numbers_and_identical_reruns() {
         let pointers = c["pointers"].as_array().unwrap();
         let stdout = read_json(&out.join(c["json_file"].as_str().unwrap()));
         assert_eq!(max_at(&stdout, pointers), Some(v), "{c}");
-        assert!(index.contains(&format!("title=\"{v}\"")), "index shows {v}");
+        let unit = c["unit"].as_str().unwrap();
+        let title = format!("{v} {unit}");
+        assert!(
+            index.contains(&format!("title=\"{}\"", title.trim_end())),
+            "index shows {v}"
+        );
         let step = steps.iter().find(|s| s["step"] == c["step"]).unwrap();
         let run = step["runs"]
             .as_array()
@@ -248,6 +254,7 @@ fn demo_report_pages_images_numbers_and_identical_reruns() {
     );
 
     archive_check(&out, t1.path());
+    xlsx_check(&out, &rep);
 
     // A second run elsewhere with the same SOURCE_DATE_EPOCH gives the same bytes,
     // manifest.json included.
@@ -264,6 +271,16 @@ fn demo_report_pages_images_numbers_and_identical_reruns() {
     }
 
     render_check(&out.join("index.html"), t1.path());
+    // At 1400 px: readable text and figures on the index (its headline figures) and
+    // on a step page.
+    if let Some(chromium) = crate::layout::chromium() {
+        let m = crate::layout::measure(&chromium, &out.join("index.html"), t1.path());
+        crate::layout::assert_readable(&m);
+        assert_eq!(m["first_section"], "headline", "{m}");
+        assert!(m["images"].as_array().unwrap().len() >= 2, "{m}");
+        let m = crate::layout::measure(&chromium, &out.join("payload.html"), t1.path());
+        crate::layout::assert_readable(&m);
+    }
 }
 
 /// The payload page lists each of the demo loading log's 8 cycles with its mass
@@ -432,15 +449,40 @@ fn archive_check(out: &Path, tmp: &Path) {
     }
 }
 
+/// report.xlsx holds the index's tables: its summary sheet's bucket row gives the
+/// fitted mass as a number, the same as fit-masses' own JSON (`cog` rows); one
+/// sheet per step.
+fn xlsx_check(out: &Path, rep: &Json) {
+    use calamine::{Data, Reader, Xlsx};
+    let mut wb: Xlsx<_> = calamine::open_workbook(out.join("report.xlsx")).unwrap();
+    let names = wb.sheet_names();
+    assert_eq!(names[0], "summary");
+    for s in rep["steps"].as_array().unwrap() {
+        assert!(
+            names.iter().any(|n| n == s["step"].as_str().unwrap()),
+            "{names:?}"
+        );
+    }
+    let sheet = wb.worksheet_range("summary").unwrap();
+    let fit: Json = read_json(&out.join("json/fit-masses.json"));
+    let mass = fit["cog"][0]["mass_kg"].as_f64().unwrap();
+    let row = sheet
+        .rows()
+        .find(|r| r.first() == Some(&Data::String("bucket".into())))
+        .expect("a bucket row");
+    assert_eq!(row[2], Data::Float(mass), "{row:?}");
+    assert!(
+        matches!(&sheet.rows().next().unwrap()[0], Data::String(s) if s.starts_with("SYNTHETIC"))
+    );
+}
+
 /// Renders `page` in headless Chromium (when installed) and checks the screenshot
 /// shows figures: many non-white pixels and many distinct colours (text alone is a
 /// few greys on white).
 fn render_check(page: &Path, tmp: &Path) {
-    let chromium = Path::new("/usr/bin/chromium");
-    if !chromium.exists() {
-        eprintln!("note: /usr/bin/chromium is absent; the render check is skipped");
+    let Some(chromium) = crate::layout::chromium() else {
         return;
-    }
+    };
     let shot = tmp.join("screenshot.png");
     let profile = tmp.join("chromium-profile");
     let status = std::process::Command::new(chromium)
@@ -634,4 +676,41 @@ fn bad_campaigns_and_foreign_folders_are_refused() {
         std::fs::read_to_string(t.path().join("mine/notes.txt")).unwrap(),
         "keep"
     );
+}
+
+/// A log where the bucket dug (the push test: contact samples) run as continuous
+/// loading cycles holds no loading cycle: its "loading cycles found" check fails
+/// (exit 1), it is not information; a lift-cycle log without any contact has nothing
+/// to weigh and stays information.
+#[test]
+fn zero_loading_cycles_in_a_log_that_digs_fails() {
+    let t = tempdir();
+    let demo = root().join("data/demo");
+    let c = write_campaign(
+        t.path(),
+        &format!(
+            "schema = 1\ncalibration = {:?}\n[payload]\ncycles = [{:?}, {:?}]\n",
+            demo.join("calibration.toml").to_str().unwrap(),
+            demo.join("push-synthetic.tdms").to_str().unwrap(),
+            demo.join("lift-cycle-synthetic.csv").to_str().unwrap(),
+        ),
+    );
+    run_expect(
+        t.path(),
+        &["report", c.to_str().unwrap(), "--out", "r", "--quiet"],
+        1,
+    );
+    let rep = read_json(&t.path().join("r/report.json"));
+    let checks = rep["checks"].as_array().unwrap();
+    assert_eq!(checks.len(), 2, "{checks:?}");
+    assert_eq!(checks[0]["value"], 0.0);
+    assert_eq!(checks[0]["verdict"], "fail", "{}", checks[0]);
+    assert!(
+        checks[0]["note"]
+            .as_str()
+            .unwrap()
+            .contains("in contact at")
+    );
+    assert_eq!(checks[1]["value"], 0.0);
+    assert_eq!(checks[1]["verdict"], "info", "{}", checks[1]);
 }

@@ -18,6 +18,7 @@ pub mod dynamics_solve;
 pub mod file;
 pub mod masses;
 pub mod pressure;
+mod raw;
 pub mod sensors;
 pub mod session;
 

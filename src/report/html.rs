@@ -7,17 +7,12 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use serde_json::Value as Json;
-
 use super::Report;
 use super::checks::{Check, Verdict};
 use super::run::{RunOutcome, RunStatus, StepOutcome};
 
 const PAGE: &str = include_str!("templates/page.html");
 const STYLE: &str = include_str!("templates/style.css");
-
-/// Largest number of rows shown of one JSON array (the rest is in report.json).
-const MAX_ROWS: usize = 200;
 
 pub use crate::table::esc;
 
@@ -55,150 +50,6 @@ pub fn num(v: f64) -> String {
     } else {
         s
     }
-}
-
-fn json_scalar(v: &Json) -> String {
-    match v {
-        Json::Null => "–".into(),
-        Json::Bool(b) => b.to_string(),
-        Json::Number(n) => {
-            if n.is_f64() {
-                num(n.as_f64().unwrap_or(f64::NAN))
-            } else {
-                n.to_string()
-            }
-        }
-        Json::String(s) => s.clone(),
-        Json::Array(a) => {
-            if a.is_empty() {
-                "none".into()
-            } else if a.len() <= 12 {
-                a.iter().map(json_scalar).collect::<Vec<_>>().join(", ")
-            } else {
-                format!("[{} values]", a.len())
-            }
-        }
-        Json::Object(m) => m
-            .iter()
-            .map(|(k, v)| format!("{k}: {}", json_scalar(v)))
-            .collect::<Vec<_>>()
-            .join("; "),
-    }
-}
-
-fn is_num(v: &Json) -> bool {
-    v.is_number()
-}
-
-fn cell(v: &Json) -> String {
-    if is_num(v) {
-        format!("<td class=\"num\">{}</td>", esc(&json_scalar(v)))
-    } else {
-        format!("<td>{}</td>", esc(&json_scalar(v)))
-    }
-}
-
-/// Collects the key/value rows (scalars, flattened objects) and the tables (arrays of
-/// objects, matrices) of a JSON value.
-fn collect<'a>(
-    prefix: &str,
-    v: &'a Json,
-    rows: &mut Vec<(String, &'a Json)>,
-    tables: &mut Vec<(String, &'a Vec<Json>)>,
-) {
-    match v {
-        Json::Object(m) => {
-            for (k, x) in m {
-                let key = if prefix.is_empty() {
-                    k.clone()
-                } else {
-                    format!("{prefix}.{k}")
-                };
-                collect(&key, x, rows, tables);
-            }
-        }
-        Json::Array(a) if a.iter().any(|x| x.is_object() || x.is_array()) => {
-            tables.push((prefix.to_string(), a));
-        }
-        _ => rows.push((prefix.to_string(), v)),
-    }
-}
-
-fn table_of_array(name: &str, a: &[Json]) -> String {
-    let mut s = format!("<h3>{}</h3>\n<div class=\"scroll\"><table>\n", esc(name));
-    if a.iter().all(|x| x.is_array()) {
-        // A matrix.
-        for row in a.iter().take(MAX_ROWS) {
-            s.push_str("<tr>");
-            for x in row.as_array().into_iter().flatten() {
-                s.push_str(&cell(x));
-            }
-            s.push_str("</tr>\n");
-        }
-    } else {
-        let mut cols: Vec<&str> = Vec::new();
-        for x in a {
-            if let Json::Object(m) = x {
-                for k in m.keys() {
-                    if !cols.contains(&k.as_str()) {
-                        cols.push(k);
-                    }
-                }
-            }
-        }
-        s.push_str("<tr>");
-        for c in &cols {
-            let _ = write!(s, "<th>{}</th>", esc(c));
-        }
-        s.push_str("</tr>\n");
-        for x in a.iter().take(MAX_ROWS) {
-            s.push_str("<tr>");
-            match x {
-                Json::Object(m) => {
-                    for c in &cols {
-                        s.push_str(&cell(m.get(*c).unwrap_or(&Json::Null)));
-                    }
-                }
-                other => {
-                    let _ = write!(
-                        s,
-                        "<td colspan=\"{}\">{}</td>",
-                        cols.len().max(1),
-                        esc(&json_scalar(other))
-                    );
-                }
-            }
-            s.push_str("</tr>\n");
-        }
-    }
-    s.push_str("</table></div>\n");
-    if a.len() > MAX_ROWS {
-        let _ = writeln!(
-            s,
-            "<p class=\"note\">{} more rows in report.json.</p>",
-            a.len() - MAX_ROWS
-        );
-    }
-    s
-}
-
-/// The tables of one run's JSON.
-fn json_tables(v: &Json) -> String {
-    let mut rows = Vec::new();
-    let mut tables = Vec::new();
-    collect("", v, &mut rows, &mut tables);
-    let mut s = String::new();
-    if !rows.is_empty() {
-        s.push_str("<h3>Results</h3>\n<div class=\"scroll\"><table>\n<tr><th>key</th><th>value</th></tr>\n");
-        for (k, x) in &rows {
-            let _ = writeln!(s, "<tr><td><code>{}</code></td>{}</tr>", esc(k), cell(x));
-        }
-        s.push_str("</table></div>\n");
-    }
-    for (k, a) in tables {
-        s.push_str(&table_of_array(&k, a));
-    }
-    s
 }
 
 pub(super) fn status_badge(st: &RunStatus) -> &'static str {
@@ -343,7 +194,7 @@ fn run_section(r: &RunOutcome) -> String {
         b.push_str("</p>\n");
     }
     if !r.json.is_null() {
-        b.push_str(&json_tables(&r.json));
+        b.push_str(&super::json_tables::json_tables(&r.json));
     }
     b
 }
@@ -356,13 +207,16 @@ fn step_page(r: &Report, st: &StepOutcome) -> String {
         b.push_str("<h2>Checks</h2>\n");
         b.push_str(&super::index::checks_table(r, &mine, "").to_html());
     }
+    for t in super::step_tables::tables(r, st) {
+        b.push_str(&t.to_html());
+    }
     for run in &st.runs {
         b.push_str(&run_section(run));
     }
     page(r, &st.page, st.title, &b)
 }
 
-/// Writes index.html and every step page into `out`.
+/// Writes index.html, every step page and report.xlsx into `out`.
 pub fn write_all(r: &Report, out: &Path) -> anyhow::Result<()> {
     crate::output::write_atomic(
         &out.join("index.html"),
@@ -371,7 +225,7 @@ pub fn write_all(r: &Report, out: &Path) -> anyhow::Result<()> {
     for st in &r.steps {
         crate::output::write_atomic(&out.join(&st.page), step_page(r, st).as_bytes())?;
     }
-    Ok(())
+    super::xlsx::write(r, out)
 }
 
 #[cfg(test)]

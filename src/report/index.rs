@@ -44,7 +44,7 @@ fn f(v: &Json) -> Option<f64> {
 }
 
 /// Each fitted body's mass and CoG, nominal and fitted, from fit-masses' `cog` rows.
-fn masses_table(r: &Report) -> Option<Table> {
+pub fn masses_table(r: &Report) -> Option<Table> {
     let run = runs(r, "fit-masses").next()?;
     let rows = run.json.get("cog")?.as_array()?;
     let mut t = Table::new("Mass and centre of gravity (fit-masses)")
@@ -205,6 +205,8 @@ fn cycles_table(r: &Report) -> Option<Table> {
 fn shown(v: f64, unit: &str) -> (String, &str) {
     match unit {
         "N" => (format::number(v, Unit::KN, Digits::Sig(3)), "kN"),
+        // A count.
+        "" if v.fract() == 0.0 && v.abs() < 1e15 => (format!("{v:.0}"), ""),
         u => (format::sig(v, 3), u),
     }
 }
@@ -250,9 +252,10 @@ pub fn checks_table(r: &Report, checks: &[&Check], title: &str) -> Table {
                     text: c.label.clone(),
                 },
                 match c.value {
-                    Some(v) => Cell::Num {
-                        value: v,
+                    Some(v) => Cell::Titled {
+                        value: if c.unit == "N" { Unit::KN.of(v) } else { v },
                         shown: value,
+                        title: format!("{v} {}", c.unit).trim_end().to_string(),
                     },
                     None => Cell::Blank,
                 },
@@ -343,14 +346,42 @@ fn verdict_line(r: &Report) -> String {
     b
 }
 
+/// The headline tables (for report.xlsx).
+pub fn headline_tables(r: &Report) -> Vec<Table> {
+    [masses_table(r), scale_table(r), cycles_table(r)]
+        .into_iter()
+        .flatten()
+        .collect()
+}
+
+/// The first figure of a run, full width (its text readable: docs in
+/// `templates/style.css`), linking to the step's page.
+fn headline_figure(run: &RunOutcome) -> Option<String> {
+    let png = run.files.iter().find(|f| f.ends_with(".png"))?;
+    Some(format!(
+        "<figure class=\"headline\"><img src=\"{}\" alt=\"{}\"><figcaption>{}</figcaption></figure>\n",
+        href(png),
+        esc(png),
+        esc(png)
+    ))
+}
+
 /// The headline section: results first.
 fn headline(r: &Report) -> String {
     let mut b = String::from("<section id=\"headline\">\n<h2>Headline results</h2>\n");
     b.push_str(&verdict_line(r));
-    let tables = [masses_table(r), scale_table(r), cycles_table(r)];
+    let tables = [
+        (masses_table(r), "fit-masses"),
+        (scale_table(r), "scale-test"),
+        (cycles_table(r), ""),
+    ];
     let mut any = false;
-    for t in tables.into_iter().flatten() {
+    for (t, step) in tables {
+        let Some(t) = t else { continue };
         b.push_str(&t.to_html());
+        if let Some(fig) = runs(r, step).next().and_then(headline_figure) {
+            b.push_str(&fig);
+        }
         any = true;
     }
     if !any {
@@ -389,7 +420,7 @@ pub fn index_page(r: &Report) -> String {
     b.push_str(&steps_table(r));
     let _ = writeln!(
         b,
-        "<p class=\"note\">Campaign file (a copy): <a href=\"{}\">{}</a>; every input with its SHA-256, the log start times and the run date: <a href=\"manifest.json\">manifest.json</a>; every number: <a href=\"report.json\">report.json</a>.</p>",
+        "<p class=\"note\">Campaign file (a copy): <a href=\"{}\">{}</a>; every input with its SHA-256, the log start times and the run date: <a href=\"manifest.json\">manifest.json</a>; every number: <a href=\"report.json\">report.json</a>; the tables as a workbook: <a href=\"report.xlsx\">report.xlsx</a>.</p>",
         href(&r.campaign_file),
         esc(&r.campaign_file)
     );

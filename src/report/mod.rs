@@ -10,9 +10,12 @@ pub mod checks;
 pub mod folder;
 pub mod html;
 pub mod index;
+pub mod json_tables;
 pub mod manifest;
 pub mod run;
+pub mod step_tables;
 pub mod steps;
+pub mod xlsx;
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
