@@ -284,12 +284,12 @@ fn demo_report_pages_images_numbers_and_identical_reruns() {
 }
 
 /// The payload page lists each of the demo loading log's 8 cycles with its mass
-/// against the truth synth wrote beside the log (six significant digits, as the
-/// page's tables show numbers), each weighed.
+/// against the truth synth wrote beside the log (four significant digits, as the
+/// page's tables show a number without an uncertainty beside it), each weighed.
 fn truth_table_check(out: &Path) {
     let page = std::fs::read_to_string(out.join("payload.html")).unwrap();
     let table = page
-        .split("<h3>synthetic_truth.rows</h3>")
+        .split("<h3>synthetic truth · rows</h3>")
         .nth(1)
         .expect("the payload page has the truth table");
     let table = &table[..table.find("</table>").unwrap()];
@@ -303,9 +303,9 @@ fn truth_table_check(out: &Path) {
     assert_eq!((rows.len(), cycles.len()), (8, 8), "{table}");
     for (row, c) in rows.iter().zip(cycles) {
         let m = c["mass_kg"].as_float().unwrap();
-        let d = (5 - m.log10().floor() as i32).max(0) as usize;
+        // 4 significant digits: at most 4 digits before the point (1000-9999 kg).
+        let d = (3 - m.log10().floor() as i32).max(0) as usize;
         let v = format!("{m:.d$}");
-        let v = v.trim_end_matches('0').trim_end_matches('.');
         let shown = format!("<td class=\"num\">{v}</td>");
         assert!(row.contains(&shown), "{shown} in {row}");
         assert!(row.contains("<td>weighed</td>"), "{row}");
