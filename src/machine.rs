@@ -19,19 +19,25 @@ pub const REFERENCE_TOML: &str = include_str!("../calibrations/reference-16t.tom
 /// The name the bundled reference machine is reported under.
 pub const REFERENCE_PATH: &str = "calibrations/reference-16t.toml (built in)";
 
+/// A key of a parameter file (a machine, the pile's parameters) with a bad value:
+/// the file, the key, the value as written and what was expected.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{file}: key `{key}` = {value}: {expected}")]
+pub struct BadKey {
+    pub file: String,
+    pub key: String,
+    pub value: String,
+    pub expected: String,
+}
+
 /// An error in a machine file: the file, the key and the value.
 #[derive(Debug, thiserror::Error)]
 pub enum MachineError {
     /// A TOML syntax or type error; `message` names the file, line and column.
     #[error("{message}")]
     Parse { file: String, message: String },
-    #[error("{file}: key `{key}` = {value}: {expected}")]
-    Invalid {
-        file: String,
-        key: String,
-        value: String,
-        expected: String,
-    },
+    #[error(transparent)]
+    Invalid(#[from] BadKey),
     /// The file could not be read (the message names it).
     #[error("{message}")]
     Io { file: String, message: String },
@@ -53,8 +59,8 @@ pub struct RawMachine {
     pub bellcrank: RawBellcrank,
     pub bucket: RawBucket,
     pub link: RawLink,
-    pub lift_cylinder: RawCylinder,
-    pub tilt_cylinder: RawCylinder,
+    pub lift_cylinder: Cylinder,
+    pub tilt_cylinder: Cylinder,
     pub stops: RawStops,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sensors: Option<RawSensors>,
@@ -123,20 +129,6 @@ pub struct RawLink {
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawCylinder {
-    pub count: u32,
-    pub closed_length: Real,
-    pub stroke: Real,
-    pub bore: Real,
-    pub rod: Real,
-    pub case_mass: Real,
-    pub rod_mass: Real,
-    pub case_cog: Real,
-    pub rod_cog: Real,
-}
-
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct RawStops {
     pub bucket_dump_deg: Real,
     pub bucket_rollback_deg: Real,
@@ -161,8 +153,11 @@ pub struct Mass {
     pub cog: Vec2,
 }
 
-/// A hydraulic cylinder (or `count` identical ones side by side).
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// A hydraulic cylinder (or `count` identical ones side by side). The file's
+/// `[lift_cylinder]`/`[tilt_cylinder]` table is this type itself (lengths in m,
+/// masses in kg); [`Machine::from_raw`] checks it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Cylinder {
     pub count: u32,
     pub closed_length: Real,
@@ -277,7 +272,7 @@ impl Machine {
             message: crate::input::toml_error(text, file, &e),
         })?;
         if let Some((key, x)) = crate::limits::bad_number(&tree, "") {
-            return Err(MachineError::Invalid {
+            return Err(MachineError::Invalid(BadKey {
                 file: file.to_string(),
                 key,
                 value: format!("{x:e}"),
@@ -285,16 +280,16 @@ impl Machine {
                     "expected a finite number of magnitude at most {:e}",
                     crate::limits::MAX_MAGNITUDE
                 ),
-            });
+            }));
         }
         let points = ["chassis", "boom", "bellcrank", "bucket", "link"];
         if let Some((key, n)) = crate::limits::bad_point(&tree, &points) {
-            return Err(MachineError::Invalid {
+            return Err(MachineError::Invalid(BadKey {
                 file: file.to_string(),
                 key,
                 value: format!("an array of {n} numbers"),
                 expected: "expected a point [x, z] of two numbers (m)".into(),
-            });
+            }));
         }
         let raw: RawMachine = toml::from_str(text).map_err(|e| MachineError::Parse {
             file: file.to_string(),
@@ -303,166 +298,38 @@ impl Machine {
         Machine::from_raw(raw, file)
     }
 
-    /// Validates a raw machine.
+    /// Validates a raw machine: every key in range (the first bad one is named),
+    /// then the linkage must assemble somewhere in the cylinders' strokes.
     pub fn from_raw(raw: RawMachine, file: &str) -> Result<Machine, MachineError> {
-        let bad = |key: &str, value: String, expected: &str| MachineError::Invalid {
-            file: file.to_string(),
-            key: key.to_string(),
-            value,
-            expected: expected.to_string(),
+        let bad = |key: &str, value: String, expected: &str| {
+            MachineError::Invalid(BadKey {
+                file: file.to_string(),
+                key: key.to_string(),
+                value,
+                expected: expected.to_string(),
+            })
         };
-        if raw.schema != 1 {
-            return Err(bad(
-                "schema",
-                raw.schema.to_string(),
-                "expected 1 (the only schema this version reads)",
-            ));
-        }
-        if !(raw.gravity.is_finite() && raw.gravity > 0.0) {
-            return Err(bad(
-                "gravity",
-                raw.gravity.to_string(),
-                "expected a positive acceleration in m/s^2",
-            ));
-        }
-        let pitch_deg = raw.pitch_deg.unwrap_or(0.0);
-        if !(pitch_deg.is_finite() && pitch_deg.abs() < 45.0) {
-            return Err(bad(
-                "pitch_deg",
-                pitch_deg.to_string(),
-                "expected a chassis pitch within +-45 deg",
-            ));
-        }
-        let points: [(&str, [Real; 2]); 13] = [
-            ("chassis.O", raw.chassis.O),
-            ("chassis.A", raw.chassis.A),
-            ("chassis.C", raw.chassis.C),
-            ("boom.B", raw.boom.B),
-            ("boom.E", raw.boom.E),
-            ("boom.H", raw.boom.H),
-            ("boom.cog", raw.boom.cog),
-            ("bellcrank.D", raw.bellcrank.D),
-            ("bellcrank.F", raw.bellcrank.F),
-            ("bellcrank.cog", raw.bellcrank.cog),
-            ("bucket.G", raw.bucket.G),
-            ("bucket.edge", raw.bucket.edge),
-            ("bucket.cog", raw.bucket.cog),
-        ];
-        for (key, p) in points {
-            if !(p[0].is_finite() && p[1].is_finite()) {
-                return Err(bad(
-                    key,
-                    format!("{p:?}"),
-                    "expected two finite coordinates in m",
-                ));
-            }
-        }
-        for (key, axle, what) in [
-            ("chassis.front_axle", raw.chassis.front_axle, "front"),
-            ("chassis.rear_axle", raw.chassis.rear_axle, "rear"),
-        ] {
-            if let Some(x) = axle
-                && !(x[0].is_finite() && x[1].is_finite() && x[0].hypot(x[1]) <= 50.0)
-            {
-                return Err(bad(
-                    key,
-                    format!("{x:?}"),
-                    &format!(
-                        "expected [x, z] in m, the {what} axle's centre in the chassis frame (origin O), within 50 m of O"
-                    ),
-                ));
-            }
-        }
-        if let (Some(f), Some(r)) = (raw.chassis.front_axle, raw.chassis.rear_axle)
-            && f[0] - r[0] <= 0.1
-        {
-            return Err(bad(
-                "chassis.rear_axle",
-                format!("{r:?}"),
-                &format!(
-                    "expected the rear axle behind the front axle {f:?} (x smaller by more than 0.1 m)"
-                ),
-            ));
-        }
-        if let Some(r) = raw.chassis.wheel_radius
-            && !(r.is_finite() && r > 0.0 && r <= 5.0)
-        {
-            return Err(bad(
-                "chassis.wheel_radius",
-                format!("{r}"),
-                "expected the tyres' static loaded radius in m, in (0, 5]",
-            ));
-        }
-        let positive = [
-            ("boom.mass", raw.boom.mass),
-            ("bellcrank.mass", raw.bellcrank.mass),
-            ("bucket.mass", raw.bucket.mass),
-            ("bucket.width", raw.bucket.width),
-            ("link.length", raw.link.length),
-        ];
-        for (key, v) in positive {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(bad(key, v.to_string(), "expected a positive number"));
-            }
-        }
-        if !(raw.link.mass.is_finite() && raw.link.mass >= 0.0) {
-            return Err(bad(
-                "link.mass",
-                raw.link.mass.to_string(),
-                "expected a mass >= 0 kg",
-            ));
-        }
-        if !(0.0..=1.0).contains(&raw.link.cog_fraction) {
-            return Err(bad(
-                "link.cog_fraction",
-                raw.link.cog_fraction.to_string(),
-                "expected a fraction of the way from F to G in [0, 1]",
-            ));
-        }
+        check_header(&raw, &bad)?;
+        check_points(&raw, &bad)?;
+        check_axles(&raw.chassis, &bad)?;
+        check_bodies(&raw, &bad)?;
         let lift = cylinder(&raw.lift_cylinder, "lift_cylinder", &bad)?;
         let tilt = cylinder(&raw.tilt_cylinder, "tilt_cylinder", &bad)?;
-        if norm(raw.boom.H) == 0.0 {
-            return Err(bad(
-                "boom.H",
-                format!("{:?}", raw.boom.H),
-                "expected H away from O",
-            ));
-        }
-        if norm(raw.bellcrank.D) == 0.0 {
-            return Err(bad(
-                "bellcrank.D",
-                format!("{:?}", raw.bellcrank.D),
-                "expected D away from E",
-            ));
-        }
-        if norm(raw.bucket.G) == 0.0 {
-            return Err(bad(
-                "bucket.G",
-                format!("{:?}", raw.bucket.G),
-                "expected G away from H",
-            ));
-        }
-        let stops = &raw.stops;
-        if !(stops.bucket_dump_deg.is_finite()
-            && stops.bucket_rollback_deg.is_finite()
-            && stops.bucket_dump_deg < stops.bucket_rollback_deg
-            && stops.bucket_dump_deg > -180.0
-            && stops.bucket_rollback_deg <= 180.0)
-        {
-            return Err(bad(
-                "stops",
-                format!(
-                    "bucket_dump_deg = {}, bucket_rollback_deg = {}",
-                    stops.bucket_dump_deg, stops.bucket_rollback_deg
-                ),
-                "expected -180 < bucket_dump_deg < bucket_rollback_deg <= 180",
-            ));
-        }
+        check_frames(&raw, &bad)?;
+        check_stops(&raw.stops, &bad)?;
+        let machine = Machine::assemble(raw, lift, tilt);
+        check_assembly(&machine, &bad)?;
+        Ok(machine)
+    }
+
+    /// The domain machine of a checked raw one (points as vectors, angles in rad).
+    fn assemble(raw: RawMachine, lift: Cylinder, tilt: Cylinder) -> Machine {
         let p = |a: [Real; 2]| v2(a[0], a[1]);
-        let machine = Machine {
+        let body = |mass: Real, cog: [Real; 2]| Mass { mass, cog: p(cog) };
+        Machine {
             name: raw.name.clone(),
             gravity: raw.gravity,
-            pitch: rad(pitch_deg),
+            pitch: rad(raw.pitch_deg.unwrap_or(0.0)),
             o: p(raw.chassis.O),
             a: p(raw.chassis.A),
             c: p(raw.chassis.C),
@@ -472,58 +339,23 @@ impl Machine {
             boom_b: p(raw.boom.B),
             boom_e: p(raw.boom.E),
             boom_h: p(raw.boom.H),
-            boom: Mass {
-                mass: raw.boom.mass,
-                cog: p(raw.boom.cog),
-            },
+            boom: body(raw.boom.mass, raw.boom.cog),
             bc_d: p(raw.bellcrank.D),
             bc_f: p(raw.bellcrank.F),
-            bellcrank: Mass {
-                mass: raw.bellcrank.mass,
-                cog: p(raw.bellcrank.cog),
-            },
+            bellcrank: body(raw.bellcrank.mass, raw.bellcrank.cog),
             bkt_g: p(raw.bucket.G),
             bkt_edge: p(raw.bucket.edge),
-            bucket: Mass {
-                mass: raw.bucket.mass,
-                cog: p(raw.bucket.cog),
-            },
+            bucket: body(raw.bucket.mass, raw.bucket.cog),
             bucket_width: raw.bucket.width,
             link_length: raw.link.length,
             link_mass: raw.link.mass,
             link_cog_fraction: raw.link.cog_fraction,
             lift,
             tilt,
-            dump_stop: rad(stops.bucket_dump_deg),
-            rollback_stop: rad(stops.bucket_rollback_deg),
+            dump_stop: rad(raw.stops.bucket_dump_deg),
+            rollback_stop: rad(raw.stops.bucket_rollback_deg),
             raw,
-        };
-        // The key blamed is the one of the triangle that never closes.
-        match crate::model::kinematics::assembly_failure(&machine) {
-            None => {}
-            Some("O-A-B") => {
-                return Err(bad(
-                    "lift_cylinder.closed_length",
-                    machine.raw.lift_cylinder.closed_length.to_string(),
-                    "the lift cylinder cannot close the O-A-B triangle anywhere in its stroke (check lift_cylinder.closed_length and stroke, chassis.A, boom.B)",
-                ));
-            }
-            Some("C-E-D") => {
-                return Err(bad(
-                    "tilt_cylinder.closed_length",
-                    machine.raw.tilt_cylinder.closed_length.to_string(),
-                    "the tilt cylinder cannot close the C-E-D triangle anywhere in its stroke (check tilt_cylinder.closed_length and stroke, chassis.C, boom.E, bellcrank.D)",
-                ));
-            }
-            Some(_) => {
-                return Err(bad(
-                    "link.length",
-                    machine.link_length.to_string(),
-                    "the link cannot close the H-F-G triangle anywhere in the stroke range (check link.length, bucket.G and bellcrank.F)",
-                ));
-            }
         }
-        Ok(machine)
     }
 
     /// Gravity in the chassis frame (m/s^2): g (-sin pitch, -cos pitch).
@@ -537,15 +369,202 @@ impl Machine {
     }
 }
 
+/// Builds the error of one key: (key, value as written, what was expected).
+type Blame<'a> = dyn Fn(&str, String, &str) -> MachineError + 'a;
+
+/// The schema, gravity (m/s^2) and chassis pitch (deg).
+fn check_header(raw: &RawMachine, bad: &Blame) -> Result<(), MachineError> {
+    if raw.schema != 1 {
+        return Err(bad(
+            "schema",
+            raw.schema.to_string(),
+            "expected 1 (the only schema this version reads)",
+        ));
+    }
+    if !(raw.gravity.is_finite() && raw.gravity > 0.0) {
+        return Err(bad(
+            "gravity",
+            raw.gravity.to_string(),
+            "expected a positive acceleration in m/s^2",
+        ));
+    }
+    let pitch_deg = raw.pitch_deg.unwrap_or(0.0);
+    if !(pitch_deg.is_finite() && pitch_deg.abs() < 45.0) {
+        return Err(bad(
+            "pitch_deg",
+            pitch_deg.to_string(),
+            "expected a chassis pitch within +-45 deg",
+        ));
+    }
+    Ok(())
+}
+
+/// Every pin and CoG finite (m).
+fn check_points(raw: &RawMachine, bad: &Blame) -> Result<(), MachineError> {
+    let points: [(&str, [Real; 2]); 13] = [
+        ("chassis.O", raw.chassis.O),
+        ("chassis.A", raw.chassis.A),
+        ("chassis.C", raw.chassis.C),
+        ("boom.B", raw.boom.B),
+        ("boom.E", raw.boom.E),
+        ("boom.H", raw.boom.H),
+        ("boom.cog", raw.boom.cog),
+        ("bellcrank.D", raw.bellcrank.D),
+        ("bellcrank.F", raw.bellcrank.F),
+        ("bellcrank.cog", raw.bellcrank.cog),
+        ("bucket.G", raw.bucket.G),
+        ("bucket.edge", raw.bucket.edge),
+        ("bucket.cog", raw.bucket.cog),
+    ];
+    for (key, p) in points {
+        if !(p[0].is_finite() && p[1].is_finite()) {
+            return Err(bad(
+                key,
+                format!("{p:?}"),
+                "expected two finite coordinates in m",
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Each body's frame axis pin away from its origin (H from O, D from E, G from H).
+fn check_frames(raw: &RawMachine, bad: &Blame) -> Result<(), MachineError> {
+    for (key, p, expected) in [
+        ("boom.H", raw.boom.H, "expected H away from O"),
+        ("bellcrank.D", raw.bellcrank.D, "expected D away from E"),
+        ("bucket.G", raw.bucket.G, "expected G away from H"),
+    ] {
+        if norm(p) == 0.0 {
+            return Err(bad(key, format!("{p:?}"), expected));
+        }
+    }
+    Ok(())
+}
+
+/// The optional axle centres (m, within 50 m of O, the rear one behind) and tyre
+/// radius (m).
+fn check_axles(chassis: &RawChassis, bad: &Blame) -> Result<(), MachineError> {
+    for (key, axle, what) in [
+        ("chassis.front_axle", chassis.front_axle, "front"),
+        ("chassis.rear_axle", chassis.rear_axle, "rear"),
+    ] {
+        if let Some(x) = axle
+            && !(x[0].is_finite() && x[1].is_finite() && x[0].hypot(x[1]) <= 50.0)
+        {
+            return Err(bad(
+                key,
+                format!("{x:?}"),
+                &format!(
+                    "expected [x, z] in m, the {what} axle's centre in the chassis frame (origin O), within 50 m of O"
+                ),
+            ));
+        }
+    }
+    if let (Some(f), Some(r)) = (chassis.front_axle, chassis.rear_axle)
+        && f[0] - r[0] <= 0.1
+    {
+        return Err(bad(
+            "chassis.rear_axle",
+            format!("{r:?}"),
+            &format!(
+                "expected the rear axle behind the front axle {f:?} (x smaller by more than 0.1 m)"
+            ),
+        ));
+    }
+    if let Some(r) = chassis.wheel_radius
+        && !(r.is_finite() && r > 0.0 && r <= 5.0)
+    {
+        return Err(bad(
+            "chassis.wheel_radius",
+            format!("{r}"),
+            "expected the tyres' static loaded radius in m, in (0, 5]",
+        ));
+    }
+    Ok(())
+}
+
+/// Body masses (kg) and the bucket width and link length (m) positive; the link's
+/// mass >= 0 and its CoG fraction in [0, 1].
+fn check_bodies(raw: &RawMachine, bad: &Blame) -> Result<(), MachineError> {
+    let positive = [
+        ("boom.mass", raw.boom.mass),
+        ("bellcrank.mass", raw.bellcrank.mass),
+        ("bucket.mass", raw.bucket.mass),
+        ("bucket.width", raw.bucket.width),
+        ("link.length", raw.link.length),
+    ];
+    for (key, v) in positive {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(bad(key, v.to_string(), "expected a positive number"));
+        }
+    }
+    if !(raw.link.mass.is_finite() && raw.link.mass >= 0.0) {
+        return Err(bad(
+            "link.mass",
+            raw.link.mass.to_string(),
+            "expected a mass >= 0 kg",
+        ));
+    }
+    if !(0.0..=1.0).contains(&raw.link.cog_fraction) {
+        return Err(bad(
+            "link.cog_fraction",
+            raw.link.cog_fraction.to_string(),
+            "expected a fraction of the way from F to G in [0, 1]",
+        ));
+    }
+    Ok(())
+}
+
+/// The bucket's stops (deg): -180 < dump < rollback <= 180.
+fn check_stops(stops: &RawStops, bad: &Blame) -> Result<(), MachineError> {
+    if !(stops.bucket_dump_deg.is_finite()
+        && stops.bucket_rollback_deg.is_finite()
+        && stops.bucket_dump_deg < stops.bucket_rollback_deg
+        && stops.bucket_dump_deg > -180.0
+        && stops.bucket_rollback_deg <= 180.0)
+    {
+        return Err(bad(
+            "stops",
+            format!(
+                "bucket_dump_deg = {}, bucket_rollback_deg = {}",
+                stops.bucket_dump_deg, stops.bucket_rollback_deg
+            ),
+            "expected -180 < bucket_dump_deg < bucket_rollback_deg <= 180",
+        ));
+    }
+    Ok(())
+}
+
+/// The linkage closes somewhere in the strokes; the key blamed is the one of the
+/// triangle that never closes.
+fn check_assembly(machine: &Machine, bad: &Blame) -> Result<(), MachineError> {
+    let (key, value, expected) = match crate::model::kinematics::assembly_failure(machine) {
+        None => return Ok(()),
+        Some("O-A-B") => (
+            "lift_cylinder.closed_length",
+            machine.raw.lift_cylinder.closed_length,
+            "the lift cylinder cannot close the O-A-B triangle anywhere in its stroke (check lift_cylinder.closed_length and stroke, chassis.A, boom.B)",
+        ),
+        Some("C-E-D") => (
+            "tilt_cylinder.closed_length",
+            machine.raw.tilt_cylinder.closed_length,
+            "the tilt cylinder cannot close the C-E-D triangle anywhere in its stroke (check tilt_cylinder.closed_length and stroke, chassis.C, boom.E, bellcrank.D)",
+        ),
+        Some(_) => (
+            "link.length",
+            machine.link_length,
+            "the link cannot close the H-F-G triangle anywhere in the stroke range (check link.length, bucket.G and bellcrank.F)",
+        ),
+    };
+    Err(bad(key, value.to_string(), expected))
+}
+
 fn norm(p: [Real; 2]) -> Real {
     p[0].hypot(p[1])
 }
 
-fn cylinder(
-    raw: &RawCylinder,
-    table: &str,
-    bad: &dyn Fn(&str, String, &str) -> MachineError,
-) -> Result<Cylinder, MachineError> {
+fn cylinder(raw: &Cylinder, table: &str, bad: &Blame) -> Result<Cylinder, MachineError> {
     let key = |k: &str| format!("{table}.{k}");
     if raw.count == 0 {
         return Err(bad(
@@ -588,17 +607,7 @@ fn cylinder(
             return Err(bad(&key(k), v.to_string(), "expected a number >= 0"));
         }
     }
-    Ok(Cylinder {
-        count: raw.count,
-        closed_length: raw.closed_length,
-        stroke: raw.stroke,
-        bore: raw.bore,
-        rod: raw.rod,
-        case_mass: raw.case_mass,
-        rod_mass: raw.rod_mass,
-        case_cog: raw.case_cog,
-        rod_cog: raw.rod_cog,
-    })
+    Ok(*raw)
 }
 
 #[cfg(test)]

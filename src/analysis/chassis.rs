@@ -43,7 +43,7 @@ use crate::analysis::payload::{Samples, Settings};
 use crate::analysis::weighing::Analysis;
 use crate::machine::Machine;
 use crate::math::{Real, Vec2, cross, v2};
-use crate::model::numerical::{self, Start};
+use crate::model::numerical;
 use crate::model::{
     self, Forces, ModelError, ModelKind, Options, Pose, Reactions, dynamics, statics,
 };
@@ -175,12 +175,7 @@ pub fn forces_load_at(
     match kind {
         ModelKind::Analytical => Ok(statics::forces_load_at(m, pose, ext, at, opts)),
         ModelKind::Numerical => {
-            let sol = numerical::solve(
-                m,
-                pose.l1ex,
-                pose.l2ex,
-                Start::From(numerical::angles_of(pose)),
-            )?;
+            let sol = numerical::solve_near(m, pose)?;
             numerical::forces_with_load_at(m, &sol, ext, at - sol.pose.h, opts)
         }
     }

@@ -380,57 +380,7 @@ pub fn detect_test(l1_range: f64, l2_range: f64) -> Result<(Test, Option<String>
 
 /// Finds the steady-state windows of `s` and compares each with both models.
 pub fn validate(m: &Machine, s: &Samples<'_>, cfg: &Config) -> Result<Validation, ValidateError> {
-    let signals = [
-        Signal {
-            name: "l1ex",
-            values: s.l1ex,
-            max_rate: cfg.max_extension_rate,
-        },
-        Signal {
-            name: "l2ex",
-            values: s.l2ex,
-            max_rate: cfg.max_extension_rate,
-        },
-        Signal {
-            name: "p_lift_piston",
-            values: s.p_lift_piston,
-            max_rate: cfg.max_pressure_rate,
-        },
-        Signal {
-            name: "p_lift_rod",
-            values: s.p_lift_rod,
-            max_rate: cfg.max_pressure_rate,
-        },
-        Signal {
-            name: "p_tilt_piston",
-            values: s.p_tilt_piston,
-            max_rate: cfg.max_pressure_rate,
-        },
-        Signal {
-            name: "p_tilt_rod",
-            values: s.p_tilt_rod,
-            max_rate: cfg.max_pressure_rate,
-        },
-    ];
-    let found = steady::find(s.time, &signals, &cfg.steady)?;
-    if found.windows.is_empty() {
-        let moving: Vec<String> = signals
-            .iter()
-            .zip(&found.moving_fraction)
-            .map(|(sig, f)| format!("{} {:.0} %", sig.name, 100.0 * f))
-            .collect();
-        return Err(ValidateError::NoStill {
-            min_duration: cfg.steady.min_duration,
-            ext_rate: cfg.max_extension_rate,
-            p_rate: cfg.max_pressure_rate / 1e5,
-            fit: cfg.steady.fit_window,
-            longest: found.longest,
-            moving: format!(
-                "samples moving faster than the limit: {}",
-                moving.join(", ")
-            ),
-        });
-    }
+    let found = still_windows(s, cfg)?;
     let mut notes = Vec::new();
     let l1ex_range = robust_range(s.l1ex);
     let l2ex_range = robust_range(s.l2ex);
@@ -443,9 +393,92 @@ pub fn validate(m: &Machine, s: &Samples<'_>, cfg: &Config) -> Result<Validation
         }
     };
     let measured_trace = measured_force(m, test, s);
-    let mut windows = Vec::with_capacity(found.windows.len());
+    let windows = window_results(m, s, cfg, test, &found.windows, &measured_trace, &mut notes);
+    let below = windows.iter().filter(|w| !w.in_statistics).count();
+    if below > 0 {
+        notes.push(format!(
+            "{below} of {} windows lie below L1ex {} m (the bucket may rest on the ground): listed, not in the statistics",
+            windows.len(),
+            cfg.min_l1ex
+        ));
+    }
+    let held = held_extension(&windows, test);
+    let analytical = ModelSummary::of(&windows, |w| &w.analytical);
+    let numerical = ModelSummary::of(&windows, |w| &w.numerical);
+    let closer = closer_model(&analytical, &numerical, &mut notes);
+    Ok(Validation {
+        test,
+        test_source,
+        l1ex_range,
+        l2ex_range,
+        held,
+        windows,
+        analytical,
+        numerical,
+        closer,
+        measured_trace,
+        notes,
+    })
+}
+
+/// The still windows of the four pressures and two extensions (rates in Pa/s and
+/// m/s); none is an error that says how much of each signal moves.
+fn still_windows(s: &Samples<'_>, cfg: &Config) -> Result<steady::Found, ValidateError> {
+    let ext = |name, values| Signal {
+        name,
+        values,
+        max_rate: cfg.max_extension_rate,
+    };
+    let pressure = |name, values| Signal {
+        name,
+        values,
+        max_rate: cfg.max_pressure_rate,
+    };
+    let signals = [
+        ext("l1ex", s.l1ex),
+        ext("l2ex", s.l2ex),
+        pressure("p_lift_piston", s.p_lift_piston),
+        pressure("p_lift_rod", s.p_lift_rod),
+        pressure("p_tilt_piston", s.p_tilt_piston),
+        pressure("p_tilt_rod", s.p_tilt_rod),
+    ];
+    let found = steady::find(s.time, &signals, &cfg.steady)?;
+    if !found.windows.is_empty() {
+        return Ok(found);
+    }
+    let moving: Vec<String> = signals
+        .iter()
+        .zip(&found.moving_fraction)
+        .map(|(sig, f)| format!("{} {:.0} %", sig.name, 100.0 * f))
+        .collect();
+    Err(ValidateError::NoStill {
+        min_duration: cfg.steady.min_duration,
+        ext_rate: cfg.max_extension_rate,
+        p_rate: cfg.max_pressure_rate / 1e5,
+        fit: cfg.steady.fit_window,
+        longest: found.longest,
+        moving: format!(
+            "samples moving faster than the limit: {}",
+            moving.join(", ")
+        ),
+    })
+}
+
+/// Each window's means and the tested cylinder's measured force (N) against both
+/// models' at the window's mean pose; a window the numerical model cannot solve is
+/// counted in one warning.
+fn window_results(
+    m: &Machine,
+    s: &Samples<'_>,
+    cfg: &Config,
+    test: Test,
+    found: &[Window],
+    measured_trace: &[f64],
+    notes: &mut Vec<String>,
+) -> Vec<WindowResult> {
+    let mut windows = Vec::with_capacity(found.len());
     let mut numerical_errors = 0usize;
-    for w in &found.windows {
+    for w in found {
         let r = w.range();
         let l1ex = stats(&s.l1ex[r.clone()]);
         let l2ex = stats(&s.l2ex[r.clone()]);
@@ -482,56 +515,44 @@ pub fn validate(m: &Machine, s: &Samples<'_>, cfg: &Config) -> Result<Validation
             windows.len()
         ));
     }
-    let below = windows.iter().filter(|w| !w.in_statistics).count();
-    if below > 0 {
+    windows
+}
+
+/// The held extension (m) over the windows in the statistics (all of them when
+/// none is): L2ex in a lift test, L1ex in a tilt test.
+fn held_extension(windows: &[WindowResult], test: Test) -> Stats {
+    let any = windows.iter().any(|w| w.in_statistics);
+    let held_means: Vec<f64> = windows
+        .iter()
+        .filter(|w| w.in_statistics || !any)
+        .map(|w| match test {
+            Test::Lift => w.l2ex.mean,
+            Test::Tilt => w.l1ex.mean,
+        })
+        .collect();
+    stats(&held_means)
+}
+
+/// The model with the smaller RMS error (numerical on a tie), when both cover a
+/// window; a warning when they cover different windows.
+fn closer_model(
+    analytical: &ModelSummary,
+    numerical: &ModelSummary,
+    notes: &mut Vec<String>,
+) -> Option<ModelKind> {
+    if analytical.windows == 0 || numerical.windows == 0 {
+        return None;
+    }
+    if numerical.windows != analytical.windows {
         notes.push(format!(
-            "{below} of {} windows lie below L1ex {} m (the bucket may rest on the ground): listed, not in the statistics",
-            windows.len(),
-            cfg.min_l1ex
+            "warning: the analytical model covers {} windows, the numerical {}: their RMS differ in basis",
+            analytical.windows, numerical.windows
         ));
     }
-    let held_means: Vec<f64> = {
-        let any = windows.iter().any(|w| w.in_statistics);
-        windows
-            .iter()
-            .filter(|w| w.in_statistics || !any)
-            .map(|w| match test {
-                Test::Lift => w.l2ex.mean,
-                Test::Tilt => w.l1ex.mean,
-            })
-            .collect()
-    };
-    let held = stats(&held_means);
-    let analytical = ModelSummary::of(&windows, |w| &w.analytical);
-    let numerical = ModelSummary::of(&windows, |w| &w.numerical);
-    let closer = match (analytical.windows > 0, numerical.windows > 0) {
-        (true, true) => {
-            if numerical.windows != analytical.windows {
-                notes.push(format!(
-                    "warning: the analytical model covers {} windows, the numerical {}: their RMS differ in basis",
-                    analytical.windows, numerical.windows
-                ));
-            }
-            Some(if numerical.rms_n <= analytical.rms_n {
-                ModelKind::Numerical
-            } else {
-                ModelKind::Analytical
-            })
-        }
-        _ => None,
-    };
-    Ok(Validation {
-        test,
-        test_source,
-        l1ex_range,
-        l2ex_range,
-        held,
-        windows,
-        analytical,
-        numerical,
-        closer,
-        measured_trace,
-        notes,
+    Some(if numerical.rms_n <= analytical.rms_n {
+        ModelKind::Numerical
+    } else {
+        ModelKind::Analytical
     })
 }
 

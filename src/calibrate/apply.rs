@@ -310,18 +310,13 @@ pub fn calibrate_loaded(
     Ok((out, notes))
 }
 
-/// The roles of a frame that are sensor outputs (V, A) and so need a calibration.
+/// The roles of a frame that are sensor outputs (V, A) and so need a calibration:
+/// the angle and pressure sensors (every fixed role but time and the hand-measured
+/// extensions), in [`Role::FIXED`] order.
 pub fn needs_calibration(frame: &Frame) -> Vec<Role> {
-    let roles = [
-        Role::BoomAngle,
-        Role::BellcrankAngle,
-        Role::PLiftPiston,
-        Role::PLiftRod,
-        Role::PTiltPiston,
-        Role::PTiltRod,
-    ];
-    roles
+    Role::FIXED
         .into_iter()
+        .filter(|r| !matches!(r, Role::Time | Role::L1ex | Role::L2ex))
         .filter(|r| frame.get(r).is_some_and(|c| is_output(c.unit)))
         .collect()
 }

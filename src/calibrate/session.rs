@@ -9,7 +9,7 @@ use anyhow::bail;
 use super::file::{AngleCalibration, Calibration, MachineRef, PointRecord, SCHEMA, geometry_hash};
 use super::pressure::{PressureMap, PressureSpec, ROLES};
 use super::sensors::{self, AngleSensor, STUDENTIZED_LIMIT};
-use crate::log::{Frame, Role};
+use crate::log::{Column, Frame, Role};
 use crate::machine::Machine;
 use crate::math::Real;
 use crate::units::Quantity;
@@ -41,124 +41,14 @@ pub fn fit_session(
 ) -> anyhow::Result<(Calibration, Vec<String>)> {
     let src = &frame.source;
     let mut notes = Vec::new();
-    let mut ext = Vec::new();
-    for role in [Role::L1ex, Role::L2ex] {
-        let col = frame.require(&role)?;
-        if col.unit.quantity() != Quantity::Length {
-            bail!(
-                "{src}: {role} (column \"{}\") is in {}: a calibration session needs the hand-measured extensions in m or mm",
-                col.column,
-                col.unit
-            );
-        }
-        ext.push(&col.values);
-    }
-    let (groups, skipped) = sensors::group_poses(ext[0], ext[1]);
-    if skipped > 0 {
-        notes.push(format!(
-            "{src}: {skipped} samples without both hand-measured extensions skipped"
-        ));
-    }
-    if groups.is_empty() {
-        bail!("{src}: no sample has both hand-measured extensions (l1ex, l2ex)");
-    }
+    let groups = hand_measured_poses(frame, &mut notes)?;
     let mut fits: BTreeMap<AngleSensor, AngleCalibration> = BTreeMap::new();
     for sensor in AngleSensor::ALL {
-        let role = super::apply::role_of(sensor);
-        let Some(col) = frame.get(&role) else {
-            notes.push(format!(
-                "{src}: no {role} channel: that sensor is not fitted"
-            ));
+        let Some(col) = sensor_column(frame, sensor, &mut notes)? else {
             continue;
         };
-        match col.unit.quantity() {
-            Quantity::Voltage | Quantity::Current => {}
-            Quantity::Angle => {
-                notes.push(format!(
-                    "{src}: {role} is logged as an angle ({}) already: nothing to fit",
-                    col.unit
-                ));
-                continue;
-            }
-            _ => bail!(
-                "{src}: {role} is in {}: expected a sensor output (V, mV, mA)",
-                col.unit
-            ),
-        }
-        let unit = col.unit;
-        let outputs: Vec<Real> = col.values.iter().map(|v| v / unit.to_si()).collect();
-        let points = sensors::fit_points(m, sensor, &groups, &outputs, opts.tape_error_m)
-            .map_err(|e| anyhow::anyhow!("{src}: {role}: {e}"))?;
-        let chosen = sensors::fit_sensor(sensor, &points, opts.degree, unit.label())
-            .map_err(|e| anyhow::anyhow!("{src}: {e}"))?;
-        let fit = &chosen.fit;
-        let noise = sensors::pooled_std(&points);
-        let (lo, hi) = sensors::range(points.iter().map(|p| p.output));
-        let records: Vec<PointRecord> = points
-            .iter()
-            .enumerate()
-            .map(|(i, p)| {
-                let t = fit.studentized[i];
-                PointRecord {
-                    l1ex_m: p.l1ex_m,
-                    l2ex_m: p.l2ex_m,
-                    first_sample: p.first_row + 1,
-                    samples: p.samples,
-                    output: p.output,
-                    output_std: p.output_std,
-                    angle_deg: p.angle_deg,
-                    fitted_deg: fit.eval(p.output),
-                    residual_deg: fit.residuals[i],
-                    leverage: fit.leverage[i],
-                    studentized: t,
-                    stands_out: t.is_some_and(|t| t.abs() > STUDENTIZED_LIMIT)
-                        && fit.residuals[i].abs() > ROUND_OFF_DEG,
-                    tape_angle_std_deg: p.tape_angle_std_deg,
-                }
-            })
-            .collect();
-        for r in records.iter().filter(|r| r.stands_out) {
-            notes.push(format!(
-                "warning: {src}: {role}: the pose at sample {} (L1ex {:.4} m, L2ex {:.4} m) stands out: residual {:.3} deg, studentized {:.2} (|t| > {STUDENTIZED_LIMIT}); re-measure it",
-                r.first_sample,
-                r.l1ex_m,
-                r.l2ex_m,
-                r.residual_deg,
-                r.studentized.unwrap_or(Real::NAN)
-            ));
-        }
-        let tape_rms = (points
-            .iter()
-            .map(|p| p.tape_angle_std_deg.powi(2))
-            .sum::<Real>()
-            / points.len() as Real)
-            .sqrt();
-        fits.insert(
-            sensor,
-            AngleCalibration {
-                angle: sensor.describes().to_string(),
-                input_unit: unit.label().to_string(),
-                degree: fit.degree,
-                degree_chosen_by: chosen.choice,
-                centre: fit.centre,
-                scale: fit.scale,
-                coefficients_deg: fit.coefficients.clone(),
-                covariance_deg2: fit.covariance.clone(),
-                valid_min: lo,
-                valid_max: hi,
-                tolerance: 3.0 * noise,
-                poses: points.len(),
-                samples: points.iter().map(|p| p.samples).sum(),
-                r_squared: fit.r_squared,
-                residual_std_deg: fit.sigma,
-                rms_residual_deg: fit.rms,
-                max_residual_deg: fit.max_abs,
-                loo_rms_deg: chosen.loo_rms_by_degree.clone(),
-                tape_angle_rms_deg: tape_rms,
-                output_noise: noise,
-                points: records,
-            },
-        );
+        let fit = fit_angle_sensor(m, sensor, &groups, col, opts, src, &mut notes)?;
+        fits.insert(sensor, fit);
     }
     if fits.is_empty() {
         bail!(
@@ -188,6 +78,159 @@ pub fn fit_session(
         pressure,
     };
     Ok((cal, notes))
+}
+
+/// The session's poses: samples grouped by their hand-measured extensions (m),
+/// which must be lengths; samples without both are skipped with a note.
+fn hand_measured_poses(
+    frame: &Frame,
+    notes: &mut Vec<String>,
+) -> anyhow::Result<Vec<sensors::PoseGroup>> {
+    let src = &frame.source;
+    let mut ext = Vec::new();
+    for role in [Role::L1ex, Role::L2ex] {
+        let col = frame.require(&role)?;
+        if col.unit.quantity() != Quantity::Length {
+            bail!(
+                "{src}: {role} (column \"{}\") is in {}: a calibration session needs the hand-measured extensions in m or mm",
+                col.column,
+                col.unit
+            );
+        }
+        ext.push(&col.values);
+    }
+    let (groups, skipped) = sensors::group_poses(ext[0], ext[1]);
+    if skipped > 0 {
+        notes.push(format!(
+            "{src}: {skipped} samples without both hand-measured extensions skipped"
+        ));
+    }
+    if groups.is_empty() {
+        bail!("{src}: no sample has both hand-measured extensions (l1ex, l2ex)");
+    }
+    Ok(groups)
+}
+
+/// The column of `sensor`'s output (V, mV, mA) to fit; `None`, with a note, when
+/// the session has none or logs the angle itself.
+fn sensor_column<'a>(
+    frame: &'a Frame,
+    sensor: AngleSensor,
+    notes: &mut Vec<String>,
+) -> anyhow::Result<Option<&'a Column>> {
+    let src = &frame.source;
+    let role = super::apply::role_of(sensor);
+    let Some(col) = frame.get(&role) else {
+        notes.push(format!(
+            "{src}: no {role} channel: that sensor is not fitted"
+        ));
+        return Ok(None);
+    };
+    match col.unit.quantity() {
+        Quantity::Voltage | Quantity::Current => Ok(Some(col)),
+        Quantity::Angle => {
+            notes.push(format!(
+                "{src}: {role} is logged as an angle ({}) already: nothing to fit",
+                col.unit
+            ));
+            Ok(None)
+        }
+        _ => bail!(
+            "{src}: {role} is in {}: expected a sensor output (V, mV, mA)",
+            col.unit
+        ),
+    }
+}
+
+/// One angle sensor's curve (deg from its output in `col`'s unit) over the
+/// session's poses, with every pose's record; a pose that stands out is a warning.
+fn fit_angle_sensor(
+    m: &Machine,
+    sensor: AngleSensor,
+    groups: &[sensors::PoseGroup],
+    col: &Column,
+    opts: &SessionOptions,
+    src: &str,
+    notes: &mut Vec<String>,
+) -> anyhow::Result<AngleCalibration> {
+    let role = super::apply::role_of(sensor);
+    let unit = col.unit;
+    let outputs: Vec<Real> = col.values.iter().map(|v| v / unit.to_si()).collect();
+    let points = sensors::fit_points(m, sensor, groups, &outputs, opts.tape_error_m)
+        .map_err(|e| anyhow::anyhow!("{src}: {role}: {e}"))?;
+    let chosen = sensors::fit_sensor(sensor, &points, opts.degree, unit.label())
+        .map_err(|e| anyhow::anyhow!("{src}: {e}"))?;
+    let fit = &chosen.fit;
+    let noise = sensors::pooled_std(&points);
+    let (lo, hi) = sensors::range(points.iter().map(|p| p.output));
+    let records = point_records(&points, fit);
+    for r in records.iter().filter(|r| r.stands_out) {
+        notes.push(format!(
+            "warning: {src}: {role}: the pose at sample {} (L1ex {:.4} m, L2ex {:.4} m) stands out: residual {:.3} deg, studentized {:.2} (|t| > {STUDENTIZED_LIMIT}); re-measure it",
+            r.first_sample,
+            r.l1ex_m,
+            r.l2ex_m,
+            r.residual_deg,
+            r.studentized.unwrap_or(Real::NAN)
+        ));
+    }
+    let tape_rms = (points
+        .iter()
+        .map(|p| p.tape_angle_std_deg.powi(2))
+        .sum::<Real>()
+        / points.len() as Real)
+        .sqrt();
+    Ok(AngleCalibration {
+        angle: sensor.describes().to_string(),
+        input_unit: unit.label().to_string(),
+        degree: fit.degree,
+        degree_chosen_by: chosen.choice,
+        centre: fit.centre,
+        scale: fit.scale,
+        coefficients_deg: fit.coefficients.clone(),
+        covariance_deg2: fit.covariance.clone(),
+        valid_min: lo,
+        valid_max: hi,
+        tolerance: 3.0 * noise,
+        poses: points.len(),
+        samples: points.iter().map(|p| p.samples).sum(),
+        r_squared: fit.r_squared,
+        residual_std_deg: fit.sigma,
+        rms_residual_deg: fit.rms,
+        max_residual_deg: fit.max_abs,
+        loo_rms_deg: chosen.loo_rms_by_degree.clone(),
+        tape_angle_rms_deg: tape_rms,
+        output_noise: noise,
+        points: records,
+    })
+}
+
+/// Each pose's record: its extensions, output, model and fitted angles (deg),
+/// residual, leverage and studentized residual, and whether it stands out.
+fn point_records(points: &[sensors::FitPoint], fit: &sensors::PolyFit) -> Vec<PointRecord> {
+    points
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let t = fit.studentized[i];
+            PointRecord {
+                l1ex_m: p.l1ex_m,
+                l2ex_m: p.l2ex_m,
+                first_sample: p.first_row + 1,
+                samples: p.samples,
+                output: p.output,
+                output_std: p.output_std,
+                angle_deg: p.angle_deg,
+                fitted_deg: fit.eval(p.output),
+                residual_deg: fit.residuals[i],
+                leverage: fit.leverage[i],
+                studentized: t,
+                stands_out: t.is_some_and(|t| t.abs() > STUDENTIZED_LIMIT)
+                    && fit.residuals[i].abs() > ROUND_OFF_DEG,
+                tape_angle_std_deg: p.tape_angle_std_deg,
+            }
+        })
+        .collect()
 }
 
 #[cfg(test)]

@@ -590,22 +590,7 @@ fn parse_number(cell: &str, decimal_comma: bool) -> Option<f64> {
 /// At most 40 characters of a bad cell for a message.
 /// (Control characters escaped, so the message stays one line.)
 fn shorten(cell: &str) -> String {
-    let mut s: String = cell
-        .chars()
-        .take(40)
-        .flat_map(|c| {
-            let esc: Vec<char> = if c.is_control() {
-                c.escape_default().collect()
-            } else {
-                vec![c]
-            };
-            esc
-        })
-        .collect();
-    if cell.chars().count() > 40 {
-        s.push_str("...");
-    }
-    s
+    super::excerpt(cell, 40)
 }
 
 /// `2013/02/19` + `09:51:39,197051` -> `2013-02-19T09:51:39.197051` (at most 9

@@ -27,6 +27,7 @@ use serde::Deserialize;
 
 mod find;
 mod frame;
+mod time;
 
 #[cfg(test)]
 use find::edit_distance;
@@ -35,6 +36,7 @@ pub use frame::{Column, Frame, output_unit};
 
 use super::{Channel, Log, XAxis, split_unit};
 use crate::units::{Quantity, Unit};
+use time::{auto_time, fit_to_time, time_column};
 
 /// What a mapped channel measures for loadercal.
 #[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -510,101 +512,21 @@ impl ChannelMap {
             );
         }
         let mut start_time = log.start_time.clone();
+        let longest = lens.values().copied().max();
         let time: Vec<f64> = match &self.time {
-            TimeSpec::SampleRate(hz) => {
-                let n = lens.values().copied().max().unwrap_or(0);
-                (0..n).map(|i| i as f64 / hz).collect()
-            }
-            TimeSpec::Column(spec) => {
-                let idx = find_channel(log, &spec.selector)?;
-                let ch = &log.channels[idx];
-                let unit = match resolve_unit(log, &Role::Time, spec, ch, &mut notes) {
-                    Ok(u) => u,
-                    Err(_) if spec.unit.is_none() && ch.unit.is_none() => {
-                        notes.push(format!(
-                            "{}: time column \"{}\" gives no unit; taking seconds",
-                            log.source, ch.name
-                        ));
-                        Unit::S
-                    }
-                    Err(e) => return Err(e),
-                };
-                if let Some(st) = ch.properties.get("start_time") {
-                    start_time = Some(st.clone());
-                }
-                relative(&ch.values, unit.to_si())
-            }
+            TimeSpec::SampleRate(hz) => (0..longest.unwrap_or(0)).map(|i| i as f64 / hz).collect(),
+            TimeSpec::Column(spec) => time_column(log, spec, &mut notes, &mut start_time)?,
             TimeSpec::Auto => {
-                let named = log
-                    .channels
-                    .iter()
-                    .position(|c| normalise(split_unit(&c.name).0) == "time");
-                if let Some(idx) = named {
-                    let spec = ChannelSpec {
-                        selector: Selector {
-                            group: None,
-                            name: log.channels[idx].name.clone(),
-                        },
-                        unit: None,
-                    };
-                    let m = ChannelMap {
-                        time: TimeSpec::Column(spec),
-                        channels: BTreeMap::new(),
-                    };
-                    let (f, n) = m.apply(log, map_used)?;
-                    notes.extend(n);
-                    start_time = f.start_time;
-                    f.time
-                } else {
-                    // The mapped channels' own x axis, else any channel's.
-                    let x = first_x.or_else(|| {
-                        log.channels
-                            .iter()
-                            .map(|c| &c.x)
-                            .find(|x| **x != XAxis::None)
-                    });
-                    let n = lens
-                        .values()
-                        .copied()
-                        .max()
-                        .or_else(|| {
-                            log.channels
-                                .iter()
-                                .find(|c| c.x != XAxis::None)
-                                .map(|c| c.values.len())
-                        })
-                        .unwrap_or(0);
-                    match x {
-                        Some(XAxis::Uniform { dx, .. }) => (0..n).map(|i| i as f64 * dx).collect(),
-                        Some(XAxis::Channel(i)) => relative(&log.channels[*i].values, 1.0),
-                        _ => bail!(
-                            "{}: no time: the map ({}) has no [time] table, and the log has no `time` column \
-                             and no x axis; add [time] column = \"...\" or sample_rate_hz = ... to a map",
-                            log.source,
-                            map_used
-                        ),
-                    }
+                let time = auto_time(log, map_used, first_x, longest)?;
+                notes.extend(time.notes);
+                if let Some(st) = time.start_time {
+                    start_time = st;
                 }
+                time.values
             }
         };
         let n = time.len();
-        for (role, c) in columns.iter_mut() {
-            let len = lens[role];
-            if len < n {
-                notes.push(format!(
-                    "{}: channel \"{}\" ({role}) has {len} samples, time has {n}; the rest are blanks",
-                    log.source, c.column
-                ));
-            } else if len > n {
-                notes.push(format!(
-                    "{}: channel \"{}\" ({role}) has {len} samples, time has {n}; the extra ones are dropped",
-                    log.source, c.column
-                ));
-            }
-            if with_values {
-                c.values.resize(n, f64::NAN);
-            }
-        }
+        fit_to_time(&mut columns, &lens, n, log, with_values, &mut notes);
         let labels = super::labels::mapped(log, &label_roles, n, &mut notes)?;
         let frame = Frame {
             source: log.source.clone(),
@@ -616,16 +538,6 @@ impl ChannelMap {
         };
         Ok((frame, notes))
     }
-}
-
-/// Values times `factor`, minus the first finite one (time since the first sample).
-fn relative(values: &[f64], factor: f64) -> Vec<f64> {
-    let t0 = values
-        .iter()
-        .copied()
-        .find(|v| v.is_finite())
-        .unwrap_or(0.0);
-    values.iter().map(|v| (v - t0) * factor).collect()
 }
 
 /// Lower case, runs of spaces/dashes/dots as one `_` (header -> role name).

@@ -85,6 +85,27 @@ pub struct Log {
     pub warnings: Vec<String>,
 }
 
+/// At most `max` characters of `text` from a file, for a one-line message: control
+/// characters escaped, `...` after a cut (the readers' cells and names).
+pub(crate) fn excerpt(text: &str, max: usize) -> String {
+    let mut out: String = text
+        .chars()
+        .take(max)
+        .flat_map(|c| {
+            let esc: Vec<char> = if c.is_control() {
+                c.escape_default().collect()
+            } else {
+                vec![c]
+            };
+            esc
+        })
+        .collect();
+    if text.chars().count() > max {
+        out.push_str("...");
+    }
+    out
+}
+
 /// How to read a log. Construct with `ReadOptions { sheet, ..Default::default() }`.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct ReadOptions {

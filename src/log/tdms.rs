@@ -28,18 +28,20 @@
 //! value (ISO text in the property `t0`). Properties become text; the file's own
 //! properties go to `Log.properties` by name, a group's as `[group] name`.
 
+mod channels;
 mod meta;
 mod raw;
 mod scale;
 
-use scale::{first_scaler, iso_time, number_of_scales, prop_text, scale};
+#[cfg(test)]
+use scale::iso_time;
 
-use super::{Channel, Log, LogFormat, XAxis};
+use super::Log;
 use meta::{
-    Bytes, Entry, NO_RAW_DATA, Object, Prop, SAME_AS_PREVIOUS, Short, TOC_BIG_ENDIAN,
-    TOC_INTERLEAVED, TOC_META_DATA, TOC_NEW_OBJ_LIST, TOC_RAW_DATA, Ty,
+    Bytes, Entry, NO_RAW_DATA, Object, SAME_AS_PREVIOUS, Short, TOC_BIG_ENDIAN, TOC_INTERLEAVED,
+    TOC_META_DATA, TOC_NEW_OBJ_LIST, TOC_RAW_DATA,
 };
-use std::collections::{BTreeMap, BTreeSet, HashMap};
+use std::collections::{BTreeSet, HashMap};
 use std::rc::Rc;
 
 /// A reason a .tdms file cannot be read; messages name the file, the segment and
@@ -90,42 +92,6 @@ fn describe_tag(tag: &[u8]) -> String {
     }
 }
 
-fn new_channel(
-    name: String,
-    group: String,
-    unit: Option<String>,
-    values: Vec<f64>,
-    x: XAxis,
-    properties: BTreeMap<String, String>,
-) -> Channel {
-    Channel {
-        name,
-        group: Some(group),
-        unit,
-        values,
-        x,
-        properties,
-    }
-}
-
-fn new_log(
-    source: &str,
-    channels: Vec<Channel>,
-    start_time: Option<String>,
-    properties: BTreeMap<String, String>,
-    warnings: Vec<String>,
-) -> Log {
-    Log {
-        source: source.to_string(),
-        format: LogFormat::Tdms,
-        channels,
-        labels: Vec::new(),
-        start_time,
-        properties,
-        warnings,
-    }
-}
-
 struct Reader<'a> {
     file: &'a str,
     objects: Vec<Object>,
@@ -133,6 +99,18 @@ struct Reader<'a> {
     warnings: Vec<String>,
     /// Kinds of warning already given (each kind once, with its first place).
     warned: BTreeSet<String>,
+}
+
+/// A segment's lead-in, decoded: its ToC flags, byte order, and where its
+/// metadata, raw data and end lie (byte offsets in the file).
+struct Segment {
+    toc: u32,
+    be: bool,
+    meta_start: usize,
+    data_start: usize,
+    end: usize,
+    /// The segment runs to the end of the file (no size, or truncated).
+    incomplete: bool,
 }
 
 /// Where an error happened, for messages.
@@ -185,141 +163,175 @@ impl<'a> Reader<'a> {
     }
 
     fn read_segments(&mut self, bytes: &[u8]) -> Result<(), TdmsError> {
-        let len = bytes.len();
         let mut pos = 0usize;
         let mut segment = 0usize;
         let mut previous: Option<Vec<Entry>> = None;
         let mut version_warned = false;
-        while pos < len {
+        while pos < bytes.len() {
             let at = At {
                 file: self.file,
                 segment,
                 start: pos,
             };
-            if len - pos < LEAD_IN {
-                self.warn(
-                    "trailing",
-                    format!(
-                        "segment {segment}: the file ends {} bytes into a lead-in; those bytes were ignored",
-                        len - pos
-                    ),
-                );
+            let Some(seg) = self.lead_in(bytes, &at, &mut version_warned)? else {
                 break;
-            }
-            if &bytes[pos..pos + 4] != b"TDSm" {
-                return Err(at.err(
-                    pos,
-                    format!(
-                        "expected the segment tag \"TDSm\", found {}",
-                        describe_tag(&bytes[pos..pos + 4])
-                    ),
-                ));
-            }
-            let mut toc_bytes = [0u8; 4];
-            toc_bytes.copy_from_slice(&bytes[pos + 4..pos + 8]);
-            let toc = u32::from_le_bytes(toc_bytes);
-            let be = toc & TOC_BIG_ENDIAN != 0;
-            let mut lead = Bytes::new(bytes, pos + 8, pos + LEAD_IN, be);
-            let version = lead.u32().map_err(|s| at.short(s, "lead-in"))?;
-            let next = lead.u64().map_err(|s| at.short(s, "lead-in"))?;
-            let raw_offset = lead.u64().map_err(|s| at.short(s, "lead-in"))?;
-            if version != 4712 && version != 4713 && !version_warned {
-                version_warned = true;
-                self.warnings.push(format!(
-                    "segment {segment}: version {version}, expected 4712 or 4713; read as TDMS 2.0"
-                ));
-            }
-            let meta_start = pos + LEAD_IN;
-            let mut incomplete = next == u64::MAX;
-            let mut end = if incomplete {
-                len
-            } else {
-                match (meta_start as u64).checked_add(next) {
-                    Some(e) if e <= len as u64 => e as usize,
-                    _ => {
-                        incomplete = true;
-                        len
-                    }
-                }
             };
-            if incomplete {
-                self.warn(
-                    "incomplete",
-                    if next == u64::MAX {
-                        format!(
-                            "segment {segment} (byte {pos}) has no size (the writer stopped); read to the end of the file"
-                        )
-                    } else {
-                        format!(
-                            "segment {segment} (byte {pos}) says it is {next} bytes long but the file ends first (truncated?); read to the end of the file"
-                        )
-                    },
-                );
-            }
-            let data_start = match (meta_start as u64).checked_add(raw_offset) {
-                Some(d) if d <= end as u64 => d as usize,
-                _ if incomplete => {
-                    // Truncated inside the metadata: read what is there, no data.
-                    end = len;
-                    len
-                }
-                _ => {
-                    return Err(at.err(
-                        pos + 20,
-                        format!(
-                            "raw data offset {raw_offset} lies beyond the segment's end (next segment offset {next})"
-                        ),
-                    ));
-                }
-            };
-            // Metadata.
-            let entries = if toc & TOC_META_DATA != 0 {
-                let new_list = toc & TOC_NEW_OBJ_LIST != 0;
-                let base = if new_list { None } else { previous.as_ref() };
-                let mut b = Bytes::new(bytes, meta_start, data_start, be);
-                self.read_metadata(&mut b, base, &at)?
-            } else {
-                match &previous {
-                    Some(p) => p.clone(),
-                    None => {
-                        if toc & TOC_RAW_DATA != 0 && data_start < end {
-                            return Err(at.err(
-                                pos + 4,
-                                "raw data without metadata in the first segment, expected kTocMetaData",
-                            ));
-                        }
-                        Vec::new()
-                    }
-                }
-            };
-            // Raw data.
-            if toc & TOC_RAW_DATA != 0 && data_start < end {
-                let layout = raw::Layout {
-                    be,
-                    interleaved: toc & TOC_INTERLEAVED != 0,
-                    incomplete,
-                };
-                // kTocDAQmxRawData needs no test: the DAQmx indexes give the layout.
-                let mut notes: Vec<String> = Vec::new();
-                raw::read_segment(
-                    &mut self.objects,
-                    &entries,
-                    &bytes[data_start..end],
-                    &layout,
-                    &mut |w| notes.push(w),
-                )
-                .map_err(|what| at.err(data_start, what))?;
-                for n in notes {
-                    let kind = n.split(' ').skip(2).take(6).collect::<Vec<_>>().join(" ");
-                    self.warn(&kind, format!("segment {segment} (byte {data_start}): {n}"));
-                }
+            let entries = self.segment_entries(bytes, &seg, previous.as_ref(), &at)?;
+            if seg.toc & TOC_RAW_DATA != 0 && seg.data_start < seg.end {
+                self.segment_data(bytes, &seg, &entries, &at)?;
             }
             previous = Some(entries);
             segment += 1;
-            if incomplete {
+            if seg.incomplete {
                 break;
             }
-            pos = end;
+            pos = seg.end;
+        }
+        Ok(())
+    }
+
+    /// Decodes the lead-in at `at.start`; `None` when the file ends inside it (the
+    /// bytes left are ignored, with a warning).
+    fn lead_in(
+        &mut self,
+        bytes: &[u8],
+        at: &At,
+        version_warned: &mut bool,
+    ) -> Result<Option<Segment>, TdmsError> {
+        let (len, pos, segment) = (bytes.len(), at.start, at.segment);
+        if len - pos < LEAD_IN {
+            self.warn(
+                "trailing",
+                format!(
+                    "segment {segment}: the file ends {} bytes into a lead-in; those bytes were ignored",
+                    len - pos
+                ),
+            );
+            return Ok(None);
+        }
+        if &bytes[pos..pos + 4] != b"TDSm" {
+            return Err(at.err(
+                pos,
+                format!(
+                    "expected the segment tag \"TDSm\", found {}",
+                    describe_tag(&bytes[pos..pos + 4])
+                ),
+            ));
+        }
+        let mut toc_bytes = [0u8; 4];
+        toc_bytes.copy_from_slice(&bytes[pos + 4..pos + 8]);
+        let toc = u32::from_le_bytes(toc_bytes);
+        let be = toc & TOC_BIG_ENDIAN != 0;
+        let mut lead = Bytes::new(bytes, pos + 8, pos + LEAD_IN, be);
+        let version = lead.u32().map_err(|s| at.short(s, "lead-in"))?;
+        let next = lead.u64().map_err(|s| at.short(s, "lead-in"))?;
+        let raw_offset = lead.u64().map_err(|s| at.short(s, "lead-in"))?;
+        if version != 4712 && version != 4713 && !*version_warned {
+            *version_warned = true;
+            self.warnings.push(format!(
+                "segment {segment}: version {version}, expected 4712 or 4713; read as TDMS 2.0"
+            ));
+        }
+        let meta_start = pos + LEAD_IN;
+        let (mut end, incomplete) = match (meta_start as u64).checked_add(next) {
+            _ if next == u64::MAX => (len, true),
+            Some(e) if e <= len as u64 => (e as usize, false),
+            _ => (len, true),
+        };
+        if incomplete {
+            self.warn(
+                "incomplete",
+                if next == u64::MAX {
+                    format!(
+                        "segment {segment} (byte {pos}) has no size (the writer stopped); read to the end of the file"
+                    )
+                } else {
+                    format!(
+                        "segment {segment} (byte {pos}) says it is {next} bytes long but the file ends first (truncated?); read to the end of the file"
+                    )
+                },
+            );
+        }
+        let data_start = match (meta_start as u64).checked_add(raw_offset) {
+            Some(d) if d <= end as u64 => d as usize,
+            _ if incomplete => {
+                // Truncated inside the metadata: read what is there, no data.
+                end = len;
+                len
+            }
+            _ => {
+                return Err(at.err(
+                    pos + 20,
+                    format!(
+                        "raw data offset {raw_offset} lies beyond the segment's end (next segment offset {next})"
+                    ),
+                ));
+            }
+        };
+        Ok(Some(Segment {
+            toc,
+            be,
+            meta_start,
+            data_start,
+            end,
+            incomplete,
+        }))
+    }
+
+    /// The segment's object list: its metadata read over `previous` (unless it
+    /// starts a new list), or `previous` as it is when it has no metadata.
+    fn segment_entries(
+        &mut self,
+        bytes: &[u8],
+        seg: &Segment,
+        previous: Option<&Vec<Entry>>,
+        at: &At,
+    ) -> Result<Vec<Entry>, TdmsError> {
+        if seg.toc & TOC_META_DATA != 0 {
+            let new_list = seg.toc & TOC_NEW_OBJ_LIST != 0;
+            let base = if new_list { None } else { previous };
+            let mut b = Bytes::new(bytes, seg.meta_start, seg.data_start, seg.be);
+            return self.read_metadata(&mut b, base, at);
+        }
+        match previous {
+            Some(p) => Ok(p.clone()),
+            None if seg.toc & TOC_RAW_DATA != 0 && seg.data_start < seg.end => Err(at.err(
+                at.start + 4,
+                "raw data without metadata in the first segment, expected kTocMetaData",
+            )),
+            None => Ok(Vec::new()),
+        }
+    }
+
+    /// Reads the segment's raw data into the objects of `entries`.
+    fn segment_data(
+        &mut self,
+        bytes: &[u8],
+        seg: &Segment,
+        entries: &[Entry],
+        at: &At,
+    ) -> Result<(), TdmsError> {
+        let layout = raw::Layout {
+            be: seg.be,
+            interleaved: seg.toc & TOC_INTERLEAVED != 0,
+            incomplete: seg.incomplete,
+        };
+        // kTocDAQmxRawData needs no test: the DAQmx indexes give the layout.
+        let mut notes: Vec<String> = Vec::new();
+        raw::read_segment(
+            &mut self.objects,
+            entries,
+            &bytes[seg.data_start..seg.end],
+            &layout,
+            &mut |w| notes.push(w),
+        )
+        .map_err(|what| at.err(seg.data_start, what))?;
+        for n in notes {
+            let kind = n.split(' ').skip(2).take(6).collect::<Vec<_>>().join(" ");
+            self.warn(
+                &kind,
+                format!("segment {} (byte {}): {n}", at.segment, seg.data_start),
+            );
         }
         Ok(())
     }
@@ -350,69 +362,11 @@ impl<'a> Reader<'a> {
         for _ in 0..count {
             let path = b.string().map_err(|s| at.short(s, "metadata"))?;
             let obj = self.object(path);
-            let header_at = b.pos;
-            let header = b.u32().map_err(|s| at.short(s, "metadata"))?;
             let previous_index = in_list
                 .get(&obj)
                 .and_then(|&i| list[i].index.clone())
                 .or_else(|| self.objects[obj].last.clone());
-            let entry = match header {
-                NO_RAW_DATA => Entry {
-                    obj,
-                    index: previous_index,
-                    has_data: false,
-                },
-                SAME_AS_PREVIOUS => match previous_index {
-                    Some(index) => Entry {
-                        obj,
-                        index: Some(index),
-                        has_data: true,
-                    },
-                    None => {
-                        return Err(at.err(
-                            header_at,
-                            format!(
-                                "object {} says its raw data index is the same as before (0), but it has none before",
-                                show(&self.objects[obj].path)
-                            ),
-                        ));
-                    }
-                },
-                _ => {
-                    let index = meta::read_index(b, header)
-                        .map_err(|s| at.short(s, "metadata"))?
-                        .map_err(|what| {
-                            at.err(
-                                header_at,
-                                format!("object {}: {what}", show(&self.objects[obj].path)),
-                            )
-                        })?;
-                    let o = &mut self.objects[obj];
-                    let ty = index.ty();
-                    match o.ty {
-                        None => o.ty = Some(ty),
-                        Some(t) if t != ty => {
-                            return Err(at.err(
-                                header_at,
-                                format!(
-                                    "object {}: data type changes from {} to {}, expected one type per channel",
-                                    show(&o.path),
-                                    t.name(),
-                                    ty.name()
-                                ),
-                            ));
-                        }
-                        Some(_) => {}
-                    }
-                    let index = Rc::new(index);
-                    o.last = Some(index.clone());
-                    Entry {
-                        obj,
-                        index: Some(index),
-                        has_data: true,
-                    }
-                }
-            };
+            let entry = self.read_entry(b, obj, previous_index, at)?;
             match in_list.get(&obj) {
                 Some(&i) => list[i] = entry,
                 None => {
@@ -420,225 +374,122 @@ impl<'a> Reader<'a> {
                     list.push(entry);
                 }
             }
-            // Properties.
-            let n_at = b.pos;
-            let n = b.u32().map_err(|s| at.short(s, "metadata"))? as usize;
-            if n.saturating_mul(8) > b.remaining() {
-                return Err(at.err(
-                    n_at,
-                    format!(
-                        "{n} properties announced but the metadata holds only {} bytes",
-                        b.remaining()
-                    ),
-                ));
-            }
-            for _ in 0..n {
-                let name = b.string().map_err(|s| at.short(s, "metadata"))?;
-                let code_at = b.pos;
-                let code = b.u32().map_err(|s| at.short(s, "metadata"))?;
-                let value = meta::read_prop(b, code)
-                    .map_err(|s| at.short(s, "metadata"))?
-                    .map_err(|what| {
-                        at.err(
-                            code_at,
-                            format!(
-                                "property \"{}\" of {}: {what}",
-                                show(&name),
-                                show(&self.objects[obj].path)
-                            ),
-                        )
-                    })?;
-                self.objects[obj].set_prop(name, value);
-            }
+            self.read_properties(b, obj, at)?;
         }
         Ok(list)
     }
 
-    fn into_log(mut self) -> Log {
-        let mut properties = BTreeMap::new();
-        let mut channels = Vec::new();
-        let mut start_time: Option<String> = None;
-        let mut first_t0: Option<String> = None;
-        let mut group_props: HashMap<String, usize> = HashMap::new();
-        let mut root = None;
-        for (i, o) in self.objects.iter().enumerate() {
-            match split_path(&o.path).as_deref() {
-                Some([]) => root = Some(i),
-                Some([g]) => {
-                    group_props.insert(g.clone(), i);
-                }
-                _ => {}
+    /// Reads object `obj`'s raw-data index word (and index) in a segment's
+    /// metadata; `previous_index` is the one it had before (for 0 and "none").
+    fn read_entry(
+        &mut self,
+        b: &mut Bytes,
+        obj: usize,
+        previous_index: Option<Rc<meta::Index>>,
+        at: &At,
+    ) -> Result<Entry, TdmsError> {
+        let header_at = b.pos;
+        let header = b.u32().map_err(|s| at.short(s, "metadata"))?;
+        match header {
+            NO_RAW_DATA => {
+                return Ok(Entry {
+                    obj,
+                    index: previous_index,
+                    has_data: false,
+                });
             }
-        }
-        if let Some(r) = root {
-            for (k, v) in &self.objects[r].props {
-                properties.insert(k.clone(), prop_text(v));
-            }
-        }
-        for o in &self.objects {
-            if let Some([g]) = split_path(&o.path).as_deref() {
-                for (k, v) in &o.props {
-                    properties.insert(format!("[{g}] {k}"), prop_text(v));
-                }
-            }
-        }
-        let mut notes: Vec<(String, String)> = Vec::new();
-        for i in 0..self.objects.len() {
-            let parts = split_path(&self.objects[i].path);
-            let (group, name) = match parts.as_deref() {
-                Some([g, c]) => (g.clone(), c.clone()),
-                Some([] | [_]) => continue,
-                _ => {
-                    notes.push((
-                        "path".into(),
+            SAME_AS_PREVIOUS => {
+                return match previous_index {
+                    Some(index) => Ok(Entry {
+                        obj,
+                        index: Some(index),
+                        has_data: true,
+                    }),
+                    None => Err(at.err(
+                        header_at,
                         format!(
-                            "object path {} is not /'group'/'channel'; left out",
-                            show(&self.objects[i].path)
+                            "object {} says its raw data index is the same as before (0), but it has none before",
+                            show(&self.objects[obj].path)
                         ),
-                    ));
-                    continue;
-                }
-            };
-            let ty = self.objects[i].ty;
-            if let Some(t) = ty
-                && !t.numeric()
-                && t != Ty::DaqmxRaw
-            {
-                notes.push((
-                    format!("type {}", t.name()),
+                    )),
+                };
+            }
+            _ => {}
+        }
+        let index = meta::read_index(b, header)
+            .map_err(|s| at.short(s, "metadata"))?
+            .map_err(|what| {
+                at.err(
+                    header_at,
+                    format!("object {}: {what}", show(&self.objects[obj].path)),
+                )
+            })?;
+        let o = &mut self.objects[obj];
+        let ty = index.ty();
+        match o.ty {
+            None => o.ty = Some(ty),
+            Some(t) if t != ty => {
+                return Err(at.err(
+                    header_at,
                     format!(
-                        "channel {group}/{name} holds {} values; left out of the numeric channels",
-                        t.name()
+                        "object {}: data type changes from {} to {}, expected one type per channel",
+                        show(&o.path),
+                        t.name(),
+                        ty.name()
                     ),
                 ));
-                continue;
             }
-            let chain: Vec<usize> = [Some(i), group_props.get(&group).copied(), root]
-                .into_iter()
-                .flatten()
-                .collect();
-            let raw_values = std::mem::take(&mut self.objects[i].values);
-            let values = {
-                let objs = &self.objects;
-                let o = &objs[i];
-                let scaling_props = chain
-                    .iter()
-                    .map(|&k| &objs[k])
-                    .find(|k| number_of_scales(k).is_some_and(|n| n > 0));
-                let already_scaled = o
-                    .prop("NI_Scaling_Status")
-                    .is_some_and(|p| matches!(p, Prop::Text(t) if t == "scaled"));
-                if ty == Some(Ty::DaqmxRaw) {
-                    match scaling_props {
-                        Some(sp) => match scale(sp, None, &o.scaled) {
-                            Ok(v) => v,
-                            Err(e) => {
-                                notes.push((
-                                    "scale".into(),
-                                    format!("channel {group}/{name}: {e}; raw DAQmx values kept"),
-                                ));
-                                first_scaler(&o.scaled)
-                            }
-                        },
-                        None => {
-                            notes.push((
-                                "noscale".into(),
-                                format!(
-                                    "channel {group}/{name}: DAQmx raw data without NI_Scale properties; raw values kept"
-                                ),
-                            ));
-                            first_scaler(&o.scaled)
-                        }
-                    }
-                } else {
-                    match scaling_props {
-                        Some(sp) if !already_scaled => {
-                            match scale(sp, Some(&raw_values), &o.scaled) {
-                                Ok(v) => v,
-                                Err(e) => {
-                                    notes.push((
-                                        "scale".into(),
-                                        format!(
-                                            "channel {group}/{name}: {e}; values kept unscaled"
-                                        ),
-                                    ));
-                                    raw_values
-                                }
-                            }
-                        }
-                        _ => raw_values,
-                    }
-                }
-            };
-            let o = &mut self.objects[i];
-            o.scaled = Vec::new();
-            let unit = match o.prop("unit_string") {
-                Some(Prop::Text(u)) if !u.is_empty() => Some(u.clone()),
-                _ => None,
-            };
-            let x = match o.prop("wf_increment").and_then(Prop::as_f64) {
-                Some(dx) => XAxis::Uniform {
-                    x0: o
-                        .prop("wf_start_offset")
-                        .and_then(Prop::as_f64)
-                        .unwrap_or(0.0),
-                    dx,
-                },
-                None => XAxis::None,
-            };
-            // A zero time is LabVIEW's "not set" (1904-01-01 00:00 UTC).
-            if start_time.is_none()
-                && let Some(Prop::Time(s, f)) = o.prop("wf_start_time")
-                && (*s, *f) != (0, 0)
-            {
-                start_time = Some(iso_time(*s, *f));
-            }
-            let mut props: BTreeMap<String, String> = o
-                .props
-                .iter()
-                .map(|(k, v)| (k.clone(), prop_text(v)))
-                .collect();
-            if let Some((s, f)) = o.t0 {
-                let t = iso_time(s, f);
-                if first_t0.is_none() {
-                    first_t0 = Some(t.clone());
-                }
-                props.insert("t0".into(), t);
-            }
-            channels.push(new_channel(name, group, unit, values, x, props));
+            Some(_) => {}
         }
-        for (kind, text) in notes {
-            self.warn(&kind, text);
+        let index = Rc::new(index);
+        o.last = Some(index.clone());
+        Ok(Entry {
+            obj,
+            index: Some(index),
+            has_data: true,
+        })
+    }
+
+    /// Reads object `obj`'s properties in a segment's metadata (count, then name,
+    /// type code and value each).
+    fn read_properties(&mut self, b: &mut Bytes, obj: usize, at: &At) -> Result<(), TdmsError> {
+        let n_at = b.pos;
+        let n = b.u32().map_err(|s| at.short(s, "metadata"))? as usize;
+        if n.saturating_mul(8) > b.remaining() {
+            return Err(at.err(
+                n_at,
+                format!(
+                    "{n} properties announced but the metadata holds only {} bytes",
+                    b.remaining()
+                ),
+            ));
         }
-        new_log(
-            self.file,
-            channels,
-            start_time.or(first_t0),
-            properties,
-            self.warnings,
-        )
+        for _ in 0..n {
+            let name = b.string().map_err(|s| at.short(s, "metadata"))?;
+            let code_at = b.pos;
+            let code = b.u32().map_err(|s| at.short(s, "metadata"))?;
+            let value = meta::read_prop(b, code)
+                .map_err(|s| at.short(s, "metadata"))?
+                .map_err(|what| {
+                    at.err(
+                        code_at,
+                        format!(
+                            "property \"{}\" of {}: {what}",
+                            show(&name),
+                            show(&self.objects[obj].path)
+                        ),
+                    )
+                })?;
+            self.objects[obj].set_prop(name, value);
+        }
+        Ok(())
     }
 }
 
 /// A name from the file for a message: control characters escaped, at most 60
 /// characters.
 fn show(s: &str) -> String {
-    let mut out: String = s
-        .chars()
-        .take(60)
-        .flat_map(|c| {
-            let esc: Vec<char> = if c.is_control() {
-                c.escape_default().collect()
-            } else {
-                vec![c]
-            };
-            esc
-        })
-        .collect();
-    if s.chars().count() > 60 {
-        out.push_str("...");
-    }
-    out
+    super::excerpt(s, 60)
 }
 
 /// `/'a'/'b'` -> ["a", "b"] (`''` inside quotes is one `'`); `/` -> [].

@@ -17,7 +17,7 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use super::{
-    Machine, RawBellcrank, RawBoom, RawBucket, RawChassis, RawCylinder, RawLink, RawMachine,
+    Cylinder, Machine, RawBellcrank, RawBoom, RawBucket, RawChassis, RawLink, RawMachine,
     RawSensors, RawStops,
 };
 use crate::math::{Real, Vec2, angle_of, cross, deg, rad, rotate, v2};
@@ -198,8 +198,8 @@ pub struct Spec {
     pub bellcrank: SpecBellcrank,
     pub bucket: SpecBucket,
     pub link: SpecLink,
-    pub lift_cylinder: RawCylinder,
-    pub tilt_cylinder: RawCylinder,
+    pub lift_cylinder: Cylinder,
+    pub tilt_cylinder: Cylinder,
     pub stops: RawStops,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sensors: Option<RawSensors>,
@@ -286,8 +286,8 @@ impl Spec {
                 mass: r.link.mass,
                 cog_fraction: r.link.cog_fraction,
             },
-            lift_cylinder: r.lift_cylinder.clone(),
-            tilt_cylinder: r.tilt_cylinder.clone(),
+            lift_cylinder: r.lift_cylinder,
+            tilt_cylinder: r.tilt_cylinder,
             stops: r.stops.clone(),
             sensors: r.sensors.clone(),
         }
@@ -344,7 +344,7 @@ pub fn machine_from_drawing(
     let bellcrank = |n: &str| tidy(rotate(p(n) - e, -phi));
     let theta_bkt = rad(spec.bucket.drawn_angle_deg);
     let bucket = |n: &str| tidy(rotate(p(n) - h, -theta_bkt));
-    let drawn_ex = |a: &str, b: &str, cyl: &RawCylinder, key: &str| -> anyhow::Result<Real> {
+    let drawn_ex = |a: &str, b: &str, cyl: &Cylinder, key: &str| -> anyhow::Result<Real> {
         let len = (pins.get(b) - pins.get(a)).norm();
         let ex = len - cyl.closed_length;
         if !(-1e-9..=cyl.stroke + 1e-9).contains(&ex) {
@@ -398,8 +398,8 @@ pub fn machine_from_drawing(
             mass: spec.link.mass,
             cog_fraction: spec.link.cog_fraction,
         },
-        lift_cylinder: spec.lift_cylinder.clone(),
-        tilt_cylinder: spec.tilt_cylinder.clone(),
+        lift_cylinder: spec.lift_cylinder,
+        tilt_cylinder: spec.tilt_cylinder,
         stops: spec.stops.clone(),
         sensors: spec.sensors.clone(),
     };

@@ -244,21 +244,7 @@ pub fn forward(m: &Machine, l1ex: Real, l2ex: Real) -> Result<Pose, Unreachable>
         },
     };
     let bucket_rel = pose.map(|p| p.bucket_rel());
-    if let Some(rel) = bucket_rel {
-        if rel < m.dump_stop {
-            conditions.push(Condition::Stop {
-                value: rel,
-                limit: m.dump_stop,
-                dump: true,
-            });
-        } else if rel > m.rollback_stop {
-            conditions.push(Condition::Stop {
-                value: rel,
-                limit: m.rollback_stop,
-                dump: false,
-            });
-        }
-    }
+    conditions.extend(bucket_rel.and_then(|rel| stop_condition(m, rel)));
     match pose {
         Some(p) if conditions.is_empty() => Ok(p),
         _ => Err(Unreachable {
@@ -325,6 +311,26 @@ pub fn link_assembles_somewhere(m: &Machine) -> bool {
             (0..=n).any(|j| solve_linkage(m, &boom, m.tilt.stroke * j as Real / n as Real).is_ok())
         })
     })
+}
+
+/// The bucket stop that `rel` (the bucket's angle to the boom, rad) passes, if any:
+/// below the dump stop or above the rollback stop (docs/model.md §3).
+pub(crate) fn stop_condition(m: &Machine, rel: Real) -> Option<Condition> {
+    if rel < m.dump_stop {
+        Some(Condition::Stop {
+            value: rel,
+            limit: m.dump_stop,
+            dump: true,
+        })
+    } else if rel > m.rollback_stop {
+        Some(Condition::Stop {
+            value: rel,
+            limit: m.rollback_stop,
+            dump: false,
+        })
+    } else {
+        None
+    }
 }
 
 #[cfg(test)]

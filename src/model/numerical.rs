@@ -18,7 +18,7 @@ pub mod system;
 
 use crate::machine::Machine;
 use crate::math::{Real, Vec2, cross, rotate, v2, wrap};
-use crate::model::kinematics::{Condition, Unreachable};
+use crate::model::kinematics::{self, Condition, Unreachable};
 use crate::model::{Estimate, Forces, ModelError, Options, Pose, Reactions};
 
 pub use positions::{Angles, Start};
@@ -105,19 +105,7 @@ pub fn solve(m: &Machine, l1ex: Real, l2ex: Real, start: Start) -> Result<Soluti
     };
     let pose = pose_of(m, &solved.angles, l1ex, l2ex);
     let rel = wrap(solved.angles.bucket - solved.angles.boom);
-    if rel < m.dump_stop {
-        conditions.push(Condition::Stop {
-            value: rel,
-            limit: m.dump_stop,
-            dump: true,
-        });
-    } else if rel > m.rollback_stop {
-        conditions.push(Condition::Stop {
-            value: rel,
-            limit: m.rollback_stop,
-            dump: false,
-        });
-    }
+    conditions.extend(kinematics::stop_condition(m, rel));
     if !conditions.is_empty() {
         return Err(Unreachable {
             conditions,
@@ -190,6 +178,24 @@ pub fn forces_at(
     forces_with_load_at(m, sol, ext, sol.pose.p - sol.pose.h, opts)
 }
 
+/// The positions solved again at the extensions of `pose` (from the analytical
+/// model, say), with its angles as the Newton start (docs/model.md §8).
+pub fn solve_near(m: &Machine, pose: &Pose) -> Result<Solution, ModelError> {
+    solve(m, pose.l1ex, pose.l2ex, Start::From(angles_of(pose)))
+}
+
+/// The Cartesian system of the bodies at solved positions (docs/model.md §8), the
+/// link and cylinder masses included when `minor_masses`.
+pub fn system_at(m: &Machine, sol: &Solution, minor_masses: bool) -> system::System {
+    system::build(
+        m,
+        &sol.angles,
+        m.lift.length(sol.pose.l1ex),
+        m.tilt.length(sol.pose.l2ex),
+        minor_masses,
+    )
+}
+
 /// Static forces from already solved positions with an external force `ext` (N)
 /// on the bucket at `arm` (m, chassis-frame axes) from the bucket pin H.
 pub fn forces_with_load_at(
@@ -199,13 +205,7 @@ pub fn forces_with_load_at(
     arm: Vec2,
     opts: Options,
 ) -> Result<Forces, ModelError> {
-    let s = system::build(
-        m,
-        &sol.angles,
-        m.lift.length(sol.pose.l1ex),
-        m.tilt.length(sol.pose.l2ex),
-        opts.minor_masses,
-    );
+    let s = system_at(m, sol, opts.minor_masses);
     let (fx, fz) = system::load_columns_at(arm);
     let q = system::weights(&s) + fx * ext.x + fz * ext.y;
     hold(m, sol, &s, q, "equilibrium")
@@ -243,13 +243,7 @@ pub fn forces_from_body_loads(
     sol: &Solution,
     loads: &[(Vec2, Real); 8],
 ) -> Result<Forces, ModelError> {
-    let s = system::build(
-        m,
-        &sol.angles,
-        m.lift.length(sol.pose.l1ex),
-        m.tilt.length(sol.pose.l2ex),
-        true,
-    );
+    let s = system_at(m, sol, true);
     let mut q = system::Vector::zeros();
     for (i, b) in s.bodies.iter().enumerate() {
         let (f, t) = loads[i];
@@ -264,7 +258,7 @@ pub fn forces_from_body_loads(
 /// Static forces at the extensions of `pose`: the positions are solved again here,
 /// from `pose` as the Newton start; `ext` (N) acts at P in addition to the bucket's weight.
 pub fn forces(m: &Machine, pose: &Pose, ext: Vec2, opts: Options) -> Result<Forces, ModelError> {
-    let sol = solve(m, pose.l1ex, pose.l2ex, Start::From(angles_of(pose)))?;
+    let sol = solve_near(m, pose)?;
     forces_at(m, &sol, ext, opts)
 }
 
@@ -277,13 +271,7 @@ pub fn estimate_at(
     opts: Options,
 ) -> Result<Estimate, ModelError> {
     use system::row;
-    let s = system::build(
-        m,
-        &sol.angles,
-        m.lift.length(sol.pose.l1ex),
-        m.tilt.length(sol.pose.l2ex),
-        opts.minor_masses,
-    );
+    let s = system_at(m, sol, opts.minor_masses);
     let mut a = system::jacobian_t(m, &s);
     let known = a.column(row::LIFT) * lift_total + a.column(row::TILT) * tilt;
     let rhs = -(system::weights(&s) + known);
@@ -319,7 +307,7 @@ pub fn estimate(
     tilt: Real,
     opts: Options,
 ) -> Result<Estimate, ModelError> {
-    let sol = solve(m, pose.l1ex, pose.l2ex, Start::From(angles_of(pose)))?;
+    let sol = solve_near(m, pose)?;
     estimate_at(m, &sol, lift_total, tilt, opts)
 }
 

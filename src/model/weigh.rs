@@ -27,7 +27,7 @@ use nalgebra::{Matrix2, Vector2};
 
 use crate::machine::Machine;
 use crate::math::{Real, Vec2, rotate, v2};
-use crate::model::numerical::{self, Start, system};
+use crate::model::numerical::{self, system};
 use crate::model::{Forces, ModelError, ModelKind, Options, Pose, statics};
 
 /// The payload at one pose from the two cylinder forces (docs/model.md §17).
@@ -109,20 +109,9 @@ fn numerical_sensitivity(
     pose: &Pose,
     opts: Options,
 ) -> Result<(Matrix2<Real>, Vector2<Real>, Real), ModelError> {
-    let sol = numerical::solve(
-        m,
-        pose.l1ex,
-        pose.l2ex,
-        Start::From(numerical::angles_of(pose)),
-    )?;
+    let sol = numerical::solve_near(m, pose)?;
     let f = numerical::forces_at(m, &sol, Vec2::zeros(), opts)?;
-    let s = system::build(
-        m,
-        &sol.angles,
-        m.lift.length(pose.l1ex),
-        m.tilt.length(pose.l2ex),
-        opts.minor_masses,
-    );
+    let s = numerical::system_at(m, &sol, opts.minor_masses);
     let lu = system::jacobian_t(m, &s).transpose().lu();
     let (up, h) = up_and_horizontal(m);
     let g = m.gravity;
@@ -213,12 +202,7 @@ pub fn forces_with_point_load(
             opts,
         )),
         ModelKind::Numerical => {
-            let sol = numerical::solve(
-                m,
-                pose.l1ex,
-                pose.l2ex,
-                Start::From(numerical::angles_of(pose)),
-            )?;
+            let sol = numerical::solve_near(m, pose)?;
             let arm = sol.pose.p + h * dx - sol.pose.h;
             numerical::forces_with_load_at(m, &sol, load, arm, opts)
         }

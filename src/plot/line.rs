@@ -3,6 +3,7 @@
 //! error bars) and legend. Non-finite values break a line into segments.
 
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use super::{
@@ -322,23 +323,11 @@ const MARGIN: u32 = 14;
 const X_AREA: u32 = 56;
 const Y_AREA: u32 = 92;
 
+/// The chart of one panel's axes: a (x, y) grid in data units.
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
 fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> anyhow::Result<()> {
-    let (mut x0, mut x1) = p.x_extent();
-    let (mut y0, mut y1) = p.y_extent();
-    if p.equal_aspect {
-        let (w, h) = area.dim_in_pixel();
-        let caption = if p.title.is_some() {
-            LABEL_PX as u32 + 10
-        } else {
-            0
-        };
-        let wp = f64::from(w.saturating_sub(Y_AREA + 2 * MARGIN).max(1));
-        let hp = f64::from(h.saturating_sub(X_AREA + 2 * MARGIN + caption).max(1));
-        let s = ((x1 - x0) / wp).max((y1 - y0) / hp);
-        let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
-        (x0, x1) = (cx - 0.5 * s * wp, cx + 0.5 * s * wp);
-        (y0, y1) = (cy - 0.5 * s * hp, cy + 0.5 * s * hp);
-    }
+    let ((x0, x1), (y0, y1)) = panel_ranges(area, p);
     let mut builder = ChartBuilder::on(area);
     builder
         .margin(MARGIN)
@@ -362,135 +351,214 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> a
         .light_line_style(TRANSPARENT)
         .draw()
         .map_err(drawing)?;
-
     let cap = 0.006 * (x1 - x0);
     let mut labelled = false;
     for (i, s) in p.series.iter().enumerate() {
-        let c = s.color.unwrap_or_else(|| color(i));
-        let line = c.stroke_width(LINE_PX);
-        let mut legend_done = s.name.is_empty();
-        // Legend symbol: 0 line, 1 marker, 2 filled box.
-        let mut label = |anno: &mut plotters::chart::SeriesAnno<'_, DB>, symbol: u8| {
-            if !legend_done {
-                legend_done = true;
-                labelled = true;
-                let name = s.name.as_str();
-                match symbol {
-                    1 => {
-                        anno.label(name).legend(move |(x, y)| {
-                            Circle::new((x + 10, y), POINT_PX + 1, c.filled())
-                        });
-                    }
-                    2 => {
-                        anno.label(name).legend(move |(x, y)| {
-                            Rectangle::new([(x, y - 6), (x + 20, y + 6)], c.mix(0.3).filled())
-                        });
-                    }
-                    _ => {
-                        anno.label(name).legend(move |(x, y)| {
-                            PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(LINE_PX))
-                        });
-                    }
-                }
-            }
-        };
-        let segments = segments(&s.points);
-        if matches!(s.style, SeriesStyle::Line | SeriesStyle::LineWithPoints) {
-            for seg in &segments {
-                let anno = chart
-                    .draw_series(LineSeries::new(seg.iter().copied(), line))
-                    .map_err(drawing)?;
-                label(anno, 0);
-            }
-        }
-        if s.style == SeriesStyle::Filled {
-            for seg in &segments {
-                let anno = chart
-                    .draw_series(std::iter::once(Polygon::new(
-                        seg.clone(),
-                        c.mix(0.3).filled(),
-                    )))
-                    .map_err(drawing)?;
-                label(anno, 2);
-            }
-        }
-        if s.style == SeriesStyle::Dashed {
-            for seg in &segments {
-                let anno = chart
-                    .draw_series(DashedLineSeries::new(seg.iter().copied(), 9, 6, line))
-                    .map_err(drawing)?;
-                label(anno, 0);
-            }
-        }
-        if matches!(s.style, SeriesStyle::Points | SeriesStyle::LineWithPoints) {
-            let pts = s
-                .points
-                .iter()
-                .filter(|p| p.0.is_finite() && p.1.is_finite());
-            let anno = chart
-                .draw_series(pts.map(|&p| Circle::new(p, POINT_PX, c.filled())))
-                .map_err(drawing)?;
-            label(anno, u8::from(s.style == SeriesStyle::Points));
-        }
-        if !s.labels.is_empty() {
-            let texts = s
-                .points
-                .iter()
-                .zip(&s.labels)
-                .filter(|(p, t)| p.0.is_finite() && p.1.is_finite() && !t.is_empty());
-            let elems = texts.map(|(&p, t)| {
-                EmptyElement::at(p)
-                    + Text::new(
-                        t.clone(),
-                        (6, -6 - TICK_PX as i32),
-                        (FONT, TICK_PX).into_font().color(&c),
-                    )
-            });
-            chart.draw_series(elems).map_err(drawing)?;
-        }
-        if let Some(err) = &s.error_bars {
-            let bars =
-                s.points.iter().zip(err).filter(|(p, e)| {
-                    p.0.is_finite() && p.1.is_finite() && e.is_finite() && **e != 0.0
-                });
-            let elems = bars.flat_map(|(&(x, y), e)| {
-                let e = e.abs();
-                [
-                    PathElement::new(vec![(x, y - e), (x, y + e)], c.stroke_width(1)),
-                    PathElement::new(vec![(x - cap, y - e), (x + cap, y - e)], c.stroke_width(1)),
-                    PathElement::new(vec![(x - cap, y + e), (x + cap, y + e)], c.stroke_width(1)),
-                ]
-            });
-            chart.draw_series(elems).map_err(drawing)?;
-        }
+        labelled |= draw_one(&mut chart, s, s.color.unwrap_or_else(|| color(i)), cap)?;
     }
     if labelled && p.legend != Legend::None {
-        let legend = match p.legend {
-            Legend::Auto => {
-                let (w, h) = chart.plotting_area().dim_in_pixel();
-                auto_corner(p, (x0, x1), (y0, y1), (f64::from(w), f64::from(h)))
-            }
-            other => other,
-        };
-        let pos = match legend {
-            Legend::UpperLeft => SeriesLabelPosition::UpperLeft,
-            Legend::LowerLeft => SeriesLabelPosition::LowerLeft,
-            Legend::LowerRight => SeriesLabelPosition::LowerRight,
-            Legend::MiddleRight => SeriesLabelPosition::MiddleRight,
-            Legend::MiddleLeft => SeriesLabelPosition::MiddleLeft,
-            Legend::UpperMiddle => SeriesLabelPosition::UpperMiddle,
-            Legend::LowerMiddle => SeriesLabelPosition::LowerMiddle,
-            _ => SeriesLabelPosition::UpperRight,
-        };
-        chart
-            .configure_series_labels()
-            .position(pos)
-            .label_font((FONT, TICK_PX))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.4))
-            .draw()
-            .map_err(drawing)?;
+        draw_legend(&mut chart, p, (x0, x1), (y0, y1))?;
     }
+    Ok(())
+}
+
+/// The panel's axis ranges; with `equal_aspect`, one widened about its middle so a
+/// metre spans as many pixels on both axes.
+fn panel_ranges<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    p: &Panel,
+) -> ((f64, f64), (f64, f64)) {
+    let (x0, x1) = p.x_extent();
+    let (y0, y1) = p.y_extent();
+    if !p.equal_aspect {
+        return ((x0, x1), (y0, y1));
+    }
+    let (w, h) = area.dim_in_pixel();
+    let caption = if p.title.is_some() {
+        LABEL_PX as u32 + 10
+    } else {
+        0
+    };
+    let wp = f64::from(w.saturating_sub(Y_AREA + 2 * MARGIN).max(1));
+    let hp = f64::from(h.saturating_sub(X_AREA + 2 * MARGIN + caption).max(1));
+    let s = ((x1 - x0) / wp).max((y1 - y0) / hp);
+    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    (
+        (cx - 0.5 * s * wp, cx + 0.5 * s * wp),
+        (cy - 0.5 * s * hp, cy + 0.5 * s * hp),
+    )
+}
+
+/// The legend symbol of a series.
+#[derive(Clone, Copy)]
+enum Symbol {
+    Line,
+    Marker,
+    Box,
+}
+
+/// Draws one series in colour `c` (error-bar caps `cap` wide, x units); true when
+/// it put an entry in the legend.
+fn draw_one<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    s: &Series,
+    c: RGBColor,
+    cap: f64,
+) -> anyhow::Result<bool> {
+    let line = c.stroke_width(LINE_PX);
+    let mut legend_done = s.name.is_empty();
+    let mut label = |anno: &mut plotters::chart::SeriesAnno<'_, DB>, symbol: Symbol| {
+        if legend_done {
+            return;
+        }
+        legend_done = true;
+        let anno = anno.label(s.name.as_str());
+        match symbol {
+            Symbol::Marker => {
+                anno.legend(move |(x, y)| Circle::new((x + 10, y), POINT_PX + 1, c.filled()));
+            }
+            Symbol::Box => {
+                anno.legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 6), (x + 20, y + 6)], c.mix(0.3).filled())
+                });
+            }
+            Symbol::Line => {
+                anno.legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(LINE_PX))
+                });
+            }
+        }
+    };
+    let segments = segments(&s.points);
+    for seg in &segments {
+        let anno = match s.style {
+            SeriesStyle::Line | SeriesStyle::LineWithPoints => chart
+                .draw_series(LineSeries::new(seg.iter().copied(), line))
+                .map_err(drawing)?,
+            SeriesStyle::Filled => chart
+                .draw_series(std::iter::once(Polygon::new(
+                    seg.clone(),
+                    c.mix(0.3).filled(),
+                )))
+                .map_err(drawing)?,
+            SeriesStyle::Dashed => chart
+                .draw_series(DashedLineSeries::new(seg.iter().copied(), 9, 6, line))
+                .map_err(drawing)?,
+            SeriesStyle::Points => break,
+        };
+        let symbol = if s.style == SeriesStyle::Filled {
+            Symbol::Box
+        } else {
+            Symbol::Line
+        };
+        label(anno, symbol);
+    }
+    if matches!(s.style, SeriesStyle::Points | SeriesStyle::LineWithPoints) {
+        let pts = s
+            .points
+            .iter()
+            .filter(|p| p.0.is_finite() && p.1.is_finite());
+        let anno = chart
+            .draw_series(pts.map(|&p| Circle::new(p, POINT_PX, c.filled())))
+            .map_err(drawing)?;
+        let symbol = if s.style == SeriesStyle::Points {
+            Symbol::Marker
+        } else {
+            Symbol::Line
+        };
+        label(anno, symbol);
+    }
+    let labelled = legend_done && !s.name.is_empty();
+    draw_labels(chart, s, c)?;
+    draw_error_bars(chart, s, c, cap)?;
+    Ok(labelled)
+}
+
+/// The text beside each finite point of `s`.
+fn draw_labels<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    s: &Series,
+    c: RGBColor,
+) -> anyhow::Result<()> {
+    if s.labels.is_empty() {
+        return Ok(());
+    }
+    let texts = s
+        .points
+        .iter()
+        .zip(&s.labels)
+        .filter(|(p, t)| p.0.is_finite() && p.1.is_finite() && !t.is_empty());
+    let elems = texts.map(|(&p, t)| {
+        EmptyElement::at(p)
+            + Text::new(
+                t.clone(),
+                (6, -6 - TICK_PX as i32),
+                (FONT, TICK_PX).into_font().color(&c),
+            )
+    });
+    chart.draw_series(elems).map_err(drawing)?;
+    Ok(())
+}
+
+/// Vertical error bars (half-heights in y units) with caps `cap` wide (x units).
+fn draw_error_bars<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    s: &Series,
+    c: RGBColor,
+    cap: f64,
+) -> anyhow::Result<()> {
+    let Some(err) = &s.error_bars else {
+        return Ok(());
+    };
+    let bars = s
+        .points
+        .iter()
+        .zip(err)
+        .filter(|(p, e)| p.0.is_finite() && p.1.is_finite() && e.is_finite() && **e != 0.0);
+    let elems = bars.flat_map(|(&(x, y), e)| {
+        let e = e.abs();
+        [
+            PathElement::new(vec![(x, y - e), (x, y + e)], c.stroke_width(1)),
+            PathElement::new(vec![(x - cap, y - e), (x + cap, y - e)], c.stroke_width(1)),
+            PathElement::new(vec![(x - cap, y + e), (x + cap, y + e)], c.stroke_width(1)),
+        ]
+    });
+    chart.draw_series(elems).map_err(drawing)?;
+    Ok(())
+}
+
+/// The legend box, where the panel asks (or where it covers the fewest points).
+fn draw_legend<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    p: &Panel,
+    x: (f64, f64),
+    y: (f64, f64),
+) -> anyhow::Result<()> {
+    let legend = match p.legend {
+        Legend::Auto => {
+            let (w, h) = chart.plotting_area().dim_in_pixel();
+            auto_corner(p, x, y, (f64::from(w), f64::from(h)))
+        }
+        other => other,
+    };
+    let pos = match legend {
+        Legend::UpperLeft => SeriesLabelPosition::UpperLeft,
+        Legend::LowerLeft => SeriesLabelPosition::LowerLeft,
+        Legend::LowerRight => SeriesLabelPosition::LowerRight,
+        Legend::MiddleRight => SeriesLabelPosition::MiddleRight,
+        Legend::MiddleLeft => SeriesLabelPosition::MiddleLeft,
+        Legend::UpperMiddle => SeriesLabelPosition::UpperMiddle,
+        Legend::LowerMiddle => SeriesLabelPosition::LowerMiddle,
+        _ => SeriesLabelPosition::UpperRight,
+    };
+    chart
+        .configure_series_labels()
+        .position(pos)
+        .label_font((FONT, TICK_PX))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK.mix(0.4))
+        .draw()
+        .map_err(drawing)?;
     Ok(())
 }
 

@@ -30,10 +30,10 @@ fn percentile(sorted: &[f64], q: f64) -> f64 {
     sorted[i] + f * (sorted[j] - sorted[i])
 }
 
-/// A pin's peak load and where it happened.
+/// Where and how a peak load happened: its components and direction, the time,
+/// the load state and the pose.
 #[derive(Debug, Clone, Serialize)]
-pub struct Peak {
-    pub magnitude_n: f64,
+pub struct PeakAt {
     pub x_n: f64,
     pub z_n: f64,
     /// Direction of the force (deg, atan2(z, x), counter-clockwise from forward).
@@ -46,21 +46,24 @@ pub struct Peak {
     pub theta_bkt_deg: f64,
 }
 
+/// A pin's peak load and where it happened (JSON: `magnitude_n`, then the keys of
+/// [`PeakAt`]).
+#[derive(Debug, Clone, Serialize)]
+pub struct Peak {
+    pub magnitude_n: f64,
+    #[serde(flatten)]
+    pub at: PeakAt,
+}
+
 /// One row of the peaks table: a pin's (or the front frame's) peak with its time,
-/// pose and load state, and the 95th percentile beside.
+/// pose and load state, and the 95th percentile beside (JSON: `pin`, `peak_n`, the
+/// keys of [`PeakAt`], `p95_n`).
 #[derive(Debug, Clone, Serialize)]
 pub struct PeakRow {
     pub pin: &'static str,
     pub peak_n: f64,
-    pub x_n: f64,
-    pub z_n: f64,
-    pub direction_deg: f64,
-    pub time_s: f64,
-    pub state: LoadState,
-    pub l1ex_m: f64,
-    pub l2ex_m: f64,
-    pub theta_boom_deg: f64,
-    pub theta_bkt_deg: f64,
+    #[serde(flatten)]
+    pub at: PeakAt,
     pub p95_n: f64,
 }
 
@@ -74,15 +77,7 @@ pub fn peak_rows(s: &Summary) -> Vec<PeakRow> {
             Some(PeakRow {
                 pin: p.pin,
                 peak_n: k.magnitude_n,
-                x_n: k.x_n,
-                z_n: k.z_n,
-                direction_deg: k.direction_deg,
-                time_s: k.time_s,
-                state: k.state,
-                l1ex_m: k.l1ex_m,
-                l2ex_m: k.l2ex_m,
-                theta_boom_deg: k.theta_boom_deg,
-                theta_bkt_deg: k.theta_bkt_deg,
+                at: k.at.clone(),
                 p95_n: p.magnitude.p95_n,
             })
         })
@@ -223,17 +218,19 @@ fn vector_summary(
             let pose = crate::model::pose(m, kind, s.l1ex[i], s.l2ex[i]).ok();
             Peak {
                 magnitude_n: v[i].norm(),
-                x_n: v[i].x,
-                z_n: v[i].y,
-                direction_deg: v[i].y.atan2(v[i].x).to_degrees(),
-                time_s: ps.time[i],
-                state: ps.state[i],
-                l1ex_m: s.l1ex[i],
-                l2ex_m: s.l2ex[i],
-                theta_boom_deg: pose
-                    .as_ref()
-                    .map_or(f64::NAN, |p| p.theta_boom.to_degrees()),
-                theta_bkt_deg: pose.as_ref().map_or(f64::NAN, |p| p.theta_bkt.to_degrees()),
+                at: PeakAt {
+                    x_n: v[i].x,
+                    z_n: v[i].y,
+                    direction_deg: v[i].y.atan2(v[i].x).to_degrees(),
+                    time_s: ps.time[i],
+                    state: ps.state[i],
+                    l1ex_m: s.l1ex[i],
+                    l2ex_m: s.l2ex[i],
+                    theta_boom_deg: pose
+                        .as_ref()
+                        .map_or(f64::NAN, |p| p.theta_boom.to_degrees()),
+                    theta_bkt_deg: pose.as_ref().map_or(f64::NAN, |p| p.theta_bkt.to_degrees()),
+                },
             }
         });
     mags.sort_by(f64::total_cmp);

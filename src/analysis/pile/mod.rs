@@ -33,6 +33,7 @@ pub use simulate::{Phase, Phases, Run, Span, Summary, outline_area, simulate};
 pub use soil::coulomb_passive;
 pub use trajectory::Trajectory;
 
+use crate::machine::BadKey;
 use crate::math::Real;
 
 /// The bundled default parameters (a copy of `calibrations/pile-default.toml`).
@@ -41,6 +42,17 @@ pub const DEFAULT_TOML: &str = include_str!("../../../calibrations/pile-default.
 pub const DEFAULT_PATH: &str = "calibrations/pile-default.toml (built in)";
 /// Depth below the surface within which the edge counts as on the surface (m).
 pub const SURFACE_TOL_M: Real = 1e-6;
+
+/// The angles (deg) of a Coulomb passive coefficient that has no passive state, and
+/// the radicand of its square root (docs/model.md §15).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PassiveAngles {
+    pub radicand: Real,
+    pub phi_deg: Real,
+    pub delta_deg: Real,
+    pub beta_w_deg: Real,
+    pub i_deg: Real,
+}
 
 /// A bad parameter set or trajectory, named.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -52,38 +64,29 @@ pub enum PileError {
     Io { file: String, message: String },
     #[error("{file}: missing key `{key}`")]
     Missing { file: String, key: String },
-    #[error("{file}: key `{key}` = {value}: {expected}")]
-    Invalid {
-        file: String,
-        key: String,
-        value: String,
-        expected: String,
-    },
+    #[error(transparent)]
+    Invalid(#[from] BadKey),
     #[error(
         "{file}: Coulomb passive coefficient K_p: negative radicand {radicand:.6} \
          (sin(phi + delta) sin(phi + i) / (sin(beta_w + delta) sin(beta_w + i)) with phi {phi_deg} deg, \
-         delta {delta_deg} deg, beta_w {beta_w_deg} deg, i {i_deg} deg); no passive state for these angles"
+         delta {delta_deg} deg, beta_w {beta_w_deg} deg, i {i_deg} deg); no passive state for these angles",
+        radicand = .at.radicand,
+        phi_deg = .at.phi_deg,
+        delta_deg = .at.delta_deg,
+        beta_w_deg = .at.beta_w_deg,
+        i_deg = .at.i_deg
     )]
-    NegativeRadicand {
-        file: String,
-        radicand: Real,
-        phi_deg: Real,
-        delta_deg: Real,
-        beta_w_deg: Real,
-        i_deg: Real,
-    },
+    NegativeRadicand { file: String, at: PassiveAngles },
     #[error(
         "{file}: Coulomb passive coefficient K_p: radicand {radicand:.6} >= 1 (phi {phi_deg} deg, delta {delta_deg} deg, \
-         beta_w {beta_w_deg} deg, i {i_deg} deg): the passive wedge has no solution"
+         beta_w {beta_w_deg} deg, i {i_deg} deg): the passive wedge has no solution",
+        radicand = .at.radicand,
+        phi_deg = .at.phi_deg,
+        delta_deg = .at.delta_deg,
+        beta_w_deg = .at.beta_w_deg,
+        i_deg = .at.i_deg
     )]
-    NoPassiveState {
-        file: String,
-        radicand: Real,
-        phi_deg: Real,
-        delta_deg: Real,
-        beta_w_deg: Real,
-        i_deg: Real,
-    },
+    NoPassiveState { file: String, at: PassiveAngles },
     #[error(
         "{file}: key `passive.backfill_slope_deg` = {i_deg}: the backfill slope must be smaller than the friction angle \
          phi = {phi_deg} deg (a slope at or above phi has no passive state)"

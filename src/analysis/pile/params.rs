@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use super::soil::coulomb_passive;
 use super::{DEFAULT_PATH, DEFAULT_TOML, PileError};
+use crate::machine::BadKey;
 use crate::math::{Real, deg, rad};
 
 #[derive(Debug, Clone, Default, Deserialize, Serialize)]
@@ -273,12 +274,12 @@ impl Keys<'_> {
     }
 
     fn bad(&self, key: &str, v: Real, expected: &str) -> PileError {
-        PileError::Invalid {
+        PileError::Invalid(BadKey {
             file: self.file.into(),
             key: key.into(),
             value: format!("{v}"),
             expected: expected.into(),
-        }
+        })
     }
 
     fn positive(&self, v: Option<Real>, key: &str) -> Result<Real, PileError> {

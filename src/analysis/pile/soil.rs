@@ -3,7 +3,7 @@
 //! the material slides, F5 the passive earth pressure ahead of the bucket with
 //! Coulomb's K_p. Magnitudes in N, depths in m, angles in rad.
 
-use super::{Params, PileError};
+use super::{Params, PassiveAngles, PileError};
 use crate::math::{Real, deg};
 
 impl Params {
@@ -41,36 +41,8 @@ impl PileError {
     pub(super) fn in_file(self, file: &str) -> PileError {
         let f = file.to_string();
         match self {
-            PileError::NegativeRadicand {
-                radicand,
-                phi_deg,
-                delta_deg,
-                beta_w_deg,
-                i_deg,
-                ..
-            } => PileError::NegativeRadicand {
-                file: f,
-                radicand,
-                phi_deg,
-                delta_deg,
-                beta_w_deg,
-                i_deg,
-            },
-            PileError::NoPassiveState {
-                radicand,
-                phi_deg,
-                delta_deg,
-                beta_w_deg,
-                i_deg,
-                ..
-            } => PileError::NoPassiveState {
-                file: f,
-                radicand,
-                phi_deg,
-                delta_deg,
-                beta_w_deg,
-                i_deg,
-            },
+            PileError::NegativeRadicand { at, .. } => PileError::NegativeRadicand { file: f, at },
+            PileError::NoPassiveState { at, .. } => PileError::NoPassiveState { file: f, at },
             PileError::BackfillSlope { i_deg, phi_deg, .. } => PileError::BackfillSlope {
                 file: f,
                 i_deg,
@@ -91,7 +63,6 @@ impl PileError {
 /// With beta_w = 90 deg, delta = 0, i = 0 it is Rankine's tan^2(45 deg + phi/2).
 /// Errors: `BackfillSlope` for i >= phi, `NegativeRadicand`, `NoPassiveState` (radicand >= 1).
 pub fn coulomb_passive(phi: Real, delta: Real, beta_w: Real, i: Real) -> Result<Real, PileError> {
-    let named = |r: Real| (r, deg(phi), deg(delta), deg(beta_w), deg(i));
     if i >= phi {
         return Err(PileError::BackfillSlope {
             file: String::new(),
@@ -101,25 +72,23 @@ pub fn coulomb_passive(phi: Real, delta: Real, beta_w: Real, i: Real) -> Result<
     }
     let radicand =
         (phi + delta).sin() * (phi + i).sin() / ((beta_w + delta).sin() * (beta_w + i).sin());
-    let (radicand, phi_deg, delta_deg, beta_w_deg, i_deg) = named(radicand);
+    let at = PassiveAngles {
+        radicand,
+        phi_deg: deg(phi),
+        delta_deg: deg(delta),
+        beta_w_deg: deg(beta_w),
+        i_deg: deg(i),
+    };
     if !radicand.is_finite() || radicand < 0.0 {
         return Err(PileError::NegativeRadicand {
             file: String::new(),
-            radicand,
-            phi_deg,
-            delta_deg,
-            beta_w_deg,
-            i_deg,
+            at,
         });
     }
     if radicand >= 1.0 {
         return Err(PileError::NoPassiveState {
             file: String::new(),
-            radicand,
-            phi_deg,
-            delta_deg,
-            beta_w_deg,
-            i_deg,
+            at,
         });
     }
     let bracket = 1.0 - radicand.sqrt();

@@ -118,13 +118,27 @@ pub fn read_segment(
     if daqmx > 0 && daqmx < items.len() {
         return Err("the segment mixes DAQmx and plain raw data, expected one kind".into());
     }
+    let job = Job {
+        items: &items,
+        data,
+        layout,
+    };
     if daqmx > 0 {
-        read_daqmx(objects, &items, data, layout, warn)
+        job.daqmx(objects, warn)
     } else if layout.interleaved {
-        read_interleaved(objects, &items, data, layout, warn)
+        job.interleaved(objects, warn)
     } else {
-        read_contiguous(objects, &items, data, layout, warn)
+        job.contiguous(objects, warn)
     }
+}
+
+/// One segment's raw data to read: the objects with data and their indexes, the
+/// bytes, their layout.
+#[derive(Clone, Copy)]
+struct Job<'a> {
+    items: &'a [(usize, &'a Index)],
+    data: &'a [u8],
+    layout: &'a Layout,
 }
 
 fn plain(index: &Index) -> (Ty, u64, u64) {
@@ -138,163 +152,240 @@ fn to_usize(v: u64, what: &str) -> Result<usize, String> {
     usize::try_from(v).map_err(|_| format!("{what} {v} does not fit in memory"))
 }
 
-fn read_contiguous(
-    objects: &mut [Object],
-    items: &[(usize, &Index)],
-    data: &[u8],
-    layout: &Layout,
-    warn: &mut dyn FnMut(String),
-) -> Result<(), String> {
-    let mut chunk: u64 = 0;
-    for (_, i) in items {
-        chunk = chunk
-            .checked_add(plain(i).2)
-            .ok_or("the chunk size overflows")?;
-    }
-    if chunk == 0 {
-        if !data.is_empty() {
-            warn(format!(
-                "{} bytes of raw data but the objects announce 0 values; skipped",
-                data.len()
-            ));
+impl Job<'_> {
+    fn contiguous(
+        &self,
+        objects: &mut [Object],
+        warn: &mut dyn FnMut(String),
+    ) -> Result<(), String> {
+        let mut chunk: u64 = 0;
+        for (_, i) in self.items {
+            chunk = chunk
+                .checked_add(plain(i).2)
+                .ok_or("the chunk size overflows")?;
         }
-        return Ok(());
-    }
-    let len = data.len() as u64;
-    let chunks = len / chunk;
-    let rem = len % chunk;
-    let mut pos = 0usize;
-    for _ in 0..chunks {
-        for &(obj, index) in items {
-            let (ty, n, bytes) = plain(index);
-            let bytes = to_usize(bytes, "a chunk of")?;
-            let o = &mut objects[obj];
-            if ty.numeric() {
-                let size = ty.size().unwrap_or(1);
-                decode(
-                    ty,
-                    layout.be,
-                    &data[pos..pos + bytes],
-                    0,
-                    to_usize(n, "a value count of")?,
-                    size,
-                    &mut o.values,
-                    &mut o.t0,
-                );
+        if chunk == 0 {
+            if !self.data.is_empty() {
+                warn(format!(
+                    "{} bytes of raw data but the objects announce 0 values; skipped",
+                    self.data.len()
+                ));
             }
-            pos += bytes;
-        }
-    }
-    if rem > 0 {
-        warn(format!(
-            "the raw data ({len} bytes) is not a whole number of chunks ({chunk} bytes); the last, partial chunk was read"
-        ));
-        if items.iter().any(|(_, i)| i.ty() == Ty::Str) {
             return Ok(());
         }
-        // Values per object in the partial chunk (as npTDMS computes them).
-        let mut counts = Vec::with_capacity(items.len());
-        if !layout.incomplete {
-            for (_, i) in items {
-                let n = u128::from(i.n());
-                counts.push((n * u128::from(rem) / u128::from(chunk)) as u64);
+        let len = self.data.len() as u64;
+        let chunks = len / chunk;
+        let rem = len % chunk;
+        let mut pos = 0usize;
+        for _ in 0..chunks {
+            for &(obj, index) in self.items {
+                let (ty, n, bytes) = plain(index);
+                let bytes = to_usize(bytes, "a chunk of")?;
+                let o = &mut objects[obj];
+                if ty.numeric() {
+                    let size = ty.size().unwrap_or(1);
+                    decode(
+                        ty,
+                        self.layout.be,
+                        &self.data[pos..pos + bytes],
+                        0,
+                        to_usize(n, "a value count of")?,
+                        size,
+                        &mut o.values,
+                        &mut o.t0,
+                    );
+                }
+                pos += bytes;
             }
-        } else {
-            let mut left = rem;
-            for (_, i) in items {
-                let (_, n, bytes) = plain(i);
-                let size = i.ty().size().unwrap_or(1) as u64;
-                if left > bytes {
-                    counts.push(n);
-                    left -= bytes;
-                } else {
-                    counts.push(left / size);
-                    left = 0;
+        }
+        if rem > 0 {
+            warn(format!(
+                "the raw data ({len} bytes) is not a whole number of chunks ({chunk} bytes); the last, partial chunk was read"
+            ));
+            if self.items.iter().any(|(_, i)| i.ty() == Ty::Str) {
+                return Ok(());
+            }
+            // Values per object in the partial chunk (as npTDMS computes them).
+            let mut counts = Vec::with_capacity(self.items.len());
+            if !self.layout.incomplete {
+                for (_, i) in self.items {
+                    let n = u128::from(i.n());
+                    counts.push((n * u128::from(rem) / u128::from(chunk)) as u64);
+                }
+            } else {
+                let mut left = rem;
+                for (_, i) in self.items {
+                    let (_, n, bytes) = plain(i);
+                    let size = i.ty().size().unwrap_or(1) as u64;
+                    if left > bytes {
+                        counts.push(n);
+                        left -= bytes;
+                    } else {
+                        counts.push(left / size);
+                        left = 0;
+                    }
                 }
             }
-        }
-        for (&(obj, index), count) in items.iter().zip(counts) {
-            let ty = index.ty();
-            let size = ty.size().unwrap_or(1);
-            let count = to_usize(count, "a value count of")?;
-            let bytes = count.saturating_mul(size).min(data.len() - pos);
-            let o = &mut objects[obj];
-            if ty.numeric() {
-                decode(
-                    ty,
-                    layout.be,
-                    &data[pos..pos + bytes],
-                    0,
-                    count,
-                    size,
-                    &mut o.values,
-                    &mut o.t0,
-                );
+            for (&(obj, index), count) in self.items.iter().zip(counts) {
+                let ty = index.ty();
+                let size = ty.size().unwrap_or(1);
+                let count = to_usize(count, "a value count of")?;
+                let bytes = count.saturating_mul(size).min(self.data.len() - pos);
+                let o = &mut objects[obj];
+                if ty.numeric() {
+                    decode(
+                        ty,
+                        self.layout.be,
+                        &self.data[pos..pos + bytes],
+                        0,
+                        count,
+                        size,
+                        &mut o.values,
+                        &mut o.t0,
+                    );
+                }
+                pos += bytes;
             }
-            pos += bytes;
         }
+        Ok(())
     }
-    Ok(())
+
+    fn interleaved(
+        &self,
+        objects: &mut [Object],
+        warn: &mut dyn FnMut(String),
+    ) -> Result<(), String> {
+        if self.items.iter().any(|(_, i)| i.ty().size().is_none()) {
+            if self.items.len() == 1 {
+                // A single string channel flagged interleaved is stored contiguously.
+                return self.contiguous(objects, warn);
+            }
+            return Err("interleaved data with a string or unsized channel cannot be read".into());
+        }
+        let n = self.items[0].1.n();
+        if self.items.iter().any(|(_, i)| i.n() != n) {
+            return Err(
+                "interleaved channels with different value counts, expected one count".into(),
+            );
+        }
+        let stride: usize = self
+            .items
+            .iter()
+            .map(|(_, i)| i.ty().size().unwrap_or(0))
+            .sum();
+        if stride == 0 || n == 0 {
+            return Ok(());
+        }
+        let rows = self.data.len() / stride;
+        let per_chunk = (n as u128) * (stride as u128);
+        if !(self.data.len() as u128).is_multiple_of(per_chunk) {
+            warn(format!(
+                "the interleaved raw data ({} bytes) is not a whole number of chunks ({per_chunk} bytes); read {rows} rows",
+                self.data.len()
+            ));
+        }
+        let mut offset = 0;
+        for &(obj, index) in self.items {
+            let ty = index.ty();
+            let o = &mut objects[obj];
+            decode(
+                ty,
+                self.layout.be,
+                self.data,
+                offset,
+                rows,
+                stride,
+                &mut o.values,
+                &mut o.t0,
+            );
+            offset += ty.size().unwrap_or(0);
+        }
+        Ok(())
+    }
+
+    /// DAQmx raw data: per chunk, one raw buffer after another; buffer `b` holds
+    /// `n_b` records of `width_b` bytes, each scaler reading its bytes at its offset.
+    fn daqmx(&self, objects: &mut [Object], warn: &mut dyn FnMut(String)) -> Result<(), String> {
+        let dims = daqmx_buffers(self.items)?;
+        let mut chunk: u64 = 0;
+        for &(n, w) in &dims {
+            chunk = n
+                .checked_mul(w)
+                .and_then(|b| chunk.checked_add(b))
+                .ok_or("the DAQmx chunk size overflows")?;
+        }
+        if chunk == 0 {
+            return Ok(());
+        }
+        let len = self.data.len() as u64;
+        let chunks = len / chunk;
+        let rem = len % chunk;
+        // Scalers may share record bytes (8 digital lines per byte), but many more
+        // values than bits of data means a corrupt index, not a file to expand.
+        let per_chunk: u128 = self
+            .items
+            .iter()
+            .filter_map(|(_, i)| match i {
+                Index::Daqmx { scalers, .. } => Some(scalers),
+                Index::Plain { .. } => None,
+            })
+            .flatten()
+            .map(|s| u128::from(dims[s.buffer as usize].0))
+            .sum();
+        if per_chunk * (u128::from(chunks) + 1) > 8 * u128::from(len) + 1024 {
+            return Err(format!(
+                "the DAQmx scalers would make {per_chunk} values per {chunk}-byte chunk, more than the data's bits; expected at most one value per bit"
+            ));
+        }
+        let mut pos = 0usize;
+        let mut read_chunk = |dims: &[(u64, u64)], pos: &mut usize| -> Result<(), String> {
+            for (b, &(n, w)) in dims.iter().enumerate() {
+                let bytes = to_usize(n * w, "a DAQmx buffer of")?;
+                let buf = &self.data[*pos..*pos + bytes];
+                for &(obj, index) in self.items {
+                    let Index::Daqmx { ty, scalers, .. } = index else {
+                        continue;
+                    };
+                    for s in scalers.iter().filter(|s| s.buffer as usize == b) {
+                        let o = &mut objects[obj];
+                        push_scaler(o, *ty, s, self.layout.be, buf, n as usize, w as usize);
+                    }
+                }
+                *pos += bytes;
+            }
+            Ok(())
+        };
+        for _ in 0..chunks {
+            read_chunk(&dims, &mut pos)?;
+        }
+        if rem > 0 {
+            warn(format!(
+                "the DAQmx raw data ({len} bytes) is not a whole number of chunks ({chunk} bytes); the last, partial chunk was read"
+            ));
+            let mut left = rem;
+            let partial: Vec<(u64, u64)> = dims
+                .iter()
+                .map(|&(n, w)| {
+                    let total = n * w;
+                    if left > total {
+                        left -= total;
+                        (n, w)
+                    } else {
+                        let k = left.checked_div(w).unwrap_or(0);
+                        left = 0;
+                        (k, w)
+                    }
+                })
+                .collect();
+            read_chunk(&partial, &mut pos)?;
+        }
+        Ok(())
+    }
 }
 
-fn read_interleaved(
-    objects: &mut [Object],
-    items: &[(usize, &Index)],
-    data: &[u8],
-    layout: &Layout,
-    warn: &mut dyn FnMut(String),
-) -> Result<(), String> {
-    if items.iter().any(|(_, i)| i.ty().size().is_none()) {
-        if items.len() == 1 {
-            // A single string channel flagged interleaved is stored contiguously.
-            return read_contiguous(objects, items, data, layout, warn);
-        }
-        return Err("interleaved data with a string or unsized channel cannot be read".into());
-    }
-    let n = items[0].1.n();
-    if items.iter().any(|(_, i)| i.n() != n) {
-        return Err("interleaved channels with different value counts, expected one count".into());
-    }
-    let stride: usize = items.iter().map(|(_, i)| i.ty().size().unwrap_or(0)).sum();
-    if stride == 0 || n == 0 {
-        return Ok(());
-    }
-    let rows = data.len() / stride;
-    let per_chunk = (n as u128) * (stride as u128);
-    if !(data.len() as u128).is_multiple_of(per_chunk) {
-        warn(format!(
-            "the interleaved raw data ({} bytes) is not a whole number of chunks ({per_chunk} bytes); read {rows} rows",
-            data.len()
-        ));
-    }
-    let mut offset = 0;
-    for &(obj, index) in items {
-        let ty = index.ty();
-        let o = &mut objects[obj];
-        decode(
-            ty,
-            layout.be,
-            data,
-            offset,
-            rows,
-            stride,
-            &mut o.values,
-            &mut o.t0,
-        );
-        offset += ty.size().unwrap_or(0);
-    }
-    Ok(())
-}
-
-/// DAQmx raw data: per chunk, one raw buffer after another; buffer `b` holds
-/// `n_b` records of `width_b` bytes, each scaler reading its bytes at its offset.
-fn read_daqmx(
-    objects: &mut [Object],
-    items: &[(usize, &Index)],
-    data: &[u8],
-    layout: &Layout,
-    warn: &mut dyn FnMut(String),
-) -> Result<(), String> {
+/// The raw buffers of a DAQmx segment: (records per chunk, record width in bytes)
+/// each, the widths the same for every channel and every scaler inside its record.
+fn daqmx_buffers(items: &[(usize, &Index)]) -> Result<Vec<(u64, u64)>, String> {
     let mut widths: Option<&[u32]> = None;
     let mut dims: Vec<(u64, u64)> = Vec::new();
     for (_, index) in items {
@@ -337,78 +428,7 @@ fn read_daqmx(
             d.0 = d.0.max(*n);
         }
     }
-    let mut chunk: u64 = 0;
-    for &(n, w) in &dims {
-        chunk = n
-            .checked_mul(w)
-            .and_then(|b| chunk.checked_add(b))
-            .ok_or("the DAQmx chunk size overflows")?;
-    }
-    if chunk == 0 {
-        return Ok(());
-    }
-    let len = data.len() as u64;
-    let chunks = len / chunk;
-    let rem = len % chunk;
-    // Scalers may share record bytes (8 digital lines per byte), but many more
-    // values than bits of data means a corrupt index, not a file to expand.
-    let per_chunk: u128 = items
-        .iter()
-        .filter_map(|(_, i)| match i {
-            Index::Daqmx { scalers, .. } => Some(scalers),
-            Index::Plain { .. } => None,
-        })
-        .flatten()
-        .map(|s| u128::from(dims[s.buffer as usize].0))
-        .sum();
-    if per_chunk * (u128::from(chunks) + 1) > 8 * u128::from(len) + 1024 {
-        return Err(format!(
-            "the DAQmx scalers would make {per_chunk} values per {chunk}-byte chunk, more than the data's bits; expected at most one value per bit"
-        ));
-    }
-    let mut pos = 0usize;
-    let mut read_chunk = |dims: &[(u64, u64)], pos: &mut usize| -> Result<(), String> {
-        for (b, &(n, w)) in dims.iter().enumerate() {
-            let bytes = to_usize(n * w, "a DAQmx buffer of")?;
-            let buf = &data[*pos..*pos + bytes];
-            for &(obj, index) in items {
-                let Index::Daqmx { ty, scalers, .. } = index else {
-                    continue;
-                };
-                for s in scalers.iter().filter(|s| s.buffer as usize == b) {
-                    let o = &mut objects[obj];
-                    push_scaler(o, *ty, s, layout.be, buf, n as usize, w as usize);
-                }
-            }
-            *pos += bytes;
-        }
-        Ok(())
-    };
-    for _ in 0..chunks {
-        read_chunk(&dims, &mut pos)?;
-    }
-    if rem > 0 {
-        warn(format!(
-            "the DAQmx raw data ({len} bytes) is not a whole number of chunks ({chunk} bytes); the last, partial chunk was read"
-        ));
-        let mut left = rem;
-        let partial: Vec<(u64, u64)> = dims
-            .iter()
-            .map(|&(n, w)| {
-                let total = n * w;
-                if left > total {
-                    left -= total;
-                    (n, w)
-                } else {
-                    let k = left.checked_div(w).unwrap_or(0);
-                    left = 0;
-                    (k, w)
-                }
-            })
-            .collect();
-        read_chunk(&partial, &mut pos)?;
-    }
-    Ok(())
+    Ok(dims)
 }
 
 fn push_scaler(o: &mut Object, ty: Ty, s: &Scaler, be: bool, buf: &[u8], n: usize, w: usize) {
