@@ -91,7 +91,7 @@ where
         Command::Sweep(a) => cmd::sweep::run(a, g),
         Command::Synth(a) => cmd::synth::run(a, g),
         Command::SynthDynamics(a) => cmd::synth_dynamics::run(a, g),
-        Command::FitDynamics(a) => cmd::fit_dynamics::run(a, g),
+        Command::FitDynamics(a) => cmd::fit_dynamics::run(a, g).map(|f| ExitCode::from(f.exit)),
         Command::FitSensors(a) => cmd::fit_sensors::run(a, g).map(|f| ExitCode::from(f.exit)),
         Command::Validate(a) => cmd::validate::run(a, g).map(|f| ExitCode::from(f.exit)),
         Command::FitMasses(a) => cmd::fit_masses::run(a, g).map(|f| ExitCode::from(f.exit)),

@@ -630,6 +630,27 @@ fn the_committed_demo_is_what_synth_makes_now() {
 }
 
 #[test]
+fn the_committed_dynamic_demo_is_what_synth_dynamics_makes_now() {
+    // data/demo/dynamics is made by `cargo run -- synth-dynamics --seed 1 --out
+    // data/demo/dynamics --force`: every file must equal what it writes today, and the
+    // folder holds no other file.
+    let demo = crate::util::root().join("data/demo/dynamics");
+    let t = loadercal::synth::dynamic_truth::DynamicTruth::default_truth();
+    let (out, _) =
+        loadercal::synth::dynamic_plan::files(&t, &Machine::reference(), 1, false).unwrap();
+    for (name, bytes) in &out {
+        let committed = std::fs::read(demo.join(name)).unwrap_or_default();
+        assert!(
+            &committed == bytes,
+            "data/demo/dynamics/{name} is stale: run `cargo run -- synth-dynamics --seed 1 --out data/demo/dynamics --force`"
+        );
+    }
+    let mut names: Vec<String> = out.iter().map(|f| f.0.clone()).collect();
+    names.sort();
+    assert_eq!(files(&demo).keys().cloned().collect::<Vec<_>>(), names);
+}
+
+#[test]
 fn synth_loading_cycles_writes_a_log_its_map_and_truth_that_read_back() {
     // Two cycles, noise off, as an .lvm: the log's angles at the middle of each carry
     // give back the truth's carry extensions through inverse kinematics.

@@ -24,6 +24,8 @@ pub(super) fn truth(noise: bool, slender_minor: bool, m: &Machine) -> DynamicTru
     if !noise {
         t.angle_noise_deg = 0.0;
         t.pressure_noise_bar = 0.0;
+        t.angle_resolution_deg = 0.0;
+        t.pressure_resolution_bar = 0.0;
     }
     if slender_minor {
         let ms = dy::masses(m);

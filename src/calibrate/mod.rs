@@ -14,6 +14,7 @@
 pub mod apply;
 pub mod dynamics;
 pub mod dynamics_file;
+pub mod dynamics_report;
 pub mod dynamics_solve;
 pub mod file;
 pub mod masses;

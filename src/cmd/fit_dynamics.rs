@@ -3,10 +3,11 @@
 //! (docs/model.md §18). Reads flags, calls `calibrate::dynamics::identify`, writes
 //! the file, the summary and the figures.
 use std::path::PathBuf;
-use std::process::ExitCode;
 
 use crate::calibrate::dynamics::{self as cd, Selection};
+use crate::calibrate::dynamics_report::FitReport;
 use crate::cli::Global;
+use crate::console::Finished;
 use crate::model::ModelKind;
 use crate::output::{self, Format};
 
@@ -19,6 +20,9 @@ use crate::output::{self, Format};
 /// differentiator. Writes the schema-versioned TOML `--out` (never over an existing
 /// file without --force), prints the parameters with standard errors, the residual
 /// per actuator and what the lifts cannot identify; figures go to --report-dir.
+/// `--format json` prints the report (residuals, parameters with standard errors,
+/// correlations, what is not identifiable, test weights, inertias, friction, window;
+/// units in the keys), not the file.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Calibration table (csv: `log`, `payload [kg]`).
@@ -51,7 +55,7 @@ pub struct Args {
     pub travel_min_m: f64,
 }
 
-pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
+pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<FitReport>> {
     if !args.force && args.out.exists() {
         anyhow::bail!(
             "{} exists already; pass --force to overwrite it",
@@ -82,11 +86,12 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         std::fs::create_dir_all(dir)?;
         crate::plot::dynamics::write_all(&m, &id, dir)?;
     }
+    let report = FitReport::new(&id, &args.out.display().to_string(), synthetic);
     let text = if args.format == Format::Json {
-        output::to_json(&id.file)
+        output::to_json(&report)
     } else {
-        cd::summary(&id)
+        report.text()
     };
     output::print_stdout(&text)?;
-    Ok(ExitCode::SUCCESS)
+    Ok(Finished::ok(report))
 }

@@ -208,6 +208,10 @@ fn mean_over(time: &[f64], v: &[f64], edge: f64, start: bool) -> f64 {
 /// Runs the command; the result is the static analysis, or `None` with `--dynamics`
 /// (whose lifts are written by `payload_dynamics`).
 pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Option<Analysis>>> {
+    if args.dynamics.is_some() {
+        crate::cmd::payload_dynamics::run(args, g)?;
+        return Ok(Finished::ok(None));
+    }
     let m = load_machine(g)?;
     let mut st = Defaults::bundled().payload;
     if let Some(f) = args.contact_fx {
@@ -243,34 +247,6 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Option<Analysis>>
     crate::cmd::print_notes(&notes, g.quiet);
     if s.time.is_empty() {
         anyhow::bail!("{}: the log has no samples", args.log.display());
-    }
-    if let Some(dynamics) = &args.dynamics {
-        for (flag, v) in [
-            ("--truck-gap-s", args.truck_gap_s),
-            ("--payload-gyration-m", args.payload_gyration_m),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                anyhow::bail!("{flag} {v}: expected a number >= 0");
-            }
-        }
-        let st = crate::analysis::lifts::Settings {
-            truck_gap_s: args.truck_gap_s,
-            payload_gyration_m: args.payload_gyration_m,
-        };
-        let out = args.out.clone().unwrap_or_else(|| {
-            PathBuf::from("reports/payload").join(args.log.file_stem().unwrap_or_default())
-        });
-        crate::cmd::payload_dynamics::run(
-            &m,
-            args.model,
-            &s,
-            &args.log,
-            dynamics,
-            &st,
-            &out,
-            args.format,
-        )?;
-        return Ok(Finished::ok(None));
     }
     // Name the log in errors that do not (the steady windows' time checks).
     let src = args.log.display().to_string();

@@ -1,61 +1,119 @@
 //! `payload LOG --dynamics dynamics.toml`: every lift of the log weighed in motion
-//! (`analysis::lifts`) and the trucks they load; prints the summary (text or JSON)
-//! and writes `lifts.json` into the output folder.
+//! (`analysis::lifts`) and the trucks they load; with synth-dynamics' truth
+//! `<stem>.truth.csv` beside a SYNTHETIC log, each lift against its truth
+//! (`analysis::lift_truth`) and the error figure (`plot::lifts`). Prints the summary
+//! (text or JSON) and writes `lifts.json` (and `lifts-error.{png,svg}`) into the
+//! output folder. Units: kg, s, m.
 
-use std::path::Path;
+use std::path::PathBuf;
 
 use serde::Serialize;
 
+use crate::analysis::lift_truth::{self, LiftTruthCheck};
 use crate::analysis::lifts::{self, Lift, Settings, Truck};
 use crate::analysis::motion::prepare;
-use crate::analysis::payload::Samples;
+use crate::analysis::weighing::load_samples;
 use crate::calibrate::dynamics_file::DynamicsFile;
-use crate::machine::Machine;
+use crate::cli::Global;
+use crate::cmd::payload::Args;
+use crate::console::Finished;
 use crate::model::ModelKind;
 use crate::output::{Format, print_stdout, to_json, write_atomic};
 
-#[derive(Debug, Serialize)]
-struct Out<'a> {
-    log: String,
-    synthetic: bool,
-    dynamics: String,
-    model: ModelKind,
-    truck_gap_s: f64,
-    lifts: &'a [Lift],
-    trucks: &'a [Truck],
+/// What `payload --dynamics` found (also its JSON, `lifts.json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct Weighed {
+    pub log: String,
+    pub synthetic: bool,
+    pub dynamics: String,
+    pub model: ModelKind,
+    pub truck_gap_s: f64,
+    pub lifts: Vec<Lift>,
+    pub trucks: Vec<Truck>,
+    /// With a SYNTHETIC truth `<stem>.truth.csv` beside the log: each truth lift
+    /// against the lift weighed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub synthetic_truth: Option<LiftTruthCheck>,
 }
 
-/// Weighs the lifts of `s` with the dynamics file and writes/prints the results.
-#[allow(clippy::too_many_arguments)]
-pub fn run(
-    m: &Machine,
-    kind: ModelKind,
-    s: &Samples,
-    log: &Path,
-    dynamics: &Path,
-    st: &Settings,
-    out_dir: &Path,
-    format: Format,
-) -> anyhow::Result<()> {
+/// Weighs the lifts of `args.log` with `args.dynamics` and writes/prints the results.
+pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Weighed>> {
+    let Some(dynamics) = &args.dynamics else {
+        anyhow::bail!("payload: weighing in motion needs --dynamics FILE");
+    };
+    for (flag, v) in [
+        ("--truck-gap-s", args.truck_gap_s),
+        ("--payload-gyration-m", args.payload_gyration_m),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            anyhow::bail!("{flag} {v}: expected a number >= 0");
+        }
+    }
+    let m = crate::cmd::load_machine(g)?;
+    let (s, notes) = load_samples(
+        &args.log,
+        args.map.as_deref(),
+        args.calibration.as_deref(),
+        &m,
+        args.allow_extrapolation,
+    )?;
+    crate::cmd::print_notes(&notes, g.quiet);
+    if s.time.is_empty() {
+        anyhow::bail!("{}: the log has no samples", args.log.display());
+    }
+    let st = Settings {
+        truck_gap_s: args.truck_gap_s,
+        payload_gyration_m: args.payload_gyration_m,
+    };
+    let out_dir = args.out.clone().unwrap_or_else(|| {
+        PathBuf::from("reports/payload").join(args.log.file_stem().unwrap_or_default())
+    });
     let d = DynamicsFile::load(dynamics)?;
-    let p = prepare(m, s, d.half_window_s);
-    let lifts = lifts::weigh(m, kind, &d, &p, st);
+    let p = prepare(&m, &s, d.half_window_s);
+    let lifts = lifts::weigh(&m, args.model, &d, &p, &st);
     let trucks = lifts::trucks(&lifts, &d, st.truck_gap_s);
-    let src = log.display().to_string();
-    let out = Out {
+    let synthetic_truth = match lift_truth::truth_file_beside(&args.log) {
+        Some(f) => {
+            let truth = lift_truth::read_truth(&f)?;
+            Some(lift_truth::check(&f.display().to_string(), &truth, &lifts))
+        }
+        None => None,
+    };
+    let src = args.log.display().to_string();
+    let w = Weighed {
         synthetic: src.to_ascii_lowercase().contains("synthetic"),
         log: src,
         dynamics: dynamics.display().to_string(),
-        model: kind,
+        model: args.model,
         truck_gap_s: st.truck_gap_s,
-        lifts: &lifts,
-        trucks: &trucks,
+        lifts,
+        trucks,
+        synthetic_truth,
     };
-    let json = to_json(&out);
+    let json = to_json(&w);
     write_atomic(&out_dir.join("lifts.json"), json.as_bytes())?;
-    let text = match format {
+    if let Some(t) = &w.synthetic_truth {
+        crate::plot::render(&crate::plot::lifts::error(t), &out_dir.join("lifts-error"))?;
+    }
+    let text = match args.format {
         Format::Json => json,
-        Format::Text => lifts::text(&lifts, &trucks),
+        Format::Text => {
+            let mut t = lifts::text(&w.lifts, &w.trucks);
+            if let Some(c) = &w.synthetic_truth {
+                t.push_str(&format!(
+                    "SYNTHETIC truth ({}): {} of {} lifts within max(1 % of reading, 20 kg), {} within max(0.5 %, 10 kg), {} within 2 u; largest |error| {} kg (quasi-static {} kg)\n",
+                    c.file,
+                    c.within_1pct_20kg,
+                    c.lifts,
+                    c.within_half_pct_10kg,
+                    c.within_2u,
+                    c.max_abs_error_kg.map_or("-".into(), |e| format!("{e:.1}")),
+                    c.max_abs_quasi_static_error_kg.map_or("-".into(), |e| format!("{e:.1}")),
+                ));
+            }
+            t
+        }
     };
-    print_stdout(&text)
+    print_stdout(&text)?;
+    Ok(Finished::ok(w))
 }

@@ -71,69 +71,16 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
             args.out.display()
         );
     }
-    let (mut tables, table) = dynamic_plan::calibration(&truth, &machine, args.seed)?;
-    let mut files: Vec<(String, Vec<u8>)> =
-        vec![(truth.calibration.table.clone(), table.into_bytes())];
-    if !args.calibration_only {
-        let (log, lifts) = dynamic_plan::loading(&truth, &machine, args.seed)?;
-        files.push((
-            truth.loading.truth.clone(),
-            dynamic_plan::truth_csv(&lifts).into_bytes(),
-        ));
-        tables.push(log);
-    }
-    let mut text = format!(
-        "SYNTHETIC dynamic campaign (seed {}, machine {}) written to {}\n",
+    let (files, lines) = dynamic_plan::files(&truth, &machine, args.seed, args.calibration_only)?;
+    let text = format!(
+        "SYNTHETIC dynamic campaign (seed {}, machine {}) written to {}\n{lines}",
         args.seed,
         machine.name,
         args.out.display()
     );
-    for t in &tables {
-        files.push((t.file.clone(), t.render()?));
-        files.push((t.map_file(), t.map_toml().into_bytes()));
-        text.push_str(&format!(
-            "{:<44} {:>7} samples  {}\n",
-            t.file,
-            t.rows.len(),
-            t.title
-        ));
-    }
-    files.push((
-        "truth.toml".into(),
-        format!(
-            "# The SYNTHETIC truth this folder was made from (loadercal synth-dynamics, seed {}).\n{}",
-            args.seed,
-            truth.to_toml()
-        )
-        .into_bytes(),
-    ));
-    files.push(("README.md".into(), readme(&truth, args.seed).into_bytes()));
     for (name, bytes) in &files {
         output::write_atomic(&args.out.join(name), bytes)?;
     }
     output::print_stdout(&text)?;
     Ok(ExitCode::SUCCESS)
-}
-
-fn readme(t: &DynamicTruth, seed: u64) -> String {
-    format!(
-        "# SYNTHETIC dynamic campaign (loadercal synth-dynamics, seed {seed})\n\n\
-         Not a measurement. Made from `truth.toml`: positions by the numerical model, \
-         cylinder forces by Lagrange's equations over every body (radii of gyration in \
-         the truth) with the payload as a body with its own inertia, {:?}/{:?} friction \
-         in the lift/tilt cylinders, {} Hz, {} bar and {} deg noise.\n\n\
-         - `{}`: the calibration lifts (`loadercal fit-dynamics {} --out dynamics.toml`)\n\
-         - `{}`: held-out loading cycles (`loadercal payload {} --dynamics dynamics.toml`), \
-         truth of each lift in `{}`\n",
-        t.friction.lift.model,
-        t.friction.tilt.model,
-        t.sample_rate_hz,
-        t.pressure_noise_bar,
-        t.angle_noise_deg,
-        t.calibration.table,
-        t.calibration.table,
-        t.loading.file,
-        t.loading.file,
-        t.loading.truth
-    )
 }

@@ -30,6 +30,7 @@ pub mod chassis;
 pub mod dynamics;
 pub mod fleet;
 pub mod heatmap;
+pub mod lifts;
 pub mod line;
 pub mod linkage;
 pub mod masses;

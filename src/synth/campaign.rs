@@ -596,6 +596,11 @@ fn readme(
          ```\nloadercal validate {}\nloadercal validate {}\nloadercal scale-test {}\nloadercal payload {}\n```\n",
         c.calibration.file, c.lift_sweep.file, c.tilt_sweep.file, c.scale.table, c.push.file
     ));
+    s.push_str(
+        "\nThe subfolder `dynamics/` (the report's `[dynamics]` step and the in-motion lifts of\n\
+         `[payload]`) is a SYNTHETIC dynamic campaign made by `loadercal synth-dynamics --seed 1\n\
+         --out DIR/dynamics --force`; its README says what each file is.\n",
+    );
     s
 }
 

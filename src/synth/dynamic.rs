@@ -153,16 +153,29 @@ pub fn log(
         prev_t = t;
         let pose = numerical::pose(m, q[0], q[1])
             .with_context(|| format!("{file}: t = {t:.3} s: the plan leaves the workspace"))?;
+        let (qa, qp) = (truth.angle_resolution_deg, truth.pressure_resolution_bar);
         let mut row = vec![
-            Some(t),
-            Some(deg(pose.theta_boom) + noise.normal(truth.angle_noise_deg)),
-            Some(deg(pose.bellcrank_rel()) + noise.normal(truth.angle_noise_deg)),
+            Some((t * 1e6).round() / 1e6),
+            Some(rounded(
+                deg(pose.theta_boom) + noise.normal(truth.angle_noise_deg),
+                qa,
+            )),
+            Some(rounded(
+                deg(pose.bellcrank_rel()) + noise.normal(truth.angle_noise_deg),
+                qa,
+            )),
         ];
         for k in 0..2 {
             let hyd = state[k].hydraulic(fr[k], qd[k], f[k] / counts[k]);
             let (pp, pr) = split(hyd, cyl[k], back);
-            row.push(Some(pp / 1e5 + noise.normal(truth.pressure_noise_bar)));
-            row.push(Some(pr / 1e5 + noise.normal(truth.pressure_noise_bar)));
+            row.push(Some(rounded(
+                pp / 1e5 + noise.normal(truth.pressure_noise_bar),
+                qp,
+            )));
+            row.push(Some(rounded(
+                pr / 1e5 + noise.normal(truth.pressure_noise_bar),
+                qp,
+            )));
         }
         rows.push(row);
     }
@@ -177,6 +190,23 @@ pub fn log(
         seed,
         holds: Vec::new(),
     })
+}
+
+/// `v` rounded to a multiple of `q` (the logger's resolution; 0: as is). Written as
+/// the shortest text of the rounded value, so `1/q` below 1e6 keeps the files short.
+fn rounded(v: Real, q: Real) -> Real {
+    if q > 0.0 {
+        let n = (v / q).round();
+        // n / (1/q) prints shorter than n * q (e.g. 0.01 * 3 = 0.030000000000000002).
+        let inv = (1.0 / q).round();
+        if (inv * q - 1.0).abs() < 1e-12 {
+            n / inv
+        } else {
+            n * q
+        }
+    } else {
+        v
+    }
 }
 
 /// The payload of a calibration weight or a bucket load: mass at the truth CoG.

@@ -2,7 +2,8 @@
 //! and lowered at each speed, with a curl before and a dump after) and the held-out
 //! loading cycles (dig against the pile with the payload filling, curl, one
 //! continuous lift, dump, lower), as logs plus the calibration table and the truth of
-//! every held-out lift. Units: s, m, kg, N.
+//! every held-out lift; [`files`] assembles the whole folder `synth-dynamics`
+//! writes. Units: s, m, kg, N.
 
 use super::Table;
 use super::dynamic::{Path, Scenario, log, payload};
@@ -184,6 +185,93 @@ pub fn truth_csv(truths: &[LiftTruth]) -> String {
             t.payload.cog.x,
             t.payload.cog.y,
             t.payload.inertia
+        ));
+    }
+    s
+}
+
+/// A file to write: its name in the folder and its bytes.
+pub type NamedFile = (String, Vec<u8>);
+
+/// Every file of a SYNTHETIC dynamic campaign (name, bytes), in the order written:
+/// the calibration table, the loading log's truth (unless `calibration_only`), each
+/// log and its channel map, `truth.toml` and `README.md`; and one summary line per
+/// log. The same seed gives the same bytes (the demo's `data/demo/dynamics/` is
+/// compared with it).
+pub fn files(
+    t: &DynamicTruth,
+    m: &Machine,
+    seed: u64,
+    calibration_only: bool,
+) -> anyhow::Result<(Vec<NamedFile>, String)> {
+    let (mut tables, table) = calibration(t, m, seed)?;
+    let mut files: Vec<NamedFile> = vec![(t.calibration.table.clone(), table.into_bytes())];
+    if !calibration_only {
+        let (log, lifts) = loading(t, m, seed)?;
+        files.push((t.loading.truth.clone(), truth_csv(&lifts).into_bytes()));
+        tables.push(log);
+    }
+    let mut text = String::new();
+    for tb in &tables {
+        files.push((tb.file.clone(), tb.render()?));
+        files.push((tb.map_file(), tb.map_toml().into_bytes()));
+        text.push_str(&format!(
+            "{:<44} {:>7} samples  {}\n",
+            tb.file,
+            tb.rows.len(),
+            tb.title
+        ));
+    }
+    files.push((
+        "truth.toml".into(),
+        format!(
+            "# The SYNTHETIC truth this folder was made from (loadercal synth-dynamics, seed {seed}).\n{}",
+            t.to_toml()
+        )
+        .into_bytes(),
+    ));
+    files.push(("README.md".into(), readme(t, seed, &tables).into_bytes()));
+    Ok((files, text))
+}
+
+/// The folder's README: how it was made and what each file is (samples, duration).
+fn readme(t: &DynamicTruth, seed: u64, tables: &[Table]) -> String {
+    let mut s = format!(
+        "# SYNTHETIC dynamic campaign (loadercal synth-dynamics, seed {seed})\n\n\
+         Not a measurement. Made from `truth.toml`: positions by the numerical model, \
+         cylinder forces by Lagrange's equations over every body (radii of gyration in \
+         the truth) with the payload as a body with its own inertia, {:?}/{:?} friction \
+         in the lift/tilt cylinders, {} Hz, {} bar and {} deg noise (logged at {} bar and \
+         {} deg resolution). Made again, byte for byte, with (DIR = this folder; \
+         `--truth` a copy of `truth.toml` outside it for another truth):\n\n\
+         ```\nloadercal synth-dynamics --seed {seed} --out DIR --force\n```\n\n\
+         - `{}`: the calibration lifts (`loadercal fit-dynamics {} --out dynamics.toml`)\n",
+        t.friction.lift.model,
+        t.friction.tilt.model,
+        t.sample_rate_hz,
+        t.pressure_noise_bar,
+        t.angle_noise_deg,
+        t.pressure_resolution_bar,
+        t.angle_resolution_deg,
+        t.calibration.table,
+        t.calibration.table,
+    );
+    if tables.iter().any(|tb| tb.file == t.loading.file) {
+        s.push_str(&format!(
+            "- `{}`: held-out loading cycles (`loadercal payload {} --dynamics dynamics.toml`), \
+             truth of each lift in `{}`\n",
+            t.loading.file, t.loading.file, t.loading.truth
+        ));
+    }
+    s.push_str("\n| file | what | samples | duration [s] |\n|---|---|---|---|\n");
+    for tb in tables {
+        let dur = tb.rows.len().saturating_sub(1) as Real / t.sample_rate_hz;
+        s.push_str(&format!(
+            "| {} | {} | {} | {:.1} |\n",
+            tb.file,
+            tb.title,
+            tb.rows.len(),
+            dur
         ));
     }
     s

@@ -23,6 +23,12 @@ pub struct DynamicTruth {
     pub sample_rate_hz: Real,
     pub angle_noise_deg: Real,
     pub pressure_noise_bar: Real,
+    /// The logger's resolution: each logged angle and pressure rounded to a multiple
+    /// of these (0: not rounded; a rounding adds resolution^2 / 12 to the variance).
+    #[serde(default)]
+    pub angle_resolution_deg: Real,
+    #[serde(default)]
+    pub pressure_resolution_bar: Real,
     pub rod_back_pressure_bar: Real,
     pub radius_of_gyration_m: Gyration,
     pub friction: FrictionPair,
@@ -152,6 +158,8 @@ impl DynamicTruth {
         for (k, v) in [
             ("angle_noise_deg", self.angle_noise_deg),
             ("pressure_noise_bar", self.pressure_noise_bar),
+            ("angle_resolution_deg", self.angle_resolution_deg),
+            ("pressure_resolution_bar", self.pressure_resolution_bar),
             ("rod_back_pressure_bar", self.rod_back_pressure_bar),
         ] {
             if !ok(v) {
