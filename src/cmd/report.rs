@@ -275,9 +275,20 @@ pub fn command_of(input: &StepInput) -> anyhow::Result<Cli> {
             a.calibration = path(&l.calibration);
             a.model = model(&p.model, a.model)?;
             a.masses.no_minor_masses = p.minor_masses == Some(false);
+            a.dynamics = path(&p.dynamics);
             a.out = Some(l.out.clone().into());
             a.format = Format::Json;
             (&l.machine, Command::Payload(a))
+        }
+        StepInput::FitDynamics(f) => {
+            let mut a: cmd::fit_dynamics::Args = defaults(&["-", "--out", "-"])?;
+            a.table = f.table.clone().into();
+            a.model = model(&f.model, a.model)?;
+            a.out = f.out.clone().into();
+            a.force = true;
+            a.report_dir = Some(f.report_dir.clone().into());
+            a.format = Format::Json;
+            (&f.machine, Command::FitDynamics(a))
         }
         StepInput::Chassis(c) => {
             let l = &c.log;
@@ -338,6 +349,14 @@ fn dispatch(cli: &Cli) -> anyhow::Result<(u8, StepResult)> {
         Command::ScaleTest(a) => {
             let f = cmd::scale_test::run(a, g)?;
             (f.exit, StepResult::ScaleTest(Box::new(f.result)))
+        }
+        Command::Payload(a) if a.dynamics.is_some() => {
+            let f = cmd::payload_dynamics::run(a, g)?;
+            (f.exit, StepResult::Lifts(Box::new(f.result)))
+        }
+        Command::FitDynamics(a) => {
+            let f = cmd::fit_dynamics::run(a, g)?;
+            (f.exit, StepResult::FitDynamics(Box::new(f.result)))
         }
         Command::Payload(a) => {
             let f = cmd::payload::run(a, g)?;
@@ -433,9 +452,10 @@ mod tests {
             }
         }
         // The demo: fit-sensors, 2 validate, fit-masses, 2 validate-corrected,
-        // scale-test, 4 payload (lift and tilt cycles, push test, the loading-cycle
-        // log), compare-models, pile, chassis (the loading-cycle log).
-        assert_eq!(runs, 14);
+        // scale-test, fit-dynamics, 5 payload (lift and tilt cycles, push test, the
+        // loading-cycle log, the dynamic loading log weighed in motion),
+        // compare-models, pile, chassis (the loading-cycle log).
+        assert_eq!(runs, 16);
         std::fs::remove_dir_all(&dir).ok();
     }
 }

@@ -45,6 +45,8 @@ pub struct RawCampaign {
     pub fit_masses: Option<RawFitMasses>,
     pub scale_test: Option<RawScaleTest>,
     pub payload: Option<RawPayload>,
+    /// `[dynamics]`: inertia and friction from calibration lifts (`fit-dynamics`).
+    pub dynamics: Option<super::steps::dynamics::RawDynamics>,
     pub compare_models: Option<RawCompareModels>,
     pub pile: Option<RawPile>,
     pub chassis: Option<RawChassisStep>,
@@ -118,6 +120,9 @@ pub struct RawPayload {
     pub cycles: Vec<String>,
     /// The push-test log.
     pub push: Option<String>,
+    /// Loading logs weighed in motion with the `[dynamics]` step's file.
+    #[serde(default)]
+    pub lifts: Vec<String>,
     pub model: Option<String>,
     /// false: `--no-minor-masses` (the thesis's massless-link model); default true.
     pub minor_masses: Option<bool>,
@@ -189,6 +194,11 @@ pub struct Tolerances {
     pub compare_models_max_abs_n: Option<f64>,
     /// Pile: relative difference of the payload check (F3 vs rho g V).
     pub pile_payload_check_rel: Option<f64>,
+    /// fit-dynamics residual RMS, the larger of lift and tilt, N per cylinder.
+    pub dynamics_residual_rms_n: Option<f64>,
+    /// In-motion lifts of a SYNTHETIC log not weighed within max(1 % of reading,
+    /// 20 kg) of their truth (a count).
+    pub payload_lifts_outside_1pct_20kg: Option<f64>,
 }
 
 /// A log or file of the campaign: the path as written and the resolved path.
@@ -309,6 +319,7 @@ fn value_problems(raw: &RawCampaign) -> Vec<String> {
         out.push(e.to_string());
     }
     absent_steps(raw, &mut out);
+    super::steps::dynamics::campaign_problems(raw, &mut out);
     tolerance_problems(&raw.tolerances, &mut out);
     for k in raw.tolerances.scale_test_max_abs_error_pct.keys() {
         if !crate::analysis::scale::ESTIMATORS.contains(&k.as_str()) {
@@ -343,6 +354,11 @@ fn tolerance_problems(t: &Tolerances, out: &mut Vec<String>) {
         ("compare_models_max_abs_deg", t.compare_models_max_abs_deg),
         ("compare_models_max_abs_n", t.compare_models_max_abs_n),
         ("pile_payload_check_rel", t.pile_payload_check_rel),
+        ("dynamics_residual_rms_n", t.dynamics_residual_rms_n),
+        (
+            "payload_lifts_outside_1pct_20kg",
+            t.payload_lifts_outside_1pct_20kg,
+        ),
     ]
     .into_iter()
     .filter_map(|(k, v)| v.map(|v| (k.to_string(), v)))
@@ -504,8 +520,11 @@ impl Campaign {
         if let Some(p) = &raw.payload {
             logs.extend(&p.cycles);
             logs.extend(&p.push);
-            if p.cycles.is_empty() && p.push.is_none() {
-                bail!("{f}: [payload] names no log; give cycles = [...] or push = \"...\"");
+            logs.extend(&p.lifts);
+            if p.cycles.is_empty() && p.push.is_none() && p.lifts.is_empty() {
+                bail!(
+                    "{f}: [payload] names no log; give cycles = [...], push = \"...\" or lifts = [...]"
+                );
             }
         }
         for k in raw.maps.keys() {
@@ -576,9 +595,12 @@ impl Campaign {
             named("scale table", &s.table);
         }
         if let Some(p) = &r.payload {
-            for l in p.cycles.iter().chain(&p.push) {
+            for l in p.cycles.iter().chain(&p.push).chain(&p.lifts) {
                 named("log", l);
             }
+        }
+        if let Some(d) = &r.dynamics {
+            named("dynamics calibration table", &d.table);
         }
         if let Some(p) = &r.pile {
             if let Some(x) = &p.params {

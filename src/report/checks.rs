@@ -9,7 +9,9 @@ use serde::Serialize;
 
 use super::campaign::Tolerances;
 use super::run::{RunOutcome, StepOutcome};
-use super::steps::{compare_models, fit_masses, fit_sensors, payload, pile, scale_test, validate};
+use super::steps::{
+    compare_models, dynamics, fit_masses, fit_sensors, payload, pile, scale_test, validate,
+};
 
 /// The verdict of one check.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -131,6 +133,7 @@ pub fn checks(steps: &[StepOutcome], t: &Tolerances) -> Vec<Check> {
                 fit_masses::ID => fit_masses::checks(s, r, t, &mut out),
                 scale_test::ID => scale_test::checks(s, r, t, &mut out),
                 payload::ID => payload::checks(s, r, t, &mut out),
+                dynamics::ID => dynamics::checks(s, r, t, &mut out),
                 compare_models::ID => compare_models::checks(s, r, t, &mut out),
                 pile::ID => pile::checks(s, r, t, &mut out),
                 // No summary check of its own (chassis: its page shows the loads).

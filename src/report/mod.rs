@@ -155,11 +155,12 @@ pub fn build(c: &Campaign, o: &Options, runner: &run::Runner) -> anyhow::Result<
     let mut done: Vec<StepOutcome> = Vec::new();
     let mut calibration_ok = false;
     let mut corrected_ok = false;
+    let mut dynamics_ok = false;
     for s in &steps {
         let mut runs = Vec::new();
         for r in &s.runs {
             bar.set_message(format!("{} {}", s.id, r.label));
-            let missing = run::missing_need(r, calibration_ok, corrected_ok);
+            let missing = run::missing_need(r, [calibration_ok, corrected_ok, dynamics_ok]);
             let outcome = run::run_one(runner, out, s.id, r, missing)?;
             bar.inc(1);
             runs.push(outcome);
@@ -168,6 +169,9 @@ pub fn build(c: &Campaign, o: &Options, runner: &run::Runner) -> anyhow::Result<
         match s.id {
             steps::fit_sensors::ID => calibration_ok = ok && out.join(run::CALIBRATION).is_file(),
             steps::fit_masses::ID => corrected_ok = ok && out.join(run::CORRECTED).is_file(),
+            steps::dynamics::ID => {
+                dynamics_ok = ok && out.join(steps::dynamics::DYNAMICS).is_file();
+            }
             _ => {}
         }
         done.push(StepOutcome {

@@ -10,6 +10,7 @@ use std::path::{Component, Path, PathBuf};
 use serde::Serialize;
 use serde_json::Value as Json;
 
+use super::steps::dynamics::DYNAMICS;
 pub use super::steps::{CALIBRATION, CORRECTED, Need, RunSpec, StepInput, StepResult};
 
 /// The captured stdout of each run, relative to the report folder.
@@ -185,8 +186,10 @@ pub fn run_one(
     })
 }
 
-/// Why a run cannot start, given which earlier files exist.
-pub fn missing_need(spec: &RunSpec, calibration_ok: bool, corrected_ok: bool) -> Option<String> {
+/// Why a run cannot start, given which earlier files exist (calibration, corrected
+/// machine, dynamics).
+pub fn missing_need(spec: &RunSpec, have: [bool; 3]) -> Option<String> {
+    let [calibration_ok, corrected_ok, dynamics_ok] = have;
     for n in &spec.needs {
         match n {
             Need::Calibration if !calibration_ok => {
@@ -197,6 +200,11 @@ pub fn missing_need(spec: &RunSpec, calibration_ok: bool, corrected_ok: bool) ->
             Need::Corrected if !corrected_ok => {
                 return Some(format!(
                     "needs {CORRECTED}, which fit-masses did not write (see its page)"
+                ));
+            }
+            Need::Dynamics if !dynamics_ok => {
+                return Some(format!(
+                    "needs {DYNAMICS}, which fit-dynamics did not write (see its page)"
                 ));
             }
             _ => {}

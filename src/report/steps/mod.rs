@@ -9,6 +9,7 @@
 
 pub mod chassis;
 pub mod compare_models;
+pub mod dynamics;
 pub mod fit_masses;
 pub mod fit_sensors;
 pub mod payload;
@@ -48,6 +49,8 @@ pub enum Need {
     Calibration,
     /// The machine `fit-masses` writes.
     Corrected,
+    /// The dynamics file `fit-dynamics` writes.
+    Dynamics,
 }
 
 /// A run's typed input: built from the campaign by [`plan`]; every run writes JSON
@@ -62,6 +65,7 @@ pub enum StepInput {
     CompareModels(CompareModelsInput),
     Pile(PileInput),
     Chassis(ChassisInput),
+    FitDynamics(dynamics::FitDynamicsInput),
 }
 
 impl StepInput {
@@ -77,6 +81,7 @@ impl StepInput {
             StepInput::CompareModels(c) => c.command_line(),
             StepInput::Pile(p) => p.command_line(),
             StepInput::Chassis(c) => c.command_line(),
+            StepInput::FitDynamics(f) => f.command_line(),
         }
     }
 }
@@ -94,6 +99,9 @@ pub enum StepResult {
     CompareModels(Vec<Difference>),
     Pile(Option<Box<pile_stage::Summary>>),
     Chassis(Box<crate::analysis::chassis::Summary>),
+    FitDynamics(Box<crate::calibrate::dynamics_report::FitReport>),
+    /// A payload run with `--dynamics`: the lifts weighed in motion.
+    Lifts(Box<crate::cmd::payload_dynamics::Weighed>),
 }
 
 /// One invocation of a step.
@@ -333,12 +341,13 @@ pub fn spec(
 pub type PlanFn = fn(&Planner) -> anyhow::Result<Option<StepSpec>>;
 
 /// The steps' planners, in the order the steps run.
-pub const PLANNERS: [PlanFn; 9] = [
+pub const PLANNERS: [PlanFn; 10] = [
     fit_sensors::plan,
     validate::plan,
     fit_masses::plan,
     validate::plan_corrected,
     scale_test::plan,
+    dynamics::plan,
     payload::plan,
     compare_models::plan,
     pile::plan,

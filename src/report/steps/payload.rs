@@ -23,6 +23,8 @@ pub struct PayloadInput {
     pub model: Option<String>,
     /// false: `--no-minor-masses`; default (None) with them.
     pub minor_masses: Option<bool>,
+    /// `--dynamics FILE`: the lifts weighed in motion (`[payload] lifts`).
+    pub dynamics: Option<String>,
 }
 
 impl PayloadInput {
@@ -30,6 +32,7 @@ impl PayloadInput {
         let mut a = self.log.head("payload");
         a.extend(opt("--model", self.model.clone()));
         a.extend(minor_masses_flag(self.minor_masses));
+        a.extend(opt("--dynamics", self.dynamics.clone()));
         a.extend(tail("--out", &self.log.out));
         a
     }
@@ -47,13 +50,15 @@ pub fn plan(p: &Planner) -> anyhow::Result<Option<StepSpec>> {
         .chain(pl.push.iter().map(|l| (l, PUSH_RUN)))
         .map(|(l, what)| (l.as_str(), format!("{l} ({what})")))
         .collect();
-    let runs = p.per_log(ID, &logs, choice, |log| {
+    let mut runs = p.per_log(ID, &logs, choice, |log| {
         StepInput::Payload(PayloadInput {
             log,
             model: pl.model.clone(),
             minor_masses: pl.minor_masses,
+            dynamics: None,
         })
     });
+    runs.extend(super::dynamics::lift_runs(p, ID, pl.model.clone()));
     Ok(Some(StepSpec {
         id: ID,
         title: TITLE,
@@ -61,7 +66,13 @@ pub fn plan(p: &Planner) -> anyhow::Result<Option<StepSpec>> {
     }))
 }
 
-pub fn checks(s: &StepOutcome, r: &RunOutcome, _t: &Tolerances, out: &mut Vec<Check>) {
+pub fn checks(s: &StepOutcome, r: &RunOutcome, t: &Tolerances, out: &mut Vec<Check>) {
+    if r.spec
+        .label
+        .ends_with(&format!("({})", super::dynamics::LIFTS_RUN))
+    {
+        return super::dynamics::lift_checks(s, r, t, out);
+    }
     let a = match &r.result {
         Some(StepResult::Payload(a)) => Some(a),
         _ if !r.ran() => None,
