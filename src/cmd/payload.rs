@@ -205,6 +205,23 @@ fn mean_over(time: &[f64], v: &[f64], edge: f64, start: bool) -> f64 {
     crate::analysis::steady::stats(&sel).mean
 }
 
+/// The log's samples through its map and calibration (notes printed); an empty log
+/// is an error.
+pub fn samples(args: &Args, g: &Global, m: &crate::machine::Machine) -> anyhow::Result<Samples> {
+    let (s, notes) = load_samples(
+        &args.log,
+        args.map.as_deref(),
+        args.calibration.as_deref(),
+        m,
+        args.allow_extrapolation,
+    )?;
+    crate::cmd::print_notes(&notes, g.quiet);
+    if s.time.is_empty() {
+        anyhow::bail!("{}: the log has no samples", args.log.display());
+    }
+    Ok(s)
+}
+
 /// Runs the command; the result is the static analysis, or `None` with `--dynamics`
 /// (whose lifts are written by `payload_dynamics`).
 pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Option<Analysis>>> {
@@ -237,17 +254,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Option<Analysis>>
         }
         wst.max_u_kg = u;
     }
-    let (s, notes) = load_samples(
-        &args.log,
-        args.map.as_deref(),
-        args.calibration.as_deref(),
-        &m,
-        args.allow_extrapolation,
-    )?;
-    crate::cmd::print_notes(&notes, g.quiet);
-    if s.time.is_empty() {
-        anyhow::bail!("{}: the log has no samples", args.log.display());
-    }
+    let s = samples(args, g, &m)?;
     // Name the log in errors that do not (the steady windows' time checks).
     let src = args.log.display().to_string();
     let a = analyse_with(&m, args.model, opts, &s, &st, &wst, st.min_cycle_payload_kg).map_err(

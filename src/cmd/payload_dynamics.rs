@@ -12,7 +12,6 @@ use serde::Serialize;
 use crate::analysis::lift_truth::{self, LiftTruthCheck};
 use crate::analysis::lifts::{self, Lift, Settings, Truck};
 use crate::analysis::motion::prepare;
-use crate::analysis::weighing::load_samples;
 use crate::calibrate::dynamics_file::DynamicsFile;
 use crate::cli::Global;
 use crate::cmd::payload::Args;
@@ -50,17 +49,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Weighed>> {
         }
     }
     let m = crate::cmd::load_machine(g)?;
-    let (s, notes) = load_samples(
-        &args.log,
-        args.map.as_deref(),
-        args.calibration.as_deref(),
-        &m,
-        args.allow_extrapolation,
-    )?;
-    crate::cmd::print_notes(&notes, g.quiet);
-    if s.time.is_empty() {
-        anyhow::bail!("{}: the log has no samples", args.log.display());
-    }
+    let s = crate::cmd::payload::samples(args, g, &m)?;
     let st = Settings {
         truck_gap_s: args.truck_gap_s,
         payload_gyration_m: args.payload_gyration_m,
