@@ -130,6 +130,7 @@ fn demo_report_pages_images_numbers_and_identical_reruns() {
             "fit-masses",
             "validate-corrected",
             "scale-test",
+            "dynamics",
             "payload",
             "compare-models",
             "pile",
