@@ -90,6 +90,40 @@ const MORE: &[Case] = &[
         outputs: &[],
     },
     Case {
+        name: "pile parameters with gravity_m_s2 = 1e308",
+        setup: |dir| {
+            let p = dir.join("p.toml");
+            std::fs::write(&p, "schema = 1\ngravity_m_s2 = 1e308\n").unwrap();
+            args(&[
+                "-q",
+                "pile",
+                "--params",
+                &s(&p),
+                "--out",
+                &s(&dir.join("pp")),
+            ])
+        },
+        code: 2,
+        says: "p.toml: key `gravity_m_s2` = 1e308: expected a finite number",
+        outputs: &[],
+    },
+    Case {
+        name: "a campaign tolerance of NaN",
+        setup: |dir| {
+            let d = demo(dir);
+            edit(&d.join("campaign.toml"), |t| {
+                t.replace(
+                    "compare_models_max_abs_deg = 1e-6",
+                    "compare_models_max_abs_deg = nan",
+                )
+            });
+            report_of(dir, &s(&d.join("campaign.toml")))
+        },
+        code: 2,
+        says: "[tolerances] compare_models_max_abs_deg = NaN: expected a number >= 0",
+        outputs: &[],
+    },
+    Case {
         name: "a campaign listing one log twice",
         setup: |dir| {
             let d = demo(dir);
@@ -140,7 +174,7 @@ const MORE: &[Case] = &[
                 &d.join("sub"),
                 "c.toml",
                 &format!(
-                    "machine = {m:?}\ncalibration = \"../calibration.toml\"\n[chassis]\nlogs = [\"../lift-cycle-synthetic.csv\"]\n"
+                    "machine = {m:?}\n[fit_sensors]\nsession = \"../sensor-calibration-synthetic.xlsx\"\n[compare_models]\nn = 5\n"
                 ),
             );
             report_of(dir, &c)
@@ -267,8 +301,8 @@ fn more_hostile_cases_fail_cleanly() {
     run_all(MORE, |c| ro_untestable && c.name.contains("read-only"));
 }
 
-/// `inspect --format json` of a CSV written in a fresh folder: the channels'
-/// (name, unit), after the same checks as a table case (exit 0, inputs unchanged).
+/// `inspect --format json` of a CSV written in a fresh folder: the channels' and
+/// then the label channels' (name, unit), after the same checks as a table case (exit 0, inputs unchanged).
 fn channels_of(name: &str, text: &str) -> Vec<(String, String)> {
     let tmp = crate::util::tempdir();
     let argv = inspect_text(tmp.path(), name, text);
@@ -284,10 +318,12 @@ fn channels_of(name: &str, text: &str) -> Vec<(String, String)> {
         text
     );
     let js: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let labels = js["labels"].as_array().cloned().unwrap_or_default();
     js["channels"]
         .as_array()
         .unwrap()
         .iter()
+        .chain(labels.iter())
         .map(|c| {
             let s = |k: &str| c[k].as_str().unwrap_or("").to_string();
             (s("name"), s("unit"))
@@ -309,7 +345,6 @@ fn three_duplicate_headers_keep_their_unit_and_get_distinct_names() {
 /// Issue case 8: an `Event` text column (lab logs have one) must not make the log
 /// unreadable; it is kept as a label channel that inspect lists.
 #[test]
-#[ignore = "reader: ingest (text columns as label channels, issue 18 item 6)"]
 fn a_text_event_column_is_listed_as_a_label_channel() {
     let ch = channels_of(
         "e.csv",

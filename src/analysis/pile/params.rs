@@ -154,10 +154,23 @@ impl Params {
                 file: file.into(),
                 message: crate::input::toml_error(text, "", &e),
             })?;
-            toml::from_str::<toml::Table>(text).map_err(|e| PileError::Parse {
+            let t = toml::from_str::<toml::Table>(text).map_err(|e| PileError::Parse {
                 file: file.into(),
                 message: crate::input::toml_error(text, "", &e),
-            })
+            })?;
+            // Numbers at the door (issue 18): NaN, inf and 1e308 name their key.
+            if let Some((key, x)) = crate::limits::bad_number(&toml::Value::Table(t.clone()), "") {
+                return Err(PileError::Invalid {
+                    file: file.into(),
+                    key,
+                    value: format!("{x:e}"),
+                    expected: format!(
+                        "expected a finite number of magnitude at most {:e}",
+                        crate::limits::MAX_MAGNITUDE
+                    ),
+                });
+            }
+            Ok(t)
         };
         let mut table = parse(DEFAULT_TOML, DEFAULT_PATH)?;
         let file = match user {
