@@ -160,7 +160,7 @@ impl Params {
             })?;
             // Numbers at the door (issue 18): NaN, inf and 1e308 name their key.
             if let Some((key, x)) = crate::limits::bad_number(&toml::Value::Table(t.clone()), "") {
-                return Err(PileError::Invalid {
+                return Err(PileError::Invalid(BadKey {
                     file: file.into(),
                     key,
                     value: format!("{x:e}"),
@@ -168,7 +168,7 @@ impl Params {
                         "expected a finite number of magnitude at most {:e}",
                         crate::limits::MAX_MAGNITUDE
                     ),
-                });
+                }));
             }
             Ok(t)
         };
