@@ -1,6 +1,6 @@
 //! The lifts weighed in motion (`payload --dynamics`, [`Lift`]) against the truth
 //! `synth-dynamics` wrote beside a SYNTHETIC loading log (`<stem>.truth.csv`: lift,
-//! start [s], end [s], payload [kg], cog x [m], cog z [m], inertia [kg m^2]): per
+//! `start [s]`, `end [s]`, `payload [kg]`, `cog x [m]`, `cog z [m]`, `inertia [kg m^2]`): per
 //! truth lift its mass, the in-motion and the quasi-static payload, their errors in kg
 //! and in % of the reading, u (k = 1) and whether the truth lies within 2 u; whether
 //! the error is within the limits max(1 % of reading, 20 kg) and

@@ -20,7 +20,7 @@
 //! - A last segment whose next-segment offset is all ones (or runs past the end of
 //!   the file) is read to the end of the file, with a warning.
 //!
-//! Output: one [`Channel`] per channel object, in order of first appearance, with
+//! Output: one [`Channel`](crate::log::Channel) per channel object, in order of first appearance, with
 //! `group` = the group name and `name` = the channel name (either may hold `/`);
 //! `unit_string` -> unit (as written, no conversion); `wf_increment` and
 //! `wf_start_offset` (s) -> `XAxis::Uniform`; the first `wf_start_time` -> the log's

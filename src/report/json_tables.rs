@@ -1,7 +1,7 @@
 //! A step's JSON (its stdout, kept verbatim in `json/`) as labelled tables for its
 //! page: every key's unit comes from its suffix (`_n` newtons, shown in kN; `_kg`,
 //! `_m`, `_s`, `_deg`, `_bar`, `_pct`, `_v`, `_kg_m`), its label from the rest
-//! ("payload_u_kg" reads "payload u [kg]"). Scalars are grouped by the object that
+//! (`payload_u_kg` reads `payload u [kg]`). Scalars are grouped by the object that
 //! holds them, one small table each; an array of objects is one table with a column
 //! per scalar key, and each nested object column (e.g. a cycle's uncertainty
 //! budget) becomes its own small table in a `<details>` element below it. A number
