@@ -358,22 +358,29 @@ pub fn run(
     if k == 1 {
         write_tickets(man, out)?;
     }
-    let outcomes = mine
-        .par_iter()
-        .map(|j| {
-            let o = one(
-                out,
-                j,
-                &man.machines[j.machine],
-                &ready[j.machine],
-                st,
-                &done,
-            );
-            progress.logs.fetch_add(1, Ordering::Relaxed);
-            progress.bytes.fetch_add(o.bytes, Ordering::Relaxed);
-            o
-        })
-        .collect();
+    // Each log runs the whole payload pipeline on a worker thread; rayon's default
+    // 2 MiB stacks overflowed on a 1000-log fleet (25 machines x 20 days), so the
+    // batch runs in its own pool with 64 MiB stacks (virtual: touched pages only).
+    let pool = rayon::ThreadPoolBuilder::new()
+        .stack_size(64 << 20)
+        .build()?;
+    let outcomes = pool.install(|| {
+        mine.par_iter()
+            .map(|j| {
+                let o = one(
+                    out,
+                    j,
+                    &man.machines[j.machine],
+                    &ready[j.machine],
+                    st,
+                    &done,
+                );
+                progress.logs.fetch_add(1, Ordering::Relaxed);
+                progress.bytes.fetch_add(o.bytes, Ordering::Relaxed);
+                o
+            })
+            .collect()
+    });
     Ok(outcomes)
 }
 
