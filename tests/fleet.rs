@@ -11,23 +11,7 @@ use std::path::{Path, PathBuf};
 
 use crate::util::{json, run_expect, tempdir};
 
-/// Every file under `dir` (relative path -> bytes).
-fn tree(dir: &Path) -> BTreeMap<String, Vec<u8>> {
-    let mut out = BTreeMap::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap().flatten() {
-            let p = e.path();
-            if p.is_dir() {
-                stack.push(p);
-            } else {
-                let rel = p.strip_prefix(dir).unwrap().to_string_lossy().into_owned();
-                out.insert(rel, std::fs::read(&p).unwrap());
-            }
-        }
-    }
-    out
-}
+use super::report::tree;
 
 /// A small fleet in `dir/fleet`; returns the manifest's path.
 fn fleet(dir: &Path) -> PathBuf {
