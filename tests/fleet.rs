@@ -318,3 +318,280 @@ fn another_engine_reads_the_same_lift_count_and_tonnes() {
         f["tonnes"]
     );
 }
+
+/// The CSV form of the small fleet's `manifest.toml` (synth writes the TOML one): one
+/// row per machine, its logs a glob, its machine file and map on the row.
+fn csv_manifest(manifest: &Path) -> PathBuf {
+    let mut s = String::from(
+        "# SYNTHETIC fleet manifest, CSV form of manifest.toml\nmachine_id,log,machine,map,calibration,dynamics,scale_tickets\n",
+    );
+    for id in ["SYN-WL-001", "SYN-WL-002"] {
+        s += &format!(
+            "{id},{id}/*/*.tdms,machines/{id}/machine.toml,machines/{id}/channels.map.toml,,,scale_tickets-synthetic.csv\n"
+        );
+    }
+    let p = manifest.with_file_name("manifest.csv");
+    std::fs::write(&p, s).unwrap();
+    p
+}
+
+#[test]
+fn a_csv_manifest_writes_the_same_dataset_as_the_toml_one() {
+    // The same machines, files and logs: the same parts byte for byte (part names are
+    // hashes of the inputs and the parameters' file bytes, not of the manifest).
+    let dir = tempdir();
+    let man = fleet(dir.path());
+    let csv = csv_manifest(&man);
+    let a = batch(dir.path(), &man, "from-toml", &[], 0);
+    let b = batch(dir.path(), &csv, "from-csv", &[], 0);
+    assert_eq!(
+        (a["weighed"].as_u64(), b["weighed"].as_u64()),
+        (Some(4), Some(4))
+    );
+    let (t, c) = (
+        tree(&dir.path().join("from-toml")),
+        tree(&dir.path().join("from-csv")),
+    );
+    for table in ["lifts", "trucks", "logs", "scale_tickets"] {
+        assert!(parts(&t, table) > 0, "{table}");
+    }
+    assert!(
+        t == c,
+        "the CSV manifest's dataset differs from the TOML one's"
+    );
+}
+
+#[test]
+fn no_progress_bar_without_a_terminal_or_with_q() {
+    // stderr is a pipe here: only the one summary line, no bar (no carriage return,
+    // no "[===" bar); with -q not even that line.
+    let dir = tempdir();
+    let man = fleet(dir.path());
+    let m = man.to_str().unwrap();
+    let out = run_expect(dir.path(), &["batch", m, "--out", "ds"], 0);
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(!e.contains('\r') && !e.contains("batch ["), "{e}");
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(
+        e.starts_with("loadercal: batch: 4 logs,") && e.contains("logs/s"),
+        "{e}"
+    );
+    let out = run_expect(dir.path(), &["batch", m, "--out", "ds2", "-q"], 0);
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn a_terminal_shows_the_progress_bar_with_logs_and_mb_per_second() {
+    // util-linux `script` runs the batch on a pseudo-terminal; skipped where it is missing.
+    let have = std::process::Command::new("script")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !have {
+        eprintln!("skipped: no `script` (util-linux) to run a pseudo-terminal");
+        return;
+    }
+    let dir = tempdir();
+    let man = fleet(dir.path());
+    let cmd = format!(
+        "{} batch {} --out {}",
+        env!("CARGO_BIN_EXE_loadercal"),
+        man.display(),
+        dir.path().join("ds").display()
+    );
+    let out = std::process::Command::new("script")
+        .args(["-qec", &cmd, "/dev/null"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{out:?}");
+    let tty = String::from_utf8_lossy(&out.stdout);
+    // The bar's line: "batch [====>  ] 2/4 logs 12.3 logs/s, 1.2 MB/s".
+    assert!(tty.contains("batch ["), "{tty}");
+    assert!(tty.contains("/4 logs") && tty.contains("MB/s"), "{tty}");
+}
+
+/// (log_path, lift, payload_kg, method) of every `lifts` row of a dataset, sorted.
+fn lift_rows(ds: &Path) -> Vec<(String, i64, f64, String)> {
+    use polars::prelude::SerReader;
+    let mut rows = Vec::new();
+    for (rel, _) in tree(&ds.join("lifts")) {
+        let f = std::fs::File::open(ds.join("lifts").join(&rel)).unwrap();
+        let df = polars::prelude::ParquetReader::new(f).finish().unwrap();
+        let path = df.column("log_path").unwrap().str().unwrap().clone();
+        let lift = df.column("lift").unwrap().i64().unwrap().clone();
+        let kg = df.column("payload_kg").unwrap().f64().unwrap().clone();
+        let method = df.column("method").unwrap().str().unwrap().clone();
+        for i in 0..df.height() {
+            rows.push((
+                path.get(i).unwrap().to_string(),
+                lift.get(i).unwrap(),
+                kg.get(i).unwrap(),
+                method.get(i).unwrap().to_string(),
+            ));
+        }
+    }
+    rows.sort_by(|a, b| (&a.0, a.1).cmp(&(&b.0, b.1)));
+    rows
+}
+
+#[test]
+fn in_motion_batch_lifts_are_payload_dynamics_lifts_of_each_log() {
+    // The demo's SYNTHETIC dynamic campaign: fit-dynamics on its calibration lifts,
+    // then a manifest of one machine with that dynamics file over two of its logs (the
+    // 12-lift loading log and a 3000 kg calibration lift). Every weighed lift of the
+    // batch must be payload --dynamics's lift of the same number with the same mass,
+    // log by log, and no other (the same pipeline, analysis::lifts).
+    let dir = tempdir();
+    let demo = crate::util::root().join("data/demo");
+    let fl = dir.path().join("dynfleet");
+    let day = fl.join("DYN-1/2025-06-02");
+    std::fs::create_dir_all(&day).unwrap();
+    let logs = ["dyn-loading-synthetic", "dyn-cal-3000kg-5s-synthetic"];
+    for stem in logs {
+        for ext in ["csv", "map.toml"] {
+            let name = format!("{stem}.{ext}");
+            std::fs::copy(demo.join("dynamics").join(&name), day.join(&name)).unwrap();
+        }
+    }
+    let machine = demo.join("true-machine-synthetic.toml");
+    std::fs::copy(&machine, fl.join("machine.toml")).unwrap();
+    let machine = fl.join("machine.toml");
+    run_expect(
+        dir.path(),
+        &[
+            "--machine",
+            machine.to_str().unwrap(),
+            "fit-dynamics",
+            demo.join("dynamics/dynamics-calibration-synthetic.csv")
+                .to_str()
+                .unwrap(),
+            "--out",
+            fl.join("dynamics.toml").to_str().unwrap(),
+            "-q",
+        ],
+        0,
+    );
+    std::fs::write(
+        fl.join("manifest.csv"),
+        "machine_id,log,machine,dynamics\nDYN-1,,machine.toml,dynamics.toml\n",
+    )
+    .unwrap();
+    let b = batch(dir.path(), &fl.join("manifest.csv"), "ds", &[], 0);
+    assert_eq!(b["weighed"], 2, "{b}");
+    let rows = lift_rows(&dir.path().join("ds"));
+    assert!(rows.iter().all(|r| r.3 == "in_motion"), "{rows:?}");
+    let mut expected = 0;
+    for stem in logs {
+        let rel = format!("DYN-1/2025-06-02/{stem}.csv");
+        let p = json(&run_expect(
+            dir.path(),
+            &[
+                "--machine",
+                machine.to_str().unwrap(),
+                "payload",
+                fl.join(&rel).to_str().unwrap(),
+                "--dynamics",
+                fl.join("dynamics.toml").to_str().unwrap(),
+                "--out",
+                "payload-out",
+                "--format",
+                "json",
+                "-q",
+            ],
+            0,
+        ));
+        let want: Vec<(i64, f64)> = p["lifts"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .enumerate()
+            .filter_map(|(k, l)| l["payload_kg"].as_f64().map(|kg| (k as i64 + 1, kg)))
+            .collect();
+        let got: Vec<(i64, f64)> = rows
+            .iter()
+            .filter(|r| r.0 == rel)
+            .map(|r| (r.1, r.2))
+            .collect();
+        assert_eq!(got.len(), want.len(), "{rel}: {got:?} vs {want:?}");
+        for ((gl, gkg), (wl, wkg)) in got.iter().zip(&want) {
+            assert_eq!(gl, wl, "{rel}");
+            assert!(
+                (gkg - wkg).abs() < 1e-9,
+                "{rel} lift {gl}: {gkg} vs {wkg} kg"
+            );
+        }
+        expected += want.len();
+    }
+    // The loading log holds 12 lifts (its truth); at least those are weighed.
+    assert_eq!(rows.len(), expected);
+    assert!(expected >= 12, "{expected} lifts");
+}
+
+#[test]
+fn the_drift_warning_fires_on_the_drifting_machine_only() {
+    // synth's fleet truth names the machine whose lift piston sensor drifts (the last
+    // one); a pressure that reads high reads as a heavier empty bucket, so its empty
+    // level must rise over the days, beyond its uncertainty (the warning), and the
+    // machines without a drift must not warn.
+    let dir = tempdir();
+    let out = dir.path().join("fleet");
+    run_expect(
+        dir.path(),
+        &[
+            "synth",
+            "--fleet",
+            "3",
+            "--days",
+            "5",
+            "--logs-per-day",
+            "2",
+            "--cycles-per-log",
+            "2",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        0,
+    );
+    let truth: toml::Table =
+        toml::from_str(&std::fs::read_to_string(out.join("fleet-truth-synthetic.toml")).unwrap())
+            .unwrap();
+    let drifting: Vec<String> = truth["machine"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|m| {
+            // toml writes a drift of 0.0 as the integer 0.
+            let v = &m["lift_piston_drift_bar_per_day"];
+            v.as_float().or(v.as_integer().map(|i| i as f64)) != Some(0.0)
+        })
+        .map(|m| m["machine_id"].as_str().unwrap().to_string())
+        .collect();
+    assert_eq!(drifting, ["SYN-WL-003"]);
+    batch(dir.path(), &out.join("manifest.toml"), "ds", &[], 0);
+    let f = json(&run_expect(
+        dir.path(),
+        &["fleet", "ds", "--out", "rep", "--format", "json", "-q"],
+        0,
+    ));
+    let drift = f["drift"].as_array().unwrap();
+    assert_eq!(drift.len(), 3);
+    for d in drift {
+        let id = d["machine_id"].as_str().unwrap();
+        let (c, u) = (
+            d["change_kg"].as_f64().unwrap(),
+            d["change_u_kg"].as_f64().unwrap(),
+        );
+        if drifting.iter().any(|m| m == id) {
+            assert!(d["warning"].is_string(), "{id}: {d}");
+            assert!(c > 0.0, "{id}: the empty level fell by {c} kg");
+        } else {
+            assert!(d["warning"].is_null(), "{id}: {d}");
+            assert!(c.abs() < 3.2 * u, "{id}: {c} +- {u} kg");
+        }
+    }
+}

@@ -2,10 +2,11 @@
 //! (`fleet::batch`) over the manifest's logs (or one shard of them), prints what
 //! happened to each log and the totals; exit 2 when any log failed.
 
+use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::atomic::Ordering;
-use std::time::Instant;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
 
 use crate::cli::Global;
 use crate::fleet::batch::{self, Outcome, Progress, Status};
@@ -20,7 +21,10 @@ use crate::output::{Format, print_stdout, to_json};
 /// `machine_id`, `machine` file, channel `map`, `calibration` and `dynamics` (all
 /// optional; paths relative to the manifest) and `logs` (paths or globs, `*` within
 /// one path segment; default: the folder layout `<machine_id>/<date>/<log>`), and
-/// optionally `scale_tickets` (CSV: machine_id, time, truck, net_kg). Each log runs
+/// optionally `scale_tickets` (CSV: machine_id, time, truck, net_kg). A `.csv`
+/// MANIFEST holds the same as rows: columns machine_id, log (a path or glob; blank:
+/// the folder layout), and optionally machine, map, calibration, dynamics (the same
+/// on every row of a machine) and scale_tickets (one file). Each log runs
 /// ingest -> calibration -> payload (every loading cycle weighed at its carry; with
 /// `dynamics`, every lift weighed in motion) and lands in
 /// DATASET/<table>/machine_id=<id>/date=<YYYY-MM-DD>/part-<hash>.parquet, tables
@@ -34,7 +38,7 @@ use crate::output::{Format, print_stdout, to_json};
 /// fails is recorded in `logs` with its error, the others still run, exit status 2.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The fleet manifest (TOML).
+    /// The fleet manifest (TOML, or CSV for a `.csv` file).
     pub manifest: PathBuf,
     /// The dataset folder (created if missing; the parts of earlier runs are kept or replaced).
     #[arg(long, value_name = "DATASET")]
@@ -124,7 +128,14 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     };
     let progress = Progress::default();
     let t0 = Instant::now();
-    let outcomes = batch::run(&man, &args.out, args.shard, &st, &progress)?;
+    let show = !g.quiet && std::io::stderr().is_terminal();
+    let outcomes = if show {
+        with_bar(&progress, t0, || {
+            batch::run(&man, &args.out, args.shard, &st, &progress)
+        })?
+    } else {
+        batch::run(&man, &args.out, args.shard, &st, &progress)?
+    };
     let secs = t0.elapsed().as_secs_f64();
     let list: Vec<OutcomeOut> = outcomes.iter().map(out_of).collect();
     let count = |s: &str| list.iter().filter(|o| o.status == s).count();
@@ -156,6 +167,50 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         Format::Text => print_stdout(&text(&summary))?,
     }
     Ok(ExitCode::from(if failed > 0 { 2 } else { 0 }))
+}
+
+/// Runs `work` with a progress bar on stderr (a terminal) that reads `progress`: logs
+/// done of the share, logs/s and MB/s of input since `t0`.
+fn with_bar<T>(progress: &Progress, t0: Instant, work: impl FnOnce() -> T) -> T {
+    let bar = indicatif::ProgressBar::new(0);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{spinner} batch [{bar:30}] {pos}/{len} logs {wide_msg}",
+        )
+        .expect("a valid template")
+        .progress_chars("=> "),
+    );
+    let stop = AtomicBool::new(false);
+    let out = std::thread::scope(|sc| {
+        sc.spawn(|| {
+            while !stop.load(Ordering::Relaxed) {
+                let secs = t0.elapsed().as_secs_f64().max(1e-9);
+                let n = progress.logs.load(Ordering::Relaxed);
+                let mb = progress.bytes.load(Ordering::Relaxed) as f64 / 1e6;
+                bar.set_length(progress.total.load(Ordering::Relaxed) as u64);
+                bar.set_position(n as u64);
+                bar.set_message(format!(
+                    "{:.1} logs/s, {:.1} MB/s",
+                    n as f64 / secs,
+                    mb / secs
+                ));
+                bar.tick();
+                std::thread::sleep(Duration::from_millis(120));
+            }
+        });
+        // Stops the drawing thread however `work` ends (a panic too: the scope
+        // joins the thread before it unwinds).
+        struct Stop<'a>(&'a AtomicBool);
+        impl Drop for Stop<'_> {
+            fn drop(&mut self) {
+                self.0.store(true, Ordering::Relaxed);
+            }
+        }
+        let _stop = Stop(&stop);
+        work()
+    });
+    bar.finish_and_clear();
+    out
 }
 
 fn text(s: &Summary) -> String {

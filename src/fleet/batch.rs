@@ -55,6 +55,9 @@ pub struct Outcome {
 /// Counters a progress display reads while the batch runs.
 #[derive(Debug, Default)]
 pub struct Progress {
+    /// The logs of the run's share (set before the first log starts).
+    pub total: AtomicUsize,
+    /// Logs done (weighed, skipped or failed) and their input bytes.
     pub logs: AtomicUsize,
     pub bytes: AtomicU64,
 }
@@ -352,6 +355,7 @@ pub fn run(
         .iter()
         .filter(|j| shard_of(&j.rel, n) == k - 1)
         .collect();
+    progress.total.store(mine.len(), Ordering::Relaxed);
     let done = committed(out);
     remove_orphans(out, &done, &mine);
     let ready: Vec<Ready> = man.machines.iter().map(|e| ready(e, st)).collect();

@@ -1,8 +1,17 @@
-//! The batch manifest (`manifest.toml`, schema 1): which logs belong to which
-//! machine, with that machine's machine file, channel map, calibration and dynamics,
-//! and an optional scale-ticket table. Paths are relative to the manifest; a log
-//! entry is a path or a glob (`*` and `?` within one path segment). A machine without
-//! `logs` reads the folder layout `<machine_id>/<date>/<log>`.
+//! The batch manifest: which logs belong to which machine, with that machine's
+//! machine file, channel map, calibration and dynamics, and an optional scale-ticket
+//! table. Two forms read into the same [`Manifest`]:
+//! - TOML (`manifest.toml`, schema 1): `scale_tickets = FILE` and one `[[machine]]`
+//!   table per machine (`machine_id`, `machine`, `map`, `calibration`, `dynamics`,
+//!   `logs = [...]`);
+//! - CSV (a `.csv` file, see [`CSV_COLUMNS`]): one row per log entry, with its
+//!   machine's files repeated on every row of that machine (they must agree), a blank
+//!   `log` for the folder layout, and the scale-ticket table in the optional
+//!   `scale_tickets` column (one file for the whole manifest).
+//!
+//! Paths are relative to the manifest; a log entry is a path or a glob (`*` and `?`
+//! within one path segment). A machine without logs reads the folder layout
+//! `<machine_id>/<date>/<log>`.
 //!
 //! Every log becomes a [`Job`] named by its manifest-relative path (`/`-separated),
 //! which is what the shard of a log and its rows' `log_path` are computed from.
@@ -25,7 +34,7 @@ struct Raw {
     machine: Vec<RawMachine>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 struct RawMachine {
     machine_id: String,
@@ -168,17 +177,154 @@ pub fn date_segment(rel: &str) -> Option<String> {
         .map(str::to_string)
 }
 
+/// The columns of a CSV manifest: `machine_id` and `log` (a path or a glob; blank:
+/// the folder layout) are required, the others optional.
+pub const CSV_COLUMNS: [&str; 7] = [
+    "machine_id",
+    "log",
+    "machine",
+    "map",
+    "calibration",
+    "dynamics",
+    "scale_tickets",
+];
+
+/// A CSV manifest into the TOML manifest's raw form: the machines in the order of
+/// their first row; a machine's file columns must be the same on each of its rows.
+fn raw_of_csv(text: &str, name: &str) -> anyhow::Result<Raw> {
+    let mut rd = csv::ReaderBuilder::new()
+        .comment(Some(b'#'))
+        .trim(csv::Trim::All)
+        .flexible(false)
+        .from_reader(text.as_bytes());
+    let header: Vec<String> = rd
+        .headers()
+        .map_err(|e| anyhow::anyhow!("{name}: the header row: {e}"))?
+        .iter()
+        .map(str::to_string)
+        .collect();
+    let expected = CSV_COLUMNS.join(", ");
+    for (k, h) in header.iter().enumerate() {
+        if !CSV_COLUMNS.contains(&h.as_str()) {
+            bail!(
+                "{name}: column {} \"{h}\": unknown column, expected one of {expected}",
+                k + 1
+            );
+        }
+        if header[..k].contains(h) {
+            bail!("{name}: column {} \"{h}\" appears twice", k + 1);
+        }
+    }
+    let col = |c: &str| header.iter().position(|h| h == c);
+    let (Some(c_id), Some(c_log)) = (col("machine_id"), col("log")) else {
+        bail!(
+            "{name}: the header row needs the columns machine_id and log (and may have {expected})"
+        );
+    };
+    let files = ["machine", "map", "calibration", "dynamics"].map(col);
+    let c_tickets = col("scale_tickets");
+    let mut raw = Raw {
+        schema: 1,
+        scale_tickets: None,
+        machine: Vec::new(),
+    };
+    // The row (1-based, counting the header) each machine was first given on.
+    let mut first_row: Vec<usize> = Vec::new();
+    let mut tickets_row = 0;
+    for rec in rd.records() {
+        let rec = rec.map_err(|e| match e.position() {
+            Some(p) => anyhow::anyhow!("{name}: line {}: {e}", p.line()),
+            None => anyhow::anyhow!("{name}: {e}"),
+        })?;
+        let line = rec.position().map_or(0, |p| p.line() as usize);
+        let get = |c: Option<usize>| {
+            c.and_then(|c| rec.get(c))
+                .filter(|v| !v.is_empty())
+                .map(str::to_string)
+        };
+        let Some(id) = get(Some(c_id)) else {
+            bail!("{name}: line {line}: machine_id is blank: expected the machine's id");
+        };
+        if let Some(t) = get(c_tickets) {
+            match &raw.scale_tickets {
+                Some(before) if *before != t => bail!(
+                    "{name}: line {line}: scale_tickets = \"{t}\" differs from line {tickets_row}'s \"{before}\": expected one table for the manifest"
+                ),
+                Some(_) => {}
+                None => {
+                    raw.scale_tickets = Some(t);
+                    tickets_row = line;
+                }
+            }
+        }
+        let entry = RawMachine {
+            machine_id: id.clone(),
+            machine: get(files[0]),
+            map: get(files[1]),
+            calibration: get(files[2]),
+            dynamics: get(files[3]),
+            logs: None,
+        };
+        let log = get(Some(c_log));
+        match raw.machine.iter().position(|m| m.machine_id == id) {
+            Some(k) => {
+                let m = &mut raw.machine[k];
+                let same = (&m.machine, &m.map, &m.calibration, &m.dynamics)
+                    == (
+                        &entry.machine,
+                        &entry.map,
+                        &entry.calibration,
+                        &entry.dynamics,
+                    );
+                if !same {
+                    bail!(
+                        "{name}: line {line}: machine_id {id}: its machine, map, calibration or dynamics differs from line {}'s: expected the same files on every row of a machine",
+                        first_row[k]
+                    );
+                }
+                // A blank log after logs (or logs after a blank) mixes the layout in.
+                match (&mut m.logs, log) {
+                    (Some(v), Some(l)) => v.push(l),
+                    (None, None) => {}
+                    _ => bail!(
+                        "{name}: line {line}: machine_id {id}: a blank log (the folder layout) and named logs on different rows: expected one or the other"
+                    ),
+                }
+            }
+            None => {
+                raw.machine.push(RawMachine {
+                    logs: log.map(|l| vec![l]),
+                    ..entry
+                });
+                first_row.push(line);
+            }
+        }
+    }
+    Ok(raw)
+}
+
 impl Manifest {
-    /// Reads a manifest and expands its globs into jobs (sorted by path, each log once).
+    /// Reads a manifest (TOML, or CSV for a `.csv` file) and expands its globs into
+    /// jobs (sorted by path, each log once).
     pub fn load(path: &Path) -> anyhow::Result<Manifest> {
         let name = path.display().to_string();
         let text = crate::input::read_text(path, "the batch manifest")?;
-        let raw: Raw = toml::from_str(&text)
-            .map_err(|e| anyhow::anyhow!("{name}: {}", e.to_string().trim_end()))?;
+        let is_csv = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
+        let raw: Raw = if is_csv {
+            raw_of_csv(&text, &name)?
+        } else {
+            toml::from_str(&text)
+                .map_err(|e| anyhow::anyhow!("{name}: {}", e.to_string().trim_end()))?
+        };
         if raw.schema != 1 {
             bail!("{name}: schema = {}: expected 1", raw.schema);
         }
         if raw.machine.is_empty() {
+            if is_csv {
+                bail!("{name}: no rows: expected one per log (or machine_id) under the header");
+            }
             bail!("{name}: no [[machine]] table: expected one per machine_id");
         }
         let base = path.parent().unwrap_or(Path::new("")).to_path_buf();
@@ -285,5 +431,90 @@ mod tests {
             Some("2025-06-02")
         );
         assert_eq!(date_segment("M1/june/a.tdms"), None);
+    }
+
+    /// A fleet folder: two machines' logs in the folder layout, one more log beside.
+    fn folder() -> tempfile::TempDir {
+        let d = tempfile::tempdir().unwrap();
+        for rel in [
+            "M1/2025-06-02/a.tdms",
+            "M1/2025-06-03/b.tdms",
+            "M2/2025-06-02/c.csv",
+            "M2/2025-06-02/c.truth.toml",
+            "extra/d.lvm",
+        ] {
+            let p = d.path().join(rel);
+            std::fs::create_dir_all(p.parent().unwrap()).unwrap();
+            std::fs::write(p, b"x").unwrap();
+        }
+        d
+    }
+
+    #[test]
+    fn a_csv_manifest_reads_as_the_toml_one() {
+        // The same fleet written both ways: M1 by the folder layout (blank log), M2 by
+        // a glob and one named log, with its files on both of its rows.
+        let d = folder();
+        std::fs::write(
+            d.path().join("m.toml"),
+            "schema = 1\nscale_tickets = \"t.csv\"\n[[machine]]\nmachine_id = \"M1\"\nmachine = \"m1.toml\"\n\
+             [[machine]]\nmachine_id = \"M2\"\nmap = \"m2.map.toml\"\ncalibration = \"cal.toml\"\n\
+             dynamics = \"dyn.toml\"\nlogs = [\"M2/*/*.csv\", \"extra/d.lvm\"]\n",
+        )
+        .unwrap();
+        std::fs::write(
+            d.path().join("m.csv"),
+            "# a comment\nmachine_id,log,machine,map,calibration,dynamics,scale_tickets\n\
+             M1,,m1.toml,,,,t.csv\n\
+             M2, M2/*/*.csv ,,m2.map.toml,cal.toml,dyn.toml,\n\
+             M2,\"extra/d.lvm\",,m2.map.toml,cal.toml,dyn.toml,t.csv\n",
+        )
+        .unwrap();
+        let t = Manifest::load(&d.path().join("m.toml")).unwrap();
+        let c = Manifest::load(&d.path().join("m.csv")).unwrap();
+        assert_eq!(t.machines, c.machines);
+        assert_eq!(t.jobs, c.jobs);
+        assert_eq!(t.scale_tickets, c.scale_tickets);
+        // Both found the four logs (not the truth file), sorted by path.
+        let rels: Vec<&str> = c.jobs.iter().map(|j| j.rel.as_str()).collect();
+        assert_eq!(
+            rels,
+            [
+                "M1/2025-06-02/a.tdms",
+                "M1/2025-06-03/b.tdms",
+                "M2/2025-06-02/c.csv",
+                "extra/d.lvm"
+            ]
+        );
+    }
+
+    #[test]
+    fn a_csv_manifest_names_its_bad_line_and_column() {
+        let d = folder();
+        let err = |text: &str| {
+            let p = d.path().join("bad.csv");
+            std::fs::write(&p, text).unwrap();
+            format!("{:#}", Manifest::load(&p).unwrap_err())
+        };
+        let e = err("machine_id,log,machin\nM1,,x\n");
+        assert!(e.contains("column 3 \"machin\": unknown column"), "{e}");
+        let e = err("machine_id,machine\nM1,x\n");
+        assert!(e.contains("needs the columns machine_id and log"), "{e}");
+        let e = err("machine_id,log,machine\nM1,M1/*/*,a.toml\nM1,extra/d.lvm,b.toml\n");
+        assert!(
+            e.contains("line 3: machine_id M1") && e.contains("line 2's"),
+            "{e}"
+        );
+        let e = err("machine_id,log\nM1,\nM1,extra/d.lvm\n");
+        assert!(e.contains("line 3") && e.contains("folder layout"), "{e}");
+        let e = err("machine_id,log,scale_tickets\nM1,,a.csv\nM2,,b.csv\n");
+        assert!(
+            e.contains("line 3: scale_tickets = \"b.csv\" differs from line 2's"),
+            "{e}"
+        );
+        let e = err("machine_id,log\n,M1/*/*\n");
+        assert!(e.contains("line 2: machine_id is blank"), "{e}");
+        let e = err("machine_id,log\n");
+        assert!(e.contains("no rows"), "{e}");
     }
 }
