@@ -112,6 +112,7 @@ def item_end(masked, start):
 
 
 CFG_TEST = re.compile(r"#\[cfg\(test\)\]")
+PATH_ATTR = re.compile(r'#\[path\s*=\s*"([^"]+)"\]')
 
 
 TEST_MOD = re.compile(r"\s*(?:#\[[^\]]*\]\s*)*(?:pub(?:\([a-z]+\))?\s+)?mod\s+([A-Za-z_][A-Za-z0-9_]*)\s*;")
@@ -125,7 +126,9 @@ def strip_tests(src):
         end = item_end(masked, m.end())
         cut.append((m.start(), end))
         if t := TEST_MOD.fullmatch(masked[m.end() : end + 1]):
-            test_mods.append(t.group(1))
+            # `#[path = "x.rs"]` on the declaration: the file is x.rs beside this one
+            at = PATH_ATTR.search(src[m.end() : end + 1])
+            test_mods.append("path:" + at.group(1) if at else t.group(1))
     keep_src, keep_mask, last = [], [], 0
     for a, b in cut:
         if a < last:
@@ -257,6 +260,9 @@ def main():
     test_files = set()
     for p, (_, _, mods) in files.items():
         for m in mods:
+            if m.startswith("path:"):
+                test_files.add(os.path.normpath(os.path.join(os.path.dirname(p), m[5:])))
+                continue
             test_files.add(os.path.join(child_dir(p), m + ".rs"))
             test_files.add(os.path.join(child_dir(p), m, "mod.rs"))
     files = {p: (s, mk) for p, (s, mk, _) in files.items() if p not in test_files}

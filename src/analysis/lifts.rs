@@ -557,6 +557,22 @@ pub fn text(lifts: &[Lift], trucks: &[Truck]) -> String {
     s
 }
 
+/// What `payload --dynamics` found (also its JSON, `lifts.json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct Weighed {
+    pub log: String,
+    pub synthetic: bool,
+    pub dynamics: String,
+    pub model: ModelKind,
+    pub truck_gap_s: f64,
+    pub lifts: Vec<Lift>,
+    pub trucks: Vec<Truck>,
+    /// With a SYNTHETIC truth `<stem>.truth.csv` beside the log: each truth lift
+    /// against the lift weighed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub synthetic_truth: Option<crate::analysis::lift_truth::LiftTruthCheck>,
+}
+
 #[cfg(test)]
 #[path = "lifts/synth_tests.rs"]
 mod synth_tests;

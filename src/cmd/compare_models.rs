@@ -6,13 +6,14 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 
-use crate::analysis::compare::{self, Comparison, Difference, Figure, Plan};
+use crate::analysis::compare::{self, Comparison, Difference, Plan};
 use crate::cli::Global;
 use crate::cmd::load_machine;
 use crate::console::Finished;
 use crate::machine::Machine;
 use crate::output::{Format, print_stdout, to_json, write_atomic};
 use crate::plot;
+use crate::plot::compare::Figure;
 
 /// Analytical vs numerical model: comparison figures, their data and a summary.
 ///
@@ -115,7 +116,7 @@ pub fn write_all(m: &Machine, c: &Comparison, out: &Path) -> anyhow::Result<Vec<
         &differences_csv(&c.differences()),
         &mut files,
     )?;
-    for (stem, fig) in c.figures(m) {
+    for (stem, fig) in plot::compare::figures(c, m) {
         let stem = out.join(stem);
         let written = match &fig {
             Figure::Line(chart) => plot::render(chart, &stem),

@@ -17,7 +17,8 @@ use crate::cmd::load_machine;
 use crate::console::Finished;
 use crate::log::{self, ReadOptions};
 use crate::output::{Format, print_stdout, to_json, write_atomic, write_toml};
-use crate::plot::{self, LineChart, Panel, Series, SeriesStyle};
+use crate::plot;
+use crate::plot::sensors::sig7 as sig;
 
 /// Fit angle-sensor curves (and pressure-sensor maps) from a calibration session.
 ///
@@ -385,193 +386,15 @@ fn sensor_text(sensor: AngleSensor, a: &AngleCalibration, tape_mm: f64) -> Strin
     s
 }
 
-/// Writes the report page (fit curves with the poses, residuals per pose) and its
-/// data; returns the files, PNG first.
+/// Writes the report page (fit curves with the poses, residuals per pose,
+/// `plot::sensors`) and its data; returns the files, PNG first.
 pub fn write_report(cal: &Calibration, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
-    let synthetic = cal.session.to_ascii_lowercase().contains("synthetic");
-    let mut panels = Vec::new();
-    let mut points_csv = String::from(
-        "sensor,pose,l1ex [m],l2ex [m],samples,output,output_std,unit,angle [deg],fitted [deg],residual [deg],studentized,tape_angle_std [deg],stands_out\n",
-    );
-    let mut curve_csv = String::from("sensor,output,unit,angle [deg],std [deg]\n");
-    for sensor in AngleSensor::ALL {
-        let Some(a) = cal.angle(sensor) else { continue };
-        let u = &a.input_unit;
-        let n = 200;
-        let span = a.valid_max - a.valid_min;
-        let (xlo, xhi) = (a.valid_min - 0.06 * span, a.valid_max + 0.06 * span);
-        let curve: Vec<(f64, f64)> = (0..=n)
-            .map(|i| {
-                let x = a.valid_min + span * i as f64 / n as f64;
-                (x, a.angle_deg(x))
-            })
-            .collect();
-        let below: Vec<(f64, f64)> = (0..=10)
-            .map(|i| {
-                let x = xlo + (a.valid_min - xlo) * i as f64 / 10.0;
-                (x, a.angle_deg(x))
-            })
-            .collect();
-        let above: Vec<(f64, f64)> = (0..=10)
-            .map(|i| {
-                let x = a.valid_max + (xhi - a.valid_max) * i as f64 / 10.0;
-                (x, a.angle_deg(x))
-            })
-            .collect();
-        for &(x, y) in &curve {
-            let _ = writeln!(
-                curve_csv,
-                "{},{x},{u},{y},{}",
-                sensor.name(),
-                a.angle_std_deg(x)
-            );
-        }
-        let poses: Vec<(f64, f64)> = a.points.iter().map(|p| (p.output, p.angle_deg)).collect();
-        let tape: Vec<f64> = a.points.iter().map(|p| p.tape_angle_std_deg).collect();
-        let mut fit_panel = Panel::new(
-            format!("{} sensor output [{u}]", sensor.name()),
-            format!("{} [deg]", short(sensor)),
-            vec![
-                Series::points("poses (model angle, +-1 sigma tape error)", poses)
-                    .with_error_bars(tape.clone()),
-                Series::line(format!("fit, degree {}", a.degree), curve).with_color(plot::color(1)),
-                Series::line("outside the valid range", below)
-                    .with_style(SeriesStyle::Dashed)
-                    .with_color(plot::color(7)),
-                Series::line("", above)
-                    .with_style(SeriesStyle::Dashed)
-                    .with_color(plot::color(7)),
-            ],
-        );
-        fit_panel.x_range = Some((xlo, xhi));
-        fit_panel.title = Some(format!(
-            "{}: degree {} fit, R^2 {:.6}, RMS {:.3} deg, valid {} .. {} {u}",
-            sensor.name(),
-            a.degree,
-            a.r_squared,
-            a.rms_residual_deg,
-            sig(a.valid_min),
-            sig(a.valid_max)
-        ));
-        fit_panel.weight = 2;
-        // Keep the legend off the data: rising curves leave the upper left free,
-        // falling ones the lower left.
-        fit_panel.legend = if a.angle_deg(a.valid_max) >= a.angle_deg(a.valid_min) {
-            plot::Legend::UpperLeft
-        } else {
-            plot::Legend::LowerLeft
-        };
-        let resid: Vec<(f64, f64)> = a
-            .points
-            .iter()
-            .enumerate()
-            .map(|(i, p)| ((i + 1) as f64, p.residual_deg))
-            .collect();
-        let flagged: Vec<(f64, f64)> = a
-            .points
-            .iter()
-            .enumerate()
-            .filter(|(_, p)| p.stands_out)
-            .map(|(i, p)| ((i + 1) as f64, p.residual_deg))
-            .collect();
-        let npts = a.points.len() as f64;
-        let mut series = vec![
-            Series::line("", vec![(0.5, 0.0), (npts + 0.5, 0.0)])
-                .with_style(SeriesStyle::Dashed)
-                .with_color(plot::color(7)),
-            Series::points("", resid)
-                .with_error_bars(tape)
-                .with_color(plot::color(0)),
-        ];
-        let reach = a
-            .points
-            .iter()
-            .map(|p| p.residual_deg.abs() + p.tape_angle_std_deg)
-            .fold(0.0, f64::max)
-            .max(1e-9);
-        // A round half-range keeps the tick at zero free of round-off (-1.1e-16).
-        let reach = nice_ceil(1.2 * reach) / 1.2;
-        if !flagged.is_empty() {
-            series.push(
-                Series::points(format!("stands out (|t| > {STUDENTIZED_LIMIT})"), flagged)
-                    .with_color(plot::color(3)),
-            );
-        }
-        let mut res_panel = Panel::new("pose (in session order)", "residual [deg]", series);
-        res_panel.title = Some(format!(
-            "{}: residual per pose (model angle - fit), bars +-1 sigma of the {} mm tape error",
-            sensor.name(),
-            cal.tape_error_mm
-        ));
-        res_panel.x_range = Some((0.5, npts + 0.5));
-        let stands_out = a.points.iter().any(|p| p.stands_out);
-        res_panel.y_range = Some(if stands_out {
-            (-1.2 * reach, 1.6 * reach)
-        } else {
-            (-1.2 * reach, 1.2 * reach)
-        });
-        res_panel.legend = if stands_out {
-            plot::Legend::UpperRight
-        } else {
-            plot::Legend::None
-        };
-        panels.push(fit_panel);
-        panels.push(res_panel);
-        for (i, p) in a.points.iter().enumerate() {
-            let _ = writeln!(
-                points_csv,
-                "{},{},{},{},{},{},{},{u},{},{},{},{},{},{}",
-                sensor.name(),
-                i + 1,
-                p.l1ex_m,
-                p.l2ex_m,
-                p.samples,
-                p.output,
-                p.output_std,
-                p.angle_deg,
-                p.fitted_deg,
-                p.residual_deg,
-                p.studentized.map(|t| t.to_string()).unwrap_or_default(),
-                p.tape_angle_std_deg,
-                p.stands_out
-            );
-        }
-    }
-    let title = format!(
-        "Angle-sensor calibration: {}{}",
-        cal.session,
-        if synthetic { " (SYNTHETIC data)" } else { "" }
-    );
-    let height = 60 + 330 * panels.len() as u32;
-    let chart = LineChart::stacked(title, panels).with_size((1100, height));
-    let mut files = plot::render(&chart, &dir.join("fit-sensors"))?;
+    let mut files = plot::render(&plot::sensors::chart(cal), &dir.join("fit-sensors"))?;
     let p = dir.join("points.csv");
-    write_atomic(&p, points_csv.as_bytes())?;
+    write_atomic(&p, plot::sensors::points_csv(cal).as_bytes())?;
     files.push(p);
     let c = dir.join("curve.csv");
-    write_atomic(&c, curve_csv.as_bytes())?;
+    write_atomic(&c, plot::sensors::curve_csv(cal).as_bytes())?;
     files.push(c);
     Ok(files)
-}
-
-fn short(sensor: AngleSensor) -> &'static str {
-    match sensor {
-        AngleSensor::BoomAngle => "boom angle theta_boom",
-        AngleSensor::BellcrankAngle => "bellcrank angle to the boom",
-    }
-}
-
-/// `v` to 7 significant digits, without conversion noise (2.6042062500000003 -> 2.604206).
-fn sig(v: f64) -> f64 {
-    format!("{v:.6e}").parse().unwrap_or(v)
-}
-
-/// The smallest of 1, 2, 4, 5, 8 times a power of ten that is >= v (v > 0).
-fn nice_ceil(v: f64) -> f64 {
-    let p = 10f64.powf(v.log10().floor());
-    [1.0, 2.0, 4.0, 5.0, 8.0, 10.0]
-        .iter()
-        .map(|k| k * p)
-        .find(|x| *x >= v * (1.0 - 1e-12))
-        .unwrap_or(10.0 * p)
 }

@@ -7,33 +7,14 @@
 
 use std::path::PathBuf;
 
-use serde::Serialize;
-
-use crate::analysis::lift_truth::{self, LiftTruthCheck};
-use crate::analysis::lifts::{self, Lift, Settings, Truck};
+use crate::analysis::lift_truth;
+use crate::analysis::lifts::{self, Settings, Weighed};
 use crate::analysis::motion::prepare;
 use crate::calibrate::dynamics_file::DynamicsFile;
 use crate::cli::Global;
 use crate::cmd::payload::Args;
 use crate::console::Finished;
-use crate::model::ModelKind;
 use crate::output::{Format, print_stdout, to_json, write_atomic};
-
-/// What `payload --dynamics` found (also its JSON, `lifts.json`).
-#[derive(Debug, Clone, Serialize)]
-pub struct Weighed {
-    pub log: String,
-    pub synthetic: bool,
-    pub dynamics: String,
-    pub model: ModelKind,
-    pub truck_gap_s: f64,
-    pub lifts: Vec<Lift>,
-    pub trucks: Vec<Truck>,
-    /// With a SYNTHETIC truth `<stem>.truth.csv` beside the log: each truth lift
-    /// against the lift weighed.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub synthetic_truth: Option<LiftTruthCheck>,
-}
 
 /// Weighs the lifts of `args.log` with `args.dynamics` and writes/prints the results.
 pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Weighed>> {

@@ -17,7 +17,7 @@ use crate::model::ModelKind;
 use crate::output::{Format, print_stdout, to_json};
 use crate::report::checks::Verdict;
 use crate::report::run::StepRun;
-use crate::report::steps::{StepInput, StepResult};
+use crate::report::steps::{self, StepInput, StepResult};
 use crate::report::{self, campaign::Campaign, html::num};
 
 /// Run a whole field campaign and write its report pages.
@@ -204,122 +204,17 @@ fn model(m: &Option<String>, default: ModelKind) -> anyhow::Result<ModelKind> {
 /// to (checked by a test), JSON on stdout, warnings only.
 pub fn command_of(input: &StepInput) -> anyhow::Result<Cli> {
     let (machine, command) = match input {
-        StepInput::FitSensors(f) => {
-            let mut a: cmd::fit_sensors::Args = defaults(&["-"])?;
-            a.session = f.session.clone().into();
-            a.map = path(&f.map);
-            a.pressure_spec = path(&f.pressure_spec);
-            if let Some(d) = f.degree {
-                let max = crate::calibrate::sensors::MAX_DEGREE;
-                match u8::try_from(d) {
-                    Ok(d) if (1..=max as u8).contains(&d) => a.degree = Some(d),
-                    _ => bail!("degree {d}: expected 1 to {max}"),
-                }
-            }
-            if let Some(t) = f.tape_error_mm {
-                a.tape_error_mm = t;
-            }
-            a.sheet = f.sheet.clone();
-            a.out = Some(f.out.clone().into());
-            a.force = true;
-            a.report_dir = Some(f.report_dir.clone().into());
-            a.format = Format::Json;
-            (&f.machine, Command::FitSensors(a))
-        }
-        StepInput::Validate(v) => {
-            let mut a: cmd::validate::Args = defaults(&["-"])?;
-            a.log = v.log.clone().into();
-            a.input.map = path(&v.map);
-            a.input.calibration = path(&v.calibration);
-            a.out = Some(v.out.clone().into());
-            a.format = Format::Json;
-            (&v.machine, Command::Validate(a))
-        }
-        StepInput::FitMasses(f) => {
-            let mut a: cmd::fit_masses::Args = defaults(&["-", "--out", "-"])?;
-            a.logs = f.logs.iter().map(PathBuf::from).collect();
-            a.log.map = path(&f.map);
-            a.log.calibration = path(&f.calibration);
-            if let Some(p) = &f.params {
-                a.params = p.split(',').map(String::from).collect();
-            }
-            a.model = model(&f.model, a.model)?;
-            if let Some(t) = f.mass_tolerance {
-                a.mass_tolerance = t;
-            }
-            if let Some(b) = f.cog_box_m {
-                a.cog_box = b;
-            }
-            a.out = f.out.clone().into();
-            a.force = true;
-            a.report_dir = Some(f.report_dir.clone().into());
-            a.format = Format::Json;
-            (&f.machine, Command::FitMasses(a))
-        }
-        StepInput::ScaleTest(st) => {
-            let mut a: cmd::scale_test::Args = defaults(&["-"])?;
-            a.table = st.table.clone().into();
-            a.calibration = path(&st.calibration);
-            a.model = model(&st.model, a.model)?;
-            a.masses.no_minor_masses = st.minor_masses == Some(false);
-            a.scale_accuracy = st.scale_accuracy.clone();
-            a.out = Some(st.out.clone().into());
-            a.format = cmd::scale_test::TableFormat::Json;
-            (&st.machine, Command::ScaleTest(a))
-        }
-        StepInput::Payload(p) => {
-            let l = &p.log;
-            let mut a: cmd::payload::Args = defaults(&["-"])?;
-            a.log = l.log.clone().into();
-            a.map = path(&l.map);
-            a.calibration = path(&l.calibration);
-            a.model = model(&p.model, a.model)?;
-            a.masses.no_minor_masses = p.minor_masses == Some(false);
-            a.dynamics = path(&p.dynamics);
-            a.out = Some(l.out.clone().into());
-            a.format = Format::Json;
-            (&l.machine, Command::Payload(a))
-        }
-        StepInput::FitDynamics(f) => {
-            let mut a: cmd::fit_dynamics::Args = defaults(&["-", "--out", "-"])?;
-            a.table = f.table.clone().into();
-            a.model = model(&f.model, a.model)?;
-            a.out = f.out.clone().into();
-            a.force = true;
-            a.report_dir = Some(f.report_dir.clone().into());
-            a.format = Format::Json;
-            (&f.machine, Command::FitDynamics(a))
-        }
-        StepInput::Chassis(c) => {
-            let l = &c.log;
-            let mut a: cmd::chassis::Args = defaults(&["-"])?;
-            a.log = l.log.clone().into();
-            a.map = path(&l.map);
-            a.calibration = path(&l.calibration);
-            a.model = model(&c.model, a.model)?;
-            a.masses.no_minor_masses = c.minor_masses == Some(false);
-            a.reference_cycles = c.reference_cycles;
-            a.out = Some(l.out.clone().into());
-            a.format = Format::Json;
-            (&l.machine, Command::Chassis(a))
-        }
+        StepInput::FitSensors(f) => (&f.machine, Command::FitSensors(args_fit_sensors(f)?)),
+        StepInput::Validate(v) => (&v.machine, Command::Validate(args_validate(v)?)),
+        StepInput::FitMasses(f) => (&f.machine, Command::FitMasses(args_fit_masses(f)?)),
+        StepInput::ScaleTest(st) => (&st.machine, Command::ScaleTest(args_scale_test(st)?)),
+        StepInput::Payload(p) => (&p.log.machine, Command::Payload(args_payload(p)?)),
+        StepInput::FitDynamics(f) => (&f.machine, Command::FitDynamics(args_fit_dynamics(f)?)),
+        StepInput::Chassis(c) => (&c.log.machine, Command::Chassis(args_chassis(c)?)),
         StepInput::CompareModels(c) => {
-            let mut a: cmd::compare_models::Args = defaults(&[])?;
-            if let Some(n) = c.n {
-                a.n = n as usize;
-            }
-            a.out = c.out.clone().into();
-            a.format = Format::Json;
-            (&c.machine, Command::CompareModels(a))
+            (&c.machine, Command::CompareModels(args_compare_models(c)?))
         }
-        StepInput::Pile(p) => {
-            let mut a: cmd::pile::Args = defaults(&[])?;
-            a.params = path(&p.params);
-            a.trajectory = path(&p.trajectory);
-            a.out = p.out.clone().into();
-            a.format = Format::Json;
-            (&p.machine, Command::Pile(a))
-        }
+        StepInput::Pile(p) => (&p.machine, Command::Pile(args_pile(p)?)),
     };
     Ok(Cli {
         global: Global {
@@ -328,6 +223,133 @@ pub fn command_of(input: &StepInput) -> anyhow::Result<Cli> {
         },
         command,
     })
+}
+
+fn args_fit_sensors(f: &steps::FitSensorsInput) -> anyhow::Result<cmd::fit_sensors::Args> {
+    let mut a: cmd::fit_sensors::Args = defaults(&["-"])?;
+    a.session = f.session.clone().into();
+    a.map = path(&f.map);
+    a.pressure_spec = path(&f.pressure_spec);
+    if let Some(d) = f.degree {
+        let max = crate::calibrate::sensors::MAX_DEGREE;
+        match u8::try_from(d) {
+            Ok(d) if (1..=max as u8).contains(&d) => a.degree = Some(d),
+            _ => bail!("degree {d}: expected 1 to {max}"),
+        }
+    }
+    if let Some(t) = f.tape_error_mm {
+        a.tape_error_mm = t;
+    }
+    a.sheet = f.sheet.clone();
+    a.out = Some(f.out.clone().into());
+    a.force = true;
+    a.report_dir = Some(f.report_dir.clone().into());
+    a.format = Format::Json;
+    Ok(a)
+}
+
+fn args_validate(v: &steps::LogInput) -> anyhow::Result<cmd::validate::Args> {
+    let mut a: cmd::validate::Args = defaults(&["-"])?;
+    a.log = v.log.clone().into();
+    a.input.map = path(&v.map);
+    a.input.calibration = path(&v.calibration);
+    a.out = Some(v.out.clone().into());
+    a.format = Format::Json;
+    Ok(a)
+}
+
+fn args_fit_masses(f: &steps::FitMassesInput) -> anyhow::Result<cmd::fit_masses::Args> {
+    let mut a: cmd::fit_masses::Args = defaults(&["-", "--out", "-"])?;
+    a.logs = f.logs.iter().map(PathBuf::from).collect();
+    a.log.map = path(&f.map);
+    a.log.calibration = path(&f.calibration);
+    if let Some(p) = &f.params {
+        a.params = p.split(',').map(String::from).collect();
+    }
+    a.model = model(&f.model, a.model)?;
+    if let Some(t) = f.mass_tolerance {
+        a.mass_tolerance = t;
+    }
+    if let Some(b) = f.cog_box_m {
+        a.cog_box = b;
+    }
+    a.out = f.out.clone().into();
+    a.force = true;
+    a.report_dir = Some(f.report_dir.clone().into());
+    a.format = Format::Json;
+    Ok(a)
+}
+
+fn args_scale_test(st: &steps::ScaleTestInput) -> anyhow::Result<cmd::scale_test::Args> {
+    let mut a: cmd::scale_test::Args = defaults(&["-"])?;
+    a.table = st.table.clone().into();
+    a.calibration = path(&st.calibration);
+    a.model = model(&st.model, a.model)?;
+    a.masses.no_minor_masses = st.minor_masses == Some(false);
+    a.scale_accuracy = st.scale_accuracy.clone();
+    a.out = Some(st.out.clone().into());
+    a.format = cmd::scale_test::TableFormat::Json;
+    Ok(a)
+}
+
+fn args_payload(p: &steps::PayloadInput) -> anyhow::Result<cmd::payload::Args> {
+    let l = &p.log;
+    let mut a: cmd::payload::Args = defaults(&["-"])?;
+    a.log = l.log.clone().into();
+    a.map = path(&l.map);
+    a.calibration = path(&l.calibration);
+    a.model = model(&p.model, a.model)?;
+    a.masses.no_minor_masses = p.minor_masses == Some(false);
+    a.dynamics = path(&p.dynamics);
+    a.out = Some(l.out.clone().into());
+    a.format = Format::Json;
+    Ok(a)
+}
+
+fn args_fit_dynamics(
+    f: &steps::dynamics::FitDynamicsInput,
+) -> anyhow::Result<cmd::fit_dynamics::Args> {
+    let mut a: cmd::fit_dynamics::Args = defaults(&["-", "--out", "-"])?;
+    a.table = f.table.clone().into();
+    a.model = model(&f.model, a.model)?;
+    a.out = f.out.clone().into();
+    a.force = true;
+    a.report_dir = Some(f.report_dir.clone().into());
+    a.format = Format::Json;
+    Ok(a)
+}
+
+fn args_chassis(c: &steps::ChassisInput) -> anyhow::Result<cmd::chassis::Args> {
+    let l = &c.log;
+    let mut a: cmd::chassis::Args = defaults(&["-"])?;
+    a.log = l.log.clone().into();
+    a.map = path(&l.map);
+    a.calibration = path(&l.calibration);
+    a.model = model(&c.model, a.model)?;
+    a.masses.no_minor_masses = c.minor_masses == Some(false);
+    a.reference_cycles = c.reference_cycles;
+    a.out = Some(l.out.clone().into());
+    a.format = Format::Json;
+    Ok(a)
+}
+
+fn args_compare_models(c: &steps::CompareModelsInput) -> anyhow::Result<cmd::compare_models::Args> {
+    let mut a: cmd::compare_models::Args = defaults(&[])?;
+    if let Some(n) = c.n {
+        a.n = n as usize;
+    }
+    a.out = c.out.clone().into();
+    a.format = Format::Json;
+    Ok(a)
+}
+
+fn args_pile(p: &steps::PileInput) -> anyhow::Result<cmd::pile::Args> {
+    let mut a: cmd::pile::Args = defaults(&[])?;
+    a.params = path(&p.params);
+    a.trajectory = path(&p.trajectory);
+    a.out = p.out.clone().into();
+    a.format = Format::Json;
+    Ok(a)
 }
 
 /// Runs a step's command; its typed result.

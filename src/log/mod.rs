@@ -11,6 +11,7 @@
 pub mod checks;
 pub mod csv;
 pub mod draft;
+pub mod inspect;
 pub mod labels;
 pub(crate) mod layout;
 pub mod lvm;

@@ -27,6 +27,7 @@
 
 pub mod backend;
 pub mod chassis;
+pub mod compare;
 pub mod dynamics;
 pub mod fleet;
 pub mod heatmap;
@@ -35,7 +36,9 @@ pub mod line;
 pub mod linkage;
 pub mod masses;
 pub mod payload;
+pub mod pile;
 pub mod scale;
+pub mod sensors;
 pub mod timeseries;
 pub mod validate;
 

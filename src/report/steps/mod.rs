@@ -101,7 +101,7 @@ pub enum StepResult {
     Chassis(Box<crate::analysis::chassis::Summary>),
     FitDynamics(Box<crate::calibrate::dynamics_report::FitReport>),
     /// A payload run with `--dynamics`: the lifts weighed in motion.
-    Lifts(Box<crate::cmd::payload_dynamics::Weighed>),
+    Lifts(Box<crate::analysis::lifts::Weighed>),
 }
 
 /// One invocation of a step.
