@@ -17,6 +17,10 @@ pub enum Quantity {
     Time,
     Mass,
     Force,
+    /// Angular rate (gyro channels: `boom_rate`, `bellcrank_rate`).
+    AngularRate,
+    /// Angular acceleration (`boom_accel`).
+    AngularAcceleration,
 }
 
 /// A unit loadercal converts; anything else is kept as a label only.
@@ -41,11 +45,15 @@ pub enum Unit {
     Kg,
     N,
     KN,
+    DegPerS,
+    RadPerS,
+    DegPerS2,
+    RadPerS2,
 }
 
 impl Unit {
     /// Every unit, for messages.
-    pub const ALL: [Unit; 19] = [
+    pub const ALL: [Unit; 23] = [
         Unit::V,
         Unit::MilliV,
         Unit::MilliA,
@@ -65,6 +73,10 @@ impl Unit {
         Unit::Kg,
         Unit::N,
         Unit::KN,
+        Unit::DegPerS,
+        Unit::RadPerS,
+        Unit::DegPerS2,
+        Unit::RadPerS2,
     ];
 
     /// The canonical label.
@@ -89,6 +101,10 @@ impl Unit {
             Unit::Kg => "kg",
             Unit::N => "N",
             Unit::KN => "kN",
+            Unit::DegPerS => "deg/s",
+            Unit::RadPerS => "rad/s",
+            Unit::DegPerS2 => "deg/s^2",
+            Unit::RadPerS2 => "rad/s^2",
         }
     }
 
@@ -103,10 +119,13 @@ impl Unit {
             S | Ms => Quantity::Time,
             Lb | Kg => Quantity::Mass,
             N | KN => Quantity::Force,
+            DegPerS | RadPerS => Quantity::AngularRate,
+            DegPerS2 | RadPerS2 => Quantity::AngularAcceleration,
         }
     }
 
-    /// The factor that takes a value in this unit to SI (V, A, Pa, rad, m, s, kg, N).
+    /// The factor that takes a value in this unit to SI (V, A, Pa, rad, m, s, kg, N,
+    /// rad/s, rad/s^2).
     pub fn to_si(self) -> f64 {
         use Unit::*;
         match self {
@@ -129,6 +148,8 @@ impl Unit {
             Kg => 1.0,
             N => 1.0,
             KN => 1e3,
+            DegPerS | DegPerS2 => std::f64::consts::PI / 180.0,
+            RadPerS | RadPerS2 => 1.0,
         }
     }
 
@@ -148,7 +169,7 @@ impl fmt::Display for Unit {
 /// A unit label loadercal does not convert.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error(
-    "unknown unit \"{0}\" (expected one of V, mV, mA, bar, mbar, psi, MPa, kPa, Pa, deg, rad, m, mm, s, ms, lb, kg, N, kN)"
+    "unknown unit \"{0}\" (expected one of V, mV, mA, bar, mbar, psi, MPa, kPa, Pa, deg, rad, m, mm, s, ms, lb, kg, N, kN, deg/s, rad/s, deg/s^2, rad/s^2)"
 )]
 pub struct UnknownUnit(pub String);
 
@@ -176,6 +197,10 @@ impl FromStr for Unit {
             "kn" => Unit::KN,
             "mpa" => Unit::MPa,
             "kpa" => Unit::KPa,
+            "°/s" | "deg/sec" | "dps" => Unit::DegPerS,
+            "rad/sec" => Unit::RadPerS,
+            "°/s^2" | "°/s²" | "deg/s²" | "deg/s2" | "deg/sec^2" => Unit::DegPerS2,
+            "rad/s²" | "rad/s2" | "rad/sec^2" => Unit::RadPerS2,
             _ => return Err(UnknownUnit(t.to_string())),
         })
     }
@@ -197,6 +222,12 @@ mod tests {
         assert_eq!("mV".parse::<Unit>().unwrap(), Unit::MilliV);
         assert_eq!("Volts".parse::<Unit>().unwrap(), Unit::V);
         assert_eq!("MPa".parse::<Unit>().unwrap(), Unit::MPa);
+        // Gyro channels: deg/s and deg/s^2 to SI by pi / 180 (90 deg/s = pi/2 rad/s).
+        assert_eq!("deg/s".parse::<Unit>().unwrap(), Unit::DegPerS);
+        assert_eq!("°/s²".parse::<Unit>().unwrap(), Unit::DegPerS2);
+        assert_eq!("rad/s".parse::<Unit>().unwrap(), Unit::RadPerS);
+        assert_eq!(Unit::DegPerS.quantity(), Quantity::AngularRate);
+        assert!((90.0 * Unit::DegPerS.to_si() - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
         let err = "Grd C".parse::<Unit>().unwrap_err().to_string();
         assert!(err.contains("Grd C"), "{err}");
     }

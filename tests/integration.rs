@@ -4,6 +4,7 @@ mod chassis;
 mod chassis_dynamics;
 mod cli;
 mod cycles;
+mod dynamics;
 mod fit_masses;
 mod fit_sensors;
 mod fleet;

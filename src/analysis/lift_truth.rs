@@ -50,6 +50,9 @@ pub struct TruthLift {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct LiftRow {
     pub lift: usize,
+    /// The matched lift's start and end (s; None when not found).
+    pub start_s: Option<Real>,
+    pub end_s: Option<Real>,
     pub truth_kg: Real,
     /// In motion (friction and inertia corrected).
     pub payload_kg: Option<Real>,
@@ -158,6 +161,8 @@ fn row(t: &TruthLift, l: Option<&Lift>) -> LiftRow {
     let qs_e = qs.map(|q| q - t.payload_kg);
     let mut r = LiftRow {
         lift: t.lift,
+        start_s: l.map(|l| l.start_s),
+        end_s: l.map(|l| l.end_s),
         truth_kg: t.payload_kg,
         payload_kg: None,
         error_kg: None,

@@ -80,14 +80,6 @@ pub struct Lift {
     pub gradient: Vec<Real>,
 }
 
-/// A truck: consecutive weighed lifts.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Truck {
-    pub lifts: Vec<usize>,
-    pub total_kg: Real,
-    pub total_u_kg: Real,
-}
-
 /// The candidate lifts: maximal runs with the lift rate above `rate_min` that raise
 /// the boom by at least `min_rise` (m). Returns (first, last, stalled) where stalled
 /// marks a run that another run follows or precedes within `join_s`.
@@ -474,51 +466,6 @@ fn solve_window(
     }
 }
 
-/// Consecutive weighed lifts with no gap longer than `gap_s` (s) are one truck. The
-/// identification terms are summed as vectors (they do not average out).
-pub fn trucks(lifts: &[Lift], d: &DynamicsFile, gap_s: Real) -> Vec<Truck> {
-    let mut groups: Vec<Vec<usize>> = Vec::new();
-    let mut last_end: Option<Real> = None;
-    for (i, l) in lifts.iter().enumerate() {
-        if l.payload_kg.is_none() {
-            continue;
-        }
-        match (groups.last_mut(), last_end) {
-            (Some(g), Some(e)) if l.start_s - e <= gap_s => g.push(i),
-            _ => groups.push(vec![i]),
-        }
-        last_end = Some(l.end_s);
-    }
-    let cov = &d.fit.covariance;
-    groups
-        .into_iter()
-        .map(|g| {
-            let total: Real = g.iter().filter_map(|&i| lifts[i].payload_kg).sum();
-            let np = cov.len();
-            let mut grad = vec![0.0; np];
-            let mut indep = 0.0;
-            for &i in &g {
-                let b = &lifts[i].budget;
-                indep += b.noise_kg.powi(2) + b.payload_inertia_kg.powi(2) + b.stiction_kg.powi(2);
-                for (k, v) in lifts[i].gradient.iter().enumerate().take(np) {
-                    grad[k] += v;
-                }
-            }
-            let mut ident = 0.0;
-            for a in 0..np {
-                for b in 0..np {
-                    ident += grad[a] * cov[a][b] * grad[b];
-                }
-            }
-            Truck {
-                lifts: g.iter().map(|i| i + 1).collect(),
-                total_kg: total,
-                total_u_kg: (indep + ident.max(0.0)).sqrt(),
-            }
-        })
-        .collect()
-}
-
 /// The readable summary.
 pub fn text(lifts: &[Lift], trucks: &[Truck]) -> String {
     let mut s = format!(
@@ -546,8 +493,13 @@ pub fn text(lifts: &[Lift], trucks: &[Truck]) -> String {
         ));
     }
     for (i, t) in trucks.iter().enumerate() {
+        let label = t
+            .label
+            .as_ref()
+            .map(|l| format!(" ({l})"))
+            .unwrap_or_default();
         s.push_str(&format!(
-            "truck {}: lifts {:?}, total {:.1} kg +- {:.1} kg\n",
+            "truck {}{label}: lifts {:?}, total {:.1} kg +- {:.1} kg\n",
             i + 1,
             t.lifts,
             t.total_kg,
@@ -565,6 +517,12 @@ pub struct Weighed {
     pub dynamics: String,
     pub model: ModelKind,
     pub truck_gap_s: f64,
+    /// Where the rates and accelerations came from (the differentiator or the log's
+    /// gyro/IMU channels, with their removed biases).
+    pub motion_source: crate::analysis::motion::MotionSource,
+    /// How the lifts were grouped into trucks: the event channel's truck labels, or
+    /// the gap.
+    pub trucks_by: String,
     pub lifts: Vec<Lift>,
     pub trucks: Vec<Truck>,
     /// With a SYNTHETIC truth `<stem>.truth.csv` beside the log: each truth lift
@@ -572,6 +530,9 @@ pub struct Weighed {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub synthetic_truth: Option<crate::analysis::lift_truth::LiftTruthCheck>,
 }
+
+mod trucks;
+pub use trucks::{Truck, TruckEvents, grouped_by, trucks, trucks_by};
 
 #[cfg(test)]
 #[path = "lifts/synth_tests.rs"]

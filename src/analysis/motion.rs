@@ -1,8 +1,16 @@
 //! Motion of the generalised coordinates from a log (docs/model.md §18): cylinder
 //! extensions (m), their rates (m/s) and accelerations (m/s^2) by a Savitzky-Golay
 //! differentiator, a local quartic fitted by least squares over a centred window in
-//! time (jittered or blank samples allowed; the window shrinks to one side at a log's
-//! ends).
+//! time (jittered or blank samples allowed). Near a log's ends (or a gap) the window
+//! would be one-sided, where a quartic's derivatives amplify the noise many times
+//! (the spikes the force figures showed at both ends of each lift): a sample gets
+//! derivatives only when finite samples reach at least 3/4 of the half window on both
+//! sides ([`SIDE_FRACTION`]), else NaN (the tests bound the noise gain there to 2x
+//! the centred window's).
+//!
+//! With gyro/IMU channels in the log (roles `boom_rate`, `bellcrank_rate` in deg/s,
+//! `boom_accel` in deg/s^2; [`Gyro`]) the rates and accelerations come from them
+//! instead ([`prepare_with`], module `gyro`), and [`Prepared::source`] says which.
 //!
 //! The window: the angle noise (0.02 deg) gives ~0.25 mm on an extension; a
 //! quartic's second derivative over +-0.3 s at 50 Hz has a noise gain of ~45 /
@@ -25,12 +33,22 @@ const D: usize = 5;
 /// The default half-width (s) of the differentiator's window (see the module doc).
 pub const DEFAULT_HALF_WINDOW_S: Real = 0.3;
 
+/// A sample gets derivatives only where finite samples reach this fraction of the half
+/// window on both sides (a one-sided quartic amplifies the noise many times).
+pub const SIDE_FRACTION: Real = 0.75;
+
+mod gyro;
+pub use gyro::{Gyro, MotionSource, prepare_with};
+
 /// Value, rate and acceleration of a signal at each sample.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Derivatives {
     pub value: Vec<Real>,
     pub rate: Vec<Real>,
     pub accel: Vec<Real>,
+    /// Variance of `rate` per unit variance of white noise on `x` (1/s^2):
+    /// (A^T A)^-1_11 / h^2.
+    pub rate_gain: Vec<Real>,
     /// Variance of `accel` per unit variance of white noise on `x` (1/s^4): the sum of
     /// the squared acceleration weights, 4 (A^T A)^-1_22 / h^4.
     pub accel_gain: Vec<Real>,
@@ -41,13 +59,15 @@ pub struct Derivatives {
 
 /// Savitzky-Golay (local quartic) value, first and second derivatives of `x` at each
 /// time of `time` (s), over +-`half_s`; NaN samples are skipped, and a sample with
-/// fewer than 5 finite neighbours gives NaN.
+/// fewer than 10 finite neighbours, or whose finite neighbours do not reach
+/// [`SIDE_FRACTION`] of the half window on both sides (a log's ends, a gap), gives NaN.
 pub fn savitzky_golay(time: &[Real], x: &[Real], half_s: Real) -> Derivatives {
     let n = time.len();
     let mut out = Derivatives {
         value: vec![Real::NAN; n],
         rate: vec![Real::NAN; n],
         accel: vec![Real::NAN; n],
+        rate_gain: vec![Real::NAN; n],
         accel_gain: vec![Real::NAN; n],
         leverage: vec![Real::NAN; n],
     };
@@ -70,11 +90,14 @@ pub fn savitzky_golay(time: &[Real], x: &[Real], half_s: Real) -> Derivatives {
         let mut a = [[0.0; D]; D];
         let mut b = [0.0; D];
         let mut count = 0;
+        let (mut first, mut last) = (Real::INFINITY, Real::NEG_INFINITY);
         for k in lo..=hi {
             let (t, v) = (time[k], x[k]);
             if !(t.is_finite() && v.is_finite()) {
                 continue;
             }
+            first = first.min(t);
+            last = last.max(t);
             let u = (t - tc) / half_s;
             let p = [1.0, u, u * u, u * u * u, u * u * u * u];
             for r in 0..D {
@@ -85,7 +108,8 @@ pub fn savitzky_golay(time: &[Real], x: &[Real], half_s: Real) -> Derivatives {
             }
             count += 1;
         }
-        if count < 2 * D {
+        let reach = SIDE_FRACTION * half_s;
+        if count < 2 * D || first > tc - reach || last < tc + reach {
             continue;
         }
         let m = nalgebra::SMatrix::<Real, D, D>::from_fn(|r, c| a[r][c]);
@@ -97,6 +121,7 @@ pub fn savitzky_golay(time: &[Real], x: &[Real], half_s: Real) -> Derivatives {
         out.value[i] = sol[0];
         out.rate[i] = sol[1] / half_s;
         out.accel[i] = 2.0 * sol[2] / (half_s * half_s);
+        out.rate_gain[i] = inv[(1, 1)] / (half_s * half_s);
         out.accel_gain[i] = 4.0 * inv[(2, 2)] / half_s.powi(4);
         out.leverage[i] = if x[i].is_finite() { inv[(0, 0)] } else { 0.0 };
     }
@@ -119,6 +144,8 @@ pub struct Prepared {
     /// The differentiator's half window (s; 0 for exact derivatives): a rate stays
     /// above a threshold this long after the motion stopped.
     pub half_window_s: Real,
+    /// Where the rates and accelerations came from (differentiator or gyro channels).
+    pub source: MotionSource,
 }
 
 impl Prepared {
@@ -126,6 +153,20 @@ impl Prepared {
     pub fn accel_cov(&self, k: usize) -> [[Real; 2]; 2] {
         self.accel_cov.get(k).copied().unwrap_or_default()
     }
+}
+
+/// The variance of the white noise on one signal `x` from the residuals of its local
+/// quartics `d` (as [`extension_noise`] for one signal); 0 when nothing is known.
+pub fn white_noise(x: &[Real], d: &Derivatives) -> Real {
+    let (mut s, mut w) = (0.0, 0.0);
+    for (k, &v) in x.iter().enumerate() {
+        let r = v - d.value[k];
+        if r.is_finite() && d.leverage[k].is_finite() {
+            s += r * r;
+            w += 1.0 - d.leverage[k];
+        }
+    }
+    if w > 0.0 { s / w } else { 0.0 }
 }
 
 /// The covariance (m^2) of the white noise on the two extensions, from the residuals
@@ -154,9 +195,8 @@ pub fn extension_noise(x: [&[Real]; 2], d: [&Derivatives; 2]) -> [[Real; 2]; 2] 
     s.map(|row| row.map(|v| v / w))
 }
 
-/// The motion (Savitzky-Golay over +-`half_s`) and the per-cylinder forces of a log.
-/// Rates given by the log (`rates`, m/s per sample, e.g. from a gyro through the
-/// kinematics) replace the differentiated ones where finite.
+/// The motion (Savitzky-Golay over +-`half_s` of the extensions) and the per-cylinder
+/// forces of a log (gyro channels: [`prepare_with`]).
 pub fn prepare(m: &Machine, s: &Samples, half_s: Real) -> Prepared {
     let d = [
         savitzky_golay(&s.time, &s.l1ex, half_s),
@@ -184,21 +224,28 @@ pub fn prepare(m: &Machine, s: &Samples, half_s: Real) -> Prepared {
             c
         })
         .collect();
-    let force = [
-        (0..n)
-            .map(|i| m.lift.force_from_pressures(s.p[0][i], s.p[1][i]))
-            .collect(),
-        (0..n)
-            .map(|i| m.tilt.force_from_pressures(s.p[2][i], s.p[3][i]))
-            .collect(),
-    ];
+    let force = forces(m, s);
     Prepared {
         time: s.time.clone(),
         motion,
         force,
         accel_cov,
         half_window_s: half_s,
+        source: MotionSource::differentiator(),
     }
+}
+
+/// The per-cylinder hydraulic forces [lift, tilt] (N) of a log's pressures.
+pub(crate) fn forces(m: &Machine, s: &Samples) -> [Vec<Real>; 2] {
+    let n = s.time.len();
+    [
+        (0..n)
+            .map(|i| m.lift.force_from_pressures(s.p[0][i], s.p[1][i]))
+            .collect(),
+        (0..n)
+            .map(|i| m.tilt.force_from_pressures(s.p[2][i], s.p[3][i]))
+            .collect(),
+    ]
 }
 
 /// Travel (m) of each coordinate since it last stood still (|rate| < `v_rest`) or
@@ -260,9 +307,11 @@ mod tests {
     use crate::synth::Noise;
 
     #[test]
-    fn a_cubic_is_differentiated_exactly() {
-        // x = 1 + 2t - 3t^2 + 0.5t^3: x' = 2 - 6t + 1.5t^2, x'' = -6 + 3t, also at the ends
-        // (the quartic fits a cubic exactly).
+    fn a_cubic_is_differentiated_exactly_and_the_ends_are_trimmed() {
+        // x = 1 + 2t - 3t^2 + 0.5t^3: x' = 2 - 6t + 1.5t^2, x'' = -6 + 3t wherever the
+        // window reaches 3/4 of its half width (0.1875 s) on both sides (the quartic
+        // fits a cubic exactly); NaN within 0.1875 s of either end (t < 0.19 s: the
+        // first 10 samples at 50 Hz, and the last 10).
         let time: Vec<Real> = (0..200).map(|i| i as Real * 0.02).collect();
         let x: Vec<Real> = time
             .iter()
@@ -270,9 +319,54 @@ mod tests {
             .collect();
         let d = savitzky_golay(&time, &x, 0.25);
         for (i, t) in time.iter().enumerate() {
+            if !(10..190).contains(&i) {
+                assert!(d.rate[i].is_nan() && d.accel[i].is_nan(), "sample {i}");
+                continue;
+            }
             assert!((d.rate[i] - (2.0 - 6.0 * t + 1.5 * t * t)).abs() < 1e-9);
             assert!((d.accel[i] - (-6.0 + 3.0 * t)).abs() < 1e-8);
         }
+    }
+
+    #[test]
+    fn near_the_ends_the_noise_gain_stays_within_twice_the_centred_one() {
+        // The trimmed ends: where derivatives are given at all, the acceleration's
+        // noise variance per unit of white noise (the filter's sum of squared weights)
+        // is at most 2x the centred window's, and the rate's at most 1.5x. A gap of
+        // 1 s in the middle is trimmed the same way on both of its sides.
+        let h = DEFAULT_HALF_WINDOW_S;
+        let time: Vec<Real> = (0..500).map(|i| i as Real * 0.02).collect();
+        let x: Vec<Real> = (0..500)
+            .map(|i| {
+                if (200..250).contains(&i) {
+                    Real::NAN
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let d = savitzky_golay(&time, &x, h);
+        let (ca, cr) = (d.accel_gain[100], d.rate_gain[100]);
+        let mut given = 0;
+        for i in 0..500 {
+            if d.accel[i].is_nan() {
+                continue;
+            }
+            given += 1;
+            assert!(
+                d.accel_gain[i] <= 2.0 * ca,
+                "{i}: {} vs {ca}",
+                d.accel_gain[i]
+            );
+            assert!(
+                d.rate_gain[i] <= 1.5 * cr,
+                "{i}: {} vs {cr}",
+                d.rate_gain[i]
+            );
+        }
+        // 500 samples less the 50 blank, less 12 trimmed at each of the four edges
+        // (within 0.225 s = 3/4 of 0.3 s of an edge: 0.00..0.22 s at 50 Hz).
+        assert_eq!(given, 500 - 50 - 4 * 12);
     }
 
     #[test]

@@ -63,6 +63,19 @@ pub fn load_samples_timed(
     m: &Machine,
     allow_extrapolation: bool,
 ) -> anyhow::Result<(Samples, Vec<String>, Option<String>)> {
+    let (s, notes, start, _) = load_samples_framed(path, map, calibration, m, allow_extrapolation)?;
+    Ok((s, notes, start))
+}
+
+/// [`load_samples_timed`], with the mapped log (its extra roles: gyro channels, the
+/// `event` labels) for `payload --dynamics` and `fit-dynamics`.
+pub fn load_samples_framed(
+    path: &Path,
+    map: Option<&Path>,
+    calibration: Option<&Path>,
+    m: &Machine,
+    allow_extrapolation: bool,
+) -> anyhow::Result<(Samples, Vec<String>, Option<String>, crate::log::Frame)> {
     let opts = ApplyOptions {
         allow_extrapolation,
         ..Default::default()
@@ -122,6 +135,7 @@ pub fn load_samples_timed(
         },
         notes,
         c.start_time.clone(),
+        c.frame,
     ))
 }
 

@@ -19,8 +19,8 @@ use serde::{Deserialize, Serialize};
 
 use std::path::Path;
 
-use crate::analysis::motion::{Prepared, prepare, sliding_ahead, travel_since_rest};
-use crate::analysis::weighing::load_samples;
+use crate::analysis::motion::{Gyro, Prepared, prepare_with, sliding_ahead, travel_since_rest};
+use crate::analysis::weighing::load_samples_framed;
 use crate::calibrate::dynamics_file::{DynamicsFile, Window, read_table};
 pub use crate::calibrate::dynamics_solve::solve;
 use crate::machine::Machine;
@@ -276,8 +276,9 @@ pub struct Identified {
     pub file: DynamicsFile,
 }
 
-/// Reads every log of a calibration table, prepares its motion and fits (the stage
-/// behind `fit-dynamics`).
+/// Reads every log of a calibration table, prepares its motion (from its gyro/IMU
+/// channels where it has them, else the differentiator) and fits (the stage behind
+/// `fit-dynamics`).
 pub fn identify(
     m: &Machine,
     kind: ModelKind,
@@ -288,7 +289,8 @@ pub fn identify(
     let entries = read_table(table)?;
     let mut lifts = Vec::new();
     for e in &entries {
-        let (s, _notes) = load_samples(&e.log, None, None, m, false)?;
+        let (s, _notes, _, frame) = load_samples_framed(&e.log, None, None, m, false)?;
+        let gyro = Gyro::from_frame(&frame)?;
         lifts.push(Lift {
             name: e
                 .log
@@ -296,7 +298,7 @@ pub fn identify(
                 .map(|n| n.to_string_lossy().into_owned())
                 .unwrap_or_default(),
             payload_kg: e.payload_kg,
-            data: prepare(m, &s, half_s),
+            data: prepare_with(m, &s, &gyro, half_s),
         });
     }
     identified(m, kind, lifts, sel, half_s, table)

@@ -8,6 +8,7 @@
 
 use serde::Serialize;
 
+use crate::analysis::motion::MotionSource;
 use crate::calibrate::dynamics::Identified;
 use crate::calibrate::dynamics_file::{TestWeight, UnidentifiedOut, Window};
 use crate::math::Real;
@@ -20,6 +21,8 @@ pub const STRONG_CORRELATION: Real = 0.95;
 pub struct CalibrationLiftOut {
     pub log: String,
     pub payload_kg: Real,
+    /// Where its rates and accelerations came from (differentiator or gyro channels).
+    pub motion_source: MotionSource,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -110,6 +113,7 @@ impl FitReport {
                 .map(|l| CalibrationLiftOut {
                     log: l.name.clone(),
                     payload_kg: l.payload_kg,
+                    motion_source: l.data.source.clone(),
                 })
                 .collect(),
             rows_lift: f.rows[0],
@@ -175,6 +179,13 @@ impl FitReport {
                 "{:<44} {:>14.5e} {:>12.3e}\n",
                 p.parameter, p.estimate, p.standard_error
             ));
+        }
+        for l in self
+            .calibration_lifts
+            .iter()
+            .filter(|l| l.motion_source.uses_gyro())
+        {
+            s.push_str(&format!("{}: {}\n", l.log, l.motion_source.text()));
         }
         for w in &self.test_weights {
             s.push_str(&format!(

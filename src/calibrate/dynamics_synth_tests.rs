@@ -5,7 +5,7 @@
 //! then with noise over 5 seeds (each parameter within 3 standard errors).
 
 use super::*;
-use crate::analysis::motion::DEFAULT_HALF_WINDOW_S;
+use crate::analysis::motion::{DEFAULT_HALF_WINDOW_S, prepare};
 use crate::analysis::payload::Samples;
 use crate::math::rad;
 use crate::model::dynamics::Motion;
@@ -45,6 +45,21 @@ pub(crate) enum Derivs {
     Exact,
     /// From the logged angles through inverse kinematics and the differentiator.
     Differentiated,
+    /// From the logged gyro channels (the truth must have `[gyro]`).
+    Gyro,
+}
+
+/// The gyro channels of a SYNTHETIC log made with `[gyro]` (columns 7-9: deg/s,
+/// deg/s, deg/s^2) in SI.
+pub(crate) fn gyro_of(table: &crate::synth::Table) -> crate::analysis::motion::Gyro {
+    let col = |j: usize| -> Option<Vec<Real>> {
+        (table.columns.len() > j).then(|| table.rows.iter().map(|r| rad(r[j].unwrap())).collect())
+    };
+    crate::analysis::motion::Gyro {
+        boom_rate: col(7),
+        bellcrank_rate: col(8),
+        boom_accel: col(9),
+    }
 }
 
 /// A SYNTHETIC log (angles in deg, pressures in bar) as the analyses see it: the
@@ -100,9 +115,16 @@ pub(crate) fn campaign(t: &DynamicTruth, m: &Machine, seed: u64, d: Derivs) -> V
                     force,
                     accel_cov: Vec::new(),
                     half_window_s: 0.0,
+                    ..Prepared::default()
                 }
             }
             Derivs::Differentiated => prepare(m, &samples_of(&table, m), DEFAULT_HALF_WINDOW_S),
+            Derivs::Gyro => crate::analysis::motion::prepare_with(
+                m,
+                &samples_of(&table, m),
+                &gyro_of(&table),
+                DEFAULT_HALF_WINDOW_S,
+            ),
         };
         out.push(Lift {
             name: c.file.clone(),

@@ -17,7 +17,8 @@ use crate::output::{self, Format};
 /// and `payload [kg]` (or [t], [lb]): an empty bucket and at least one known weight,
 /// each lifted up and lowered through the boom's range at three or more speeds.
 /// Rates and accelerations come from the angle signals by a Savitzky-Golay
-/// differentiator. Writes the schema-versioned TOML `--out` (never over an existing
+/// differentiator, or from gyro/IMU channels when a log has them (roles `boom_rate`,
+/// `bellcrank_rate` in deg/s, `boom_accel` in deg/s^2; biases removed). Writes the schema-versioned TOML `--out` (never over an existing
 /// file without --force), prints the parameters with standard errors, the residual
 /// per actuator and what the lifts cannot identify; figures go to --report-dir.
 /// `--format json` prints the report (residuals, parameters with standard errors,

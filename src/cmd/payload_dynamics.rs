@@ -1,5 +1,7 @@
 //! `payload LOG --dynamics dynamics.toml`: every lift of the log weighed in motion
-//! (`analysis::lifts`) and the trucks they load; with synth-dynamics' truth
+//! (`analysis::lifts`; rates and accelerations from the log's gyro channels when it
+//! has them, `analysis::motion`) and the trucks they load (by the `event` channel's
+//! truck labels when it has them, else by `--truck-gap-s`); with synth-dynamics' truth
 //! `<stem>.truth.csv` beside a SYNTHETIC log, each lift against its truth
 //! (`analysis::lift_truth`) and the error figure (`plot::lifts`). Prints the summary
 //! (text or JSON) and writes `lifts.json` (and `lifts-error.{png,svg}`) into the
@@ -8,8 +10,8 @@
 use std::path::PathBuf;
 
 use crate::analysis::lift_truth;
-use crate::analysis::lifts::{self, Settings, Weighed};
-use crate::analysis::motion::prepare;
+use crate::analysis::lifts::{self, Settings, TruckEvents, Weighed};
+use crate::analysis::motion::{Gyro, prepare_with};
 use crate::calibrate::dynamics_file::DynamicsFile;
 use crate::cli::Global;
 use crate::cmd::payload::Args;
@@ -30,7 +32,24 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Weighed>> {
         }
     }
     let m = crate::cmd::load_machine(g)?;
-    let s = crate::cmd::payload::samples(args, g, &m)?;
+    let (s, notes, _, frame) = crate::analysis::weighing::load_samples_framed(
+        &args.log,
+        args.map.as_deref(),
+        args.calibration.as_deref(),
+        &m,
+        args.allow_extrapolation,
+    )?;
+    crate::cmd::print_notes(&notes, g.quiet);
+    if s.time.is_empty() {
+        anyhow::bail!("{}: the log has no samples", args.log.display());
+    }
+    let gyro = Gyro::from_frame(&frame)?;
+    let events = frame
+        .labels
+        .get(&crate::log::Role::Extra(
+            crate::log::labels::EVENT_ROLE.into(),
+        ))
+        .and_then(|c| TruckEvents::from_labels(&c.column, &s.time, &c.labels));
     let st = Settings {
         truck_gap_s: args.truck_gap_s,
         payload_gyration_m: args.payload_gyration_m,
@@ -39,9 +58,9 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Weighed>> {
         PathBuf::from("reports/payload").join(args.log.file_stem().unwrap_or_default())
     });
     let d = DynamicsFile::load(dynamics)?;
-    let p = prepare(&m, &s, d.half_window_s);
+    let p = prepare_with(&m, &s, &gyro, d.half_window_s);
     let lifts = lifts::weigh(&m, args.model, &d, &p, &st);
-    let trucks = lifts::trucks(&lifts, &d, st.truck_gap_s);
+    let trucks = lifts::trucks_by(&lifts, &d, st.truck_gap_s, events.as_ref());
     let synthetic_truth = match lift_truth::truth_file_beside(&args.log) {
         Some(f) => {
             let truth = lift_truth::read_truth(&f)?;
@@ -56,6 +75,8 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Weighed>> {
         dynamics: dynamics.display().to_string(),
         model: args.model,
         truck_gap_s: st.truck_gap_s,
+        motion_source: p.source.clone(),
+        trucks_by: lifts::grouped_by(events.as_ref(), st.truck_gap_s),
         lifts,
         trucks,
         synthetic_truth,
@@ -69,6 +90,11 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Weighed>> {
         Format::Json => json,
         Format::Text => {
             let mut t = lifts::text(&w.lifts, &w.trucks);
+            t.push_str(&format!(
+                "motion: {}\ntrucks grouped by {}\n",
+                w.motion_source.text(),
+                w.trucks_by
+            ));
             if let Some(c) = &w.synthetic_truth {
                 t.push_str(&format!(
                     "SYNTHETIC truth ({}): {} of {} lifts within max(1 % of reading, 20 kg), {} within max(0.5 %, 10 kg), {} within 2 u; largest |error| {} kg (quasi-static {} kg)\n",

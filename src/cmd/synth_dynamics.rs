@@ -10,7 +10,7 @@ use anyhow::bail;
 use crate::cli::Global;
 use crate::output;
 use crate::synth::dynamic_plan;
-use crate::synth::dynamic_truth::{DynamicTruth, FrictionLaw};
+use crate::synth::dynamic_truth::{DynamicTruth, FrictionLaw, GyroTruth};
 
 /// Generate a SYNTHETIC dynamic campaign: calibration lifts and loading cycles.
 ///
@@ -36,6 +36,12 @@ pub struct Args {
     /// Only the calibration lifts (no loading cycles).
     #[arg(long)]
     pub calibration_only: bool,
+    /// Also log gyro/IMU channels (Boom Rate, Bellcrank Rate in deg/s, Boom Accel in
+    /// deg/s^2, each with its own bias and noise): the truth's [gyro] table, or 0.05
+    /// deg/s noise with +0.15/-0.10 deg/s biases and 0.5 deg/s^2 noise with a
+    /// +0.2 deg/s^2 bias.
+    #[arg(long)]
+    pub gyro: bool,
     /// Output folder (created if missing); a non-empty one is refused unless --force.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
@@ -57,6 +63,9 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         };
         truth.friction.lift.model = law;
         truth.friction.tilt.model = law;
+    }
+    if args.gyro && truth.gyro.is_none() {
+        truth.gyro = Some(GyroTruth::default_values());
     }
     let machine = crate::cmd::load_machine(g)?;
     if args.out.is_file() {

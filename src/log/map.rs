@@ -38,6 +38,12 @@ use super::{Channel, Log, XAxis, split_unit};
 use crate::units::{Quantity, Unit};
 use time::{auto_time, fit_to_time, time_column};
 
+/// The gyro/IMU roles (extra roles with a unit check; `payload --dynamics` and
+/// `fit-dynamics` take rates and accelerations from them): `boom_rate` and
+/// `bellcrank_rate` in deg/s (or rad/s), `boom_accel` in deg/s^2 (or rad/s^2). A
+/// header named after one (`boom_rate [deg/s]`) maps to it without a map.
+pub const RATE_ROLES: [&str; 3] = ["boom_rate", "bellcrank_rate", "boom_accel"];
+
 /// What a mapped channel measures for loadercal.
 #[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Role {
@@ -104,6 +110,8 @@ impl Role {
                 matches!(q, Voltage | Current | Pressure)
             }
             Role::L1ex | Role::L2ex => matches!(q, Voltage | Current | Length),
+            Role::Extra(n) if n == "boom_accel" => q == AngularAcceleration,
+            Role::Extra(n) if RATE_ROLES.contains(&n.as_str()) => q == AngularRate,
             Role::Extra(_) => true,
         }
     }
@@ -118,6 +126,8 @@ impl Role {
                 "a voltage, current or pressure (V, mV, mA, bar, mbar, psi, MPa, kPa, Pa)"
             }
             Role::L1ex | Role::L2ex => "a voltage, current or length (V, mV, mA, m, mm)",
+            Role::Extra(n) if n == "boom_accel" => "an angular acceleration (deg/s^2, rad/s^2)",
+            Role::Extra(n) if RATE_ROLES.contains(&n.as_str()) => "an angular rate (deg/s, rad/s)",
             Role::Extra(_) => "a unit",
         }
     }
@@ -427,7 +437,14 @@ impl ChannelMap {
         for ch in &log.channels {
             let (bare, _) = split_unit(&ch.name);
             let norm = normalise(bare);
-            let Some(role) = Role::FIXED.iter().find(|r| r.as_str() == norm) else {
+            let rate = RATE_ROLES
+                .contains(&norm.as_str())
+                .then(|| Role::Extra(norm.clone()));
+            let Some(role) = Role::FIXED
+                .iter()
+                .find(|r| r.as_str() == norm)
+                .or(rate.as_ref())
+            else {
                 continue;
             };
             let sel = Selector {

@@ -193,8 +193,11 @@ fn run_section(r: &RunOutcome) -> String {
         b.push_str(&links.join(" · "));
         b.push_str("</p>\n");
     }
-    if !r.json.is_null() {
-        b.push_str(&super::json_tables::json_tables(&r.json));
+    // The dynamics runs show their own tables; every other run its JSON's.
+    match super::steps::dynamics::own_tables(r.result.as_ref()) {
+        Some(tables) => tables.iter().for_each(|t| b.push_str(&t.to_html())),
+        None if !r.json.is_null() => b.push_str(&super::json_tables::json_tables(&r.json)),
+        None => {}
     }
     b
 }

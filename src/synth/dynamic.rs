@@ -6,12 +6,15 @@
 //! and ground force at the cutting edge while digging), plus per-cylinder friction
 //! integrated along the motion (Dahl pre-sliding or the estimator's law). Logged:
 //! boom and bellcrank angles (deg, noisy) and the four pressures (bar, noisy), at the
-//! truth's rate. Units in the logs: s, deg, bar. Same seed, same bytes.
+//! truth's rate; with the truth's `[gyro]`, also the boom's and bellcrank's angular
+//! rates (deg/s) and the boom's angular acceleration (deg/s^2), each with its own
+//! bias and noise (a separate noise stream, so the angles and pressures stay the
+//! same bytes). Units in the logs: s, deg, bar, deg/s, deg/s^2. Same seed, same bytes.
 
 use anyhow::Context;
 
 use super::campaign::split;
-use super::dynamic_truth::{DynamicTruth, FrictionLaw, TrueFriction};
+use super::dynamic_truth::{DynamicTruth, FrictionLaw, GyroTruth, TrueFriction};
 use super::lagrange::{Bodies, Payload};
 use super::{Column, Noise, Table};
 use crate::machine::Machine;
@@ -85,8 +88,8 @@ pub fn bodies<'a>(truth: &DynamicTruth, m: &'a Machine) -> Bodies<'a> {
     Bodies { m, mass, inertia }
 }
 
-fn columns() -> Vec<Column> {
-    vec![
+fn columns(gyro: bool) -> Vec<Column> {
+    let mut c = vec![
         Column::new("Time", "s", None),
         Column::new("Boom Angle", "deg", Some("boom_angle")),
         Column::new("Bellcrank Angle", "deg", Some("bellcrank_angle")),
@@ -94,7 +97,63 @@ fn columns() -> Vec<Column> {
         Column::new("Lift Rod", "bar", Some("p_lift_rod")),
         Column::new("Tilt Piston", "bar", Some("p_tilt_piston")),
         Column::new("Tilt Rod", "bar", Some("p_tilt_rod")),
-    ]
+    ];
+    if gyro {
+        c.push(Column::new("Boom Rate", "deg/s", Some("boom_rate")));
+        c.push(Column::new(
+            "Bellcrank Rate",
+            "deg/s",
+            Some("bellcrank_rate"),
+        ));
+        c.push(Column::new("Boom Accel", "deg/s^2", Some("boom_accel")));
+    }
+    c
+}
+
+/// The step (s) of the central differences that give the true angular rates and
+/// accelerations: truncation ~(5 ms)^2 / 12 of the fourth derivative (~1e-5 rad/s^2
+/// on a 3 s lift), round-off of the solver's ~1e-12 rad positions ~1e-7 rad/s^2.
+const GYRO_STEP_S: Real = 0.005;
+
+/// The true boom and bellcrank (relative) angles (rad) at time `t` of a path.
+fn angles_at(m: &Machine, path: &Path, t: Real) -> anyhow::Result<[Real; 2]> {
+    let (q, _) = path.eval(t);
+    let p = numerical::pose(m, q[0], q[1])?;
+    Ok([p.theta_boom, p.bellcrank_rel()])
+}
+
+/// The logged gyro cells at time `t`: boom rate, bellcrank rate (deg/s), boom
+/// acceleration (deg/s^2), true values plus bias and noise.
+fn gyro_cells(
+    g: &GyroTruth,
+    m: &Machine,
+    path: &Path,
+    t: Real,
+    noise: &mut Noise,
+) -> anyhow::Result<[Real; 3]> {
+    let h = GYRO_STEP_S;
+    let (a, b, c) = (
+        angles_at(m, path, t - h)?,
+        angles_at(m, path, t)?,
+        angles_at(m, path, t + h)?,
+    );
+    let rate = [0, 1].map(|k| deg((c[k] - a[k]) / (2.0 * h)));
+    let accel = deg((c[0] - 2.0 * b[0] + a[0]) / (h * h));
+    let (qr, qa) = (g.rate_resolution_deg_per_s, g.accel_resolution_deg_per_s2);
+    Ok([
+        rounded(
+            rate[0] + g.boom_rate_bias_deg_per_s + noise.normal(g.rate_noise_deg_per_s),
+            qr,
+        ),
+        rounded(
+            rate[1] + g.bellcrank_rate_bias_deg_per_s + noise.normal(g.rate_noise_deg_per_s),
+            qr,
+        ),
+        rounded(
+            accel + g.boom_accel_bias_deg_per_s2 + noise.normal(g.accel_noise_deg_per_s2),
+            qa,
+        ),
+    ])
 }
 
 /// A whole log of a scenario: at each sample the truth forces, friction along the
@@ -109,6 +168,7 @@ pub fn log(
 ) -> anyhow::Result<Table> {
     let bodies = bodies(truth, m);
     let mut noise = Noise::new(seed, file);
+    let mut gyro_noise = Noise::new(seed, &format!("{file} gyro"));
     let fs = truth.sample_rate_hz;
     let n = (sc.path.now * fs).floor() as usize + 1;
     let back = truth.rod_back_pressure_bar * 1e5;
@@ -177,12 +237,17 @@ pub fn log(
                 qp,
             )));
         }
+        if let Some(g) = &truth.gyro {
+            let cells = gyro_cells(g, m, sc.path, t, &mut gyro_noise)
+                .with_context(|| format!("{file}: t = {t:.3} s: the gyro's angles"))?;
+            row.extend(cells.map(Some));
+        }
         rows.push(row);
     }
     Ok(Table {
         file: file.to_string(),
         title: title.to_string(),
-        columns: columns(),
+        columns: columns(truth.gyro.is_some()),
         rows,
         date: "2026-05-12".into(),
         time: "09:00:00".into(),

@@ -34,6 +34,44 @@ pub struct DynamicTruth {
     pub friction: FrictionPair,
     pub calibration: CalibrationLifts,
     pub loading: Loading,
+    /// Gyro/IMU channels to log beside the angles (none without this table).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gyro: Option<GyroTruth>,
+}
+
+/// The gyro/IMU channels a SYNTHETIC log carries: the boom's and the bellcrank's
+/// (relative to the boom) angular rates and the boom's angular acceleration, each
+/// the true value plus a constant bias and white noise of its own, rounded to the
+/// logger's resolution. Units: deg/s, deg/s^2.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GyroTruth {
+    pub rate_noise_deg_per_s: Real,
+    pub boom_rate_bias_deg_per_s: Real,
+    pub bellcrank_rate_bias_deg_per_s: Real,
+    pub accel_noise_deg_per_s2: Real,
+    pub boom_accel_bias_deg_per_s2: Real,
+    /// Resolution of the logged rates (deg/s) and acceleration (deg/s^2); 0: as is.
+    pub rate_resolution_deg_per_s: Real,
+    pub accel_resolution_deg_per_s2: Real,
+}
+
+impl GyroTruth {
+    /// The `--gyro` defaults of synth-dynamics: a MEMS gyro's 0.05 deg/s noise at
+    /// 50 Hz with biases of +0.15 and -0.10 deg/s, an angular acceleration channel
+    /// with 0.5 deg/s^2 noise and +0.2 deg/s^2 bias; 0.001 deg/s and 0.01 deg/s^2
+    /// resolution.
+    pub fn default_values() -> GyroTruth {
+        GyroTruth {
+            rate_noise_deg_per_s: 0.05,
+            boom_rate_bias_deg_per_s: 0.15,
+            bellcrank_rate_bias_deg_per_s: -0.10,
+            accel_noise_deg_per_s2: 0.5,
+            boom_accel_bias_deg_per_s2: 0.2,
+            rate_resolution_deg_per_s: 0.001,
+            accel_resolution_deg_per_s2: 0.01,
+        }
+    }
 }
 
 /// Radius of gyration (m) of each body about its CoG.
@@ -164,6 +202,30 @@ impl DynamicTruth {
         ] {
             if !ok(v) {
                 bail!("{k} = {v}: expected a finite number >= 0");
+            }
+        }
+        if let Some(g) = &self.gyro {
+            for (k, v) in [
+                ("rate_noise_deg_per_s", g.rate_noise_deg_per_s),
+                ("accel_noise_deg_per_s2", g.accel_noise_deg_per_s2),
+                ("rate_resolution_deg_per_s", g.rate_resolution_deg_per_s),
+                ("accel_resolution_deg_per_s2", g.accel_resolution_deg_per_s2),
+            ] {
+                if !ok(v) {
+                    bail!("[gyro] {k} = {v}: expected a finite number >= 0");
+                }
+            }
+            for (k, v) in [
+                ("boom_rate_bias_deg_per_s", g.boom_rate_bias_deg_per_s),
+                (
+                    "bellcrank_rate_bias_deg_per_s",
+                    g.bellcrank_rate_bias_deg_per_s,
+                ),
+                ("boom_accel_bias_deg_per_s2", g.boom_accel_bias_deg_per_s2),
+            ] {
+                if !v.is_finite() {
+                    bail!("[gyro] {k} = {v}: expected a finite number");
+                }
             }
         }
         if self.radius_of_gyration_m.values().iter().any(|&k| !ok(k)) {

@@ -6,10 +6,10 @@
 
 use super::*;
 use crate::analysis::motion::{DEFAULT_HALF_WINDOW_S, prepare};
-use crate::calibrate::dynamics::synth_tests::{Derivs, campaign, samples_of};
+use crate::calibrate::dynamics::synth_tests::{Derivs, campaign, gyro_of, samples_of};
 use crate::calibrate::dynamics::{Selection, identified};
 use crate::synth::dynamic_plan;
-use crate::synth::dynamic_truth::DynamicTruth;
+use crate::synth::dynamic_truth::{DynamicTruth, GyroTruth};
 
 /// A truth unlike the default one: other radii of gyration, friction, test-weight
 /// CoG, loads, CoG offsets, lift times; short gaps (a short log).
@@ -94,4 +94,113 @@ fn twelve_held_out_lifts_are_weighed_within_the_issues_limits() {
     }
     assert!(fine >= 8, "{fine} of 12 within max(0.5 %, 10 kg)\n{text}");
     assert!(within_2u >= 11, "{within_2u} of 12 within 2u\n{text}");
+}
+
+/// The other truth's campaign of `seed`, fitted and weighed with the motion from
+/// `d`: the fit's residual RMS [lift, tilt] (N), each held-out lift's error (kg) and
+/// u (kg), and the text of both.
+fn fit_and_weigh(t: &DynamicTruth, seed: u64, d: Derivs) -> ([Real; 2], Vec<(Real, Real)>, String) {
+    let m = Machine::reference();
+    let lifts = campaign(t, &m, seed, d);
+    let table = std::path::Path::new("gyro-calibration-synthetic.csv");
+    let kind = ModelKind::Analytical;
+    let id = identified(
+        &m,
+        kind,
+        lifts,
+        Selection::default(),
+        DEFAULT_HALF_WINDOW_S,
+        table,
+    )
+    .unwrap();
+    let (log, truths) = dynamic_plan::loading(t, &m, seed).unwrap();
+    let s = samples_of(&log, &m);
+    let p = match d {
+        Derivs::Gyro => {
+            crate::analysis::motion::prepare_with(&m, &s, &gyro_of(&log), DEFAULT_HALF_WINDOW_S)
+        }
+        _ => prepare(&m, &s, DEFAULT_HALF_WINDOW_S),
+    };
+    let st = Settings {
+        truck_gap_s: 120.0,
+        payload_gyration_m: 0.3,
+    };
+    let got = weigh(&m, kind, &id.file, &p, &st);
+    assert_eq!(got.len(), truths.len());
+    let mut text = format!(
+        "fit residual lift {:.0} N, tilt {:.0} N; {}\n",
+        id.fit.residual_rms_n[0],
+        id.fit.residual_rms_n[1],
+        p.source.text()
+    );
+    let rows: Vec<(Real, Real)> = got
+        .iter()
+        .zip(&truths)
+        .map(|(l, tr)| {
+            let e = l.payload_kg.map_or(Real::NAN, |p| p - tr.payload.mass);
+            let u = l.payload_u_kg.unwrap_or(Real::NAN);
+            text.push_str(&format!(
+                "{:6.0} kg: {e:+7.1} kg (u {u:5.1})\n",
+                tr.payload.mass
+            ));
+            (e, u)
+        })
+        .collect();
+    (id.fit.residual_rms_n, rows, text)
+}
+
+#[test]
+fn gyro_channels_give_the_fit_and_the_weighing_and_beat_the_differentiator() {
+    // The other truth with gyro channels (0.05 deg/s noise, +0.15 / -0.10 deg/s bias,
+    // 0.5 deg/s^2 and +0.2 deg/s^2 on the acceleration channel: a stream of noise of
+    // their own, so the angles and pressures are the same bytes as without them).
+    // From the gyros: the biases come back within 0.02 deg/s (0.1 deg/s^2), the
+    // issue's limits hold on the 12 held-out lifts, and the lift residual is below
+    // the differentiator's on the same logs (the accelerations' noise, ~580 N of the
+    // lift's residual through the differentiator, nearly goes). Measured (seed 7):
+    // see the printed tables (cargo test -- --nocapture).
+    let mut t = other_truth();
+    t.gyro = Some(GyroTruth::default_values());
+    let m = Machine::reference();
+    let (log, _) = dynamic_plan::loading(&t, &m, 7).unwrap();
+    let p = crate::analysis::motion::prepare_with(
+        &m,
+        &samples_of(&log, &m),
+        &gyro_of(&log),
+        DEFAULT_HALF_WINDOW_S,
+    );
+    let src = &p.source;
+    assert_eq!(
+        (src.boom_rate.as_str(), src.boom_accel.as_str()),
+        ("boom_rate", "boom_accel")
+    );
+    assert_eq!(src.bellcrank_accel, "savitzky_golay(bellcrank_rate)");
+    let b = [
+        src.boom_rate_bias_deg_per_s.unwrap() - 0.15,
+        src.bellcrank_rate_bias_deg_per_s.unwrap() + 0.10,
+        src.boom_accel_bias_deg_per_s2.unwrap() - 0.2,
+    ];
+    assert!(
+        b[0].abs() < 0.02 && b[1].abs() < 0.02 && b[2].abs() < 0.1,
+        "{b:?}"
+    );
+    let (res_g, rows_g, text_g) = fit_and_weigh(&t, 7, Derivs::Gyro);
+    let (res_d, rows_d, text_d) = fit_and_weigh(&t, 7, Derivs::Differentiated);
+    let text = format!("gyro:\n{text_g}differentiator:\n{text_d}");
+    println!("{text}");
+    let truths = dynamic_plan::loading(&t, &m, 7).unwrap().1;
+    let mut fine = 0;
+    let mut in_2u = 0;
+    for ((e, u), tr) in rows_g.iter().zip(&truths) {
+        let kg = tr.payload.mass;
+        assert!(e.abs() <= (0.01 * kg).max(20.0), "{text}");
+        fine += (e.abs() <= (0.005 * kg).max(10.0)) as usize;
+        in_2u += (e.abs() <= 2.0 * u) as usize;
+    }
+    assert!(
+        fine >= 8 && in_2u >= 11,
+        "{fine} fine, {in_2u} within 2u\n{text}"
+    );
+    assert!(res_g[0] < res_d[0], "{text}");
+    assert_eq!(rows_d.len(), 12);
 }

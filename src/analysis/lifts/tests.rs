@@ -219,3 +219,107 @@ fn a_lift_faster_than_the_identification_is_rejected() {
     );
     let _ = NB;
 }
+
+/// A weighed lift from `start` to `end` (s) of `kg` with noise u = 10 kg only.
+fn weighed(start: Real, end: Real, kg: Real) -> Lift {
+    Lift {
+        start_s: start,
+        end_s: end,
+        payload_kg: Some(kg),
+        payload_u_kg: Some(10.0),
+        budget: Budget {
+            noise_kg: 10.0,
+            ..Budget::default()
+        },
+        quasi_static_kg: None,
+        window: None,
+        quality: Quality {
+            rejected: None,
+            residual_rms_lift_n: 0.0,
+            residual_rms_tilt_n: 0.0,
+            cog_x_m: 0.0,
+            cog_z_m: 0.0,
+        },
+        gradient: Vec::new(),
+    }
+}
+
+/// Labels at 10 Hz over 0..100 s: `cells` (time s, text).
+fn events(cells: &[(Real, &str)]) -> (Vec<Real>, crate::log::Labels) {
+    let time: Vec<Real> = (0..1000).map(|i| i as Real * 0.1).collect();
+    let labels = crate::log::Labels::from_cells(
+        time.len(),
+        cells.iter().map(|&(t, s)| ((t * 10.0).round() as usize, s)),
+    );
+    (time, labels)
+}
+
+#[test]
+fn trucks_follow_the_gap_without_truck_labels() {
+    // Lifts at 0, 20, 40 s and 200, 220 s; a gap of 157 s > 120 s splits them into
+    // trucks of 3 and 2 lifts, totals 3000 and 2000 kg, u = 10 sqrt(3) and 10 sqrt(2)
+    // kg (independent noise in quadrature). Labels without the word truck (`dump`)
+    // leave the gap rule in force.
+    let m = Machine::reference();
+    let d = dynamics_file(&m, 10.0, 0.8);
+    let lifts: Vec<Lift> = [0.0, 20.0, 40.0, 200.0, 220.0]
+        .iter()
+        .map(|&t| weighed(t, t + 3.0, 1000.0))
+        .collect();
+    let (time, labels) = events(&[(5.0, "dump"), (25.0, "dump, fast")]);
+    assert_eq!(TruckEvents::from_labels("Event", &time, &labels), None);
+    let t = trucks_by(&lifts, &d, 120.0, None);
+    assert_eq!(t.len(), 2);
+    assert_eq!(
+        (t[0].lifts.clone(), t[1].lifts.clone()),
+        (vec![1, 2, 3], vec![4, 5])
+    );
+    assert_eq!((t[0].total_kg, t[1].total_kg), (3000.0, 2000.0));
+    assert!((t[0].total_u_kg - 10.0 * 3f64.sqrt()).abs() < 1e-9);
+    assert_eq!(grouped_by(None, 120.0), "gap (--truck-gap-s 120 s)");
+}
+
+#[test]
+fn truck_labels_override_the_gap() {
+    // Six lifts at 0, 10, 20, 30, 40 and 90 s (the 47 s gap is under 120 s: one truck
+    // by the gap rule, and a 30 s gap rule would split at it).
+    // Names: `truck 1` at 0 s, `Truck 2` at 25 s (held for 3 samples: one label):
+    // lifts 1-3 are truck 1, lifts 4-6 truck 2 by name ...
+    // ... and the mark `truck full` at 35 s splits truck 2 again: lifts 4 | 5, 6 (a
+    // mark starts a new truck at the next lift, the name stays `Truck 2`).
+    // The gap is not used with truck labels: 90 s stays with lift 5 under a 30 s gap.
+    // A rejected lift (at 50 s) belongs to no truck.
+    let m = Machine::reference();
+    let d = dynamics_file(&m, 10.0, 0.8);
+    let mut lifts: Vec<Lift> = [0.0, 10.0, 20.0, 30.0, 40.0, 50.0, 90.0]
+        .iter()
+        .map(|&t| weighed(t, t + 3.0, 1000.0))
+        .collect();
+    lifts[5].payload_kg = None;
+    let (time, labels) = events(&[
+        (0.0, "truck 1"),
+        (5.0, "dump"),
+        (25.0, "Truck 2"),
+        (25.1, "Truck 2"),
+        (25.2, "Truck 2"),
+        (35.0, "truck full"),
+    ]);
+    let ev = TruckEvents::from_labels("Event", &time, &labels).expect("truck labels");
+    let t = trucks_by(&lifts, &d, 30.0, Some(&ev));
+    let groups: Vec<Vec<usize>> = t.iter().map(|t| t.lifts.clone()).collect();
+    assert_eq!(groups, vec![vec![1, 2, 3], vec![4], vec![5, 7]]);
+    let names: Vec<Option<&str>> = t.iter().map(|t| t.label.as_deref()).collect();
+    assert_eq!(names, [Some("truck 1"), Some("Truck 2"), Some("Truck 2")]);
+    assert_eq!(
+        grouped_by(Some(&ev), 30.0),
+        "event channel \"Event\" (truck labels)"
+    );
+    // Marks alone (no names): `new truck` at 15 s and 45 s: lifts 1-2 | 3-5 | 7.
+    let (time, labels) = events(&[(15.0, "new truck"), (45.0, "NEW TRUCK")]);
+    let ev = TruckEvents::from_labels("Event", &time, &labels).unwrap();
+    let groups: Vec<Vec<usize>> = trucks_by(&lifts, &d, 1e9, Some(&ev))
+        .iter()
+        .map(|t| t.lifts.clone())
+        .collect();
+    assert_eq!(groups, vec![vec![1, 2], vec![3, 4, 5], vec![7]]);
+}

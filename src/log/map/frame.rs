@@ -9,7 +9,7 @@ use crate::units::{Quantity, Unit};
 
 /// The unit loadercal writes a quantity in (the README's unit table): time s,
 /// angles deg, lengths (extensions) m, pressures bar, forces N, masses kg,
-/// voltages V, currents mA.
+/// voltages V, currents mA, angular rates deg/s and accelerations deg/s^2.
 pub fn output_unit(q: Quantity) -> Unit {
     match q {
         Quantity::Voltage => Unit::V,
@@ -20,6 +20,8 @@ pub fn output_unit(q: Quantity) -> Unit {
         Quantity::Time => Unit::S,
         Quantity::Mass => Unit::Kg,
         Quantity::Force => Unit::N,
+        Quantity::AngularRate => Unit::DegPerS,
+        Quantity::AngularAcceleration => Unit::DegPerS2,
     }
 }
 

@@ -16,6 +16,10 @@ use super::super::checks::{Check, check, finite, largest};
 use super::super::run::{RunOutcome, StepOutcome};
 use super::payload::PayloadInput;
 use super::{Need, Planner, RunSpec, StepInput, StepResult, StepSpec, opt, spec, tail};
+use crate::analysis::lifts::Weighed;
+use crate::calibrate::dynamics_report::FitReport;
+use crate::format::{Digits, Unit};
+use crate::table::{Cell, Table};
 
 pub const ID: &str = "dynamics";
 pub const TITLE: &str = "Inertia and friction from calibration lifts (fit-dynamics)";
@@ -218,4 +222,194 @@ pub fn lift_checks(s: &StepOutcome, r: &RunOutcome, t: &Tolerances, out: &mut Ve
         ),
         None,
     ));
+}
+
+/// The tables a dynamics run's section shows in place of the generic tables of its
+/// JSON (None for every other run): for `fit-dynamics` the friction laws and the
+/// inertias with their standard errors; for an in-motion payload run the per-lift
+/// error table against a SYNTHETIC truth (or the lifts without one) and the trucks.
+pub fn own_tables(result: Option<&StepResult>) -> Option<Vec<Table>> {
+    match result? {
+        StepResult::FitDynamics(f) => Some(fit_tables(f)),
+        StepResult::Lifts(w) => Some(lift_tables(w)),
+        _ => None,
+    }
+}
+
+/// The identified parameter named `name` and its standard error.
+fn parameter(f: &FitReport, name: &str) -> (f64, f64) {
+    f.parameters
+        .iter()
+        .find(|p| p.parameter == name)
+        .map_or((f64::NAN, f64::NAN), |p| (p.estimate, p.standard_error))
+}
+
+fn fit_tables(f: &FitReport) -> Vec<Table> {
+    let sig = Digits::Sig(4);
+    let mut fr = Table::new("Friction per cylinder (identified)")
+        .col("actuator", "")
+        .col("Coulomb extending", "N")
+        .col("Coulomb retracting", "N")
+        .col("share of |F|", "1")
+        .col("viscous", "N s/m")
+        .col("friction at +0.1 m/s, F = 100 kN", "N")
+        .col("at -0.1 m/s, F = 100 kN", "N");
+    for (a, law) in [("lift", &f.lift_friction), ("tilt", &f.tilt_friction)] {
+        let cell = |key: &str| {
+            let (v, se) = parameter(f, &format!("{a}: {key}"));
+            if se.is_finite() {
+                Cell::with_u(v, se, Unit::One)
+            } else {
+                Cell::num(v, Unit::One, sig)
+            }
+        };
+        fr.push(vec![
+            Cell::text(a),
+            cell("Coulomb extending [N]"),
+            cell("Coulomb retracting [N]"),
+            cell("load share [1]"),
+            cell("viscous [N s/m]"),
+            Cell::num(law.force(0.1, 1e5), Unit::One, sig),
+            Cell::num(law.force(-0.1, 1e5), Unit::One, sig),
+        ]);
+    }
+    let fr = fr.with_note(
+        "F_fr = c_ext [v > 0] - c_ret [v < 0] + share |F| sgn v + viscous v, per cylinder (docs/model.md §18), +- one standard error; the friction figure draws it against the rate with each sliding sample's measured force less the identified dynamics.",
+    );
+    let mut inertia = Table::new("Inertias about each body's CoG")
+        .col("body", "")
+        .col("inertia", "kg m^2")
+        .col("source", "");
+    for (k, b) in f.inertia.iter().enumerate() {
+        let (v, se) = parameter(f, &format!("inertia {} [kg m^2]", b.body));
+        let (cell, src) = if k < 3 && se.is_finite() {
+            (Cell::with_u(v, se, Unit::One), "identified (+- 1 SE)")
+        } else {
+            (
+                Cell::num(b.inertia_kg_m2, Unit::One, sig),
+                "slender bar (machine file)",
+            )
+        };
+        inertia.push(vec![Cell::text(b.body.clone()), cell, Cell::text(src)]);
+    }
+    let motion: Vec<String> = f
+        .calibration_lifts
+        .iter()
+        .map(|l| format!("{}: {}", l.log, l.motion_source.text()))
+        .collect();
+    let inertia = inertia.with_note(format!(
+        "fit residual RMS per cylinder: lift {:.0} N, tilt {:.0} N; rank {} of {}. Motion: {}",
+        f.residual_rms_lift_n,
+        f.residual_rms_tilt_n,
+        f.rank,
+        f.parameter_count,
+        motion.join("; ")
+    ));
+    vec![fr, inertia]
+}
+
+fn yes_no(v: Option<bool>) -> Cell {
+    v.map_or(Cell::Blank, |b| Cell::text(if b { "yes" } else { "NO" }))
+}
+
+fn lift_tables(w: &Weighed) -> Vec<Table> {
+    let kg = Digits::Decimals(1);
+    let mut out = Vec::new();
+    if let Some(t) = &w.synthetic_truth {
+        let mut tb = Table::new("Each lift against its SYNTHETIC truth")
+            .col("lift", "")
+            .col("start", "s")
+            .col("end", "s")
+            .col("truth", "kg")
+            .col("in motion", "kg")
+            .col("u", "kg")
+            .col("error", "kg")
+            .col("error", "% of reading")
+            .col("quasi-static", "kg")
+            .col("quasi-static error", "kg")
+            .col("quasi-static error", "% of reading")
+            .col("within 2 u", "")
+            .col("within max(1 %, 20 kg)", "")
+            .col("within max(0.5 %, 10 kg)", "")
+            .col("status", "");
+        for r in &t.rows {
+            let class = (r.within_1pct_20kg != Some(true)).then_some("fail");
+            tb.push_class(
+                vec![
+                    Cell::count(r.lift),
+                    Cell::opt(r.start_s, Unit::S, Digits::Decimals(2)),
+                    Cell::opt(r.end_s, Unit::S, Digits::Decimals(2)),
+                    Cell::num(r.truth_kg, Unit::Kg, kg),
+                    Cell::opt(r.payload_kg, Unit::Kg, kg),
+                    Cell::opt(r.payload_u_kg, Unit::Kg, kg),
+                    Cell::opt(r.error_kg, Unit::Kg, kg),
+                    Cell::opt(r.error_pct_of_reading, Unit::Pct, Digits::Decimals(2)),
+                    Cell::opt(r.quasi_static_kg, Unit::Kg, kg),
+                    Cell::opt(r.quasi_static_error_kg, Unit::Kg, kg),
+                    Cell::opt(
+                        r.quasi_static_error_pct_of_reading,
+                        Unit::Pct,
+                        Digits::Decimals(2),
+                    ),
+                    yes_no(r.within_2u),
+                    yes_no(r.within_1pct_20kg),
+                    yes_no(r.within_half_pct_10kg),
+                    Cell::text(r.status.clone()),
+                ],
+                class,
+            );
+        }
+        out.push(tb.with_note(format!(
+            "SYNTHETIC truth {}: {} of {} lifts within max(1 % of reading, 20 kg), {} within max(0.5 %, 10 kg), {} within 2 u (u standard, k = 1). Error = payload - truth; quasi-static: the CoG-independent static estimate over the same window (it reads friction and acceleration as payload). The figure lifts-error draws both errors against the payload.",
+            t.file, t.within_1pct_20kg, t.lifts, t.within_half_pct_10kg, t.within_2u
+        )));
+    } else {
+        let mut tb = Table::new("Lifts weighed in motion")
+            .col("lift", "")
+            .col("start", "s")
+            .col("end", "s")
+            .col("in motion", "kg")
+            .col("u", "kg")
+            .col("quasi-static", "kg")
+            .col("status", "");
+        for (i, l) in w.lifts.iter().enumerate() {
+            tb.push(vec![
+                Cell::count(i + 1),
+                Cell::num(l.start_s, Unit::S, Digits::Decimals(2)),
+                Cell::num(l.end_s, Unit::S, Digits::Decimals(2)),
+                Cell::opt(l.payload_kg, Unit::Kg, kg),
+                Cell::opt(l.payload_u_kg, Unit::Kg, kg),
+                Cell::opt(l.quasi_static_kg, Unit::Kg, kg),
+                Cell::text(
+                    l.quality
+                        .rejected
+                        .clone()
+                        .unwrap_or_else(|| "weighed".into()),
+                ),
+            ]);
+        }
+        out.push(tb);
+    }
+    let mut tr = Table::new("Trucks")
+        .col("truck", "")
+        .col("label", "")
+        .col("lifts", "")
+        .col("total", "kg")
+        .col("u", "kg");
+    for (i, t) in w.trucks.iter().enumerate() {
+        let lifts: Vec<String> = t.lifts.iter().map(|l| l.to_string()).collect();
+        tr.push(vec![
+            Cell::count(i + 1),
+            Cell::text(t.label.clone().unwrap_or_default()),
+            Cell::text(lifts.join(", ")),
+            Cell::num(t.total_kg, Unit::Kg, kg),
+            Cell::num(t.total_u_kg, Unit::Kg, kg),
+        ]);
+    }
+    out.push(tr.with_note(format!(
+        "Grouped by {}; a truck's u sums its lifts' independent terms in quadrature and the identification's as one vector (it does not average out). Motion: {}",
+        w.trucks_by,
+        w.motion_source.text()
+    )));
+    out
 }
