@@ -38,7 +38,7 @@ pub const DEFAULT_HALF_WINDOW_S: Real = 0.3;
 pub const SIDE_FRACTION: Real = 0.75;
 
 mod gyro;
-pub use gyro::{Gyro, MotionSource, prepare_with};
+pub use gyro::{BELLCRANK_RATE, BOOM_ACCEL, BOOM_RATE, Gyro, MotionSource, STEP_RAD, prepare_with};
 
 /// Value, rate and acceleration of a signal at each sample.
 #[derive(Debug, Clone, PartialEq, Default)]
