@@ -1,5 +1,12 @@
 //! The command line: clap derive. Each subcommand's arguments live in its own
-//! `cmd/<name>.rs` beside its `run`; this file only lists them and dispatches.
+//! `cmd/<name>.rs` beside its `run`; this file lists them, dispatches, and holds the
+//! argument groups the commands share (model, minor masses, extensions, log,
+//! steady state), so a flag is declared once for every command and the report.
+
+// The Args doc comments are the commands' --help texts, which write units in
+// brackets (`p [bar]`) and placeholders in angle brackets: rustdoc would read them
+// as links and HTML, clap prints them as written.
+#![allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_html_tags)]
 
 use std::ffi::OsString;
 use std::path::PathBuf;
@@ -8,6 +15,9 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 use crate::cmd;
+use crate::machine::Machine;
+use crate::model::{ModelKind, Options};
+use crate::output::Format;
 
 /// Wheel-loader field-test logs to calibrations, validated force models and report pages.
 ///
@@ -103,6 +113,157 @@ where
         Command::Init(a) => cmd::init::run(a, g),
         Command::Batch(a) => cmd::batch::run(a, g),
         Command::Fleet(a) => cmd::fleet::run(a, g),
+    }
+}
+
+// ---- Argument groups shared by the commands' --help and the report's steps ----
+
+/// The link and cylinder masses: in by default in every command (docs/model.md §8);
+/// `--no-minor-masses` gives the thesis's massless-link model for comparison.
+#[derive(Debug, Clone, Copy, Default, clap::Args)]
+pub struct MinorMassArgs {
+    /// Leave out the link mass and the cylinders' case and rod masses: the thesis's
+    /// massless-link model. Default: they are in (the real machine carries them).
+    #[arg(long)]
+    pub no_minor_masses: bool,
+    /// The default, kept for older scripts: the link and cylinder masses are in.
+    #[arg(long, conflicts_with = "no_minor_masses")]
+    pub minor_masses: bool,
+}
+
+impl MinorMassArgs {
+    /// Whether the model carries the link and cylinder masses.
+    pub fn on(&self) -> bool {
+        !self.no_minor_masses
+    }
+    pub fn options(&self) -> Options {
+        Options {
+            minor_masses: self.on(),
+        }
+    }
+}
+
+/// Which model to use and what it carries: shared by pose, forces and estimate.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ModelArgs {
+    /// The model: `analytical` (closed-form triangles, body-by-body statics) or
+    /// `numerical` (Newton constraint solver, virtual work).
+    #[arg(long, value_enum, default_value_t = ModelKind::Analytical)]
+    pub model: ModelKind,
+    #[command(flatten)]
+    pub masses: MinorMassArgs,
+    /// Output format: a readable table with units, or JSON (SI units, angles in deg).
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
+}
+
+impl ModelArgs {
+    pub fn options(&self) -> Options {
+        self.masses.options()
+    }
+    /// The machine (`--machine`), the model and its options.
+    pub fn setup(&self, g: &Global) -> anyhow::Result<(Machine, ModelKind, Options)> {
+        Ok((crate::cmd::load_machine(g)?, self.model, self.options()))
+    }
+}
+
+/// A pose given by the two cylinder extensions: shared by forces and estimate.
+#[derive(Debug, Clone, Copy, clap::Args)]
+pub struct ExtensionArgs {
+    /// Lift-cylinder extension L1ex in m (0 .. stroke).
+    #[arg(value_parser = crate::limits::finite, long, value_name = "M", allow_negative_numbers = true)]
+    pub l1ex: f64,
+    /// Tilt-cylinder extension L2ex in m (0 .. stroke).
+    #[arg(value_parser = crate::limits::finite, long, value_name = "M", allow_negative_numbers = true)]
+    pub l2ex: f64,
+}
+
+/// How a log is read: channel map, calibration, sheet. Shared by every command
+/// that reads field logs.
+#[derive(Debug, Clone, clap::Args)]
+pub struct LogArgs {
+    /// Channel map (TOML). Default: `<log stem>.map.toml`, then `channels.toml`
+    /// beside the log, then header names matching role names.
+    #[arg(long, value_name = "MAP")]
+    pub map: Option<std::path::PathBuf>,
+    /// Sensor calibration (from `loadercal fit-sensors`). Default: `calibration.toml`
+    /// beside the log, when the log holds sensor outputs (V, mA).
+    #[arg(long, value_name = "FILE")]
+    pub calibration: Option<std::path::PathBuf>,
+    /// Only this sheet (spreadsheets) or group (TDMS). Default: every one.
+    #[arg(long, value_name = "NAME")]
+    pub sheet: Option<String>,
+    /// Keep sensor outputs outside the calibrated range (extrapolate) instead of
+    /// treating them as blanks.
+    #[arg(long)]
+    pub allow_extrapolation: bool,
+}
+
+impl LogArgs {
+    /// Reads `log` through the map and calibration; notes go to stderr unless quiet.
+    pub fn load(
+        &self,
+        log: &std::path::Path,
+        m: &Machine,
+        g: &Global,
+    ) -> anyhow::Result<crate::calibrate::Calibrated> {
+        let opts = crate::calibrate::ApplyOptions {
+            allow_extrapolation: self.allow_extrapolation,
+            read: crate::log::ReadOptions {
+                sheet: self.sheet.clone(),
+                ..Default::default()
+            },
+        };
+        let (cal, notes) = crate::calibrate::load_calibrated(
+            log,
+            self.map.as_deref(),
+            self.calibration.as_deref(),
+            m,
+            &opts,
+        )?;
+        crate::cmd::print_notes(&notes, g.quiet);
+        Ok(cal)
+    }
+}
+
+/// What counts as a steady-state (still) window. Shared by validate, fit-masses,
+/// scale-test and payload.
+#[derive(Debug, Clone, clap::Args)]
+pub struct SteadyArgs {
+    /// Largest extension rate, in m/s, that counts as still (both extensions).
+    #[arg(value_parser = crate::limits::finite, long, value_name = "M/S", default_value_t = 0.005)]
+    pub max_extension_rate: f64,
+    /// Largest pressure rate, in bar/s, that counts as still (all four pressures).
+    #[arg(value_parser = crate::limits::finite, long, value_name = "BAR/S", default_value_t = 5.0)]
+    pub max_pressure_rate: f64,
+    /// Length, in s, of the sliding window over which each rate is fitted as a
+    /// least-squares slope (1 s = 21 samples at 20 Hz).
+    #[arg(value_parser = crate::limits::finite, long, value_name = "S", default_value_t = 1.0)]
+    pub fit_window: f64,
+    /// Shortest still period, in s (last minus first time stamp), that counts as a window.
+    #[arg(value_parser = crate::limits::finite, long, value_name = "S", default_value_t = 2.0)]
+    pub min_duration: f64,
+    /// Windows whose mean L1ex is below this, in m, are listed but left out (the
+    /// bucket may rest on the ground).
+    #[arg(value_parser = crate::limits::finite,
+        long,
+        value_name = "M",
+        default_value_t = 0.05,
+        allow_negative_numbers = true
+    )]
+    pub min_l1ex: f64,
+}
+
+impl SteadyArgs {
+    pub fn steady(&self) -> crate::analysis::steady::Options {
+        crate::analysis::steady::Options {
+            fit_window: self.fit_window,
+            min_duration: self.min_duration,
+        }
+    }
+    /// Pressure rate limit in Pa/s.
+    pub fn max_pressure_rate_pa(&self) -> f64 {
+        self.max_pressure_rate * 1e5
     }
 }
 

@@ -1,5 +1,5 @@
 //! The outputs of `validate` (docs/model.md §9, §11) built from its typed result
-//! ([`Validation`]): the summary as text and JSON (SI: forces in N, extensions in
+//! ([`Validation`]): the summary as text and JSON ([`SummaryJson`]; SI: forces in N, extensions in
 //! m; pressures in bar, as labelled), and the CSV tables of the windows, the model
 //! curves and the trace. Differences are measured - model; forces per actuator,
 //! + = push.
@@ -8,6 +8,8 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use crate::analysis::steady;
+use serde::Serialize;
+
 use crate::analysis::validate::{Config, Samples, Test, TestSource, Validation, WindowResult};
 use crate::calibrate::file::FileRef;
 use crate::machine::Machine;
@@ -143,82 +145,188 @@ impl Summary {
         s
     }
 
-    pub fn json(&self, v: &Validation) -> serde_json::Value {
-        use serde_json::json;
-        let windows: Vec<serde_json::Value> = v.windows.iter().map(window_json).collect();
-        let model = |m: &crate::analysis::validate::ModelSummary, minor: bool| {
-            json!({
-                "windows": m.windows,
-                "rms_n": m.rms_n,
-                "max_abs_n": m.max_abs_n,
-                "mean_n": m.mean_n,
-                "rms_pct": m.rms_pct,
-                "minor_masses": minor,
-            })
+    /// The JSON summary (`summary.json`, `validate --format json`): a typed view of
+    /// the result. Keys in alphabetical order (the order of every earlier summary).
+    pub fn json<'a>(&'a self, v: &'a Validation) -> SummaryJson<'a> {
+        let model = |m: &crate::analysis::validate::ModelSummary| ModelJson {
+            max_abs_n: m.max_abs_n,
+            mean_n: m.mean_n,
+            minor_masses: self.cfg.minor_masses,
+            rms_n: m.rms_n,
+            rms_pct: m.rms_pct,
+            windows: m.windows,
         };
-        json!({
-            "source": self.source,
-            "synthetic": self.synthetic,
-            "machine": self.machine,
-            "calibration": self.calibration,
-            "test": v.test.as_str(),
-            "test_source": v.test_source,
-            "swept_extension": v.test.swept_name(),
-            "held_extension": v.test.held_name(),
-            "held_extension_m": v.held.mean,
-            "held_extension_std_m": v.held.std,
-            "l1ex_range_m": v.l1ex_range,
-            "l2ex_range_m": v.l2ex_range,
-            "force_basis": self.force_label(v.test),
-            "difference": "measured - model",
-            "steady_state": {
-                "max_extension_rate_m_per_s": self.cfg.max_extension_rate,
-                "max_pressure_rate_bar_per_s": self.cfg.max_pressure_rate / 1e5,
-                "fit_window_s": self.cfg.steady.fit_window,
-                "min_duration_s": self.cfg.steady.min_duration,
-                "min_l1ex_m": self.cfg.min_l1ex,
+        SummaryJson {
+            calibration: self.calibration.as_ref(),
+            closer: v.closer.map(ModelKind::name),
+            difference: "measured - model",
+            files: &self.files,
+            force_basis: self.force_label(v.test),
+            held_extension: v.test.held_name(),
+            held_extension_m: v.held.mean,
+            held_extension_std_m: v.held.std,
+            l1ex_range_m: v.l1ex_range,
+            l2ex_range_m: v.l2ex_range,
+            machine: &self.machine,
+            models: ModelsJson {
+                analytical: model(&v.analytical),
+                numerical: model(&v.numerical),
             },
-            "windows": windows,
-            "models": {
-                "analytical": model(&v.analytical, self.cfg.minor_masses),
-                "numerical": model(&v.numerical, self.cfg.minor_masses),
+            source: &self.source,
+            steady_state: SteadyJson {
+                fit_window_s: self.cfg.steady.fit_window,
+                max_extension_rate_m_per_s: self.cfg.max_extension_rate,
+                max_pressure_rate_bar_per_s: self.cfg.max_pressure_rate / 1e5,
+                min_duration_s: self.cfg.steady.min_duration,
+                min_l1ex_m: self.cfg.min_l1ex,
             },
-            "closer": v.closer.map(ModelKind::name),
-            "files": self.files,
-        })
+            swept_extension: v.test.swept_name(),
+            synthetic: self.synthetic,
+            test: v.test.as_str(),
+            test_source: v.test_source,
+            windows: v.windows.iter().map(WindowJson::new).collect(),
+        }
     }
 }
 
-fn window_json(w: &WindowResult) -> serde_json::Value {
-    use serde_json::json;
-    let st = |s: &steady::Stats, f: f64| json!({"mean": s.mean / f, "std": s.std / f, "min": s.min / f, "max": s.max / f});
-    json!({
-        "start_s": w.start_s,
-        "end_s": w.end_s,
-        "samples": w.window.samples(),
-        "first_sample": w.window.start,
-        "in_statistics": w.in_statistics,
-        "l1ex_m": w.l1ex.mean,
-        "l1ex_std_m": w.l1ex.std,
-        "l2ex_m": w.l2ex.mean,
-        "l2ex_std_m": w.l2ex.std,
-        "pressures_bar": {
-            "p_lift_piston": st(&w.p_lift_piston, 1e5),
-            "p_lift_rod": st(&w.p_lift_rod, 1e5),
-            "p_tilt_piston": st(&w.p_tilt_piston, 1e5),
-            "p_tilt_rod": st(&w.p_tilt_rod, 1e5),
-        },
-        "measured_n": w.measured.mean,
-        "measured_std_n": w.measured.std,
-        "analytical_n": w.analytical.model.as_ref().ok(),
-        "analytical_error": w.analytical.model.as_ref().err(),
-        "measured_minus_analytical_n": w.analytical.diff,
-        "measured_minus_analytical_pct": w.analytical.diff_pct,
-        "numerical_n": w.numerical.model.as_ref().ok(),
-        "numerical_error": w.numerical.model.as_ref().err(),
-        "measured_minus_numerical_n": w.numerical.diff,
-        "measured_minus_numerical_pct": w.numerical.diff_pct,
-    })
+/// `validate`'s JSON summary (SI; pressures in bar as labelled; differences are
+/// measured - model, per actuator). Fields in alphabetical order.
+#[derive(Debug, Serialize)]
+pub struct SummaryJson<'a> {
+    pub calibration: Option<&'a FileRef>,
+    pub closer: Option<&'static str>,
+    pub difference: &'static str,
+    pub files: &'a [String],
+    pub force_basis: String,
+    pub held_extension: &'static str,
+    pub held_extension_m: f64,
+    pub held_extension_std_m: f64,
+    pub l1ex_range_m: f64,
+    pub l2ex_range_m: f64,
+    pub machine: &'a str,
+    pub models: ModelsJson,
+    pub source: &'a str,
+    pub steady_state: SteadyJson,
+    pub swept_extension: &'static str,
+    pub synthetic: bool,
+    pub test: &'static str,
+    pub test_source: TestSource,
+    pub windows: Vec<WindowJson<'a>>,
+}
+
+/// Both models' statistics.
+#[derive(Debug, Serialize)]
+pub struct ModelsJson {
+    pub analytical: ModelJson,
+    pub numerical: ModelJson,
+}
+
+/// One model's statistics over the windows in the statistics (N, %).
+#[derive(Debug, Serialize)]
+pub struct ModelJson {
+    pub max_abs_n: f64,
+    pub mean_n: f64,
+    pub minor_masses: bool,
+    pub rms_n: f64,
+    pub rms_pct: f64,
+    pub windows: usize,
+}
+
+/// The still-window limits used (SI, pressure rate in bar/s).
+#[derive(Debug, Serialize)]
+pub struct SteadyJson {
+    pub fit_window_s: f64,
+    pub max_extension_rate_m_per_s: f64,
+    pub max_pressure_rate_bar_per_s: f64,
+    pub min_duration_s: f64,
+    pub min_l1ex_m: f64,
+}
+
+/// A pressure's statistics over a window (bar).
+#[derive(Debug, Serialize)]
+pub struct StatsJson {
+    pub max: f64,
+    pub mean: f64,
+    pub min: f64,
+    pub std: f64,
+}
+
+impl StatsJson {
+    /// `s` in Pa, in bar.
+    fn bar(s: &steady::Stats) -> StatsJson {
+        StatsJson {
+            max: s.max / 1e5,
+            mean: s.mean / 1e5,
+            min: s.min / 1e5,
+            std: s.std / 1e5,
+        }
+    }
+}
+
+/// The four pressures over a window (bar).
+#[derive(Debug, Serialize)]
+pub struct PressuresJson {
+    pub p_lift_piston: StatsJson,
+    pub p_lift_rod: StatsJson,
+    pub p_tilt_piston: StatsJson,
+    pub p_tilt_rod: StatsJson,
+}
+
+/// One still window: its extensions, pressures, the measured force and both models'.
+#[derive(Debug, Serialize)]
+pub struct WindowJson<'a> {
+    pub analytical_error: Option<&'a String>,
+    pub analytical_n: Option<&'a f64>,
+    pub end_s: f64,
+    pub first_sample: usize,
+    pub in_statistics: bool,
+    pub l1ex_m: f64,
+    pub l1ex_std_m: f64,
+    pub l2ex_m: f64,
+    pub l2ex_std_m: f64,
+    pub measured_minus_analytical_n: f64,
+    pub measured_minus_analytical_pct: f64,
+    pub measured_minus_numerical_n: f64,
+    pub measured_minus_numerical_pct: f64,
+    pub measured_n: f64,
+    pub measured_std_n: f64,
+    pub numerical_error: Option<&'a String>,
+    pub numerical_n: Option<&'a f64>,
+    pub pressures_bar: PressuresJson,
+    pub samples: usize,
+    pub start_s: f64,
+}
+
+impl<'a> WindowJson<'a> {
+    fn new(w: &'a WindowResult) -> WindowJson<'a> {
+        WindowJson {
+            analytical_error: w.analytical.model.as_ref().err(),
+            analytical_n: w.analytical.model.as_ref().ok(),
+            end_s: w.end_s,
+            first_sample: w.window.start,
+            in_statistics: w.in_statistics,
+            l1ex_m: w.l1ex.mean,
+            l1ex_std_m: w.l1ex.std,
+            l2ex_m: w.l2ex.mean,
+            l2ex_std_m: w.l2ex.std,
+            measured_minus_analytical_n: w.analytical.diff,
+            measured_minus_analytical_pct: w.analytical.diff_pct,
+            measured_minus_numerical_n: w.numerical.diff,
+            measured_minus_numerical_pct: w.numerical.diff_pct,
+            measured_n: w.measured.mean,
+            measured_std_n: w.measured.std,
+            numerical_error: w.numerical.model.as_ref().err(),
+            numerical_n: w.numerical.model.as_ref().ok(),
+            pressures_bar: PressuresJson {
+                p_lift_piston: StatsJson::bar(&w.p_lift_piston),
+                p_lift_rod: StatsJson::bar(&w.p_lift_rod),
+                p_tilt_piston: StatsJson::bar(&w.p_tilt_piston),
+                p_tilt_rod: StatsJson::bar(&w.p_tilt_rod),
+            },
+            samples: w.window.samples(),
+            start_s: w.start_s,
+        }
+    }
 }
 
 /// A number with `d` decimals, or `-` for none / NaN.

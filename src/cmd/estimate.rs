@@ -5,8 +5,8 @@ use std::process::ExitCode;
 
 use anyhow::bail;
 
-use crate::cli::Global;
-use crate::cmd::{EstimateOut, ModelArgs, OBS_WARN, load_machine, reactions_text};
+use crate::cli::{ExtensionArgs, Global};
+use crate::cmd::{EstimateOut, ModelArgs, OBS_WARN, reactions_text};
 use crate::model;
 use crate::output::{Format, print_stdout, to_json};
 
@@ -22,12 +22,8 @@ use crate::output::{Format, print_stdout, to_json};
 #[derive(Debug, clap::Args)]
 #[command(group(clap::ArgGroup::new("input").required(true).args(["lift_force", "p_lift_piston"])))]
 pub struct Args {
-    /// Lift-cylinder extension L1ex in m.
-    #[arg(value_parser = crate::limits::finite, long, value_name = "M", allow_negative_numbers = true)]
-    pub l1ex: f64,
-    /// Tilt-cylinder extension L2ex in m.
-    #[arg(value_parser = crate::limits::finite, long, value_name = "M", allow_negative_numbers = true)]
-    pub l2ex: f64,
+    #[command(flatten)]
+    pub at: ExtensionArgs,
     /// Total lift force of all lift cylinders in N (+ = push).
     #[arg(value_parser = crate::limits::finite,
         long,
@@ -62,9 +58,7 @@ pub struct Args {
 }
 
 pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
-    let m = load_machine(g)?;
-    let kind = args.model.model;
-    let opts = args.model.options();
+    let (m, kind, opts) = args.model.setup(g)?;
     let (lift_total, tilt) = match (args.lift_force, args.tilt_force, args.p_lift_piston) {
         (Some(l), Some(t), _) => (l, t),
         (_, _, Some(plp)) => {
@@ -82,7 +76,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
             "give --lift-force and --tilt-force, or the four pressures --p-lift-piston, --p-lift-rod, --p-tilt-piston, --p-tilt-rod"
         ),
     };
-    let pose = model::pose(&m, kind, args.l1ex, args.l2ex)?;
+    let pose = model::pose(&m, kind, args.at.l1ex, args.at.l2ex)?;
     let e = model::estimate(&m, kind, opts, &pose, lift_total, tilt)?;
     if e.obs.abs() < OBS_WARN {
         crate::message!(
@@ -96,7 +90,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         Format::Text => {
             let mut s = format!(
                 "machine: {}\npose: L1ex {:.4} m, L2ex {:.4} m; lift force (total) {:.1} N, tilt force {:.1} N\n\n",
-                m.name, args.l1ex, args.l2ex, lift_total, tilt
+                m.name, args.at.l1ex, args.at.l2ex, lift_total, tilt
             );
             s += &format!(
                 "external force at P, Fx   {:>12.1} N (+ = forward)\n",

@@ -143,11 +143,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Calibration>> {
             crate::calibrate::pressure::DEFAULT_SPEC_PATH
         ));
     }
-    for n in &notes {
-        if !g.quiet || n.starts_with("warning") {
-            crate::message!("loadercal: {n}");
-        }
-    }
+    crate::cmd::print_notes(&notes, g.quiet);
     write_toml(&out, &cal.to_toml(), args.force)?;
     let mut files = vec![out.display().to_string()];
     let report = write_report(&cal, &report_dir)?;

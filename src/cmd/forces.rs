@@ -3,8 +3,8 @@
 
 use std::process::ExitCode;
 
-use crate::cli::Global;
-use crate::cmd::{ForcesOut, ModelArgs, load_machine, reactions_text};
+use crate::cli::{ExtensionArgs, Global};
+use crate::cmd::{ForcesOut, ModelArgs, reactions_text};
 use crate::math::v2;
 use crate::model;
 use crate::output::{Format, print_stdout, to_json};
@@ -18,12 +18,8 @@ use crate::output::{Format, print_stdout, to_json};
 /// with the rod side at zero (negative = the cylinder must pull).
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Lift-cylinder extension L1ex in m (0 .. stroke).
-    #[arg(value_parser = crate::limits::finite, long, value_name = "M", allow_negative_numbers = true)]
-    pub l1ex: f64,
-    /// Tilt-cylinder extension L2ex in m (0 .. stroke).
-    #[arg(value_parser = crate::limits::finite, long, value_name = "M", allow_negative_numbers = true)]
-    pub l2ex: f64,
+    #[command(flatten)]
+    pub at: ExtensionArgs,
     /// External force on the bucket at P, x component in N (+ = forward), in addition
     /// to the bucket's weight.
     #[arg(value_parser = crate::limits::finite,
@@ -47,10 +43,8 @@ pub struct Args {
 }
 
 pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
-    let m = load_machine(g)?;
-    let kind = args.model.model;
-    let opts = args.model.options();
-    let pose = model::pose(&m, kind, args.l1ex, args.l2ex)?;
+    let (m, kind, opts) = args.model.setup(g)?;
+    let pose = model::pose(&m, kind, args.at.l1ex, args.at.l2ex)?;
     let ext = v2(args.fx, args.fz);
     let f = model::forces(&m, kind, opts, &pose, ext)?;
     let out = ForcesOut::new(&m, kind, opts, &pose, &f, ext);
@@ -66,8 +60,8 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
                 } else {
                     ""
                 },
-                args.l1ex,
-                args.l2ex,
+                args.at.l1ex,
+                args.at.l2ex,
                 ext.x,
                 ext.y
             );

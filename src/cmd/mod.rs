@@ -30,6 +30,7 @@ pub mod synth_dynamics;
 pub mod validate;
 
 use crate::cli::Global;
+pub use crate::cli::{LogArgs, MinorMassArgs, ModelArgs, SteadyArgs};
 use crate::machine::Machine;
 
 /// The machine `--machine` names, or the bundled reference machine.
@@ -41,52 +42,6 @@ use std::collections::BTreeMap;
 
 use crate::math::{Vec2, deg};
 use crate::model::{Estimate, Forces, ModelKind, Options, Pose, Reactions};
-use crate::output::Format;
-
-/// The link and cylinder masses: in by default in every command (docs/model.md §8);
-/// `--no-minor-masses` gives the thesis's massless-link model for comparison.
-#[derive(Debug, Clone, Copy, Default, clap::Args)]
-pub struct MinorMassArgs {
-    /// Leave out the link mass and the cylinders' case and rod masses: the thesis's
-    /// massless-link model. Default: they are in (the real machine carries them).
-    #[arg(long)]
-    pub no_minor_masses: bool,
-    /// The default, kept for older scripts: the link and cylinder masses are in.
-    #[arg(long, conflicts_with = "no_minor_masses")]
-    pub minor_masses: bool,
-}
-
-impl MinorMassArgs {
-    /// Whether the model carries the link and cylinder masses.
-    pub fn on(&self) -> bool {
-        !self.no_minor_masses
-    }
-    pub fn options(&self) -> Options {
-        Options {
-            minor_masses: self.on(),
-        }
-    }
-}
-
-/// Which model to use and what it carries: shared by pose, forces and estimate.
-#[derive(Debug, Clone, clap::Args)]
-pub struct ModelArgs {
-    /// The model: `analytical` (closed-form triangles, body-by-body statics) or
-    /// `numerical` (Newton constraint solver, virtual work).
-    #[arg(long, value_enum, default_value_t = ModelKind::Analytical)]
-    pub model: ModelKind,
-    #[command(flatten)]
-    pub masses: MinorMassArgs,
-    /// Output format: a readable table with units, or JSON (SI units, angles in deg).
-    #[arg(long, value_enum, default_value_t = Format::Text)]
-    pub format: Format,
-}
-
-impl ModelArgs {
-    pub fn options(&self) -> Options {
-        self.masses.options()
-    }
-}
 
 /// A pose as printed (JSON keys carry their units).
 #[derive(Debug, serde::Serialize)]
@@ -264,54 +219,6 @@ impl EstimateOut {
 /// |obs| below which an estimate is flagged as ill-conditioned.
 pub const OBS_WARN: f64 = 0.05;
 
-/// How a log is read: channel map, calibration, sheet. Shared by every command
-/// that reads field logs.
-#[derive(Debug, Clone, clap::Args)]
-pub struct LogArgs {
-    /// Channel map (TOML). Default: `<log stem>.map.toml`, then `channels.toml`
-    /// beside the log, then header names matching role names.
-    #[arg(long, value_name = "MAP")]
-    pub map: Option<std::path::PathBuf>,
-    /// Sensor calibration (from `loadercal fit-sensors`). Default: `calibration.toml`
-    /// beside the log, when the log holds sensor outputs (V, mA).
-    #[arg(long, value_name = "FILE")]
-    pub calibration: Option<std::path::PathBuf>,
-    /// Only this sheet (spreadsheets) or group (TDMS). Default: every one.
-    #[arg(long, value_name = "NAME")]
-    pub sheet: Option<String>,
-    /// Keep sensor outputs outside the calibrated range (extrapolate) instead of
-    /// treating them as blanks.
-    #[arg(long)]
-    pub allow_extrapolation: bool,
-}
-
-impl LogArgs {
-    /// Reads `log` through the map and calibration; notes go to stderr unless quiet.
-    pub fn load(
-        &self,
-        log: &std::path::Path,
-        m: &Machine,
-        g: &Global,
-    ) -> anyhow::Result<crate::calibrate::Calibrated> {
-        let opts = crate::calibrate::ApplyOptions {
-            allow_extrapolation: self.allow_extrapolation,
-            read: crate::log::ReadOptions {
-                sheet: self.sheet.clone(),
-                ..Default::default()
-            },
-        };
-        let (cal, notes) = crate::calibrate::load_calibrated(
-            log,
-            self.map.as_deref(),
-            self.calibration.as_deref(),
-            m,
-            &opts,
-        )?;
-        print_notes(&notes, g.quiet);
-        Ok(cal)
-    }
-}
-
 /// Prints a reader's or calibration's notes on stderr; `quiet` drops the
 /// informational ones, never the warnings.
 pub fn print_notes(notes: &[String], quiet: bool) {
@@ -320,45 +227,4 @@ pub fn print_notes(notes: &[String], quiet: bool) {
         .map(|n| crate::console::Note::from_text(n))
         .collect();
     crate::console::print_notes(&notes, quiet);
-}
-
-/// What counts as a steady-state (still) window. Shared by validate, fit-masses,
-/// scale-test and payload.
-#[derive(Debug, Clone, clap::Args)]
-pub struct SteadyArgs {
-    /// Largest extension rate, in m/s, that counts as still (both extensions).
-    #[arg(value_parser = crate::limits::finite, long, value_name = "M/S", default_value_t = 0.005)]
-    pub max_extension_rate: f64,
-    /// Largest pressure rate, in bar/s, that counts as still (all four pressures).
-    #[arg(value_parser = crate::limits::finite, long, value_name = "BAR/S", default_value_t = 5.0)]
-    pub max_pressure_rate: f64,
-    /// Length, in s, of the sliding window over which each rate is fitted as a
-    /// least-squares slope (1 s = 21 samples at 20 Hz).
-    #[arg(value_parser = crate::limits::finite, long, value_name = "S", default_value_t = 1.0)]
-    pub fit_window: f64,
-    /// Shortest still period, in s (last minus first time stamp), that counts as a window.
-    #[arg(value_parser = crate::limits::finite, long, value_name = "S", default_value_t = 2.0)]
-    pub min_duration: f64,
-    /// Windows whose mean L1ex is below this, in m, are listed but left out (the
-    /// bucket may rest on the ground).
-    #[arg(value_parser = crate::limits::finite,
-        long,
-        value_name = "M",
-        default_value_t = 0.05,
-        allow_negative_numbers = true
-    )]
-    pub min_l1ex: f64,
-}
-
-impl SteadyArgs {
-    pub fn steady(&self) -> crate::analysis::steady::Options {
-        crate::analysis::steady::Options {
-            fit_window: self.fit_window,
-            min_duration: self.min_duration,
-        }
-    }
-    /// Pressure rate limit in Pa/s.
-    pub fn max_pressure_rate_pa(&self) -> f64 {
-        self.max_pressure_rate * 1e5
-    }
 }

@@ -389,23 +389,23 @@ fn clock(start: &str, offset: Real) -> String {
 /// The logs of the campaign of `truth` on the nominal machine `nominal` with `seed`,
 /// in writing order, with their start times set.
 pub fn tables(truth: &Truth, nominal: &Machine, seed: u64) -> anyhow::Result<Vec<Table>> {
-    Ok(tables_and_loading(truth, nominal, seed)?.0)
-}
-
-/// [`tables`], and the truth of the loading log if the campaign has one.
-fn tables_and_loading(
-    truth: &Truth,
-    nominal: &Machine,
-    seed: u64,
-) -> anyhow::Result<(Vec<Table>, Option<super::cycles::LoadingLog>)> {
     let real = truth.true_machine(nominal)?;
-    let ctx = Ctx {
+    Ok(tables_and_loading(&Ctx {
         truth,
         m: &real,
         seed,
-    };
+    })?
+    .0)
+}
+
+/// [`tables`] in the context `ctx` (the truth on its true machine), and the truth of
+/// the loading log if the campaign has one.
+fn tables_and_loading(
+    ctx: &Ctx,
+) -> anyhow::Result<(Vec<Table>, Option<super::cycles::LoadingLog>)> {
+    let (truth, real, seed) = (ctx.truth, ctx.m, ctx.seed);
     let c: &Campaign = &truth.campaign;
-    let mut tables = vec![calibration_session(&ctx)?];
+    let mut tables = vec![calibration_session(ctx)?];
     tables.push(ctx.machine_log(
         &c.lift_sweep.file,
         &format!(
@@ -443,14 +443,14 @@ fn tables_and_loading(
         &|_| Vec2::zeros(),
     )?);
     for i in 0..c.scale.tests.len() {
-        tables.push(scale_log(&ctx, i)?);
+        tables.push(scale_log(ctx, i)?);
     }
-    tables.push(push_log(&ctx)?);
+    tables.push(push_log(ctx)?);
     let loading = match &c.loading {
         Some(l) => {
             let spec = super::cycles::LoadingSpec::with_overrides(l, "campaign.loading")?;
             let curves = [&truth.effects.boom_sensor, &truth.effects.bellcrank_sensor];
-            let log = super::cycles::generate(&spec, &real, Some(curves), seed)?;
+            let log = super::cycles::generate(&spec, real, Some(curves), seed)?;
             tables.push(log.table.clone());
             Some(log)
         }
@@ -481,7 +481,7 @@ pub fn generate(truth: &Truth, nominal: &Machine, seed: u64) -> anyhow::Result<O
         seed,
     };
     let c: &Campaign = &truth.campaign;
-    let (tables, loading) = tables_and_loading(truth, nominal, seed)?;
+    let (tables, loading) = tables_and_loading(&ctx)?;
     let mut out = Output {
         files: Vec::new(),
         logs: Vec::new(),

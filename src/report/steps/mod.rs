@@ -374,6 +374,80 @@ pub fn plan(
 mod tests {
     use super::*;
 
+    /// The typed inputs come from the campaign file, not from an argv: the values of
+    /// data/demo/campaign.toml ([fit_sensors] session, [validate] logs, [fit_masses]
+    /// params and model, [scale_test] table, machine, model, minor_masses) are found
+    /// as fields, each path relative to the report folder resolving to the file the
+    /// campaign names.
+    #[test]
+    fn the_demo_campaigns_values_are_the_typed_inputs_fields() {
+        let dir = std::env::temp_dir().join(format!("loadercal-steps-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let c = Campaign::load(Path::new("data/demo/campaign.toml")).unwrap();
+        let steps = plan(&c, &dir, None).unwrap();
+        let demo = std::fs::canonicalize("data/demo").unwrap();
+        let resolves_to = |rel: &str, file: &str| {
+            assert_eq!(
+                std::fs::canonicalize(dir.join(rel)).unwrap(),
+                demo.join(file),
+                "{rel}"
+            );
+        };
+        let inputs: Vec<&StepInput> = steps
+            .iter()
+            .flat_map(|s| s.runs.iter().map(|r| &r.input))
+            .collect();
+        let mut seen = [0usize; 4];
+        let mut validated = Vec::new();
+        for i in &inputs {
+            match i {
+                StepInput::FitSensors(f) => {
+                    resolves_to(&f.session, "sensor-calibration-synthetic.xlsx");
+                    assert_eq!((f.degree, f.tape_error_mm), (None, None));
+                    seen[0] += 1;
+                }
+                StepInput::Validate(v) => {
+                    validated.push(v.log.rsplit('/').next().unwrap().to_string());
+                    seen[1] += 1;
+                }
+                StepInput::FitMasses(f) => {
+                    assert_eq!(f.params.as_deref(), Some("bucket"));
+                    assert_eq!(f.model.as_deref(), Some("analytical"));
+                    assert_eq!(f.logs.len(), 2, "the [validate] logs by default");
+                    resolves_to(&f.logs[0], "lift-synthetic.xlsx");
+                    resolves_to(&f.logs[1], "tilt-synthetic.xlsx");
+                    seen[2] += 1;
+                }
+                StepInput::ScaleTest(st) => {
+                    resolves_to(&st.table, "scale-table-synthetic.csv");
+                    assert_eq!(st.model.as_deref(), Some("numerical"));
+                    assert_eq!(st.minor_masses, Some(true));
+                    // machine = "corrected": the machine fit-masses writes
+                    assert!(
+                        st.machine
+                            .as_deref()
+                            .is_some_and(|m| m.ends_with(CORRECTED))
+                    );
+                    seen[3] += 1;
+                }
+                _ => {}
+            }
+        }
+        // one session, the two logs validated twice (nominal, corrected), one fit, one table
+        assert_eq!(seen, [1, 4, 1, 1]);
+        validated.sort();
+        assert_eq!(
+            validated,
+            [
+                "lift-synthetic.xlsx",
+                "lift-synthetic.xlsx",
+                "tilt-synthetic.xlsx",
+                "tilt-synthetic.xlsx"
+            ]
+        );
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
     #[test]
     fn keys_are_file_safe_and_unique() {
         let taken = vec!["lift".to_string()];
