@@ -216,3 +216,26 @@ fn missing_arguments_are_a_usage_error() {
     assert!(!out.stderr.is_empty());
     run_expect(dir.path(), &["forces", "--help"], 0);
 }
+
+/// Regression: `inspect -q` hid the reader's warnings although `--quiet` promises
+/// that warnings still show. A NaN sample is read as a blank with a warning.
+#[test]
+fn inspect_quiet_still_shows_the_readers_warnings() {
+    let d = crate::util::tempdir();
+    std::fs::write(
+        d.path().join("nan.csv"),
+        "t [s],p_lift_piston [bar]\n0,1\n0.1,NaN\n0.2,3\n",
+    )
+    .unwrap();
+    let warning =
+        "nan.csv: channel \"p_lift_piston [bar]\": 1 NaN (not-a-number) value(s) read as blanks";
+    for quiet in [false, true] {
+        let mut args = vec!["inspect", "nan.csv"];
+        if quiet {
+            args.insert(0, "-q");
+        }
+        let out = crate::util::run_expect(d.path(), &args, 0);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.contains(warning), "quiet {quiet}: {stderr}");
+    }
+}

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use crate::cli::Global;
+use crate::console::Note;
 use crate::log::inspect::{inspect, text};
 use crate::log::{self, Log, ReadOptions};
 use crate::output::{Format, print_stdout, to_json};
@@ -66,11 +67,9 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     if let Some(path) = &args.write_map {
         write_draft_map(&data, &args.input.log, path, args.force, g)?;
     }
-    if !g.quiet {
-        for n in &report.warnings {
-            crate::message!("loadercal: {n}");
-        }
-    }
+    // The reader's and the map's warnings show under --quiet too (as the help says).
+    let notes: Vec<Note> = report.warnings.iter().map(Note::warning).collect();
+    crate::console::print_notes(&notes, g.quiet);
     match args.format {
         Format::Json => print_stdout(&to_json(&report))?,
         Format::Text => print_stdout(&text(&report))?,
