@@ -228,8 +228,8 @@ fn a_log_with_a_known_load_gives_it_back_within_its_noise() {
         "payload.csv",
         "cycles.csv",
         "payload.json",
-        "payload.png",
-        "payload.svg",
+        "payload-over-time.png",
+        "payload-over-time.svg",
     ] {
         assert!(dir.path().join("rep").join(f).is_file(), "{f} missing");
     }
@@ -610,4 +610,54 @@ fn the_truth_table_needs_a_loading_truth_beside_the_log() {
         err.contains("plain-synthetic.truth.toml: not a loading-log truth"),
         "{err}"
     );
+}
+
+/// Issue 17 deliver 5: `payload` over two logs gives `{"logs": [...]}`, one summary
+/// per log with that log's payload (3000 kg and 1500 kg, written without noise: the
+/// 6-decimal rounding is the only error, far below 1 kg), one folder per log.
+#[test]
+fn two_logs_give_one_summary_each_with_its_own_payload() {
+    let dir = tempdir();
+    write_log(dir.path(), "a-synthetic", &cycle_phases(3000.0), 0.0, 1);
+    write_log(dir.path(), "b-synthetic", &cycle_phases(1500.0), 0.0, 1);
+    let v = json(&run_expect(
+        dir.path(),
+        &[
+            "payload",
+            "b-synthetic.csv",
+            "a-synthetic.csv",
+            "--format",
+            "json",
+            "--out",
+            "rep",
+        ],
+        0,
+    ));
+    let logs = v["logs"].as_array().expect("{\"logs\": [...]}");
+    assert_eq!(logs.len(), 2);
+    for (l, (name, want)) in logs
+        .iter()
+        .zip([("b-synthetic.csv", 1500.0), ("a-synthetic.csv", 3000.0)])
+    {
+        assert_eq!(l["log"], name, "in the order given");
+        let w = l["cycles"][0]["payload_kg"].as_f64().unwrap();
+        assert!((w - want).abs() < 0.5, "{name}: payload {w}");
+        let stem = name.trim_end_matches(".csv");
+        assert!(
+            dir.path()
+                .join("rep")
+                .join(stem)
+                .join("payload.json")
+                .is_file()
+        );
+    }
+    // The text through the one formatter: payload with its uncertainty, forces in kN.
+    let out = run_expect(dir.path(), &["-q", "payload", "a-synthetic.csv"], 0);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains(" ± ") && text.contains(" kN"), "{text}");
+    let b = text.as_bytes();
+    let exponent = b
+        .windows(3)
+        .any(|w| w[0].is_ascii_digit() && w[1] == b'e' && (w[2] == b'-' || w[2].is_ascii_digit()));
+    assert!(!exponent, "no exponent form in the text:\n{text}");
 }

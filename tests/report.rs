@@ -189,6 +189,17 @@ fn demo_report_pages_images_numbers_and_identical_reruns() {
             assert!(out.join(&h).exists(), "{page}: link {h} is missing");
         }
     }
+    // Issue 17: the validate figures say the machine's state in their file names
+    // (the second pass runs on the machine fit-masses corrected).
+    for (step, state) in [("validate", "nominal"), ("validate-corrected", "corrected")] {
+        let s = steps.iter().find(|s| s["step"] == step).unwrap();
+        let page = std::fs::read_to_string(out.join(s["page"].as_str().unwrap())).unwrap();
+        let srcs = attrs(&page, "src");
+        for test in ["lift", "tilt"] {
+            let want = format!("{test}-forces-{state}.png");
+            assert!(srcs.iter().any(|x| x.ends_with(&want)), "{step}: no {want}");
+        }
+    }
     // Each step wrote at least one figure, shown on its page.
     for s in steps {
         let page = std::fs::read_to_string(out.join(s["page"].as_str().unwrap())).unwrap();

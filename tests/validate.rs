@@ -270,8 +270,11 @@ fn the_comparison_numbers_equal_a_hand_calculation() {
     close(&d["models"]["numerical"]["rms_n"], 3419.2497, 1e-3);
     close(&d["models"]["numerical"]["max_abs_n"], 3553.3771, 1e-3);
     for f in [
-        "force.png",
-        "force.svg",
+        // Names that say what they show, with the machine's state.
+        "lift-forces-nominal.png",
+        "lift-forces-nominal.svg",
+        "lift-log-time-series.png",
+        "lift-histogram-of-differences-nominal.png",
         "windows.csv",
         "curves.csv",
         "trace.csv",
@@ -346,7 +349,9 @@ fn a_tilt_test_is_told_by_the_moving_tilt_extension_and_test_overrides_it() {
     assert_eq!(v["test"], "lift");
     assert_eq!(v["test_source"], "given");
     assert!(
-        dir.path().join("reports/validate/tilt/force.png").is_file(),
+        dir.path()
+            .join("reports/validate/tilt/lift-forces-nominal.png")
+            .is_file(),
         "default --out"
     );
 }
@@ -414,7 +419,11 @@ fn the_demo_lift_and_tilt_logs_validate_with_no_other_argument() {
             .join(format!("reports/validate/{name}-synthetic"));
         let v: serde_json::Value =
             serde_json::from_slice(&std::fs::read(report.join("summary.json")).unwrap()).unwrap();
-        assert!(report.join("force.png").is_file() && report.join("windows.csv").is_file());
+        assert!(
+            report.join(format!("{name}-forces-nominal.png")).is_file()
+                && report.join("windows.csv").is_file()
+        );
+        assert_eq!(v["machine_state"], "nominal");
         // One window per planned hold, at the planned extensions (within the
         // sensor-calibration error of a few mm), the held extension as planned.
         let (held, levels) = demo_plan(table);
@@ -475,4 +484,60 @@ fn with_the_true_machine_the_numerical_model_matches_the_demo_log() {
         "the massless-link model leaves out the minor masses: RMS {a} N"
     );
     assert_eq!(v["closer"], "numerical");
+}
+
+/// Issue 17 deliver 5: several logs and a glob in one `validate`; one summary per
+/// log, in the order of the logs, each the same as the log validated alone.
+#[test]
+fn several_logs_and_a_glob_give_one_summary_each() {
+    let dir = tempdir();
+    let d = dir.path();
+    let src = root().join("tests/data/validate/two_windows.csv");
+    for n in ["b-run.csv", "a-run.csv"] {
+        std::fs::copy(&src, d.join(n)).unwrap();
+    }
+    let alone = json(&run_expect(
+        d,
+        &[
+            "-q",
+            "validate",
+            "a-run.csv",
+            "--format",
+            "json",
+            "--out",
+            "alone",
+        ],
+        0,
+    ));
+    // The glob, quoted as a shell that does not expand it passes it on.
+    let both = json(&run_expect(
+        d,
+        &[
+            "-q",
+            "validate",
+            "*-run.csv",
+            "--format",
+            "json",
+            "--out",
+            "many",
+        ],
+        0,
+    ));
+    let logs = both["logs"].as_array().expect("{\"logs\": [...]}");
+    let sources: Vec<&str> = logs.iter().map(|l| l["source"].as_str().unwrap()).collect();
+    assert_eq!(sources, ["a-run.csv", "b-run.csv"], "sorted");
+    // The same log gives the same numbers alone and among others.
+    assert_eq!(logs[0]["windows"], alone["windows"]);
+    assert_eq!(logs[0]["models"], alone["models"]);
+    // One folder per log, by its stem.
+    for stem in ["a-run", "b-run"] {
+        assert!(
+            d.join("many").join(stem).join("summary.json").is_file(),
+            "{stem}"
+        );
+    }
+    // A pattern that matches nothing is an error naming it.
+    let out = run_expect(d, &["validate", "*.tdms"], 2);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("*.tdms: no file matches"), "{err}");
 }

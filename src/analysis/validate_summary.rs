@@ -27,6 +27,9 @@ pub struct Summary {
     pub source: String,
     pub synthetic: bool,
     pub machine: String,
+    /// `nominal`, or `corrected` for a machine fit-masses wrote
+    /// ([`crate::calibrate::masses::machine_state`]).
+    pub machine_state: &'static str,
     pub lift_count: u32,
     pub tilt_count: u32,
     pub cfg: Config,
@@ -40,6 +43,7 @@ impl Summary {
             source: source.to_string(),
             synthetic: is_synthetic(log),
             machine: m.name.clone(),
+            machine_state: crate::calibrate::masses::machine_state(&m.name),
             lift_count: m.lift.count,
             tilt_count: m.tilt.count,
             cfg: *cfg,
@@ -69,7 +73,7 @@ impl Summary {
             s += "SYNTHETIC DATA (the file name says so): not a measurement\n";
         }
         let _ = writeln!(s, "log: {}", self.source);
-        let _ = writeln!(s, "machine: {}", self.machine);
+        let _ = writeln!(s, "machine: {} ({})", self.machine, self.machine_state);
         if let Some(c) = &self.calibration {
             let _ = writeln!(s, "calibration: {} (sha256 {})", c.file, &c.sha256[..16]);
         }
@@ -168,6 +172,7 @@ impl Summary {
             l1ex_range_m: v.l1ex_range,
             l2ex_range_m: v.l2ex_range,
             machine: &self.machine,
+            machine_state: self.machine_state,
             models: ModelsJson {
                 analytical: model(&v.analytical),
                 numerical: model(&v.numerical),
@@ -204,6 +209,7 @@ pub struct SummaryJson<'a> {
     pub l1ex_range_m: f64,
     pub l2ex_range_m: f64,
     pub machine: &'a str,
+    pub machine_state: &'static str,
     pub models: ModelsJson,
     pub source: &'a str,
     pub steady_state: SteadyJson,

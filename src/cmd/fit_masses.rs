@@ -37,8 +37,8 @@ use crate::plot;
 /// too, and the two must agree when no bound is active.
 ///
 /// Writes the corrected machine (same schema; a new file, the nominal is never
-/// overwritten) and, in --report-dir, residuals.png/.svg, windows.csv, params.csv,
-/// summary.json.
+/// overwritten) and, in --report-dir, residuals.png/.svg (over the extensions),
+/// residuals_histogram.png/.svg, windows.csv, params.csv, summary.json.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Logs (.xlsx, .xls, .ods, .csv, .lvm, .tdms) with steady-state windows.
@@ -208,19 +208,64 @@ fn summary_text(s: &Summary) -> String {
     let _ = writeln!(t, "parameterisation: {}", s.parameterisation);
     let _ = writeln!(
         t,
-        "rank {}, condition number {:.3e}, weighted residual sigma {:.3}, bounds active {}\n",
-        s.rank, s.condition_number, s.weighted_residual_sigma, s.bounds_active
+        "rank {}, condition number {}, weighted residual sigma {}, bounds active {}\n",
+        s.rank,
+        crate::format::sig(s.condition_number, 3),
+        crate::format::sig(s.weighted_residual_sigma, 3),
+        s.bounds_active
     );
+    // Through the one number formatter: each value to the digits its standard error
+    // supports, the unit shown.
+    use crate::format::{Digits, Unit, number, quantity, with_uncertainty};
+    let unit_of = |u: &str| match u {
+        "kg" => Unit::Kg,
+        "kg m" => Unit::KgM,
+        "m" => Unit::M,
+        _ => Unit::One,
+    };
     let _ = writeln!(
         t,
-        "{:<26} {:>6} {:>12} {:>12} {:>12} {:>12}",
-        "parameter", "unit", "nominal", "fitted", "correction", "std error"
+        "{:<26} {:>12} {:>22} {:>12} {:>6}",
+        "parameter", "nominal", "fitted ± std error", "correction", "unit"
     );
     for p in &s.params {
+        let u = unit_of(p.unit);
+        let at = Digits::Uncertainty(p.std_error);
+        let fitted = with_uncertainty(p.fitted, p.std_error, Unit::One);
         let _ = writeln!(
             t,
-            "{:<26} {:>6} {:>12.3} {:>12.3} {:>12.3} {:>12.3}",
-            p.name, p.unit, p.nominal, p.fitted, p.correction, p.std_error
+            "{:<26} {:>12} {:>22} {:>12} {:>6}",
+            p.name,
+            number(p.nominal, u, at),
+            fitted,
+            number(p.correction, u, at),
+            p.unit
+        );
+    }
+    for c in &s.cog {
+        let mass = match c.mass_u_kg {
+            Some(u) => with_uncertainty(c.mass_kg, u, Unit::Kg),
+            None => format!(
+                "{} (held at nominal)",
+                quantity(c.mass_kg, Unit::Kg, Digits::Sig(4))
+            ),
+        };
+        let _ = writeln!(
+            t,
+            "{}: mass {mass}; CoG (body frame) x {}, z {} (nominal x {}, z {})",
+            c.body,
+            with_uncertainty(c.cog_m[0], c.cog_u_m[0], Unit::M),
+            with_uncertainty(c.cog_m[1], c.cog_u_m[1], Unit::M),
+            quantity(
+                c.nominal_cog_m[0],
+                Unit::M,
+                Digits::Uncertainty(c.cog_u_m[0])
+            ),
+            quantity(
+                c.nominal_cog_m[1],
+                Unit::M,
+                Digits::Uncertainty(c.cog_u_m[1])
+            ),
         );
     }
     for h in &s.held {
@@ -232,16 +277,21 @@ fn summary_text(s: &Summary) -> String {
     }
     let _ = writeln!(
         t,
-        "\nresiduals (measured - model)   lift RMS [N]  lift max [N]  tilt RMS [N]  tilt max [N]"
+        "\nresiduals (measured - model)   lift RMS [kN]  lift max [kN]  tilt RMS [kN]  tilt max [kN]  (lift: both cylinders)"
     );
+    let kn = |v: f64| number(v, Unit::KN, Digits::Decimals(3));
     for (name, r) in [
         ("before (nominal)", &s.before),
         ("after (corrected)", &s.after),
     ] {
         let _ = writeln!(
             t,
-            "{:<30} {:>12.1} {:>13.1} {:>13.1} {:>13.1}",
-            name, r.lift_rms_n, r.lift_max_abs_n, r.tilt_rms_n, r.tilt_max_abs_n
+            "{:<30} {:>13} {:>14} {:>14} {:>14}",
+            name,
+            kn(r.lift_rms_n),
+            kn(r.lift_max_abs_n),
+            kn(r.tilt_rms_n),
+            kn(r.tilt_max_abs_n)
         );
     }
     t
@@ -286,5 +336,6 @@ fn write_report(dir: &Path, s: &Summary) -> anyhow::Result<()> {
     }
     write_atomic(&dir.join("windows.csv"), w.as_bytes())?;
 
-    plot::masses::residuals(&s.windows, &dir.join("residuals"))
+    plot::masses::residuals(&s.windows, &dir.join("residuals"))?;
+    plot::masses::histograms(&s.windows, &dir.join("residuals_histogram"))
 }

@@ -18,6 +18,7 @@ pub mod fleet;
 pub mod forces;
 pub mod init;
 pub mod inspect;
+pub mod logs;
 pub mod payload;
 pub mod payload_dynamics;
 pub mod pile;

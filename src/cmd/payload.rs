@@ -13,8 +13,9 @@ use crate::analysis::loading::{WeighSeries, WeighSettings};
 use crate::analysis::payload::{Contact, Cycle, Defaults, Samples, Series, Settings};
 use crate::analysis::weighing::{Analysis, analyse_with, load_samples};
 use crate::cli::Global;
-use crate::cmd::load_machine;
+use crate::cmd::{load_machine, logs};
 use crate::console::Finished;
+use crate::machine::Machine;
 use crate::model::ModelKind;
 use crate::output::{Format, print_stdout, to_json, write_atomic};
 use crate::synth::cycles::LoadingTruth;
@@ -48,10 +49,16 @@ use crate::synth::cycles::LoadingTruth;
 /// JSON keys per cycle: payload_kg, payload_u_kg (k = 1), payload_budget (terms in kg),
 /// load_dx_m (null when m < 3 u), fx_at_p_n, fz_at_p_n, at_p_error_kg (what the
 /// at-P estimate would be off by), dump_s. Writes payload.csv, cycles.csv,
-/// payload.json and payload.{png,svg} to --out.
-#[derive(Debug, clap::Args)]
+/// payload.json and the figure over time payload-over-time.{png,svg} to --out.
+#[derive(Debug, Clone, clap::Args)]
 pub struct Args {
-    /// The log (.xlsx, .csv, .lvm, .tdms, ...).
+    /// The logs (.xlsx, .csv, .lvm, .tdms, ...); a `*` or `?` in a file name is
+    /// expanded (sorted). With several, each log gets its own folder and the JSON is
+    /// `{"logs": [...]}`, one summary per log.
+    #[arg(value_name = "LOG", required = true)]
+    pub logs: Vec<PathBuf>,
+    /// The log of this run: one of `logs`, set for each in turn.
+    #[arg(skip)]
     pub log: PathBuf,
     /// Channel map. Default: <log stem>.map.toml or channels.toml beside the log, else header names.
     #[arg(long, value_name = "MAP")]
@@ -86,7 +93,8 @@ pub struct Args {
     /// are left blank. Default: 500.
     #[arg(long, value_name = "KG")]
     pub max_u_kg: Option<f64>,
-    /// Output folder. Default: reports/payload/<log file stem>/.
+    /// Output folder (with several logs: one folder per log inside it, by its stem).
+    /// Default: reports/payload/<log file stem>/.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// What stdout carries: a readable summary, or the JSON summary.
@@ -106,6 +114,9 @@ pub struct Args {
     #[arg(long, value_name = "M", default_value_t = 0.3)]
     pub payload_gyration_m: f64,
 }
+
+/// The figure's file stem: forces at P, payload and extensions over time.
+pub const FIGURE_STEM: &str = "payload-over-time";
 
 /// The JSON summary.
 #[derive(Debug, Serialize)]
@@ -206,10 +217,14 @@ fn mean_over(time: &[f64], v: &[f64], edge: f64, start: bool) -> f64 {
 }
 
 /// The log's samples through its map and calibration (notes printed); an empty log
-/// is an error.
-pub fn samples(args: &Args, g: &Global, m: &crate::machine::Machine) -> anyhow::Result<Samples> {
+/// is an error. `args.log` is the log of this run.
+pub fn samples(args: &Args, g: &Global, m: &Machine) -> anyhow::Result<Samples> {
+    samples_of(&args.log, args, g, m)
+}
+
+fn samples_of(log: &Path, args: &Args, g: &Global, m: &Machine) -> anyhow::Result<Samples> {
     let (s, notes) = load_samples(
-        &args.log,
+        log,
         args.map.as_deref(),
         args.calibration.as_deref(),
         m,
@@ -217,19 +232,71 @@ pub fn samples(args: &Args, g: &Global, m: &crate::machine::Machine) -> anyhow::
     )?;
     crate::cmd::print_notes(&notes, g.quiet);
     if s.time.is_empty() {
-        anyhow::bail!("{}: the log has no samples", args.log.display());
+        anyhow::bail!("{}: the log has no samples", log.display());
     }
     Ok(s)
 }
 
-/// Runs the command; the result is the static analysis, or `None` with `--dynamics`
-/// (whose lifts are written by `payload_dynamics`).
-pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Option<Analysis>>> {
+/// reports/payload/<log stem>/
+pub fn default_out(log: &Path) -> PathBuf {
+    PathBuf::from("reports/payload").join(logs::stem(log))
+}
+
+/// Runs the command over every log named (globs expanded); the static analyses in
+/// the order of the logs, or none with `--dynamics` (whose lifts are written by
+/// `payload_dynamics`, one log at a time).
+pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Vec<Analysis>>> {
+    let logs = logs::expand(&args.logs)?;
     if args.dynamics.is_some() {
-        crate::cmd::payload_dynamics::run(args, g)?;
-        return Ok(Finished::ok(None));
+        let [log] = logs.as_slice() else {
+            anyhow::bail!(
+                "--dynamics weighs one log at a time ({} logs given)",
+                logs.len()
+            );
+        };
+        let one = Args {
+            log: log.clone(),
+            ..args.clone()
+        };
+        crate::cmd::payload_dynamics::run(&one, g)?;
+        return Ok(Finished::ok(Vec::new()));
     }
     let m = load_machine(g)?;
+    let (st, wst) = settings(args)?;
+    let outs = logs::out_dirs(&logs, args.out.as_deref(), default_out)?;
+    let bar = logs::progress(logs.len(), g.quiet);
+    bar.set_prefix("payload");
+    let mut done = Vec::new();
+    for (log, out) in logs.iter().zip(&outs) {
+        bar.set_message(log.display().to_string());
+        let spin = logs::spinner(
+            format!("payload: {}", log.display()),
+            g.quiet || logs.len() > 1,
+        );
+        let d = one(args, g, &m, (&st, &wst), log, out);
+        spin.finish_and_clear();
+        done.push(d?);
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let stdout = match (args.format, done.as_slice()) {
+        (Format::Text, [d]) => d.text.clone(),
+        (Format::Json, [d]) => to_json(&d.json),
+        (Format::Text, many) => many
+            .iter()
+            .map(|d| d.text.as_str())
+            .collect::<Vec<_>>()
+            .join(&format!("\n{}\n\n", "-".repeat(72))),
+        (Format::Json, many) => to_json(&serde_json::json!({
+            "logs": many.iter().map(|d| &d.json).collect::<Vec<_>>(),
+        })),
+    };
+    print_stdout(&stdout)?;
+    Ok(Finished::ok(done.into_iter().map(|d| d.analysis).collect()))
+}
+
+/// The bundled defaults (src/analysis/payload-defaults.toml) with the flags given.
+fn settings(args: &Args) -> anyhow::Result<(Settings, WeighSettings)> {
     let mut st = Defaults::bundled().payload;
     if let Some(f) = args.contact_fx {
         if !(f.is_finite() && f > 0.0) {
@@ -246,7 +313,6 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Option<Analysis>>
         }
         st.min_obs = o;
     }
-    let opts = args.masses.options();
     let mut wst = Defaults::bundled().weigh;
     if let Some(u) = args.max_u_kg {
         if !(u.is_finite() && u > 0.0) {
@@ -254,16 +320,80 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Option<Analysis>>
         }
         wst.max_u_kg = u;
     }
-    let s = samples(args, g, &m)?;
+    Ok((st, wst))
+}
+
+/// One log's outcome: the analysis and its summaries as printed.
+struct Done {
+    analysis: Analysis,
+    text: String,
+    json: serde_json::Value,
+}
+
+/// One log: analysed, its warnings printed, its files written into `out`.
+fn one(
+    args: &Args,
+    g: &Global,
+    m: &Machine,
+    (st, wst): (&Settings, &WeighSettings),
+    log: &Path,
+    out: &Path,
+) -> anyhow::Result<Done> {
+    let s = samples_of(log, args, g, m)?;
     // Name the log in errors that do not (the steady windows' time checks).
-    let src = args.log.display().to_string();
-    let a = analyse_with(&m, args.model, opts, &s, &st, &wst, st.min_cycle_payload_kg).map_err(
+    let src = log.display().to_string();
+    let opts = args.masses.options();
+    let a = analyse_with(m, args.model, opts, &s, st, wst, st.min_cycle_payload_kg).map_err(
         |e| match e.to_string().starts_with(&src) {
             true => e,
             false => anyhow::anyhow!("{src}: {e}"),
         },
     )?;
-    let src = args.log.display().to_string();
+    warn_blanks(&src, &s, &a, st);
+    let summary = summary(args, m, log, &s, &a, (st, wst));
+    let js = to_json(&summary);
+    write_atomic(
+        &out.join("payload.csv"),
+        per_sample_csv(&s, &a.series, &a.weigh).as_bytes(),
+    )?;
+    write_atomic(&out.join("cycles.csv"), cycles_csv(&a.cycles).as_bytes())?;
+    write_atomic(&out.join("payload.json"), js.as_bytes())?;
+    let title = format!(
+        "Payload: {}{} - {} model{}, {} machine",
+        log.file_name()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default(),
+        if summary.synthetic { ", SYNTHETIC" } else { "" },
+        args.model.name(),
+        if args.masses.on() {
+            " with minor masses"
+        } else {
+            ""
+        },
+        crate::calibrate::masses::machine_state(&m.name)
+    );
+    crate::plot::render(
+        &crate::plot::payload::figure(&s, &a, &title),
+        &out.join(FIGURE_STEM),
+    )?;
+    if !g.quiet {
+        crate::message!(
+            "loadercal: wrote {}/payload.{{csv,json}}, cycles.csv and {FIGURE_STEM}.{{png,svg}}",
+            out.display()
+        );
+    }
+    let text = text(&summary, args.model.name());
+    let json = serde_json::to_value(&summary)?;
+    drop(summary);
+    Ok(Done {
+        analysis: a,
+        text,
+        json,
+    })
+}
+
+/// The warnings on samples without an estimate and samples near the singular curve.
+fn warn_blanks(src: &str, s: &Samples, a: &Analysis, st: &Settings) {
     if let Some((i, why)) = &a.series.first_failure {
         crate::message!(
             "loadercal: warning: {src}: {} samples without an estimate, first at sample {} (t = {:.3} s): {why}",
@@ -281,14 +411,24 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Option<Analysis>>
             s.time[i]
         );
     }
-    let model_name = args.model.name();
-    let synthetic = src.to_ascii_lowercase().contains("synthetic");
+}
+
+/// The JSON summary of one log's analysis.
+fn summary<'a>(
+    args: &Args,
+    m: &'a Machine,
+    log: &Path,
+    s: &Samples,
+    a: &'a Analysis,
+    (st, wst): (&'a Settings, &'a WeighSettings),
+) -> Summary<'a> {
+    let src = log.display().to_string();
     let gw = m.gravity_vector().norm();
     let t0 = s.time[0];
     let t1 = *s.time.last().unwrap_or(&t0);
-    let summary = Summary {
-        log: src.clone(),
-        synthetic,
+    Summary {
+        synthetic: src.to_ascii_lowercase().contains("synthetic"),
+        log: src,
         model: args.model,
         minor_masses: args.masses.on(),
         machine: &m.name,
@@ -302,8 +442,8 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Option<Analysis>>
             .first_failure
             .as_ref()
             .map(|(i, w)| format!("sample {}: {w}", i + 1)),
-        settings: &st,
-        weigh_settings: &wst,
+        settings: st,
+        weigh_settings: wst,
         ill_conditioned_samples: a.weigh.ill_conditioned,
         contact_samples: a.weigh.contact.iter().filter(|c| **c).count(),
         steady_windows: a.windows.len(),
@@ -330,52 +470,19 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Option<Analysis>>
         rejected_cycles: &a.rejected,
         fx_start_n: mean_over(&s.time, &a.series.fx_n, t0, true),
         fx_end_n: mean_over(&s.time, &a.series.fx_n, t1, false),
-        synthetic_truth: truth_beside(&args.log)
+        synthetic_truth: truth_beside(log)
             .map(|(f, t)| cycle_truth::check(&f, &t, &a.cycles, &a.rejected)),
-    };
-    let out = match &args.out {
-        Some(d) => d.clone(),
-        None => PathBuf::from("reports/payload").join(args.log.file_stem().unwrap_or_default()),
-    };
-    let js = to_json(&summary);
-    write_atomic(
-        &out.join("payload.csv"),
-        per_sample_csv(&s, &a.series, &a.weigh).as_bytes(),
-    )?;
-    write_atomic(&out.join("cycles.csv"), cycles_csv(&a.cycles).as_bytes())?;
-    write_atomic(&out.join("payload.json"), js.as_bytes())?;
-    let title = format!(
-        "Payload: {}{} - {model_name} model{}",
-        args.log
-            .file_name()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_default(),
-        if synthetic { ", SYNTHETIC" } else { "" },
-        if args.masses.on() {
-            " with minor masses"
-        } else {
-            ""
-        }
-    );
-    crate::plot::render(
-        &crate::plot::payload::figure(&s, &a, &title),
-        &out.join("payload"),
-    )?;
-    if !g.quiet {
-        crate::message!(
-            "loadercal: wrote {}/payload.{{csv,json,png,svg}} and cycles.csv",
-            out.display()
-        );
     }
-    match args.format {
-        Format::Json => print_stdout(&js)?,
-        Format::Text => print_stdout(&text(&summary, model_name))?,
-    }
-    drop(summary);
-    Ok(Finished::ok(Some(a)))
 }
 
+/// The summary for a person: through the one number formatter ([`crate::format`]),
+/// forces in kN, payloads in kg to the digits their uncertainty supports.
 fn text(s: &Summary, model_name: &str) -> String {
+    use crate::format::{Digits, Unit, quantity, with_uncertainty};
+    let kn = |v: f64| quantity(v, Unit::KN, Digits::Decimals(2));
+    let sec = |v: f64| quantity(v, Unit::S, Digits::Decimals(2));
+    let m = |v: f64| quantity(v, Unit::M, Digits::Decimals(3));
+    let kg = |v: f64| quantity(v, Unit::Kg, Digits::Decimals(0));
     let mut t = format!(
         "log: {}{}\n",
         s.log,
@@ -387,9 +494,9 @@ fn text(s: &Summary, model_name: &str) -> String {
         s.machine
     );
     t += &format!(
-        "samples: {} over {:.2} s ({} blank, {} without an estimate, {} near the singular curve |obs| < {}); {} steady windows, {} carry windows\n",
+        "samples: {} over {} ({} blank, {} without an estimate, {} near the singular curve |obs| < {}); {} steady windows, {} carry windows\n",
         s.samples,
-        s.duration_s,
+        sec(s.duration_s),
         s.blank_samples,
         s.failed_samples,
         s.near_singular_samples,
@@ -398,26 +505,28 @@ fn text(s: &Summary, model_name: &str) -> String {
         s.carry_windows
     );
     t += &format!(
-        "Fx over the first second {:.1} N, over the last second {:.1} N\n",
-        s.fx_start_n, s.fx_end_n
+        "Fx at P over the first second {}, over the last second {}\n",
+        kn(s.fx_start_n),
+        kn(s.fx_end_n)
     );
     let baseline = match s.fx_baseline_n {
-        Some(v) => format!("{v:.1} N"),
-        None => "absent (no steady window out of contact; peaks measured from 0 N)".into(),
+        Some(v) => kn(v),
+        None => "absent (no steady window out of contact; peaks measured from 0 kN)".into(),
     };
     t += &format!(
-        "\nFx at P out of contact (median steady-window mean) {baseline}\nhorizontal-force peaks (Fx more than {} N below it, where a contact is flagged): {}\n",
-        s.settings.contact_fx_n, s.peaks.count
+        "\nFx at P out of contact (median steady-window mean) {baseline}\nhorizontal-force peaks (Fx more than {} below it, where a contact is flagged): {}\n",
+        kn(s.settings.contact_fx_n),
+        s.peaks.count
     );
     for (k, c) in s.peaks.contacts.iter().enumerate() {
         t += &format!(
-            "  {:>2}  peak Fx {:>10.1} N at {:>8.2} s (contact {:.2}-{:.2} s, smallest |obs| {:.3})\n",
+            "  {:>2}  peak Fx {:>10} at {:>9} (contact {} to {}, smallest |obs| {})\n",
             k + 1,
-            c.peak_fx_n,
-            c.peak_s,
-            c.start_s,
-            c.end_s,
-            c.min_abs_obs
+            kn(c.peak_fx_n),
+            sec(c.peak_s),
+            sec(c.start_s),
+            sec(c.end_s),
+            crate::format::sig(c.min_abs_obs, 3)
         );
     }
     t += &format!(
@@ -429,45 +538,48 @@ fn text(s: &Summary, model_name: &str) -> String {
         let cy = c.cycle;
         let b = &cy.payload_budget;
         t += &format!(
-            "  {:>2}  payload {:>9.1} kg +- {:.1} kg ({:.3} kN), load dx {}, window {:.2}-{:.2} s ({} samples) at L1ex {:.4} m, L2ex {:.4} m; dump {}\n",
+            "  {:>2}  payload {} ({}), load dx {}, window {} to {} ({} samples) at L1ex {}, L2ex {}; dump {}\n",
             k + 1,
-            cy.payload_kg,
-            c.payload_u_kg,
-            c.payload_kn,
+            with_uncertainty(cy.payload_kg, c.payload_u_kg, Unit::Kg),
+            quantity(c.payload_kn * 1e3, Unit::KN, Digits::Decimals(2)),
             cy.load_dx_m
-                .map(|d| format!("{d:+.3} m"))
+                .map(|d| format!("{}{}", if d >= 0.0 { "+" } else { "" }, m(d)))
                 .unwrap_or_else(|| "-".into()),
-            cy.start_s,
-            cy.end_s,
+            sec(cy.start_s),
+            sec(cy.end_s),
             cy.samples,
-            cy.l1ex_m,
-            cy.l2ex_m,
+            quantity(cy.l1ex_m, Unit::M, Digits::Decimals(4)),
+            quantity(cy.l2ex_m, Unit::M, Digits::Decimals(4)),
             cy.dump_s
-                .map(|d| format!("at {d:.2} s"))
+                .map(|d| format!("at {}", sec(d)))
                 .unwrap_or_else(|| "not seen".into())
         );
         t += &format!(
-            "      budget (kg): noise {:.1}, pressure accuracy {:.1}, angle calibration {}, holding friction {:.1}, load CoG {:.1} (solved for)\n",
-            b.noise_kg,
-            b.pressure_accuracy_kg,
+            "      budget: noise {}, pressure accuracy {}, angle calibration {}, holding friction {}, load CoG {} (solved for)\n",
+            kg(b.noise_kg),
+            kg(b.pressure_accuracy_kg),
             b.angle_calibration_kg
-                .map(|v| format!("{v:.1}"))
+                .map(kg)
                 .unwrap_or_else(|| "not given".into()),
-            b.holding_friction_kg,
-            b.load_cog_kg
+            kg(b.holding_friction_kg),
+            kg(b.load_cog_kg)
         );
         t += &format!(
-            "      at P: Fx {:.1} N, Fz {:.1} N (that payload {:+.1} kg off); obs {:.3}\n",
-            c.fx_at_p_n, c.fz_at_p_n, cy.at_p_error_kg, cy.obs
+            "      at P: Fx {}, Fz {} (that payload {}{} off); obs {}\n",
+            kn(c.fx_at_p_n),
+            kn(c.fz_at_p_n),
+            if cy.at_p_error_kg >= 0.0 { "+" } else { "" },
+            kg(cy.at_p_error_kg),
+            crate::format::sig(cy.obs, 3)
         );
     }
     for c in s.rejected_cycles {
         t += &format!(
-            "  rejected: loaded {:.2}-{:.2} s, dump {}: {}\n",
-            c.loaded_start_s,
-            c.loaded_end_s,
+            "  rejected: loaded {} to {}, dump {}: {}\n",
+            sec(c.loaded_start_s),
+            sec(c.loaded_end_s),
             c.dump_s
-                .map(|d| format!("at {d:.2} s"))
+                .map(|d| format!("at {}", sec(d)))
                 .unwrap_or_else(|| "not seen".into()),
             c.rejected.map(|r| r.name()).unwrap_or("")
         );

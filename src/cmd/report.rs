@@ -18,7 +18,7 @@ use crate::output::{Format, print_stdout, to_json};
 use crate::report::checks::Verdict;
 use crate::report::run::StepRun;
 use crate::report::steps::{self, StepInput, StepResult};
-use crate::report::{self, campaign::Campaign, html::num};
+use crate::report::{self, campaign::Campaign, index::shown};
 
 /// Run a whole field campaign and write its report pages.
 ///
@@ -102,8 +102,17 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
                 "step", "check", "value", "tolerance", "unit"
             );
             for ch in &r.checks {
-                let v = ch.value.map(num).unwrap_or_else(|| "-".into());
-                let t = ch.tolerance.map(num).unwrap_or_else(|| "-".into());
+                // Through the one number formatter, as the index page shows them.
+                let unit = ch
+                    .value
+                    .or(ch.tolerance)
+                    .map_or(ch.unit.as_str(), |x| shown(x, &ch.unit).1);
+                let v = ch
+                    .value
+                    .map_or_else(|| "-".into(), |x| shown(x, &ch.unit).0);
+                let t = ch
+                    .tolerance
+                    .map_or_else(|| "-".into(), |x| shown(x, &ch.unit).0);
                 let verdict = match ch.verdict {
                     Verdict::Pass => "pass",
                     Verdict::Fail => "FAIL",
@@ -112,8 +121,8 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
                 };
                 let _ = writeln!(
                     s,
-                    "{:<sw$} {:<cw$} {v:>12} {t:>12} {:<4} {verdict}",
-                    ch.step, ch.label, ch.unit
+                    "{:<sw$} {:<cw$} {v:>12} {t:>12} {unit:<4} {verdict}",
+                    ch.step, ch.label
                 );
             }
             let t = &r.totals;
@@ -250,7 +259,7 @@ fn args_fit_sensors(f: &steps::FitSensorsInput) -> anyhow::Result<cmd::fit_senso
 
 fn args_validate(v: &steps::LogInput) -> anyhow::Result<cmd::validate::Args> {
     let mut a: cmd::validate::Args = defaults(&["-"])?;
-    a.log = v.log.clone().into();
+    a.logs = vec![v.log.clone().into()];
     a.input.map = path(&v.map);
     a.input.calibration = path(&v.calibration);
     a.out = Some(v.out.clone().into());
@@ -295,7 +304,7 @@ fn args_scale_test(st: &steps::ScaleTestInput) -> anyhow::Result<cmd::scale_test
 fn args_payload(p: &steps::PayloadInput) -> anyhow::Result<cmd::payload::Args> {
     let l = &p.log;
     let mut a: cmd::payload::Args = defaults(&["-"])?;
-    a.log = l.log.clone().into();
+    a.logs = vec![l.log.clone().into()];
     a.map = path(&l.map);
     a.calibration = path(&l.calibration);
     a.model = model(&p.model, a.model)?;
@@ -362,7 +371,9 @@ fn dispatch(cli: &Cli) -> anyhow::Result<(u8, StepResult)> {
         }
         Command::Validate(a) => {
             let f = cmd::validate::run(a, g)?;
-            (f.exit, StepResult::Validate(Box::new(f.result)))
+            let v = f.result.into_iter().next();
+            let v = v.ok_or_else(|| anyhow::anyhow!("validate: a report step runs one log"))?;
+            (f.exit, StepResult::Validate(Box::new(v)))
         }
         Command::FitMasses(a) => {
             let f = cmd::fit_masses::run(a, g)?;
@@ -373,7 +384,9 @@ fn dispatch(cli: &Cli) -> anyhow::Result<(u8, StepResult)> {
             (f.exit, StepResult::ScaleTest(Box::new(f.result)))
         }
         Command::Payload(a) if a.dynamics.is_some() => {
-            let f = cmd::payload_dynamics::run(a, g)?;
+            // The log of the run is set as `payload` sets it for each of its logs.
+            let log = a.logs.first().cloned().unwrap_or_default();
+            let f = cmd::payload_dynamics::run(&cmd::payload::Args { log, ..a.clone() }, g)?;
             (f.exit, StepResult::Lifts(Box::new(f.result)))
         }
         Command::FitDynamics(a) => {
@@ -382,9 +395,9 @@ fn dispatch(cli: &Cli) -> anyhow::Result<(u8, StepResult)> {
         }
         Command::Payload(a) => {
             let f = cmd::payload::run(a, g)?;
-            let analysis = f
-                .result
-                .ok_or_else(|| anyhow::anyhow!("payload: a report step runs without --dynamics"))?;
+            let analysis = f.result.into_iter().next().ok_or_else(|| {
+                anyhow::anyhow!("payload: a report step runs one log without --dynamics")
+            })?;
             (f.exit, StepResult::Payload(Box::new(analysis)))
         }
         Command::CompareModels(a) => {

@@ -1,10 +1,12 @@
 //! `loadercal validate LOG`: steady-state lift or tilt cylinder forces of a log
 //! against the analytical and numerical models (docs/model.md §9, §11).
 //!
-//! Plan: read the log through its channel map and calibration (angles and pressures,
-//! extensions by inverse kinematics) -> find the still windows -> compare each with
-//! both models at its pose -> write the figure (PNG, SVG), its data (CSV), the
-//! summaries (text, JSON) into `--out` and print the summary on stdout.
+//! Plan: per log (several logs and globs: [`crate::cmd::logs`]): read the log through
+//! its channel map and calibration (angles and pressures, extensions by inverse
+//! kinematics) -> find the still windows -> compare each with both models at its
+//! pose -> write the figures (PNG, SVG), their data (CSV), the summaries (text,
+//! JSON) into its folder and print the summary on stdout (JSON: one object, or
+//! `{"logs": [...]}` for several).
 
 use std::path::{Path, PathBuf};
 
@@ -14,12 +16,12 @@ use crate::analysis::validate::{Config, Samples, Test, Validation, model_curve, 
 use crate::analysis::validate_summary::{Summary, curves_csv, trace_csv, windows_csv};
 use crate::calibrate::file::FileRef;
 use crate::cli::Global;
-use crate::cmd::{LogArgs, SteadyArgs, load_machine};
+use crate::cmd::{LogArgs, SteadyArgs, load_machine, logs};
 use crate::console::Finished;
 use crate::machine::Machine;
 use crate::model::ModelKind;
 use crate::output::{Format, print_stdout, to_json, write_atomic};
-use crate::plot::validate::{check_figures, figure};
+use crate::plot::validate::{check_figures, figure, forces_stem};
 
 /// Compare the steady-state cylinder forces of a lift or tilt test log with both models.
 ///
@@ -32,13 +34,18 @@ use crate::plot::validate::{check_figures, figure};
 /// Each window's measured force (per actuator: the lift pressures come from one of
 /// the lift cylinders) is compared with the analytical model (no link or cylinder
 /// masses, as the thesis) and the numerical model (with them) at the window's mean
-/// pose; differences are measured - model. Writes force.png/.svg, windows.csv,
-/// curves.csv, trace.csv, summary.txt and summary.json into --out.
+/// pose; differences are measured - model. Writes into --out the force figure
+/// `<test>-forces-<state>.png`/.svg (state: nominal, or corrected for a machine
+/// fit-masses wrote), the log against time `<test>-log-time-series.png`, the
+/// differences' histogram `<test>-histogram-of-differences-<state>.png`, windows.csv,
+/// curves.csv, trace.csv, summary.txt and summary.json.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The log (.xlsx, .xls, .ods, .csv, .tsv, .txt, .lvm, .tdms).
-    #[arg(value_name = "LOG")]
-    pub log: PathBuf,
+    /// The logs (.xlsx, .xls, .ods, .csv, .tsv, .txt, .lvm, .tdms); a `*` or `?` in a
+    /// file name is expanded (sorted). With several, each log gets its own folder
+    /// and the JSON is `{"logs": [...]}`, one summary per log.
+    #[arg(value_name = "LOG", required = true)]
+    pub logs: Vec<PathBuf>,
     #[command(flatten)]
     pub input: LogArgs,
     /// The test: `lift` (tilt held, lift swept) or `tilt` (lift held, tilt swept).
@@ -49,7 +56,8 @@ pub struct Args {
     pub steady: SteadyArgs,
     #[command(flatten)]
     pub masses: crate::cmd::MinorMassArgs,
-    /// Output folder. Default: reports/validate/<log stem>/.
+    /// Output folder (with several logs: one folder per log inside it, by its stem).
+    /// Default: reports/validate/<log stem>/.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Summary on stdout: a readable table, or JSON (SI units, forces in N).
@@ -85,8 +93,8 @@ impl Loaded {
     }
 }
 
-fn load(args: &Args, m: &Machine, g: &Global) -> anyhow::Result<Loaded> {
-    let cal = args.input.load(&args.log, m, g)?;
+fn load(args: &Args, log: &Path, m: &Machine, g: &Global) -> anyhow::Result<Loaded> {
+    let cal = args.input.load(log, m, g)?;
     let mut notes = Vec::new();
     let [a, b, c, d] = cal.pressures()?;
     // Samples without a time stamp cannot be placed in time: dropped, with a warning.
@@ -115,8 +123,55 @@ fn load(args: &Args, m: &Machine, g: &Global) -> anyhow::Result<Loaded> {
     })
 }
 
-pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Validation>> {
+/// One log's outcome: the result and its summaries as printed.
+struct Done {
+    validation: Validation,
+    text: String,
+    json: serde_json::Value,
+    files: usize,
+    out: PathBuf,
+}
+
+/// Validates every log named (globs expanded); prints one summary, or one per log
+/// (JSON `{"logs": [...]}`); the results in the order of the logs.
+pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Vec<Validation>>> {
     let m = load_machine(g)?;
+    let logs = logs::expand(&args.logs)?;
+    let outs = logs::out_dirs(&logs, args.out.as_deref(), default_out)?;
+    let bar = logs::progress(logs.len(), g.quiet);
+    bar.set_prefix("validate");
+    let mut done = Vec::new();
+    for (log, out) in logs.iter().zip(&outs) {
+        bar.set_message(log.display().to_string());
+        done.push(one(args, g, &m, log, out)?);
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let stdout = match (args.format, done.as_slice()) {
+        (Format::Text, [d]) => d.text.clone(),
+        (Format::Json, [d]) => to_json(&d.json),
+        (Format::Text, many) => many
+            .iter()
+            .map(|d| d.text.as_str())
+            .collect::<Vec<_>>()
+            .join(&format!("\n{}\n\n", "-".repeat(72))),
+        (Format::Json, many) => to_json(&serde_json::json!({
+            "logs": many.iter().map(|d| &d.json).collect::<Vec<_>>(),
+        })),
+    };
+    print_stdout(&stdout)?;
+    if !g.quiet {
+        for d in &done {
+            crate::message!("wrote {} files into {}", d.files, d.out.display());
+        }
+    }
+    Ok(Finished::ok(
+        done.into_iter().map(|d| d.validation).collect(),
+    ))
+}
+
+/// One log: its windows against both models, its files written into `out_dir`.
+fn one(args: &Args, g: &Global, m: &Machine, log: &Path, out_dir: &Path) -> anyhow::Result<Done> {
     let cfg = Config {
         steady: args.steady.steady(),
         max_extension_rate: args.steady.max_extension_rate,
@@ -125,32 +180,31 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Validation>> {
         test: args.test,
         minor_masses: args.masses.on(),
     };
-    let loaded = load(args, &m, g)?;
+    let loaded = load(args, log, m, g)?;
     for n in &loaded.notes {
         crate::message!("loadercal: {n}");
     }
-    let source = args.log.display().to_string();
+    let source = log.display().to_string();
     let s = loaded.samples();
-    let v = validate(&m, &s, &cfg).with_context(|| source.clone())?;
+    let v = validate(m, &s, &cfg).with_context(|| source.clone())?;
     for n in &v.notes {
         if !g.quiet || n.starts_with("warning") {
             crate::message!("{source}: {n}");
         }
     }
-    let out_dir = args.out.clone().unwrap_or_else(|| default_out(&args.log));
-    let mut report = Summary::new(&m, &args.log, &source, &cfg);
+    let mut report = Summary::new(m, log, &source, &cfg);
     report.calibration = loaded.calibration.clone();
     let held = v.held.mean;
     let curves: Vec<(f64, f64, f64)> = {
         let o = args.masses.options();
-        let a = model_curve(&m, ModelKind::Analytical, o, v.test, held, CURVE_POINTS);
-        let n = model_curve(&m, ModelKind::Numerical, o, v.test, held, CURVE_POINTS);
+        let a = model_curve(m, ModelKind::Analytical, o, v.test, held, CURVE_POINTS);
+        let n = model_curve(m, ModelKind::Numerical, o, v.test, held, CURVE_POINTS);
         a.iter().zip(&n).map(|(a, n)| (a.0, a.1, n.1)).collect()
     };
     let fig = figure(&report, &s, &v, &curves);
-    let stem = out_dir.join("force");
+    let stem = out_dir.join(forces_stem(v.test, report.machine_state));
     let mut files = fig.render(&stem)?;
-    files.extend(check_figures(&report, &s, &v, &out_dir)?);
+    files.extend(check_figures(&report, &s, &v, out_dir)?);
     let csv_files = [
         ("windows.csv", windows_csv(&v)),
         ("curves.csv", curves_csv(&v, &curves)),
@@ -166,24 +220,21 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Validation>> {
     files.push(json_path.clone());
     let report = report.with_files(&files);
     let text = report.text(&v);
-    let json = to_json(&report.json(&v));
+    let json = report.json(&v);
     write_atomic(&txt_path, text.as_bytes())?;
-    write_atomic(&json_path, json.as_bytes())?;
-    match args.format {
-        Format::Text => print_stdout(&text)?,
-        Format::Json => print_stdout(&json)?,
-    }
-    if !g.quiet {
-        crate::message!("wrote {} files into {}", files.len(), out_dir.display());
-    }
-    Ok(Finished::ok(v))
+    write_atomic(&json_path, to_json(&json).as_bytes())?;
+    Ok(Done {
+        validation: v,
+        text,
+        json,
+        files: files.len(),
+        out: out_dir.to_path_buf(),
+    })
 }
 
 /// reports/validate/<log stem>/
 pub fn default_out(log: &Path) -> PathBuf {
-    let stem = log
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "log".into());
-    PathBuf::from("reports").join("validate").join(stem)
+    PathBuf::from("reports")
+        .join("validate")
+        .join(logs::stem(log))
 }

@@ -7,6 +7,10 @@
 //! differences ([`check_figures`]).
 //!
 //! Input in SI (m, N); the figure shows extensions in m and forces in kN.
+//!
+//! File names say what a figure shows and, where the model enters, the machine's
+//! state: `lift-forces-nominal.png`, `lift-histogram-of-differences-corrected.png`,
+//! `lift-log-time-series.png` ([`forces_stem`], [`histogram_stem`], [`time_series_stem`]).
 
 use std::path::{Path, PathBuf};
 
@@ -16,6 +20,23 @@ use crate::analysis::validate::{Samples, Test, Validation, WindowResult};
 use crate::analysis::validate_summary::Summary;
 
 use super::{Legend, LineChart, Panel, Series, SeriesStyle, color, render};
+
+/// `<test>-forces-<state>`: the force figure's file stem (state `nominal` or
+/// `corrected`). The stems sort with it first: pages show a run's figures in name
+/// order, and the index takes the first as the run's thumbnail.
+pub fn forces_stem(test: Test, state: &str) -> String {
+    format!("{}-forces-{state}", test.as_str())
+}
+
+/// `<test>-histogram-of-differences-<state>`: the histogram of the windows' differences.
+pub fn histogram_stem(test: Test, state: &str) -> String {
+    format!("{}-histogram-of-differences-{state}", test.as_str())
+}
+
+/// `<test>-log-time-series`: the log against time (no model in it).
+pub fn time_series_stem(test: Test) -> String {
+    format!("{}-log-time-series", test.as_str())
+}
 
 /// One steady-state window as plotted.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -276,7 +297,7 @@ pub fn check_figures(
     };
     let title = format!("{syn}{name}: the log against time");
     let chart = check_chart(&title, s.time, &tracks, &shade);
-    let mut files = crate::plot::render(&chart, &dir.join("time-series"))?;
+    let mut files = crate::plot::render(&chart, &dir.join(time_series_stem(v.test)))?;
     let diffs = |f: &dyn Fn(&WindowResult) -> f64| -> Vec<f64> {
         v.windows
             .iter()
@@ -297,12 +318,15 @@ pub fn check_figures(
     ];
     let n = sets[0].1.len();
     let bins = ((n as f64).sqrt().ceil() as usize).clamp(3, 10);
-    let title = format!("{syn}{name}: differences of the steady-state windows ({n})");
+    let title = format!(
+        "{syn}{name}: differences of the steady-state windows ({n}), {} machine",
+        r.machine_state
+    );
     let x = format!("difference of the {} [kN]", r.force_label(v.test));
     let chart = histogram_chart(&title, &x, &sets, bins);
     files.extend(crate::plot::render(
         &chart,
-        &dir.join("residuals-histogram"),
+        &dir.join(histogram_stem(v.test, r.machine_state)),
     )?);
     Ok(files)
 }
@@ -322,11 +346,12 @@ pub fn figure(
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
     let title = format!(
-        "{}steady-state {} test at {} = {:.3} m: {name}",
+        "{}steady-state {} test at {} = {:.3} m, {} machine: {name}",
         if r.synthetic { "SYNTHETIC: " } else { "" },
         v.test.as_str(),
         v.test.held_name(),
         v.held.mean,
+        r.machine_state,
     );
     let x_label = match v.test {
         Test::Lift => "lift extension L1ex [m]",

@@ -201,8 +201,9 @@ fn cycles_table(r: &Report) -> Option<Table> {
     (!t.rows.is_empty()).then_some(t)
 }
 
-/// A check's value or tolerance as the page shows it: 3 significant digits, forces in kN.
-fn shown(v: f64, unit: &str) -> (String, &str) {
+/// A check's value or tolerance as the page (and `report`'s text on stdout) shows
+/// it, with the unit shown: 3 significant digits, forces in kN.
+pub fn shown(v: f64, unit: &str) -> (String, &str) {
     match unit {
         "N" => (format::number(v, Unit::KN, Digits::Sig(3)), "kN"),
         // A count.

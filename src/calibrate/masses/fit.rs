@@ -211,10 +211,7 @@ fn corrected_toml(
         .map(|(p, c)| nominal(nominal_machine, *p) + c)
         .collect();
     let mut corrected = corrected_machine(nominal_machine, &fit.fitted, &values);
-    corrected.raw.name = format!(
-        "{} (mass-corrected by loadercal fit-masses)",
-        nominal_machine.name
-    );
+    corrected.raw.name = format!("{} ({})", nominal_machine.name, super::CORRECTED_MARK);
     corrected.name = corrected.raw.name.clone();
     let names = |ps: &[Param]| ps.iter().map(|p| p.name()).collect::<Vec<_>>().join(", ");
     let text = format!(

@@ -39,6 +39,20 @@ pub use windows::{WindowRules, WindowSample, log_windows, window_samples};
 use crate::machine::Machine;
 use crate::math::Real;
 
+/// What `fit-masses` appends to the name of the machine it corrects (in brackets),
+/// so any result on a machine says which state it was in ([`machine_state`]).
+pub const CORRECTED_MARK: &str = "mass-corrected by loadercal fit-masses";
+
+/// `"corrected"` for a machine file written by `fit-masses` (its name carries
+/// [`CORRECTED_MARK`]), else `"nominal"`: the state figure titles and file names show.
+pub fn machine_state(machine_name: &str) -> &'static str {
+    if machine_name.contains(CORRECTED_MARK) {
+        "corrected"
+    } else {
+        "nominal"
+    }
+}
+
 /// One fitted parameter.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
