@@ -200,6 +200,13 @@ fn demo_report_pages_images_numbers_and_identical_reruns() {
             assert!(srcs.iter().any(|x| x.ends_with(&want)), "{step}: no {want}");
         }
     }
+    // The scale test leads with its rows as a table with labelled columns and units.
+    let scale = std::fs::read_to_string(out.join("scale-test.html")).unwrap();
+    assert!(
+        scale.contains("Scale test: each estimator against the truck scale")
+            && scale.contains("% of reading"),
+        "scale-test.html has no table of its rows"
+    );
     // Each step wrote at least one figure, shown on its page.
     for s in steps {
         let page = std::fs::read_to_string(out.join(s["page"].as_str().unwrap())).unwrap();

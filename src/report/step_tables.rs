@@ -1,8 +1,10 @@
 //! Tables a step's page leads with, made from the step's typed result (before the
 //! tables of its JSON, [`super::json_tables`]): fit-sensors' curves as polynomials in
 //! the raw sensor output, ready for a DAQ's scaling; fit-masses' masses and CoG in
-//! metres (the index's headline table).
+//! metres (the index's headline table); scale-test's rows, each estimator's payload
+//! and error beside the scale's (the content of `scale-test.md`).
 
+use crate::analysis::scale::ScaleResult;
 use crate::calibrate::Calibration;
 use crate::format::{self, Unit};
 use crate::table::{Cell, Table};
@@ -64,6 +66,52 @@ fn sensor_polynomials(c: &Calibration) -> Option<Table> {
     ))
 }
 
+/// The scale test as read: per row, the scale payload and each estimator's payload
+/// and error in % of the reading, each with its standard uncertainty (k = 1) where
+/// known; payloads in kg.
+fn scale_rows(s: &ScaleResult) -> Option<Table> {
+    use format::Digits;
+    if s.rows.is_empty() {
+        return None;
+    }
+    let mut t = Table::new("Scale test: each estimator against the truck scale")
+        .col("test", "")
+        .col("scale payload", "kg");
+    for e in &s.estimators {
+        t = t
+            .col(format!("{e} payload"), "kg")
+            .col(format!("{e} error"), "% of reading");
+    }
+    for r in &s.rows {
+        let mut cells = vec![
+            Cell::text(r.test.clone()),
+            match r.scale_payload_u_kg {
+                Some(u) if u > 0.0 => Cell::with_u(r.scale_payload_kg, u, Unit::Kg),
+                _ => Cell::num(r.scale_payload_kg, Unit::Kg, Digits::Decimals(0)),
+            },
+        ];
+        for e in &s.estimators {
+            let Some(x) = r.estimates.get(e) else {
+                cells.extend([Cell::Blank, Cell::Blank]);
+                continue;
+            };
+            cells.push(match x.u_kg {
+                Some(u) => Cell::with_u(x.payload_kg, u, Unit::Kg),
+                None => Cell::num(x.payload_kg, Unit::Kg, Digits::Decimals(0)),
+            });
+            cells.push(match (x.error_pct, x.error_pct_u) {
+                (Some(p), Some(u)) => Cell::with_u(p, u, Unit::Pct),
+                (Some(p), None) => Cell::num(p, Unit::Pct, Digits::Decimals(2)),
+                _ => Cell::Blank,
+            });
+        }
+        t.push(cells);
+    }
+    Some(t.with_note(
+        "scale payload = reading - empty (tare) reading; error = estimate - scale payload, in % of the scale payload (none for the empty row); ± one standard uncertainty (k = 1): the scale's accuracy limit taken as rectangular, the estimate's from its log.",
+    ))
+}
+
 /// The lead tables of a step's page.
 pub fn tables(r: &Report, st: &StepOutcome) -> Vec<Table> {
     let mut out = Vec::new();
@@ -71,6 +119,7 @@ pub fn tables(r: &Report, st: &StepOutcome) -> Vec<Table> {
         match &run.result {
             Some(StepResult::FitSensors(c)) => out.extend(sensor_polynomials(c)),
             Some(StepResult::FitMasses(_)) => out.extend(super::index::masses_table(r)),
+            Some(StepResult::ScaleTest(s)) => out.extend(scale_rows(s)),
             _ => {}
         }
     }
