@@ -220,7 +220,7 @@ fn one(args: &Args, g: &Global, m: &Machine, log: &Path, out_dir: &Path) -> anyh
     files.push(json_path.clone());
     let report = report.with_files(&files);
     let text = report.text(&v);
-    let json = report.json(&v);
+    let json = serde_json::to_value(report.json(&v))?;
     write_atomic(&txt_path, text.as_bytes())?;
     write_atomic(&json_path, to_json(&json).as_bytes())?;
     Ok(Done {
