@@ -56,7 +56,12 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
         builder.permissions(std::fs::Permissions::from_mode(0o644));
     }
     let result = (|| {
-        let mut tmp = builder.tempfile_in(dir)?;
+        // tempfile's error names the temporary file; the OS error alone is enough
+        // (the context names the output).
+        let mut tmp = builder.tempfile_in(dir).map_err(|e| {
+            e.raw_os_error()
+                .map_or(e, std::io::Error::from_raw_os_error)
+        })?;
         tmp.write_all(bytes)?;
         tmp.as_file().sync_all()?;
         tmp.persist(path).map_err(|e| e.error)?;

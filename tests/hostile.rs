@@ -135,12 +135,35 @@ fn run_all(cases: &[Case], skip: impl Fn(&Case) -> bool) {
 }
 
 fn run_case(c: &Case) {
+    run_case_as(c, &[]);
+}
+
+/// Runs the case through `wrap` (a command line that starts the binary, e.g.
+/// `setpriv` dropping root, then the binary's path; the case's arguments are
+/// appended), or the binary directly when `wrap` is empty. The case's folder is
+/// opened to other users (mode 755) when wrapped, as a temporary folder is private
+/// to its creator.
+fn run_case_as(c: &Case, wrap: &[String]) {
     let tmp = crate::util::tempdir();
     let dir = tmp.path();
     let argv = (c.setup)(dir);
     let before = snapshot(dir);
+    let mut cmd = match wrap.split_first() {
+        None => binary(),
+        Some((program, rest)) => {
+            #[cfg(unix)]
+            {
+                use std::os::unix::fs::PermissionsExt;
+                let open = std::fs::Permissions::from_mode(0o755);
+                std::fs::set_permissions(dir, open).unwrap();
+            }
+            let mut w = assert_cmd::Command::new(program);
+            w.args(rest);
+            w
+        }
+    };
     let started = std::time::Instant::now();
-    let out = binary()
+    let out = cmd
         .current_dir(dir)
         .args(&argv)
         .timeout(Duration::from_secs(60))

@@ -4,7 +4,7 @@
 //! headers, text columns, time that runs backwards or is NaN, `--sheet` where there
 //! are no sheets, a scale table naming logs inside `--out`).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use super::{Case, args, demo, edit, run_all, s};
 use crate::util::root;
@@ -222,7 +222,7 @@ const MORE: &[Case] = &[
             args(&["-q", "convert", &log, "--to", &s(&ro.join("x.csv"))])
         },
         code: 2,
-        says: "ro/x.csv",
+        says: "ro/x.csv': Permission denied (os error 13)",
         outputs: &[],
     },
     Case {
@@ -283,7 +283,7 @@ fn read_only(dir: &Path) {
 }
 
 /// Whether this process ignores file permissions (root): a read-only folder then
-/// cannot be tested.
+/// binds only a process that drops root.
 fn permissions_bind() -> bool {
     let tmp = crate::util::tempdir();
     let ro = tmp.path().join("ro");
@@ -292,13 +292,76 @@ fn permissions_bind() -> bool {
     std::fs::write(ro.join("x"), "x").is_err()
 }
 
+/// The command line that runs the binary as the unprivileged user `nobody` (uid
+/// and gid 65534, no supplementary groups), for a process running as root:
+/// util-linux's `setpriv` (Debian's essential `util-linux` package), then the
+/// binary. If `nobody` cannot run the binary where it is (a checkout under a
+/// private home folder), a copy in `bin_dir` (opened to others) is run. Checked by
+/// running `--version` through it; None if privileges cannot be dropped.
+fn unprivileged(bin_dir: &Path) -> Option<Vec<String>> {
+    use std::os::unix::fs::PermissionsExt;
+    let setpriv = [
+        "setpriv",
+        "--reuid=65534",
+        "--regid=65534",
+        "--clear-groups",
+    ];
+    let runs = |bin: &Path| {
+        std::process::Command::new(setpriv[0])
+            .args(&setpriv[1..])
+            .arg(bin)
+            .arg("--version")
+            .output()
+            .is_ok_and(|o| o.status.success())
+    };
+    let built = PathBuf::from(super::binary().get_program());
+    let bin = if runs(&built) {
+        built
+    } else {
+        let open = std::fs::Permissions::from_mode(0o755);
+        std::fs::set_permissions(bin_dir, open.clone()).ok()?;
+        let copy = bin_dir.join("loadercal");
+        std::fs::copy(&built, &copy).ok()?;
+        std::fs::set_permissions(&copy, open).ok()?;
+        runs(&copy).then_some(copy)?
+    };
+    let mut cmd: Vec<String> = setpriv.iter().map(|a| a.to_string()).collect();
+    cmd.push(s(&bin));
+    Some(cmd)
+}
+
 #[test]
 fn more_hostile_cases_fail_cleanly() {
-    let ro_untestable = !permissions_bind();
-    if ro_untestable {
-        eprintln!("hostile: the read-only folder case is skipped (permissions do not bind: root?)");
+    run_all(MORE, |c| c.name.contains("read-only"));
+}
+
+/// The read-only folder case binds only a process without root's override, so as
+/// root (CI runs as root) it runs as `nobody` through `setpriv`. Skipped only
+/// outside CI when privileges cannot be dropped; under CI (`CI` set) that fails.
+#[test]
+fn read_only_folder_cases_fail_cleanly_as_an_unprivileged_user() {
+    let bin_dir = crate::util::tempdir();
+    let wrap = if permissions_bind() {
+        Vec::new()
+    } else if let Some(w) = unprivileged(bin_dir.path()) {
+        w
+    } else {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI: running as root and `setpriv --reuid=65534` cannot run loadercal, so the read-only folder case cannot run"
+        );
+        eprintln!(
+            "hostile: the read-only folder case is skipped (root, and setpriv cannot drop privileges)"
+        );
+        return;
+    };
+    let cases: Vec<&Case> = MORE
+        .iter()
+        .filter(|c| c.name.contains("read-only") && super::selected(c.name))
+        .collect();
+    for c in cases {
+        super::run_case_as(c, &wrap);
     }
-    run_all(MORE, |c| ro_untestable && c.name.contains("read-only"));
 }
 
 /// `inspect --format json` of a CSV written in a fresh folder: the channels' and

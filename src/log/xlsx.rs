@@ -23,7 +23,7 @@ mod cells;
 mod sheet;
 mod stream;
 
-use sheet::{SheetResult, finish_sheet, read_sheet};
+use sheet::{SheetResult, Tally, finish_sheet, read_sheet};
 use stream::streamed;
 
 /// A cell's position in A1 form from calamine's 0-based (row, column).
@@ -157,12 +157,44 @@ where
         let r = wb.worksheet_range(&n).map_err(|e| {
             anyhow::anyhow!("{source}: sheet \"{n}\" cannot be read (corrupt?): {e}")
         })?;
+        // The formulas are a range of their own (text, same absolute positions);
+        // a sheet whose formulas cannot be listed is read without the count.
+        let tally = wb
+            .worksheet_formula(&n)
+            .map(|f| uncached(&r, &f))
+            .unwrap_or_default();
         match read_sheet(source, &n, &r, log)? {
-            SheetResult::Read(sheet) => finish_sheet(log, &sheet, &n, None),
-            SheetResult::Empty(why) => empty_sheet(source, &n, why, opts, log)?,
+            SheetResult::Read(mut sheet) => {
+                sheet.tally.set_uncached(tally);
+                finish_sheet(log, &sheet, &n, None)
+            }
+            SheetResult::Empty(why) => {
+                empty_sheet(source, &n, &tally.explain(why), opts, log)?;
+            }
         }
     }
     Ok(names)
+}
+
+/// The formula cells of `formulas` whose value in `values` (same absolute
+/// positions) is missing or empty: formulas without a cached value (.ods: no
+/// `office:value`; .xls: a string result without its STRING record). A calculated
+/// empty text (`=IF(A1>0;A1;"")`) has a value and is not counted. An .xls formula
+/// always stores a number result, so a never-calculated numeric formula there
+/// reads as whatever number its writer stored (often 0) and cannot be told apart.
+fn uncached(values: &calamine::Range<calamine::Data>, formulas: &calamine::Range<String>) -> Tally {
+    let mut tally = Tally::default();
+    let Some((r0, c0)) = formulas.start() else {
+        return tally;
+    };
+    for (r, c, f) in formulas.used_cells() {
+        let at = (r0 + r as u32, c0 + c as u32);
+        let missing = matches!(values.get_value(at), None | Some(calamine::Data::Empty));
+        if !f.trim().is_empty() && missing {
+            tally.uncached(a1(at.0, at.1));
+        }
+    }
+    tally
 }
 
 #[cfg(test)]
@@ -271,6 +303,198 @@ mod tests {
             ),
             "{w}"
         );
+    }
+
+    /// An .ods spreadsheet (a zip of `mimetype`, the manifest and `content.xml`)
+    /// whose sheets are (name, rows), each row the XML of its cells.
+    fn ods(sheets: &[(&str, Vec<String>)]) -> Vec<u8> {
+        use std::io::Write;
+        let ns = r#"xmlns:office="urn:oasis:names:tc:opendocument:xmlns:office:1.0" xmlns:table="urn:oasis:names:tc:opendocument:xmlns:table:1.0" xmlns:text="urn:oasis:names:tc:opendocument:xmlns:text:1.0""#;
+        let tables: String = sheets
+            .iter()
+            .map(|(name, rows)| {
+                let rows: String = rows
+                    .iter()
+                    .map(|r| format!("<table:table-row>{r}</table:table-row>"))
+                    .collect();
+                format!(r#"<table:table table:name="{name}">{rows}</table:table>"#)
+            })
+            .collect();
+        let content = format!(
+            r#"<?xml version="1.0" encoding="UTF-8"?><office:document-content {ns} office:version="1.2"><office:body><office:spreadsheet>{tables}</office:spreadsheet></office:body></office:document-content>"#
+        );
+        let manifest = r#"<?xml version="1.0" encoding="UTF-8"?><manifest:manifest xmlns:manifest="urn:oasis:names:tc:opendocument:xmlns:manifest:1.0" manifest:version="1.2"><manifest:file-entry manifest:full-path="/" manifest:media-type="application/vnd.oasis.opendocument.spreadsheet"/><manifest:file-entry manifest:full-path="content.xml" manifest:media-type="text/xml"/></manifest:manifest>"#;
+        let mut z = zip::ZipWriter::new(Cursor::new(Vec::new()));
+        let stored = zip::write::SimpleFileOptions::default()
+            .compression_method(zip::CompressionMethod::Stored);
+        for (name, body) in [
+            ("mimetype", "application/vnd.oasis.opendocument.spreadsheet"),
+            ("META-INF/manifest.xml", manifest),
+            ("content.xml", content.as_str()),
+        ] {
+            z.start_file(name, stored).unwrap();
+            z.write_all(body.as_bytes()).unwrap();
+        }
+        z.finish().unwrap().into_inner()
+    }
+
+    fn ods_text(s: &str) -> String {
+        format!(
+            r#"<table:table-cell office:value-type="string"><text:p>{s}</text:p></table:table-cell>"#
+        )
+    }
+
+    fn ods_num(v: f64) -> String {
+        format!(r#"<table:table-cell office:value-type="float" office:value="{v}"/>"#)
+    }
+
+    /// .ods: a boolean in a number column and formulas without a cached value (no
+    /// `office:value`, as a program that writes formulas without calculating them
+    /// leaves them) are blanks counted in a warning naming the first cell, like
+    /// .xlsx; a formula whose cached value is an empty text is calculated, and a
+    /// blank that is not counted. A sheet holding only uncached formulas is skipped
+    /// with a warning that says so.
+    #[test]
+    fn ods_booleans_and_uncached_formulas_are_counted_blanks_naming_the_first_cell() {
+        let formula = r#"table:formula="of:=[.A2]*2""#;
+        let mut rows = vec![[ods_text("Time"), ods_text("P [bar]"), ods_text("Twice")].concat()];
+        for t in 1..=5 {
+            let p = if t == 3 {
+                r#"<table:table-cell office:value-type="boolean" office:boolean-value="true"/>"#
+                    .to_string()
+            } else {
+                ods_num(10.0 * f64::from(t))
+            };
+            let twice = match t {
+                2 | 4 => format!("<table:table-cell {formula}/>"),
+                5 => format!(
+                    r#"<table:table-cell {formula} office:value-type="string" office:string-value=""/>"#
+                ),
+                _ => format!(
+                    r#"<table:table-cell {formula} office:value-type="float" office:value="{}"/>"#,
+                    2 * t
+                ),
+            };
+            rows.push([ods_num(f64::from(t)), p, twice].concat());
+        }
+        let calc = vec![format!(
+            "<table:table-cell {formula}/><table:table-cell {formula}/>"
+        )];
+        let bytes = ods(&[("Log", rows), ("Calc", calc)]);
+        let log = read(&bytes, "t.ods", LogFormat::Ods, &ReadOptions::default()).unwrap();
+        let names: Vec<&str> = log.channels.iter().map(|c| c.name.as_str()).collect();
+        assert_eq!(names, ["Time", "P [bar]", "Twice"]);
+        let show = |v: &[f64]| format!("{v:?}");
+        // P = 10 t with the boolean of t = 3 (row 4) a blank; Twice = 2 t where
+        // cached, blank in rows 3 and 5 (uncached) and 6 (an empty text result).
+        assert_eq!(
+            show(&log.channels[1].values),
+            "[10.0, 20.0, NaN, 40.0, 50.0]"
+        );
+        assert_eq!(show(&log.channels[2].values), "[2.0, NaN, 6.0, NaN, NaN]");
+        let w = log.warnings.join("\n");
+        assert!(w.contains("t.ods: sheet \"Log\": 1 boolean cell(s) (TRUE/FALSE) in number columns read as blanks, the first at B4 (channel \"P [bar]\")"), "{w}");
+        assert!(w.contains("t.ods: sheet \"Log\": 2 formula cell(s) without a cached value (never calculated: open and save the file in a spreadsheet program) read as blanks, the first at C3"), "{w}");
+        assert!(w.contains("t.ods: sheet \"Calc\" is empty (2 formula cell(s) without a cached value, the first at A1: never calculated; open and save the file in a spreadsheet program); skipped"), "{w}");
+        assert_eq!(log.warnings.len(), 3, "{w}");
+    }
+
+    /// BIFF8 records: type, length, data.
+    fn biff(out: &mut Vec<u8>, typ: u16, data: &[u8]) {
+        out.extend(typ.to_le_bytes());
+        out.extend((data.len() as u16).to_le_bytes());
+        out.extend(data);
+    }
+
+    /// A cell record's row, column and format index (0).
+    fn at(row: u16, col: u16) -> Vec<u8> {
+        [row.to_le_bytes(), col.to_le_bytes(), [0, 0]].concat()
+    }
+
+    /// An .xls workbook (a compound file whose `Workbook` stream holds BIFF8
+    /// records) of one sheet "Log" whose cell records `cells` writes.
+    fn xls(cells: impl FnOnce(&mut Vec<u8>)) -> Vec<u8> {
+        use std::io::Write;
+        let bof = |dt: u16| [&0x0600u16.to_le_bytes()[..], &dt.to_le_bytes(), &[0; 12]].concat();
+        let mut s = Vec::new();
+        biff(&mut s, 0x0809, &bof(0x0005)); // BOF: workbook globals
+        let sheet_at = s.len() + 4;
+        // BoundSheet8: the sheet's BOF offset (patched below), visible worksheet,
+        // its name as a short 8-bit string.
+        biff(&mut s, 0x0085, &[&[0u8; 6][..], &[3, 0], b"Log"].concat());
+        biff(&mut s, 0x000A, &[]); // EOF
+        let pos = s.len() as u32;
+        s[sheet_at..sheet_at + 4].copy_from_slice(&pos.to_le_bytes());
+        biff(&mut s, 0x0809, &bof(0x0010)); // BOF: worksheet
+        cells(&mut s);
+        biff(&mut s, 0x000A, &[]);
+        let mut cfb = cfb::CompoundFile::create(Cursor::new(Vec::new())).unwrap();
+        cfb.create_stream("Workbook")
+            .unwrap()
+            .write_all(&s)
+            .unwrap();
+        cfb.flush().unwrap();
+        cfb.into_inner().into_inner()
+    }
+
+    /// .xls: a BoolErr boolean in a number column, and FORMULA records without a
+    /// cached value (a text result whose STRING record is missing: calamine has no
+    /// value for the cell) are counted blanks naming the first cell, like .xlsx; a
+    /// formula whose result is an empty text (result type 3) has a value and is
+    /// not counted. A BIFF formula always stores a number result, so a numeric
+    /// formula never calculated cannot be told from a calculated one.
+    #[test]
+    fn xls_booleans_and_uncached_formulas_are_counted_blanks_naming_the_first_cell() {
+        let bytes = xls(|s| {
+            for (c, h) in ["Time", "P [bar]", "Twice"].iter().enumerate() {
+                let label = [
+                    &at(0, c as u16)[..],
+                    &(h.len() as u16).to_le_bytes(),
+                    &[0],
+                    h.as_bytes(),
+                ]
+                .concat();
+                biff(s, 0x0204, &label);
+            }
+            // PtgInt 2: the formula "2" (its text is all the reader needs).
+            let tokens = [3u8, 0, 0x1E, 2, 0];
+            for t in 1..=5u16 {
+                biff(
+                    s,
+                    0x0203,
+                    &[&at(t, 0)[..], &f64::from(t).to_le_bytes()].concat(),
+                );
+                if t == 3 {
+                    biff(s, 0x0205, &[&at(t, 1)[..], &[1, 0]].concat()); // TRUE
+                } else {
+                    biff(
+                        s,
+                        0x0203,
+                        &[&at(t, 1)[..], &(10.0 * f64::from(t)).to_le_bytes()].concat(),
+                    );
+                }
+                let result: [u8; 8] = match t {
+                    2 | 4 => [0, 0, 0, 0, 0, 0, 0xFF, 0xFF], // text, STRING record left out
+                    5 => [3, 0, 0, 0, 0, 0, 0xFF, 0xFF],     // an empty text
+                    _ => (2.0 * f64::from(t)).to_le_bytes(),
+                };
+                let formula = [&at(t, 2)[..], &result, &[0; 6], &tokens].concat();
+                biff(s, 0x0006, &formula);
+            }
+        });
+        let log = read(&bytes, "t.xls", LogFormat::Xls, &ReadOptions::default()).unwrap();
+        let names: Vec<&str> = log.channels.iter().map(|c| c.name.as_str()).collect();
+        assert_eq!(names, ["Time", "P [bar]", "Twice"]);
+        let show = |v: &[f64]| format!("{v:?}");
+        assert_eq!(
+            show(&log.channels[1].values),
+            "[10.0, 20.0, NaN, 40.0, 50.0]"
+        );
+        assert_eq!(show(&log.channels[2].values), "[2.0, NaN, 6.0, NaN, NaN]");
+        let w = log.warnings.join("\n");
+        assert!(w.contains("t.xls: sheet \"Log\": 1 boolean cell(s) (TRUE/FALSE) in number columns read as blanks, the first at B4 (channel \"P [bar]\")"), "{w}");
+        assert!(w.contains("t.xls: sheet \"Log\": 2 formula cell(s) without a cached value (never calculated: open and save the file in a spreadsheet program) read as blanks, the first at C3"), "{w}");
+        assert_eq!(log.warnings.len(), 2, "{w}");
     }
 
     #[test]

@@ -38,6 +38,24 @@ impl Tally {
         self.first_uncached.get_or_insert(cell);
     }
 
+    /// Takes the formula count of `from` (counted apart from the cells).
+    pub(super) fn set_uncached(&mut self, from: Tally) {
+        self.uncached = from.uncached;
+        self.first_uncached = from.first_uncached;
+    }
+
+    /// Why a sheet without numbers was skipped, with the formulas that had no
+    /// cached value if there were any (a sheet of never-calculated formulas).
+    pub(super) fn explain(&self, why: &str) -> String {
+        match &self.first_uncached {
+            Some(at) => format!(
+                "{why} ({} formula cell(s) without a cached value, the first at {at}: never calculated; open and save the file in a spreadsheet program)",
+                self.uncached
+            ),
+            None => why.to_string(),
+        }
+    }
+
     /// The warnings, naming the sheet, the count and the first cell.
     pub(super) fn warnings(&self, source: &str, sheet: &str) -> Vec<String> {
         let mut out = Vec::new();

@@ -11,7 +11,7 @@ use calamine::{Data, DataRef, Range, Reader, Xlsx, XlsxCellReader, XlsxError};
 
 use super::cells::{Cell, cell, label_text};
 use super::sheet::{Sheet, SheetResult, Tally, finish_sheet, read_sheet, sheet_dated};
-use super::{a1, empty_sheet, wanted};
+use super::{a1, empty_sheet, uncached, wanted};
 use crate::log::{Labels, Log, ReadOptions, labels};
 
 /// Rows read as a range before the layout is fixed; the rest are streamed.
@@ -90,24 +90,27 @@ where
     let mut sheet = match read_sheet(source, n, &range, log)? {
         SheetResult::Read(sheet) => sheet,
         SheetResult::Empty(why) if pending.is_none() => {
-            return empty_sheet(source, n, why, opts, log);
+            return empty_sheet(source, n, &head_tally.explain(why), opts, log);
         }
         SheetResult::Empty(_) => {
             // No numbers in the first rows: read the whole sheet the plain way.
             drop(cells);
             let r = wb.worksheet_range(n).map_err(corrupt)?;
+            let tally = (wb.worksheet_formula(n))
+                .map(|f| uncached(&r, &f))
+                .unwrap_or_default();
             return match read_sheet(source, n, &r, log)? {
-                SheetResult::Read(sheet) => {
+                SheetResult::Read(mut sheet) => {
+                    sheet.tally.set_uncached(tally);
                     finish_sheet(log, &sheet, n, None);
                     Ok(())
                 }
-                SheetResult::Empty(why) => empty_sheet(source, n, why, opts, log),
+                SheetResult::Empty(why) => empty_sheet(source, n, &tally.explain(why), opts, log),
             };
         }
     };
     drop(range);
-    sheet.tally.uncached += head_tally.uncached;
-    sheet.tally.first_uncached = head_tally.first_uncached;
+    sheet.tally.set_uncached(head_tally);
     let mut rest = Rest::new(&sheet);
     let mut next = pending;
     while let Some((c, uncached)) = next {
