@@ -5,8 +5,9 @@
 //! data has numbers and text only in text columns are data too); the row above it
 //! is the header (or a units row with the header above it). Text columns (an
 //! `Event` column, a column of TRUE/FALSE) are label channels; a boolean in a number
-//! column and (.xlsx) a formula cell without a cached value are blanks, counted in
-//! a warning naming the first cell. Excel date/time cells become seconds since the
+//! column and a formula cell without a cached value are blanks, counted in a
+//! warning naming the first cell (.xls: only a formula whose result is missing; a
+//! BIFF formula always stores a number result). Excel date/time cells become seconds since the
 //! column's first value, the first date-time kept as the start time. Errors name
 //! the cell in A1 form (calamine counts rows and columns from 0): `cells`, `sheet`
 //! (the layout and one sheet's columns), `stream` (.xlsx past the first rows).
