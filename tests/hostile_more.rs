@@ -212,6 +212,40 @@ const MORE: &[Case] = &[
         outputs: &[],
     },
     Case {
+        name: "an .ods whose formulas were never calculated",
+        setup: |dir| {
+            // Time, P = 10 t, and P twice as a formula: cached (office:value) in
+            // the rows of t = 1 and 3, never calculated (no value) for t = 2 and 4.
+            let f = r#"table:formula="of:=[.B2]*2""#;
+            let cell = |v: u32| {
+                format!(r#"<table:table-cell office:value-type="float" office:value="{v}"/>"#)
+            };
+            let text = |s: &str| {
+                format!(
+                    r#"<table:table-cell office:value-type="string"><text:p>{s}</text:p></table:table-cell>"#
+                )
+            };
+            let mut rows = vec![[text("Time [s]"), text("P [bar]"), text("P2 [bar]")].concat()];
+            for t in 1..=4u32 {
+                let twice = if t % 2 == 0 {
+                    format!("<table:table-cell {f}/>")
+                } else {
+                    format!(
+                        r#"<table:table-cell {f} office:value-type="float" office:value="{}"/>"#,
+                        20 * t
+                    )
+                };
+                rows.push([cell(t), cell(10 * t), twice].concat());
+            }
+            let p = dir.join("f.ods");
+            write_ods(&p, &rows);
+            args(&["inspect", &s(&p)])
+        },
+        code: 0,
+        says: "f.ods: sheet \"Log\": 2 formula cell(s) without a cached value (never calculated: open and save the file in a spreadsheet program) read as blanks, the first at C3",
+        outputs: &[],
+    },
+    Case {
         name: "convert into a read-only folder",
         setup: |dir| {
             let d = demo(dir);
@@ -275,6 +309,30 @@ const MORE: &[Case] = &[
         outputs: &["p"],
     },
 ];
+
+/// Writes an .ods (a zip of `mimetype`, the manifest and `content.xml`) of one
+/// sheet "Log" whose rows are the XML of their cells.
+fn write_ods(path: &Path, rows: &[String]) {
+    use std::io::Write;
+    let rows: String = (rows.iter())
+        .map(|r| format!("<table:table-row>{r}</table:table-row>"))
+        .collect();
+    let content = format!(
+        r#"<?xml version="1.0" encoding="UTF-8"?><office:document-content xmlns:office="urn:oasis:names:tc:opendocument:xmlns:office:1.0" xmlns:table="urn:oasis:names:tc:opendocument:xmlns:table:1.0" xmlns:text="urn:oasis:names:tc:opendocument:xmlns:text:1.0" office:version="1.2"><office:body><office:spreadsheet><table:table table:name="Log">{rows}</table:table></office:spreadsheet></office:body></office:document-content>"#
+    );
+    let manifest = r#"<?xml version="1.0" encoding="UTF-8"?><manifest:manifest xmlns:manifest="urn:oasis:names:tc:opendocument:xmlns:manifest:1.0" manifest:version="1.2"><manifest:file-entry manifest:full-path="/" manifest:media-type="application/vnd.oasis.opendocument.spreadsheet"/></manifest:manifest>"#;
+    let mut z = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+    for (name, body) in [
+        ("mimetype", "application/vnd.oasis.opendocument.spreadsheet"),
+        ("META-INF/manifest.xml", manifest),
+        ("content.xml", content.as_str()),
+    ] {
+        z.start_file(name, zip::write::SimpleFileOptions::default())
+            .unwrap();
+        z.write_all(body.as_bytes()).unwrap();
+    }
+    std::fs::write(path, z.finish().unwrap().into_inner()).unwrap();
+}
 
 /// Makes `dir` read-only (mode 555).
 fn read_only(dir: &Path) {
