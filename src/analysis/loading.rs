@@ -172,17 +172,26 @@ pub fn weigh_series(
         var[0][0] + var[1][0] + var[2][0],
         var[0][1] + var[1][1] + var[2][1],
     ];
-    for i in 0..n {
-        let p = [s.p[0][i], s.p[1][i], s.p[2][i], s.p[3][i]];
-        if !(s.l1ex[i].is_finite() && s.l2ex[i].is_finite() && p.iter().all(|v| v.is_finite())) {
-            continue;
-        }
-        let Ok(pose) = model::pose(m, kind, s.l1ex[i], s.l2ex[i]) else {
-            continue;
-        };
-        let lift = m.lift.force_from_pressures(p[0], p[1]) * m.lift.count as f64;
-        let tilt = m.tilt.force_from_pressures(p[2], p[3]) * m.tilt.count as f64;
-        let Ok(w) = model::weigh(m, kind, &pose, lift, tilt, opts) else {
+    // The samples are independent: weighed in parallel, then gathered in order.
+    use rayon::prelude::*;
+    let at: Vec<Option<(model::Pose, Weighing)>> = (0..n)
+        .into_par_iter()
+        .with_min_len(1024)
+        .map(|i| {
+            let p = [s.p[0][i], s.p[1][i], s.p[2][i], s.p[3][i]];
+            if !(s.l1ex[i].is_finite() && s.l2ex[i].is_finite() && p.iter().all(|v| v.is_finite()))
+            {
+                return None;
+            }
+            let pose = model::pose(m, kind, s.l1ex[i], s.l2ex[i]).ok()?;
+            let lift = m.lift.force_from_pressures(p[0], p[1]) * m.lift.count as f64;
+            let tilt = m.tilt.force_from_pressures(p[2], p[3]) * m.tilt.count as f64;
+            let w = model::weigh(m, kind, &pose, lift, tilt, opts).ok()?;
+            Some((pose, w))
+        })
+        .collect();
+    for (i, r) in at.into_iter().enumerate() {
+        let Some((pose, w)) = r else {
             continue;
         };
         out.theta_bkt[i] = pose.theta_bkt;

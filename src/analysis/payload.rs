@@ -160,13 +160,26 @@ pub fn series(m: &Machine, kind: ModelKind, opts: Options, s: &Samples, min_obs:
         tilt_n: vec![f64::NAN; n],
         ..Default::default()
     };
-    for i in 0..n {
-        let p = [s.p[0][i], s.p[1][i], s.p[2][i], s.p[3][i]];
-        if !(s.l1ex[i].is_finite() && s.l2ex[i].is_finite() && p.iter().all(|v| v.is_finite())) {
+    // The samples are independent: estimated in parallel, then gathered in order
+    // (the same numbers, counts and first failure as one pass).
+    use rayon::prelude::*;
+    type At = Option<Result<(Estimate, f64, f64), ModelError>>;
+    let at: Vec<At> = (0..n)
+        .into_par_iter()
+        .with_min_len(1024)
+        .map(|i| {
+            let p = [s.p[0][i], s.p[1][i], s.p[2][i], s.p[3][i]];
+            let complete =
+                s.l1ex[i].is_finite() && s.l2ex[i].is_finite() && p.iter().all(|v| v.is_finite());
+            complete.then(|| estimate_at(m, kind, opts, s.l1ex[i], s.l2ex[i], p))
+        })
+        .collect();
+    for (i, r) in at.into_iter().enumerate() {
+        let Some(r) = r else {
             out.blank += 1;
             continue;
-        }
-        match estimate_at(m, kind, opts, s.l1ex[i], s.l2ex[i], p) {
+        };
+        match r {
             Ok((e, lift, tilt)) => {
                 out.obs[i] = e.obs;
                 out.lift_n[i] = lift;
@@ -335,6 +348,35 @@ pub fn contacts_of(time: &[f64], est: &Series, baseline: f64, st: &Settings) -> 
 
 /// The steady-state windows of a log: both extensions and all pressures still.
 pub fn steady_windows(s: &Samples, st: &Settings) -> Result<steady::Found, steady::SteadyError> {
+    let r = steady_rates(s, st)?;
+    steady_windows_with(s, st, &r)
+}
+
+/// The rates [`steady_windows`] judges stillness by (extensions, then the pressures
+/// in [`PRESSURES`] order, over `st.fit_window_s`): computed once for the several
+/// rate limits and durations of one log.
+pub fn steady_rates(s: &Samples, st: &Settings) -> Result<steady::Rates, steady::SteadyError> {
+    steady::rates(&s.time, &steady_signals(s, st), &steady_options(st))
+}
+
+/// [`steady_windows`] with the log's [`steady_rates`] (the same `fit_window_s`).
+pub fn steady_windows_with(
+    s: &Samples,
+    st: &Settings,
+    rates: &steady::Rates,
+) -> Result<steady::Found, steady::SteadyError> {
+    steady::find_with_rates(&s.time, &steady_signals(s, st), rates, &steady_options(st))
+}
+
+fn steady_options(st: &Settings) -> steady::Options {
+    steady::Options {
+        fit_window: st.fit_window_s,
+        min_duration: st.min_duration_s,
+    }
+}
+
+/// The signals of a steady window with their rate limits.
+fn steady_signals<'a>(s: &'a Samples, st: &Settings) -> Vec<Signal<'a>> {
     let bar_per_s = st.max_pressure_rate_bar_per_s * 1e5;
     let mut signals = vec![
         Signal {
@@ -355,14 +397,7 @@ pub fn steady_windows(s: &Samples, st: &Settings) -> Result<steady::Found, stead
             max_rate: bar_per_s,
         });
     }
-    steady::find(
-        &s.time,
-        &signals,
-        &steady::Options {
-            fit_window: st.fit_window_s,
-            min_duration: st.min_duration_s,
-        },
-    )
+    signals
 }
 
 /// The uncertainty of one cycle's payload (standard uncertainties, kg, k = 1); the

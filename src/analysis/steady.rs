@@ -203,8 +203,19 @@ pub fn check_time(time: &[f64]) -> Result<(), SteadyError> {
     Ok(())
 }
 
-/// The steady-state windows of a log (see the module docs for the method).
-pub fn find(time: &[f64], signals: &[Signal<'_>], opts: &Options) -> Result<Found, SteadyError> {
+/// Every signal's rate ([`slopes`] over one fit window), computed once so that
+/// windows can be looked for under several rate limits and minimum durations
+/// ([`find_with_rates`]) with the same numbers [`find`] would compute.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rates {
+    /// The fit window (s) the slopes were computed over.
+    pub fit_window: f64,
+    /// One slope per sample per signal (the signals' order), unit of the signal per s.
+    pub slopes: Vec<Vec<f64>>,
+}
+
+/// The checks [`find`] makes before it looks: options, time, lengths, rate limits.
+fn check_inputs(time: &[f64], signals: &[Signal<'_>], opts: &Options) -> Result<(), SteadyError> {
     for (what, value) in [
         ("the fit window", opts.fit_window),
         ("the minimum duration", opts.min_duration),
@@ -230,10 +241,49 @@ pub fn find(time: &[f64], signals: &[Signal<'_>], opts: &Options) -> Result<Foun
             });
         }
     }
+    Ok(())
+}
+
+/// The rates of `signals` over `opts.fit_window` (the signals in parallel), after the
+/// checks [`find`] makes.
+pub fn rates(time: &[f64], signals: &[Signal<'_>], opts: &Options) -> Result<Rates, SteadyError> {
+    use rayon::prelude::*;
+    check_inputs(time, signals, opts)?;
+    Ok(Rates {
+        fit_window: opts.fit_window,
+        slopes: signals
+            .par_iter()
+            .map(|s| slopes(time, s.values, opts.fit_window))
+            .collect(),
+    })
+}
+
+/// The steady-state windows of a log (see the module docs for the method).
+pub fn find(time: &[f64], signals: &[Signal<'_>], opts: &Options) -> Result<Found, SteadyError> {
+    let r = rates(time, signals, opts)?;
+    find_with_rates(time, signals, &r, opts)
+}
+
+/// [`find`] with the signals' rates already computed ([`rates`] of the same time and
+/// signal values over `opts.fit_window`; the rate limits and the minimum duration
+/// may differ).
+pub fn find_with_rates(
+    time: &[f64],
+    signals: &[Signal<'_>],
+    rates: &Rates,
+    opts: &Options,
+) -> Result<Found, SteadyError> {
+    check_inputs(time, signals, opts)?;
+    assert!(
+        rates.fit_window == opts.fit_window
+            && rates.slopes.len() == signals.len()
+            && rates.slopes.iter().all(|r| r.len() == time.len()),
+        "steady::find_with_rates: rates of other signals or another fit window"
+    );
+    let n = time.len();
     let mut still = vec![true; n];
     let mut moving_fraction = Vec::with_capacity(signals.len());
-    for s in signals {
-        let r = slopes(time, s.values, opts.fit_window);
+    for (s, r) in signals.iter().zip(&rates.slopes) {
         let mut moving = 0usize;
         for (k, rate) in r.iter().enumerate() {
             let ok = rate.is_finite() && rate.abs() <= s.max_rate;

@@ -177,27 +177,33 @@ pub fn analyse_with(
     min_payload_kg: f64,
 ) -> anyhow::Result<Analysis> {
     let series = pl::series(m, kind, opts, s, st.min_obs);
-    let found =
-        pl::steady_windows(s, st).map_err(|e| anyhow::anyhow!("steady-state windows: {e}"))?;
+    // The signals' rates once (the costly part); the three looks below differ only in
+    // rate limits and durations, so each finds what steady_windows would.
+    let rates =
+        pl::steady_rates(s, st).map_err(|e| anyhow::anyhow!("steady-state windows: {e}"))?;
+    let found = pl::steady_windows_with(s, st, &rates)
+        .map_err(|e| anyhow::anyhow!("steady-state windows: {e}"))?;
     // Short still windows too: a carry too short is listed with that reason.
-    let short = pl::steady_windows(
+    let short = pl::steady_windows_with(
         s,
         &Settings {
             min_duration_s: st.fit_window_s,
             ..*st
         },
+        &rates,
     )
     .map_err(|e| anyhow::anyhow!("steady-state windows: {e}"))?;
     // A loading cycle's carry may creep (quasi-static); a scale-test hold is still.
     // The holds are exempt from the fixed-load-point fit (they hold one pose).
     let (holds, still) = if min_payload_kg > 0.0 {
-        let holds = pl::steady_windows(
+        let holds = pl::steady_windows_with(
             s,
             &Settings {
                 min_duration_s: st.fit_window_s,
                 max_extension_rate_m_per_s: wst.carry_rate_m_per_s,
                 ..*st
             },
+            &rates,
         )
         .map_err(|e| anyhow::anyhow!("carry windows: {e}"))?
         .windows;
