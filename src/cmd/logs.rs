@@ -117,6 +117,24 @@ pub fn spinner(what: String, quiet: bool) -> indicatif::ProgressBar {
     b
 }
 
+/// What a several-logs command prints: one log's text or JSON as it is; several
+/// logs' texts separated by a rule, or their JSON as `{"logs": [...]}`.
+pub fn stdout_of(format: crate::output::Format, done: &[(&str, &serde_json::Value)]) -> String {
+    use crate::output::{Format, to_json};
+    match (format, done) {
+        (Format::Text, [(text, _)]) => text.to_string(),
+        (Format::Json, [(_, json)]) => to_json(json),
+        (Format::Text, many) => many
+            .iter()
+            .map(|(text, _)| *text)
+            .collect::<Vec<_>>()
+            .join(&format!("\n{}\n\n", "-".repeat(72))),
+        (Format::Json, many) => to_json(&serde_json::json!({
+            "logs": many.iter().map(|(_, json)| json).collect::<Vec<_>>(),
+        })),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

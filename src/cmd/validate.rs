@@ -147,18 +147,8 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Vec<Validation>>>
         bar.inc(1);
     }
     bar.finish_and_clear();
-    let stdout = match (args.format, done.as_slice()) {
-        (Format::Text, [d]) => d.text.clone(),
-        (Format::Json, [d]) => to_json(&d.json),
-        (Format::Text, many) => many
-            .iter()
-            .map(|d| d.text.as_str())
-            .collect::<Vec<_>>()
-            .join(&format!("\n{}\n\n", "-".repeat(72))),
-        (Format::Json, many) => to_json(&serde_json::json!({
-            "logs": many.iter().map(|d| &d.json).collect::<Vec<_>>(),
-        })),
-    };
+    let pairs: Vec<_> = done.iter().map(|d| (d.text.as_str(), &d.json)).collect();
+    let stdout = logs::stdout_of(args.format, &pairs);
     print_stdout(&stdout)?;
     if !g.quiet {
         for d in &done {
