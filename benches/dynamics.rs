@@ -9,10 +9,10 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use loadercal::analysis::lifts::{self, Settings};
-use loadercal::analysis::motion::prepare;
 use loadercal::analysis::payload::Samples;
 use loadercal::calibrate::dynamics::{self as cd, Lift, Selection};
 use loadercal::calibrate::dynamics_file::{DynamicsFile, Window};
+use loadercal::calibrate::motion::prepare;
 use loadercal::machine::Machine;
 use loadercal::math::Real;
 use loadercal::model::ModelKind;

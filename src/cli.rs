@@ -167,6 +167,17 @@ impl ModelArgs {
     }
 }
 
+/// Which model analyses a log and what it carries: shared by payload and chassis.
+#[derive(Debug, Clone, Copy, clap::Args)]
+pub struct ModelChoice {
+    /// The model: `analytical` (closed form, the thesis's estimate) or `numerical`
+    /// (constraint solver).
+    #[arg(long, value_enum, default_value_t = ModelKind::Analytical)]
+    pub model: ModelKind,
+    #[command(flatten)]
+    pub masses: MinorMassArgs,
+}
+
 /// A pose given by the two cylinder extensions: shared by forces and estimate.
 #[derive(Debug, Clone, Copy, clap::Args)]
 pub struct ExtensionArgs {
@@ -223,6 +234,21 @@ impl LogArgs {
         )?;
         crate::cmd::print_notes(&notes, g.quiet);
         Ok(cal)
+    }
+
+    /// [`LogArgs::load`] as samples in SI (`calibrate::samples`), with the mapped log
+    /// (its extra roles: gyro channels, `event` labels); a log without samples is an error.
+    pub fn samples(
+        &self,
+        log: &std::path::Path,
+        m: &Machine,
+        g: &Global,
+    ) -> anyhow::Result<(crate::calibrate::Samples, crate::log::Frame)> {
+        let (s, _, frame) = crate::calibrate::samples::from_calibrated(self.load(log, m, g)?)?;
+        if s.time.is_empty() {
+            anyhow::bail!("{}: the log has no samples", log.display());
+        }
+        Ok((s, frame))
     }
 }
 

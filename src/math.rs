@@ -89,6 +89,28 @@ pub fn grid_point(span: Real, i: usize, n: usize) -> Real {
     span * (i as Real / (n - 1) as Real)
 }
 
+/// n (1 - rho) / (1 + rho) for the lag-1 autocorrelation rho of the finite values
+/// (n for rho <= 0), at least 1.
+pub fn effective_samples(v: &[f64]) -> f64 {
+    let x: Vec<f64> = v.iter().copied().filter(|v| v.is_finite()).collect();
+    let n = x.len();
+    if n < 3 {
+        return n.max(1) as f64;
+    }
+    let mean = x.iter().sum::<f64>() / n as f64;
+    let var: f64 = x.iter().map(|v| (v - mean) * (v - mean)).sum();
+    if var <= 0.0 {
+        return n as f64;
+    }
+    let cov: f64 = x.windows(2).map(|w| (w[0] - mean) * (w[1] - mean)).sum();
+    let rho = cov / var;
+    if rho <= 0.0 {
+        n as f64
+    } else {
+        (n as f64 * (1.0 - rho) / (1.0 + rho)).max(1.0)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -132,5 +154,17 @@ mod tests {
         assert_eq!(grid_point(0.828, 39, 40), 0.828);
         assert_eq!(grid_point(0.828, 0, 40), 0.0);
         assert_relative_eq!(grid_point(0.828, 13, 40), 0.828 / 3.0, epsilon = 1e-15);
+    }
+
+    #[test]
+    fn white_noise_keeps_its_samples_and_a_ramp_loses_them() {
+        // Alternating values: rho < 0, so n stays n.
+        let alt: Vec<f64> = (0..100)
+            .map(|i| if i % 2 == 0 { 1.0 } else { -1.0 })
+            .collect();
+        assert_eq!(effective_samples(&alt), 100.0);
+        // A slow ramp is almost perfectly correlated: few effective samples.
+        let ramp: Vec<f64> = (0..100).map(|i| i as f64).collect();
+        assert!(effective_samples(&ramp) < 5.0);
     }
 }

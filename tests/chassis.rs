@@ -523,7 +523,7 @@ fn on_the_demo_loading_log_each_carry_sample_balances_within_the_pressure_noise(
     let m = Machine::load(&mpath).unwrap();
     let log = demo.join("loading-cycles-synthetic.csv");
     let truth = loading_truth(&demo.join("loading-cycles-synthetic.truth.toml"), &m);
-    let (s, _) = loadercal::analysis::weighing::load_samples(&log, None, None, &m, false).unwrap();
+    let (s, _) = loadercal::calibrate::samples::load_samples(&log, None, None, &m, false).unwrap();
     let st = Defaults::bundled().payload;
     let loads = ch::analyse(&m, &SETUP, &s, &st, None).unwrap();
     let noise_pa = truth.noise_bar * 1e5;

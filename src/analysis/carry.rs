@@ -26,9 +26,10 @@
 use serde::Serialize;
 
 use crate::analysis::loading::{PressureAccuracy, WeighSeries, WeighSettings, force_variances};
-use crate::analysis::payload::{Samples, Series, Settings, effective_samples, smooth};
+use crate::analysis::payload::{Samples, Series, Settings, smooth};
 use crate::analysis::steady::{self, Window};
 use crate::machine::Machine;
+use crate::math::effective_samples;
 use crate::model::{self, ModelKind, Options};
 
 /// Why a loaded stretch ending in a dump got no weighed carry (a fixed vocabulary).

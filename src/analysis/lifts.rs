@@ -14,12 +14,12 @@
 use nalgebra::{Matrix3, Vector3};
 use serde::Serialize;
 
-use crate::analysis::motion::{Prepared, travel_since_rest};
-use crate::analysis::payload::effective_samples;
 use crate::calibrate::dynamics::known_force;
 use crate::calibrate::dynamics_file::DynamicsFile;
+use crate::calibrate::motion::{Prepared, travel_since_rest};
 use crate::machine::Machine;
 use crate::math::Real;
+use crate::math::effective_samples;
 use crate::model::dynamics::{self as dy, Friction};
 use crate::model::{ModelKind, Options};
 
@@ -153,10 +153,17 @@ pub fn weigh(
         travel_since_rest(p, 0, sel.rate_min_m_per_s),
         travel_since_rest(p, 1, sel.rate_min_m_per_s),
     ];
+    let log = LogCtx {
+        m,
+        kind,
+        d,
+        p,
+        travel: &travel,
+    };
     candidates(p, sel.rate_min_m_per_s, 0.25 * span, 2.0)
         .into_iter()
         .map(|(a, b, stalled)| {
-            let mut lift = weigh_one(m, kind, d, p, &travel, a, b, st);
+            let mut lift = weigh_one(&log, a, b, st);
             if stalled && lift.quality.rejected.is_none() {
                 reject(
                     &mut lift,
@@ -184,17 +191,20 @@ fn last_direction(p: &Prepared, i: usize, a: usize, rate_min: Real) -> Real {
         .unwrap_or(0.0)
 }
 
-#[allow(clippy::too_many_arguments)]
-fn weigh_one(
-    m: &Machine,
+/// What every lift of one log is weighed with: the machine, the model, the
+/// identified dynamics, the prepared motion and each cylinder's travel since rest (m).
+struct LogCtx<'a> {
+    m: &'a Machine,
     kind: ModelKind,
-    d: &DynamicsFile,
-    p: &Prepared,
-    travel: &[Vec<Real>; 2],
-    a: usize,
-    b: usize,
-    st: &Settings,
-) -> Lift {
+    d: &'a DynamicsFile,
+    p: &'a Prepared,
+    travel: &'a [Vec<Real>; 2],
+}
+
+fn weigh_one(log: &LogCtx, a: usize, b: usize, st: &Settings) -> Lift {
+    let LogCtx {
+        m, d, p, travel, ..
+    } = *log;
     let (sel, w) = (d.selection, d.window);
     let mut lift = Lift {
         start_s: p.time[a],
@@ -260,7 +270,7 @@ fn weigh_one(
         l1ex_to_m: p.motion[last].q[0],
         samples: idx.len(),
     });
-    solve_window(m, kind, d, p, travel, &idx, a, st, &mut lift);
+    solve_window(log, &idx, a, st, &mut lift);
     lift
 }
 
@@ -311,24 +321,25 @@ fn solve_eqs(eqs: &[Eq], k: Real) -> Option<(Vector3<Real>, Vec<Vector3<Real>>)>
     Some((x, g))
 }
 
-#[allow(clippy::too_many_arguments)]
-fn solve_window(
-    m: &Machine,
-    kind: ModelKind,
-    d: &DynamicsFile,
-    p: &Prepared,
-    travel: &[Vec<Real>; 2],
+/// The window's per-sample equations (both actuators) and the quasi-static
+/// masses weighed at the same samples.
+fn window_equations(
+    log: &LogCtx,
     idx: &[usize],
     a: usize,
-    st: &Settings,
-    lift: &mut Lift,
-) {
+    sig_fit: [Real; 2],
+) -> (Vec<Eq>, Vec<Real>) {
+    let LogCtx {
+        m,
+        kind,
+        d,
+        p,
+        travel,
+    } = *log;
     let sel = d.selection;
     let counts = [m.lift.count as Real, m.tilt.count as Real];
     let fr = [d.lift_friction, d.tilt_friction];
     let inertia = d.inertia();
-    let sig_fit = [d.fit.residual_rms_lift_n, d.fit.residual_rms_tilt_n]
-        .map(|s| if s > 0.0 { s } else { 1000.0 });
     let last = [
         last_direction(p, 0, a, sel.rate_min_m_per_s),
         last_direction(p, 1, a, sel.rate_min_m_per_s),
@@ -375,18 +386,17 @@ fn solve_window(
             qs.push(wq.mass);
         }
     }
-    if !qs.is_empty() {
-        lift.quasi_static_kg = Some(qs.iter().sum::<Real>() / qs.len() as Real);
-    }
-    let k = st.payload_gyration_m;
-    let Some((x, g)) = solve_eqs(&eqs, k) else {
-        reject(
-            lift,
-            "short: the weighing equations are singular over the window",
-        );
-        return;
-    };
-    // Residuals and the contact test.
+    (eqs, qs)
+}
+
+/// The residuals of the solution `x` (J_H from it with gyration `k`): per actuator,
+/// per cylinder (N), and of every equation in totals (N).
+fn residuals(
+    eqs: &[Eq],
+    x: &Vector3<Real>,
+    k: Real,
+    counts: [Real; 2],
+) -> ([Vec<Real>; 2], Vec<Real>) {
     let jh = if x[0].abs() > 1e-6 {
         x[0] * ((x[1] * x[1] + x[2] * x[2]) / (x[0] * x[0]) + k * k)
     } else {
@@ -394,21 +404,31 @@ fn solve_window(
     };
     let mut res = [Vec::new(), Vec::new()];
     let mut e_tot = Vec::with_capacity(eqs.len());
-    for e in &eqs {
+    for e in eqs {
         let fit = e.a[0] * x[0] + e.a[1] * x[1] + e.a[2] * x[2] + e.jh * jh;
         e_tot.push(e.y - fit);
         res[e.actuator].push((e.y - fit) / counts[e.actuator]);
     }
-    let rms = |v: &[Real]| (v.iter().map(|x| x * x).sum::<Real>() / v.len().max(1) as Real).sqrt();
-    lift.quality.residual_rms_lift_n = rms(&res[0]);
-    lift.quality.residual_rms_tilt_n = rms(&res[1]);
-    lift.quality.cog_x_m = x[1] / x[0];
-    lift.quality.cog_z_m = x[2] / x[0];
+    (res, e_tot)
+}
+
+/// The uncertainty budget of the mass (kg) and dm/dtheta over the fit's parameters
+/// (inertia, friction): noise from the residuals inflated for their autocorrelation
+/// (n / n_eff), identification from the fit's covariance, stiction, and the load's
+/// radius of gyration +-50 %.
+fn window_budget(
+    d: &DynamicsFile,
+    eqs: &[Eq],
+    g: &[Vector3<Real>],
+    res: &[Vec<Real>; 2],
+    e_tot: &[Real],
+    k: Real,
+) -> (Budget, Vec<Real>) {
     // Noise: m = sum_r g_r y_r, var from the residuals, inflated for their
     // autocorrelation (n / n_eff).
     let n_eff = effective_samples(&res[0]).min(effective_samples(&res[1]));
     let n = res[0].len().max(1) as Real;
-    let var: Real = g.iter().zip(&e_tot).map(|(g, e)| (g[0] * e).powi(2)).sum();
+    let var: Real = g.iter().zip(e_tot).map(|(g, e)| (g[0] * e).powi(2)).sum();
     let noise = (var * n / n_eff).sqrt();
     // Identification: dm/dtheta over the fit's parameters (inertia, friction).
     let np = d.fit.parameters.len();
@@ -435,16 +455,48 @@ fn solve_window(
             ident += grad[i] * cov[i][j] * grad[j];
         }
     }
-    let inertia_u = match (solve_eqs(&eqs, 1.5 * k), solve_eqs(&eqs, 0.5 * k)) {
+    let inertia_u = match (solve_eqs(eqs, 1.5 * k), solve_eqs(eqs, 0.5 * k)) {
         (Some((a, _)), Some((b, _))) => 0.5 * (a[0] - b[0]).abs(),
         _ => 0.0,
     };
-    lift.budget = Budget {
+    let budget = Budget {
         noise_kg: noise,
         identification_kg: ident.max(0.0).sqrt(),
         stiction_kg: stiction.abs(),
         payload_inertia_kg: inertia_u,
     };
+    (budget, grad)
+}
+
+/// Weigh one lift over its window: the equations, their weighted least squares, the
+/// quality (residuals, CoG) and the budget; rejected as `short` (singular) or
+/// `contact` (residual beyond 3x the identification's).
+fn solve_window(log: &LogCtx, idx: &[usize], a: usize, st: &Settings, lift: &mut Lift) {
+    let (m, d) = (log.m, log.d);
+    let counts = [m.lift.count as Real, m.tilt.count as Real];
+    let sig_fit = [d.fit.residual_rms_lift_n, d.fit.residual_rms_tilt_n]
+        .map(|s| if s > 0.0 { s } else { 1000.0 });
+    let (eqs, qs) = window_equations(log, idx, a, sig_fit);
+    if !qs.is_empty() {
+        lift.quasi_static_kg = Some(qs.iter().sum::<Real>() / qs.len() as Real);
+    }
+    let k = st.payload_gyration_m;
+    let Some((x, g)) = solve_eqs(&eqs, k) else {
+        reject(
+            lift,
+            "short: the weighing equations are singular over the window",
+        );
+        return;
+    };
+    // Residuals and the contact test.
+    let (res, e_tot) = residuals(&eqs, &x, k, counts);
+    let rms = |v: &[Real]| (v.iter().map(|x| x * x).sum::<Real>() / v.len().max(1) as Real).sqrt();
+    lift.quality.residual_rms_lift_n = rms(&res[0]);
+    lift.quality.residual_rms_tilt_n = rms(&res[1]);
+    lift.quality.cog_x_m = x[1] / x[0];
+    lift.quality.cog_z_m = x[2] / x[0];
+    let (budget, grad) = window_budget(d, &eqs, &g, &res, &e_tot, k);
+    lift.budget = budget;
     let b = &lift.budget;
     lift.payload_kg = Some(x[0]);
     lift.payload_u_kg = Some(
@@ -519,7 +571,7 @@ pub struct Weighed {
     pub truck_gap_s: f64,
     /// Where the rates and accelerations came from (the differentiator or the log's
     /// gyro/IMU channels, with their removed biases).
-    pub motion_source: crate::analysis::motion::MotionSource,
+    pub motion_source: crate::calibrate::motion::MotionSource,
     /// How the lifts were grouped into trucks: the event channel's truck labels, or
     /// the gap.
     pub trucks_by: String,

@@ -8,7 +8,6 @@ pub mod cycle_truth;
 pub mod lift_truth;
 pub mod lifts;
 pub mod loading;
-pub mod motion;
 pub mod payload;
 pub mod pile;
 pub mod rainflow;

@@ -26,32 +26,12 @@ use serde::Serialize;
 
 use crate::analysis::carry::{Budget, Carry, LoadingCycle};
 use crate::analysis::steady::{self, Signal, Window};
+pub use crate::calibrate::samples::{PRESSURES, Samples};
 use crate::machine::Machine;
 use crate::model::{self, Estimate, ModelError, ModelKind, Options};
 
-/// The four pressures in their fixed order.
-pub const PRESSURES: [&str; 4] = ["p_lift_piston", "p_lift_rod", "p_tilt_piston", "p_tilt_rod"];
-
 /// The defaults file embedded in the binary.
 pub const DEFAULTS_TOML: &str = include_str!("payload-defaults.toml");
-
-/// A calibrated log: time (s), extensions (m), pressures (Pa, [`PRESSURES`] order).
-/// NaN = blank. The lift pressures are those of ONE lift cylinder.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct Samples {
-    pub time: Vec<f64>,
-    pub l1ex: Vec<f64>,
-    pub l2ex: Vec<f64>,
-    pub p: [Vec<f64>; 4],
-    /// Boom angle and bellcrank angle relative to the boom (rad), if known.
-    pub angles: Option<[Vec<f64>; 2]>,
-    /// Standard uncertainty (rad) of each angle from its calibration fit (the fit's
-    /// coefficient covariance at the sample's sensor output), if the calibration has one.
-    pub angle_u: Option<[Vec<f64>; 2]>,
-    /// Standard uncertainty (Pa, k = 1) of each pressure sensor from the calibration's
-    /// pressure spec `accuracy`, if it gives one for all four.
-    pub pressure_u: Option<[f64; 4]>,
-}
 
 /// Detection and steadiness settings (defaults in `payload-defaults.toml`).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize, Serialize)]
@@ -451,28 +431,6 @@ pub struct Cycle {
     pub at_p_error_kg: f64,
 }
 
-/// n (1 - rho) / (1 + rho) for the lag-1 autocorrelation rho of the finite values
-/// (n for rho <= 0), at least 1.
-pub fn effective_samples(v: &[f64]) -> f64 {
-    let x: Vec<f64> = v.iter().copied().filter(|v| v.is_finite()).collect();
-    let n = x.len();
-    if n < 3 {
-        return n.max(1) as f64;
-    }
-    let mean = x.iter().sum::<f64>() / n as f64;
-    let var: f64 = x.iter().map(|v| (v - mean) * (v - mean)).sum();
-    if var <= 0.0 {
-        return n as f64;
-    }
-    let cov: f64 = x.windows(2).map(|w| (w[0] - mean) * (w[1] - mean)).sum();
-    let rho = cov / var;
-    if rho <= 0.0 {
-        n as f64
-    } else {
-        (n as f64 * (1.0 - rho) / (1.0 + rho)).max(1.0)
-    }
-}
-
 impl Cycle {
     /// A weighed loading cycle as the scale test, the figure and the outputs read it:
     /// its carry `k` with the CoG-independent payload (docs/model.md §17).
@@ -598,18 +556,6 @@ mod tests {
             (c[0].start_s - 1.3).abs() < 0.1 && (c[0].end_s - 3.85).abs() < 0.1,
             "{c:?}"
         );
-    }
-
-    #[test]
-    fn white_noise_keeps_its_samples_and_a_ramp_loses_them() {
-        // Alternating values: rho < 0, so n stays n.
-        let alt: Vec<f64> = (0..100)
-            .map(|i| if i % 2 == 0 { 1.0 } else { -1.0 })
-            .collect();
-        assert_eq!(effective_samples(&alt), 100.0);
-        // A slow ramp is almost perfectly correlated: few effective samples.
-        let ramp: Vec<f64> = (0..100).map(|i| i as f64).collect();
-        assert!(effective_samples(&ramp) < 5.0);
     }
 
     #[test]

@@ -4,19 +4,13 @@
 //! figure. Frames and signs as in [`crate::analysis::payload`]: Fx < 0 when the
 //! bucket pushes on a pile, payload = -Fz / g (kg).
 
-use std::path::Path;
-
 use crate::analysis::carry::{self, LoadingCycle};
 use crate::analysis::loading::{self, PressureAccuracy, WeighSeries, WeighSettings};
 use crate::analysis::payload::{self as pl, Contact, Cycle, Defaults, Samples, Series, Settings};
 use crate::analysis::steady::Window;
 use crate::calibrate::pressure::PressureSpec;
-use crate::calibrate::sensors::AngleSensor;
-use crate::calibrate::{ApplyOptions, Calibration, load_calibrated};
-use crate::log::Role;
 use crate::machine::Machine;
 use crate::model::{ModelKind, Options};
-use crate::units::{Quantity, Unit};
 
 /// A log analysed.
 #[derive(Debug, Clone)]
@@ -39,104 +33,6 @@ pub struct Analysis {
     /// Every loading cycle the cycle finder found, each with all its weighed carries
     /// (the chassis loads' carry states come from these).
     pub loading: Vec<LoadingCycle>,
-}
-
-/// Reads a log into [`Samples`] (calibrated; angle uncertainties from the calibration's
-/// covariance where it fitted the angles). Returns the notes for stderr.
-pub fn load_samples(
-    path: &Path,
-    map: Option<&Path>,
-    calibration: Option<&Path>,
-    m: &Machine,
-    allow_extrapolation: bool,
-) -> anyhow::Result<(Samples, Vec<String>)> {
-    let (s, notes, _) = load_samples_timed(path, map, calibration, m, allow_extrapolation)?;
-    Ok((s, notes))
-}
-
-/// [`load_samples`], with the log's start time stamp (ISO 8601, the logger's clock) if
-/// it has one (the fleet batch dates its rows by it).
-pub fn load_samples_timed(
-    path: &Path,
-    map: Option<&Path>,
-    calibration: Option<&Path>,
-    m: &Machine,
-    allow_extrapolation: bool,
-) -> anyhow::Result<(Samples, Vec<String>, Option<String>)> {
-    let (s, notes, start, _) = load_samples_framed(path, map, calibration, m, allow_extrapolation)?;
-    Ok((s, notes, start))
-}
-
-/// [`load_samples_timed`], with the mapped log (its extra roles: gyro channels, the
-/// `event` labels) for `payload --dynamics` and `fit-dynamics`.
-pub fn load_samples_framed(
-    path: &Path,
-    map: Option<&Path>,
-    calibration: Option<&Path>,
-    m: &Machine,
-    allow_extrapolation: bool,
-) -> anyhow::Result<(Samples, Vec<String>, Option<String>, crate::log::Frame)> {
-    let opts = ApplyOptions {
-        allow_extrapolation,
-        ..Default::default()
-    };
-    let (c, notes) = load_calibrated(path, map, calibration, m, &opts)?;
-    let p = c.pressures()?;
-    let mut angle_u = None;
-    let mut pressure_u = None;
-    if let Some(cp) = &c.calibration {
-        let cal = Calibration::load(cp)?;
-        let u: Vec<Option<f64>> = pl::PRESSURES
-            .iter()
-            .map(|r| {
-                cal.pressure
-                    .get(*r)
-                    .and_then(|p| p.accuracy_u_bar)
-                    .map(|b| b * 1e5)
-            })
-            .collect();
-        if u.iter().all(|v| v.is_some()) {
-            pressure_u = Some([0, 1, 2, 3].map(|k| u[k].unwrap_or(0.0)));
-        }
-        let mut u = [vec![0.0; c.len()], vec![0.0; c.len()]];
-        let mut any = false;
-        for (k, (sensor, role)) in [
-            (AngleSensor::BoomAngle, Role::BoomAngle),
-            (AngleSensor::BellcrankAngle, Role::BellcrankAngle),
-        ]
-        .into_iter()
-        .enumerate()
-        {
-            let (Some(fit), Some(col)) = (cal.angle(sensor), c.frame.get(&role)) else {
-                continue;
-            };
-            if !matches!(col.unit.quantity(), Quantity::Voltage | Quantity::Current) {
-                continue;
-            }
-            let unit: Unit = fit.unit()?;
-            for (i, v) in col.values.iter().enumerate() {
-                u[k][i] = fit.angle_std_deg(v / unit.to_si()).to_radians();
-            }
-            any = true;
-        }
-        if any {
-            angle_u = Some(u);
-        }
-    }
-    Ok((
-        Samples {
-            time: c.time.clone(),
-            l1ex: c.l1ex.clone(),
-            l2ex: c.l2ex.clone(),
-            p: p.map(|v| v.to_vec()),
-            angles: Some([c.boom_angle.clone(), c.bellcrank_angle.clone()]),
-            angle_u,
-            pressure_u,
-        },
-        notes,
-        c.start_time.clone(),
-        c.frame,
-    ))
 }
 
 /// Estimates, steady windows, contacts and cycles of a log, with the bundled

@@ -19,10 +19,10 @@ use serde::{Deserialize, Serialize};
 
 use std::path::Path;
 
-use crate::analysis::motion::{Gyro, Prepared, prepare_with, sliding_ahead, travel_since_rest};
-use crate::analysis::weighing::load_samples_framed;
 use crate::calibrate::dynamics_file::{DynamicsFile, Window, read_table};
 pub use crate::calibrate::dynamics_solve::solve;
+use crate::calibrate::motion::{Gyro, Prepared, prepare_with, sliding_ahead, travel_since_rest};
+use crate::calibrate::samples::load_samples_framed;
 use crate::machine::Machine;
 use crate::math::Real;
 use crate::model::dynamics::{self as dy, Friction, NB};

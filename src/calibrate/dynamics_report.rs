@@ -8,9 +8,9 @@
 
 use serde::Serialize;
 
-use crate::analysis::motion::MotionSource;
 use crate::calibrate::dynamics::Identified;
 use crate::calibrate::dynamics_file::{TestWeight, UnidentifiedOut, Window};
+use crate::calibrate::motion::MotionSource;
 use crate::math::Real;
 use crate::model::dynamics::Friction;
 

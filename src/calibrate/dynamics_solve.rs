@@ -17,9 +17,9 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::analysis::payload::effective_samples;
 use crate::calibrate::dynamics::{Fit, Row, Unidentified};
 use crate::math::Real;
+use crate::math::effective_samples;
 
 fn hint(name: &str) -> &'static str {
     if name.starts_with("tilt") {

@@ -5,8 +5,8 @@
 //! then with noise over 5 seeds (each parameter within 3 standard errors).
 
 use super::*;
-use crate::analysis::motion::{DEFAULT_HALF_WINDOW_S, prepare};
 use crate::analysis::payload::Samples;
+use crate::calibrate::motion::{DEFAULT_HALF_WINDOW_S, prepare};
 use crate::math::rad;
 use crate::model::dynamics::Motion;
 use crate::model::kinematics;
@@ -51,11 +51,11 @@ pub(crate) enum Derivs {
 
 /// The gyro channels of a SYNTHETIC log made with `[gyro]` (columns 7-9: deg/s,
 /// deg/s, deg/s^2) in SI.
-pub(crate) fn gyro_of(table: &crate::synth::Table) -> crate::analysis::motion::Gyro {
+pub(crate) fn gyro_of(table: &crate::synth::Table) -> crate::calibrate::motion::Gyro {
     let col = |j: usize| -> Option<Vec<Real>> {
         (table.columns.len() > j).then(|| table.rows.iter().map(|r| rad(r[j].unwrap())).collect())
     };
-    crate::analysis::motion::Gyro {
+    crate::calibrate::motion::Gyro {
         boom_rate: col(7),
         bellcrank_rate: col(8),
         boom_accel: col(9),
@@ -119,7 +119,7 @@ pub(crate) fn campaign(t: &DynamicTruth, m: &Machine, seed: u64, d: Derivs) -> V
                 }
             }
             Derivs::Differentiated => prepare(m, &samples_of(&table, m), DEFAULT_HALF_WINDOW_S),
-            Derivs::Gyro => crate::analysis::motion::prepare_with(
+            Derivs::Gyro => crate::calibrate::motion::prepare_with(
                 m,
                 &samples_of(&table, m),
                 &gyro_of(&table),

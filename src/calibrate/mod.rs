@@ -8,7 +8,11 @@
 //! - [`file`](mod@file): the calibration file (TOML) and the machine's geometry hash.
 //! - [`apply`]: a log through a calibration into angles (rad), extensions (m) and
 //!   pressures (Pa): [`load_calibrated`], the one path every command uses.
+//! - [`samples`]: a calibrated log as [`Samples`] in SI, with its uncertainties:
+//!   what the stages after calibration read.
 //! - [`masses`]: mass and CoG corrections (fit-masses, docs/model.md §12).
+//! - [`motion`]: the poses over time: rates and accelerations of the extensions
+//!   (Savitzky-Golay, or the gyro channels), for fit-dynamics and the in-motion weighing.
 //! - [`dynamics`](mod@dynamics): inertia and friction from calibration lifts (fit-dynamics, docs/model.md §18).
 
 pub mod apply;
@@ -18,8 +22,10 @@ pub mod dynamics_report;
 pub mod dynamics_solve;
 pub mod file;
 pub mod masses;
+pub mod motion;
 pub mod pressure;
 mod raw;
+pub mod samples;
 pub mod sensors;
 pub mod session;
 
@@ -29,4 +35,5 @@ pub use apply::{
 };
 pub use file::{AngleCalibration, Calibration, MachineRef, geometry_hash};
 pub use pressure::{PressureMap, PressureSpec};
+pub use samples::Samples;
 pub use sensors::AngleSensor;

@@ -9,7 +9,6 @@ use serde::Serialize;
 
 use crate::analysis::chassis::{self as ch, ChassisLoads, ContactPoint, PinSeries, Summary};
 use crate::analysis::payload::{Defaults, Settings};
-use crate::analysis::weighing::load_samples;
 use crate::cli::Global;
 use crate::cmd::load_machine;
 use crate::console::Finished;
@@ -48,20 +47,10 @@ use crate::output::{Format, print_stdout, to_json, write_atomic};
 pub struct Args {
     /// The log (.xlsx, .csv, .lvm, .tdms, ...).
     pub log: PathBuf,
-    /// Channel map. Default: <log stem>.map.toml or channels.toml beside the log, else header names.
-    #[arg(long, value_name = "MAP")]
-    pub map: Option<PathBuf>,
-    /// Sensor calibration. Default: calibration.toml beside the log, where needed.
-    #[arg(long, value_name = "FILE")]
-    pub calibration: Option<PathBuf>,
-    /// Keep sensor outputs outside the calibrated range (extrapolated) instead of blank.
-    #[arg(long)]
-    pub allow_extrapolation: bool,
-    /// The model: `analytical` (closed form) or `numerical` (constraint solver).
-    #[arg(long, value_enum, default_value_t = ModelKind::Analytical)]
-    pub model: ModelKind,
     #[command(flatten)]
-    pub masses: crate::cmd::MinorMassArgs,
+    pub input: crate::cli::LogArgs,
+    #[command(flatten)]
+    pub model: crate::cli::ModelChoice,
     /// Where a contact force acts: `edge` (the bucket's cutting edge, where a pile
     /// pushes) or `p` (the bucket CoG P, the thesis' estimate).
     #[arg(long, value_enum, default_value_t = ContactPoint::Edge)]
@@ -144,20 +133,10 @@ fn settings(args: &Args) -> anyhow::Result<Settings> {
 pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Summary>> {
     let m = load_machine(g)?;
     let st = settings(args)?;
-    let opts = args.masses.options();
-    let (s, notes) = load_samples(
-        &args.log,
-        args.map.as_deref(),
-        args.calibration.as_deref(),
-        &m,
-        args.allow_extrapolation,
-    )?;
-    crate::cmd::print_notes(&notes, g.quiet);
-    if s.time.is_empty() {
-        anyhow::bail!("{}: the log has no samples", args.log.display());
-    }
+    let opts = args.model.masses.options();
+    let (s, _) = args.input.samples(&args.log, &m, g)?;
     let su = ch::Setup {
-        kind: args.model,
+        kind: args.model.model,
         opts,
         contact_point: args.contact_point,
         min_obs: st.min_obs,
@@ -174,8 +153,8 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Summary>> {
     let out = Out {
         log: src.clone(),
         synthetic,
-        model: args.model,
-        minor_masses: args.masses.on(),
+        model: args.model.model,
+        minor_masses: args.model.masses.on(),
         machine: &m.name,
         front_axle_m: m.front_axle.map(|v| [v.x, v.y]),
         rear_axle_m: m.rear_axle.map(|v| [v.x, v.y]),

@@ -45,7 +45,7 @@ pub struct Args {
     #[arg(long, value_name = "DIR")]
     pub report_dir: Option<PathBuf>,
     /// Half width of the Savitzky-Golay window (s) for rates and accelerations.
-    #[arg(long, value_name = "S", default_value_t = crate::analysis::motion::DEFAULT_HALF_WINDOW_S)]
+    #[arg(long, value_name = "S", default_value_t = crate::calibrate::motion::DEFAULT_HALF_WINDOW_S)]
     pub half_window_s: f64,
     /// A cylinder counts as sliding above this extension rate (m/s).
     #[arg(long, value_name = "M_PER_S", default_value_t = Selection::default().rate_min_m_per_s)]

@@ -11,7 +11,7 @@ use crate::analysis::carry::LoadingCycle;
 use crate::analysis::cycle_truth::{self, TruthCheck};
 use crate::analysis::loading::{WeighSeries, WeighSettings};
 use crate::analysis::payload::{Contact, Cycle, Defaults, Samples, Series, Settings};
-use crate::analysis::weighing::{Analysis, analyse_with, load_samples};
+use crate::analysis::weighing::{Analysis, analyse_with};
 use crate::cli::Global;
 use crate::cmd::{load_machine, logs};
 use crate::console::Finished;
@@ -60,20 +60,10 @@ pub struct Args {
     /// The log of this run: one of `logs`, set for each in turn.
     #[arg(skip)]
     pub log: PathBuf,
-    /// Channel map. Default: <log stem>.map.toml or channels.toml beside the log, else header names.
-    #[arg(long, value_name = "MAP")]
-    pub map: Option<PathBuf>,
-    /// Sensor calibration. Default: calibration.toml beside the log, where needed.
-    #[arg(long, value_name = "FILE")]
-    pub calibration: Option<PathBuf>,
-    /// Keep sensor outputs outside the calibrated range (extrapolated) instead of blank.
-    #[arg(long)]
-    pub allow_extrapolation: bool,
-    /// The model: `analytical` (the thesis's estimate) or `numerical` (constraint solver).
-    #[arg(long, value_enum, default_value_t = ModelKind::Analytical)]
-    pub model: ModelKind,
     #[command(flatten)]
-    pub masses: crate::cmd::MinorMassArgs,
+    pub input: crate::cli::LogArgs,
+    #[command(flatten)]
+    pub model: crate::cli::ModelChoice,
     /// How far (N) Fx must fall below its out-of-contact level (the highest Fx of the
     /// steady windows) for the bucket to be in contact with a pile or a rig.
     /// Default: 5000 (src/analysis/payload-defaults.toml).
@@ -223,18 +213,7 @@ pub fn samples(args: &Args, g: &Global, m: &Machine) -> anyhow::Result<Samples> 
 }
 
 fn samples_of(log: &Path, args: &Args, g: &Global, m: &Machine) -> anyhow::Result<Samples> {
-    let (s, notes) = load_samples(
-        log,
-        args.map.as_deref(),
-        args.calibration.as_deref(),
-        m,
-        args.allow_extrapolation,
-    )?;
-    crate::cmd::print_notes(&notes, g.quiet);
-    if s.time.is_empty() {
-        anyhow::bail!("{}: the log has no samples", log.display());
-    }
-    Ok(s)
+    Ok(args.input.samples(log, m, g)?.0)
 }
 
 /// reports/payload/<log stem>/
@@ -332,8 +311,8 @@ fn one(
     let s = samples_of(log, args, g, m)?;
     // Name the log in errors that do not (the steady windows' time checks).
     let src = log.display().to_string();
-    let opts = args.masses.options();
-    let a = analyse_with(m, args.model, opts, &s, st, wst, st.min_cycle_payload_kg).map_err(
+    let opts = args.model.masses.options();
+    let a = analyse_with(m, args.model.model, opts, &s, st, wst, st.min_cycle_payload_kg).map_err(
         |e| match e.to_string().starts_with(&src) {
             true => e,
             false => anyhow::anyhow!("{src}: {e}"),
@@ -354,8 +333,8 @@ fn one(
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_default(),
         if summary.synthetic { ", SYNTHETIC" } else { "" },
-        args.model.name(),
-        if args.masses.on() {
+        args.model.model.name(),
+        if args.model.masses.on() {
             " with minor masses"
         } else {
             ""
@@ -372,7 +351,7 @@ fn one(
             out.display()
         );
     }
-    let text = text(&summary, args.model.name());
+    let text = text(&summary, args.model.model.name());
     let json = serde_json::to_value(&summary)?;
     drop(summary);
     Ok(Done {
@@ -419,8 +398,8 @@ fn summary<'a>(
     Summary {
         synthetic: src.to_ascii_lowercase().contains("synthetic"),
         log: src,
-        model: args.model,
-        minor_masses: args.masses.on(),
+        model: args.model.model,
+        minor_masses: args.model.masses.on(),
         machine: &m.name,
         samples: s.time.len(),
         duration_s: t1 - t0,

@@ -1,6 +1,6 @@
 //! `payload LOG --dynamics dynamics.toml`: every lift of the log weighed in motion
 //! (`analysis::lifts`; rates and accelerations from the log's gyro channels when it
-//! has them, `analysis::motion`) and the trucks they load (by the `event` channel's
+//! has them, `calibrate::motion`) and the trucks they load (by the `event` channel's
 //! truck labels when it has them, else by `--truck-gap-s`); with synth-dynamics' truth
 //! `<stem>.truth.csv` beside a SYNTHETIC log, each lift against its truth
 //! (`analysis::lift_truth`) and the error figure (`plot::lifts`). Prints the summary
@@ -11,8 +11,8 @@ use std::path::PathBuf;
 
 use crate::analysis::lift_truth;
 use crate::analysis::lifts::{self, Settings, TruckEvents, Weighed};
-use crate::analysis::motion::{Gyro, prepare_with};
 use crate::calibrate::dynamics_file::DynamicsFile;
+use crate::calibrate::motion::{Gyro, prepare_with};
 use crate::cli::Global;
 use crate::cmd::payload::Args;
 use crate::console::Finished;
@@ -32,17 +32,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Weighed>> {
         }
     }
     let m = crate::cmd::load_machine(g)?;
-    let (s, notes, _, frame) = crate::analysis::weighing::load_samples_framed(
-        &args.log,
-        args.map.as_deref(),
-        args.calibration.as_deref(),
-        &m,
-        args.allow_extrapolation,
-    )?;
-    crate::cmd::print_notes(&notes, g.quiet);
-    if s.time.is_empty() {
-        anyhow::bail!("{}: the log has no samples", args.log.display());
-    }
+    let (s, frame) = args.input.samples(&args.log, &m, g)?;
     let gyro = Gyro::from_frame(&frame)?;
     let events = frame
         .labels
@@ -59,7 +49,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Weighed>> {
     });
     let d = DynamicsFile::load(dynamics)?;
     let p = prepare_with(&m, &s, &gyro, d.half_window_s);
-    let lifts = lifts::weigh(&m, args.model, &d, &p, &st);
+    let lifts = lifts::weigh(&m, args.model.model, &d, &p, &st);
     let trucks = lifts::trucks_by(&lifts, &d, st.truck_gap_s, events.as_ref());
     let synthetic_truth = match lift_truth::truth_file_beside(&args.log) {
         Some(f) => {
@@ -73,7 +63,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Weighed>> {
         synthetic: src.to_ascii_lowercase().contains("synthetic"),
         log: src,
         dynamics: dynamics.display().to_string(),
-        model: args.model,
+        model: args.model.model,
         truck_gap_s: st.truck_gap_s,
         motion_source: p.source.clone(),
         trucks_by: lifts::grouped_by(events.as_ref(), st.truck_gap_s),

@@ -13,8 +13,9 @@
 use std::path::Path;
 
 use crate::analysis::payload::{Cycle, Defaults};
-use crate::analysis::weighing::{analyse_with, load_samples_timed};
+use crate::analysis::weighing::analyse_with;
 use crate::calibrate::dynamics_file::DynamicsFile;
+use crate::calibrate::samples::load_samples_timed;
 use crate::fleet::manifest::MachineEntry;
 use crate::machine::Machine;
 use crate::model::{ModelKind, Options};
@@ -252,7 +253,7 @@ fn in_motion(
     use crate::analysis::lifts;
     w.method = "in_motion";
     let d = DynamicsFile::load(dynamics)?;
-    let p = crate::analysis::motion::prepare(m, s, d.half_window_s);
+    let p = crate::calibrate::motion::prepare(m, s, d.half_window_s);
     let lst = lifts::Settings {
         truck_gap_s: st.truck_gap_s,
         payload_gyration_m: st.payload_gyration_m,

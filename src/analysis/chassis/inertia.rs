@@ -14,9 +14,9 @@
 //! Frames and signs: chassis frame, x forward, z up; cylinder forces push positive.
 //! SI: m, m/s, m/s^2, kg, kg m^2, N, N m.
 
-use crate::analysis::motion::savitzky_golay;
 use crate::analysis::payload::Samples;
 use crate::calibrate::dynamics_file::DynamicsFile;
+use crate::calibrate::motion::savitzky_golay;
 use crate::machine::Machine;
 use crate::math::{Real, Vec2};
 use crate::model::dynamics::{self, Friction, Motion, NB};

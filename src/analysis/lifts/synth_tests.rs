@@ -5,9 +5,9 @@
 //! 7 s -> 12 held-out lifts of 3-7 s weighed against their truth.
 
 use super::*;
-use crate::analysis::motion::{DEFAULT_HALF_WINDOW_S, prepare};
 use crate::calibrate::dynamics::synth_tests::{Derivs, campaign, gyro_of, samples_of};
 use crate::calibrate::dynamics::{Selection, identified};
+use crate::calibrate::motion::{DEFAULT_HALF_WINDOW_S, prepare};
 use crate::synth::dynamic_plan;
 use crate::synth::dynamic_truth::{DynamicTruth, GyroTruth};
 
@@ -117,7 +117,7 @@ fn fit_and_weigh(t: &DynamicTruth, seed: u64, d: Derivs) -> ([Real; 2], Vec<(Rea
     let s = samples_of(&log, &m);
     let p = match d {
         Derivs::Gyro => {
-            crate::analysis::motion::prepare_with(&m, &s, &gyro_of(&log), DEFAULT_HALF_WINDOW_S)
+            crate::calibrate::motion::prepare_with(&m, &s, &gyro_of(&log), DEFAULT_HALF_WINDOW_S)
         }
         _ => prepare(&m, &s, DEFAULT_HALF_WINDOW_S),
     };
@@ -163,7 +163,7 @@ fn gyro_channels_give_the_fit_and_the_weighing_and_beat_the_differentiator() {
     t.gyro = Some(GyroTruth::default_values());
     let m = Machine::reference();
     let (log, _) = dynamic_plan::loading(&t, &m, 7).unwrap();
-    let p = crate::analysis::motion::prepare_with(
+    let p = crate::calibrate::motion::prepare_with(
         &m,
         &samples_of(&log, &m),
         &gyro_of(&log),

@@ -38,7 +38,8 @@ pub fn estimate(
     calibration: Option<&Path>,
     st: &Settings,
 ) -> anyhow::Result<(LogEstimate, Vec<String>)> {
-    let (samples, mut notes) = weighing::load_samples(path, None, calibration, m, false)?;
+    let (samples, mut notes) =
+        crate::calibrate::samples::load_samples(path, None, calibration, m, false)?;
     let a = weighing::analyse(m, kind, opts, &samples, st, f64::NEG_INFINITY)?;
     let c = match a.cycles.as_slice() {
         [] => {

@@ -22,7 +22,7 @@
 //! start and stop, where the jerk is largest. Longer windows smear the start and
 //! stop of a lift; shorter ones let the noise through.
 
-use crate::analysis::payload::Samples;
+use crate::calibrate::samples::Samples;
 use crate::machine::Machine;
 use crate::math::Real;
 use crate::model::dynamics::Motion;

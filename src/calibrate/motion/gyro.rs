@@ -28,7 +28,7 @@ use anyhow::bail;
 use serde::Serialize;
 
 use super::{Derivatives, Prepared, forces, prepare, savitzky_golay, white_noise};
-use crate::analysis::payload::Samples;
+use crate::calibrate::samples::Samples;
 use crate::log::{Frame, Role};
 use crate::machine::Machine;
 use crate::math::{Real, deg};
