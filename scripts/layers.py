@@ -6,9 +6,10 @@ Reads every `crate::<module>` path in `src/` (in `use` lines and in code, `use
 crate::{a, b}` groups included), WITHOUT the `#[cfg(test)]` items (cut out as
 `scripts/metrics.py` does), and checks them against the data path of the README:
 
-    ingest (log) -> calibration (calibrate) -> comparisons (analysis: poses and forces
-    over logs, steady windows, validation, payload, ...) -> fleet -> reports (plot,
-    then report)
+    ingest (log) -> calibration (calibrate: the sensor fits, the calibrated samples
+    in SI, their motion (rates, accelerations), then fit-dynamics on them) ->
+    comparisons (analysis: poses and forces over logs, steady windows, validation,
+    payload, ...) -> fleet -> reports (plot, then report)
 
 - A module may import from its own stage and from earlier ones.
 - Shared by every stage, so anyone may import them: math, units, limits, input,
