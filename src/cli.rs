@@ -232,7 +232,7 @@ impl LogArgs {
             m,
             &opts,
         )?;
-        crate::cmd::print_notes(&notes, g.quiet);
+        crate::console::print_notes(&notes, g.quiet);
         Ok(cal)
     }
 

@@ -20,8 +20,7 @@ pub enum Level {
 #[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
 pub struct Note {
     pub level: Level,
-    /// The message as printed after `loadercal: ` (a warning's text starts with
-    /// `warning: `).
+    /// The message, without the `warning: ` a warning is printed with.
     pub text: String,
 }
 
@@ -38,12 +37,14 @@ impl Note {
             text: text.into(),
         }
     }
-    /// A reader's or a stage's note given as text: a warning when it says so.
-    pub fn from_text(text: &str) -> Note {
-        if text.starts_with("warning") {
-            Note::warning(text)
-        } else {
-            Note::info(text)
+}
+
+/// As printed after `loadercal: `: a warning as `warning: <text>`.
+impl std::fmt::Display for Note {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.level {
+            Level::Info => f.write_str(&self.text),
+            Level::Warning => write!(f, "warning: {}", self.text),
         }
     }
 }
@@ -100,11 +101,12 @@ pub fn line(text: &str) {
     }
 }
 
-/// Prints notes as `loadercal: <text>`; `quiet` drops the informational ones.
+/// Prints notes as `loadercal: <note>` (a warning as `loadercal: warning: <text>`);
+/// `quiet` drops the informational ones, never the warnings.
 pub fn print_notes<'a>(notes: impl IntoIterator<Item = &'a Note>, quiet: bool) {
     for n in notes {
         if !quiet || n.level == Level::Warning {
-            line(&format!("loadercal: {}", n.text));
+            line(&format!("loadercal: {n}"));
         }
     }
 }
@@ -138,15 +140,12 @@ mod tests {
     fn a_capture_holds_what_was_printed_and_quiet_keeps_warnings() {
         let ((), got) = capture(|| {
             stdout("result\n").unwrap();
-            print_notes(
-                &[Note::info("read 3 rows"), Note::warning("warning: blank")],
-                true,
-            );
+            print_notes(&[Note::info("read 3 rows"), Note::warning("blank")], true);
             crate::message!("wrote {}", 2);
         });
         assert_eq!(got.stdout, b"result\n");
         assert_eq!(got.stderr, "loadercal: warning: blank\nwrote 2\n");
-        assert_eq!(Note::from_text("warning: x").level, Level::Warning);
-        assert_eq!(Note::from_text("read x").level, Level::Info);
+        assert_eq!(Note::warning("x").to_string(), "warning: x");
+        assert_eq!(Note::info("read x").to_string(), "read x");
     }
 }

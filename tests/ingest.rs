@@ -458,7 +458,7 @@ fn a_role_a_command_needs_but_the_map_lacks_is_named_with_the_roles_present() {
     let (frame, notes) =
         loadercal::log::load_frame(&d.path().join("roles.tsv"), None, &Default::default()).unwrap();
     assert!(
-        notes.iter().any(|n| n.contains("header names")),
+        notes.iter().any(|n| n.text.contains("header names")),
         "{notes:?}"
     );
     assert_eq!(frame.len(), 10);

@@ -12,6 +12,7 @@
 //! other way round.
 
 use crate::analysis::steady::{self, Signal, Stats, Window, stats};
+use crate::console::Note;
 use crate::machine::{Cylinder, Machine};
 use crate::math::{Real, Vec2};
 use crate::model::{self, ModelError, ModelKind, Options};
@@ -251,8 +252,8 @@ pub struct Validation {
     pub closer: Option<ModelKind>,
     /// The tested cylinder's measured force per actuator (N), every sample.
     pub measured_trace: Vec<f64>,
-    /// Warnings for stderr (both extensions move, numerical model missing, ...).
-    pub notes: Vec<String>,
+    /// Notes for stderr (both extensions move, numerical model missing, ...).
+    pub notes: Vec<Note>,
 }
 
 /// Why a log cannot be validated.
@@ -351,7 +352,7 @@ pub const MIN_SWEEP: f64 = 0.01;
 
 /// Tells a lift test from a tilt test by which extension moves more; notes say when
 /// both move. Ranges in m.
-pub fn detect_test(l1_range: f64, l2_range: f64) -> Result<(Test, Option<String>), ValidateError> {
+pub fn detect_test(l1_range: f64, l2_range: f64) -> Result<(Test, Option<Note>), ValidateError> {
     if l1_range.max(l2_range) < MIN_SWEEP {
         return Err(ValidateError::NoSweep {
             l1: l1_range,
@@ -369,11 +370,11 @@ pub fn detect_test(l1_range: f64, l2_range: f64) -> Result<(Test, Option<String>
         (l2_range, l1_range)
     };
     let note = (small > 0.5 * big).then(|| {
-        format!(
+        Note::info(format!(
             "both extensions move (L1ex range {l1_range:.4} m, L2ex range {l2_range:.4} m); taking a {} test \
              (--test overrides)",
             test.as_str()
-        )
+        ))
     });
     Ok((test, note))
 }
@@ -396,11 +397,11 @@ pub fn validate(m: &Machine, s: &Samples<'_>, cfg: &Config) -> Result<Validation
     let windows = window_results(m, s, cfg, test, &found.windows, &measured_trace, &mut notes);
     let below = windows.iter().filter(|w| !w.in_statistics).count();
     if below > 0 {
-        notes.push(format!(
+        notes.push(Note::info(format!(
             "{below} of {} windows lie below L1ex {} m (the bucket may rest on the ground): listed, not in the statistics",
             windows.len(),
             cfg.min_l1ex
-        ));
+        )));
     }
     let held = held_extension(&windows, test);
     let analytical = ModelSummary::of(&windows, |w| &w.analytical);
@@ -474,7 +475,7 @@ fn window_results(
     test: Test,
     found: &[Window],
     measured_trace: &[f64],
-    notes: &mut Vec<String>,
+    notes: &mut Vec<Note>,
 ) -> Vec<WindowResult> {
     let mut windows = Vec::with_capacity(found.len());
     let mut numerical_errors = 0usize;
@@ -510,10 +511,10 @@ fn window_results(
         });
     }
     if numerical_errors > 0 {
-        notes.push(format!(
-            "warning: the numerical model gave no force at {numerical_errors} of {} windows (see the windows table)",
+        notes.push(Note::warning(format!(
+            "the numerical model gave no force at {numerical_errors} of {} windows (see the windows table)",
             windows.len()
-        ));
+        )));
     }
     windows
 }
@@ -538,16 +539,16 @@ fn held_extension(windows: &[WindowResult], test: Test) -> Stats {
 fn closer_model(
     analytical: &ModelSummary,
     numerical: &ModelSummary,
-    notes: &mut Vec<String>,
+    notes: &mut Vec<Note>,
 ) -> Option<ModelKind> {
     if analytical.windows == 0 || numerical.windows == 0 {
         return None;
     }
     if numerical.windows != analytical.windows {
-        notes.push(format!(
-            "warning: the analytical model covers {} windows, the numerical {}: their RMS differ in basis",
+        notes.push(Note::warning(format!(
+            "the analytical model covers {} windows, the numerical {}: their RMS differ in basis",
             analytical.windows, numerical.windows
-        ));
+        )));
     }
     Some(if numerical.rms_n <= analytical.rms_n {
         ModelKind::Numerical
@@ -566,7 +567,9 @@ mod tests {
         assert_eq!(detect_test(0.0, 0.4).unwrap(), (Test::Tilt, None));
         let (t, note) = detect_test(0.5, 0.3).unwrap();
         assert_eq!(t, Test::Lift);
-        assert!(note.unwrap().contains("both extensions move"));
+        let note = note.unwrap();
+        assert_eq!(note.level, crate::console::Level::Info);
+        assert!(note.text.contains("both extensions move"));
         let e = detect_test(0.002, 0.003).unwrap_err().to_string();
         assert!(e.contains("--test lift"), "{e}");
     }

@@ -22,6 +22,7 @@ use anyhow::bail;
 
 use super::file::{Calibration, geometry_hash};
 use super::sensors::AngleSensor;
+use crate::console::Note;
 use crate::log::{Column, Frame, ReadOptions, Role};
 use crate::machine::Machine;
 use crate::math::{Real, rad};
@@ -61,10 +62,10 @@ pub struct RangeFlag {
 
 impl RangeFlag {
     /// A one-line note for stderr.
-    pub fn note(&self, source: &str, time: &[Real]) -> String {
+    pub fn note(&self, source: &str, time: &[Real]) -> Note {
         let t = time.get(self.first_sample).copied().unwrap_or(Real::NAN);
-        format!(
-            "warning: {source}: {} of {} {} samples outside the calibrated range [{}, {}] {}, first at sample {} (t = {t:.3} s, {} {}): {}",
+        Note::warning(format!(
+            "{source}: {} of {} {} samples outside the calibrated range [{}, {}] {}, first at sample {} (t = {t:.3} s, {} {}): {}",
             self.count,
             time.len(),
             self.role,
@@ -79,7 +80,7 @@ impl RangeFlag {
             } else {
                 "set to blank (pass --allow-extrapolation to keep them)"
             }
-        )
+        ))
     }
 }
 
@@ -244,7 +245,7 @@ pub fn load_calibrated(
     calibration: Option<&Path>,
     machine: &Machine,
     opts: &ApplyOptions,
-) -> anyhow::Result<(Calibrated, Vec<String>)> {
+) -> anyhow::Result<(Calibrated, Vec<Note>)> {
     let (frame, mut notes) = crate::log::load_frame(log, map, &opts.read)?;
     let (out, more) = calibrate_loaded(frame, log, calibration, machine, opts)?;
     notes.extend(more);
@@ -271,30 +272,30 @@ pub fn calibrate_loaded(
     calibration: Option<&Path>,
     machine: &Machine,
     opts: &ApplyOptions,
-) -> anyhow::Result<(Calibrated, Vec<String>)> {
+) -> anyhow::Result<(Calibrated, Vec<Note>)> {
     let mut notes = Vec::new();
     let cal_path = find_calibration(log, calibration);
     let needs = needs_calibration(&frame);
     let cal = match (&cal_path, needs.is_empty()) {
         (Some(p), false) => {
             let c = Calibration::load(p)?;
-            notes.push(if calibration.is_some() {
+            notes.push(Note::info(if calibration.is_some() {
                 format!("using the calibration {}", p.display())
             } else {
                 format!(
                     "using the calibration {} (found beside the log; --calibration overrides)",
                     p.display()
                 )
-            });
+            }));
             Some((c, p.clone()))
         }
         (Some(p), true) => {
             if calibration.is_some() {
-                notes.push(format!(
+                notes.push(Note::info(format!(
                     "the calibration {} is not needed: {} maps angles and pressures in physical units",
                     p.display(),
                     frame.source
-                ));
+                )));
             }
             None
         }
@@ -331,7 +332,7 @@ pub fn calibrate_frame(
     cal: Option<(&Calibration, &Path)>,
     machine: &Machine,
     opts: &ApplyOptions,
-) -> anyhow::Result<(Calibrated, Vec<String>)> {
+) -> anyhow::Result<(Calibrated, Vec<Note>)> {
     let mut notes = check_calibration(&frame, cal, machine)?;
     let src = frame.source.clone();
     let mut flags = Vec::new();
@@ -383,7 +384,7 @@ fn check_calibration(
     frame: &Frame,
     cal: Option<(&Calibration, &Path)>,
     machine: &Machine,
-) -> anyhow::Result<Vec<String>> {
+) -> anyhow::Result<Vec<Note>> {
     let mut notes = Vec::new();
     let needs = needs_calibration(frame);
     let src = &frame.source;
@@ -406,14 +407,14 @@ fn check_calibration(
     if let Some((c, p)) = cal {
         let hash = geometry_hash(machine);
         if c.machine.geometry_sha256 != hash {
-            notes.push(format!(
-                "warning: the calibration {} was fitted for the machine \"{}\" (geometry {}), not for \"{}\" (geometry {}): its angles may not match this machine's kinematics",
+            notes.push(Note::warning(format!(
+                "the calibration {} was fitted for the machine \"{}\" (geometry {}), not for \"{}\" (geometry {}): its angles may not match this machine's kinematics",
                 p.display(),
                 c.machine.name,
                 &c.machine.geometry_sha256[..c.machine.geometry_sha256.len().min(12)],
                 machine.name,
                 &hash[..12]
-            ));
+            )));
         }
     }
     Ok(notes)

@@ -7,6 +7,7 @@ use std::path::Path;
 
 use crate::calibrate::sensors::AngleSensor;
 use crate::calibrate::{ApplyOptions, Calibrated, Calibration, load_calibrated};
+use crate::console::Note;
 use crate::log::Role;
 use crate::machine::Machine;
 use crate::units::{Quantity, Unit};
@@ -40,7 +41,7 @@ pub fn load_samples(
     calibration: Option<&Path>,
     m: &Machine,
     allow_extrapolation: bool,
-) -> anyhow::Result<(Samples, Vec<String>)> {
+) -> anyhow::Result<(Samples, Vec<Note>)> {
     let (s, notes, _) = load_samples_timed(path, map, calibration, m, allow_extrapolation)?;
     Ok((s, notes))
 }
@@ -53,7 +54,7 @@ pub fn load_samples_timed(
     calibration: Option<&Path>,
     m: &Machine,
     allow_extrapolation: bool,
-) -> anyhow::Result<(Samples, Vec<String>, Option<String>)> {
+) -> anyhow::Result<(Samples, Vec<Note>, Option<String>)> {
     let (s, notes, start, _) = load_samples_framed(path, map, calibration, m, allow_extrapolation)?;
     Ok((s, notes, start))
 }
@@ -66,7 +67,7 @@ pub fn load_samples_framed(
     calibration: Option<&Path>,
     m: &Machine,
     allow_extrapolation: bool,
-) -> anyhow::Result<(Samples, Vec<String>, Option<String>, crate::log::Frame)> {
+) -> anyhow::Result<(Samples, Vec<Note>, Option<String>, crate::log::Frame)> {
     let opts = ApplyOptions {
         allow_extrapolation,
         ..Default::default()

@@ -9,6 +9,7 @@ use anyhow::bail;
 use super::file::{AngleCalibration, Calibration, MachineRef, PointRecord, SCHEMA, geometry_hash};
 use super::pressure::{PressureMap, PressureSpec, ROLES};
 use super::sensors::{self, AngleSensor, STUDENTIZED_LIMIT};
+use crate::console::Note;
 use crate::log::{Column, Frame, Role};
 use crate::machine::Machine;
 use crate::math::Real;
@@ -38,7 +39,7 @@ pub fn fit_session(
     frame: &Frame,
     m: &Machine,
     opts: &SessionOptions,
-) -> anyhow::Result<(Calibration, Vec<String>)> {
+) -> anyhow::Result<(Calibration, Vec<Note>)> {
     let src = &frame.source;
     let mut notes = Vec::new();
     let groups = hand_measured_poses(frame, &mut notes)?;
@@ -59,7 +60,7 @@ pub fn fit_session(
     for role in ROLES {
         let map = PressureMap::from_spec(&opts.pressure_spec.sensors[role]);
         if let Some(w) = map.zero_warning(role) {
-            notes.push(format!("warning: {}: {w}", opts.pressure_spec.source));
+            notes.push(Note::warning(format!("{}: {w}", opts.pressure_spec.source)));
         }
         pressure.insert(role.to_string(), map);
     }
@@ -84,7 +85,7 @@ pub fn fit_session(
 /// which must be lengths; samples without both are skipped with a note.
 fn hand_measured_poses(
     frame: &Frame,
-    notes: &mut Vec<String>,
+    notes: &mut Vec<Note>,
 ) -> anyhow::Result<Vec<sensors::PoseGroup>> {
     let src = &frame.source;
     let mut ext = Vec::new();
@@ -101,9 +102,9 @@ fn hand_measured_poses(
     }
     let (groups, skipped) = sensors::group_poses(ext[0], ext[1]);
     if skipped > 0 {
-        notes.push(format!(
+        notes.push(Note::info(format!(
             "{src}: {skipped} samples without both hand-measured extensions skipped"
-        ));
+        )));
     }
     if groups.is_empty() {
         bail!("{src}: no sample has both hand-measured extensions (l1ex, l2ex)");
@@ -116,23 +117,23 @@ fn hand_measured_poses(
 fn sensor_column<'a>(
     frame: &'a Frame,
     sensor: AngleSensor,
-    notes: &mut Vec<String>,
+    notes: &mut Vec<Note>,
 ) -> anyhow::Result<Option<&'a Column>> {
     let src = &frame.source;
     let role = super::apply::role_of(sensor);
     let Some(col) = frame.get(&role) else {
-        notes.push(format!(
+        notes.push(Note::info(format!(
             "{src}: no {role} channel: that sensor is not fitted"
-        ));
+        )));
         return Ok(None);
     };
     match col.unit.quantity() {
         Quantity::Voltage | Quantity::Current => Ok(Some(col)),
         Quantity::Angle => {
-            notes.push(format!(
+            notes.push(Note::info(format!(
                 "{src}: {role} is logged as an angle ({}) already: nothing to fit",
                 col.unit
-            ));
+            )));
             Ok(None)
         }
         _ => bail!(
@@ -151,7 +152,7 @@ fn fit_angle_sensor(
     col: &Column,
     opts: &SessionOptions,
     src: &str,
-    notes: &mut Vec<String>,
+    notes: &mut Vec<Note>,
 ) -> anyhow::Result<AngleCalibration> {
     let role = super::apply::role_of(sensor);
     let unit = col.unit;
@@ -165,14 +166,14 @@ fn fit_angle_sensor(
     let (lo, hi) = sensors::range(points.iter().map(|p| p.output));
     let records = point_records(&points, fit);
     for r in records.iter().filter(|r| r.stands_out) {
-        notes.push(format!(
-            "warning: {src}: {role}: the pose at sample {} (L1ex {:.4} m, L2ex {:.4} m) stands out: residual {:.3} deg, studentized {:.2} (|t| > {STUDENTIZED_LIMIT}); re-measure it",
+        notes.push(Note::warning(format!(
+            "{src}: {role}: the pose at sample {} (L1ex {:.4} m, L2ex {:.4} m) stands out: residual {:.3} deg, studentized {:.2} (|t| > {STUDENTIZED_LIMIT}); re-measure it",
             r.first_sample,
             r.l1ex_m,
             r.l2ex_m,
             r.residual_deg,
             r.studentized.unwrap_or(Real::NAN)
-        ));
+        )));
     }
     let tape_rms = (points
         .iter()
@@ -340,7 +341,7 @@ mod tests {
         assert!(c.l1ex[4].is_nan() && c.boom_angle[4].is_nan());
         assert_eq!(c.flags.len(), 1);
         assert_eq!((c.flags[0].count, c.flags[0].first_sample), (1, 4));
-        assert!(notes.iter().any(|n| n.contains("sample 5")), "{notes:?}");
+        assert!(notes.iter().any(|n| n.text.contains("sample 5")), "{notes:?}");
         // Sample 0 is the pose (0.05, 0.15) (the first of the grid).
         assert_relative_eq!(c.l1ex[0], 0.05, epsilon = 1e-9);
         assert_relative_eq!(c.l2ex[0], 0.15, epsilon = 1e-9);

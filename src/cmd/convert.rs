@@ -182,11 +182,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         args.input.map.as_deref(),
         &args.input.read_options(),
     )?;
-    for n in &notes {
-        if !g.quiet || n.starts_with("warning") {
-            crate::message!("loadercal: {n}");
-        }
-    }
+    crate::console::print_notes(&notes, g.quiet);
     // Calibrate when asked to, or when a calibration lies beside a log of raw sensor outputs.
     let calibrate = args.calibration.is_some()
         || (crate::calibrate::find_calibration(&args.input.log, None).is_some()
@@ -206,11 +202,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
                 &m,
                 &opts,
             )?;
-            for n in &notes {
-                if !g.quiet || n.starts_with("warning") {
-                    crate::message!("loadercal: {n}");
-                }
-            }
+            crate::console::print_notes(&notes, g.quiet);
             cal.to_frame()
         }
     };

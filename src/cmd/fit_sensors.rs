@@ -14,7 +14,7 @@ use crate::calibrate::sensors::{AngleSensor, MAX_DEGREE, STUDENTIZED_LIMIT};
 use crate::calibrate::session::{SessionOptions, fit_session};
 use crate::cli::Global;
 use crate::cmd::load_machine;
-use crate::console::Finished;
+use crate::console::{Finished, Note};
 use crate::log::{self, ReadOptions};
 use crate::output::{Format, print_stdout, to_json, write_atomic, write_toml};
 use crate::plot;
@@ -138,12 +138,12 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Calibration>> {
         cal.pressure_spec = file_name(p);
     }
     if args.pressure_spec.is_none() {
-        notes.push(format!(
+        notes.push(Note::info(format!(
             "pressure maps from {} (0.5-4.5 V over 0-400 bar): pass --pressure-spec for your sensors",
             crate::calibrate::pressure::DEFAULT_SPEC_PATH
-        ));
+        )));
     }
-    crate::cmd::print_notes(&notes, g.quiet);
+    crate::console::print_notes(&notes, g.quiet);
     write_toml(&out, &cal.to_toml(), args.force)?;
     let mut files = vec![out.display().to_string()];
     let report = write_report(&cal, &report_dir)?;

@@ -219,13 +219,3 @@ impl EstimateOut {
 
 /// |obs| below which an estimate is flagged as ill-conditioned.
 pub const OBS_WARN: f64 = 0.05;
-
-/// Prints a reader's or calibration's notes on stderr; `quiet` drops the
-/// informational ones, never the warnings.
-pub fn print_notes(notes: &[String], quiet: bool) {
-    let notes: Vec<crate::console::Note> = notes
-        .iter()
-        .map(|n| crate::console::Note::from_text(n))
-        .collect();
-    crate::console::print_notes(&notes, quiet);
-}

@@ -312,12 +312,19 @@ fn one(
     // Name the log in errors that do not (the steady windows' time checks).
     let src = log.display().to_string();
     let opts = args.model.masses.options();
-    let a = analyse_with(m, args.model.model, opts, &s, st, wst, st.min_cycle_payload_kg).map_err(
-        |e| match e.to_string().starts_with(&src) {
-            true => e,
-            false => anyhow::anyhow!("{src}: {e}"),
-        },
-    )?;
+    let a = analyse_with(
+        m,
+        args.model.model,
+        opts,
+        &s,
+        st,
+        wst,
+        st.min_cycle_payload_kg,
+    )
+    .map_err(|e| match e.to_string().starts_with(&src) {
+        true => e,
+        false => anyhow::anyhow!("{src}: {e}"),
+    })?;
     warn_blanks(&src, &s, &a, st);
     let summary = summary(args, m, log, &s, &a, (st, wst));
     let js = to_json(&summary);

@@ -113,7 +113,7 @@ fn log_estimates(
     let calibration = args.calibration.as_deref();
     let (logs, notes) =
         scale::from_log::estimate_rows(t, dir, &m, args.model, opts, calibration, &st)?;
-    crate::cmd::print_notes(&notes, g.quiet);
+    crate::console::print_notes(&notes, g.quiet);
     let with = if args.masses.on() { "with" } else { "without" };
     let note = format!(
         "model: {} ({with} minor masses) on {}",

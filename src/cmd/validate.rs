@@ -18,6 +18,7 @@ use crate::calibrate::file::FileRef;
 use crate::cli::Global;
 use crate::cmd::{LogArgs, SteadyArgs, load_machine, logs};
 use crate::console::Finished;
+use crate::console::{Level, Note, print_notes};
 use crate::machine::Machine;
 use crate::model::ModelKind;
 use crate::output::{Format, print_stdout, to_json, write_atomic};
@@ -74,7 +75,7 @@ struct Loaded {
     l1ex: Vec<f64>,
     l2ex: Vec<f64>,
     p: [Vec<f64>; 4],
-    notes: Vec<String>,
+    notes: Vec<Note>,
     /// The calibration applied (None: the log needed none).
     calibration: Option<FileRef>,
 }
@@ -105,12 +106,12 @@ fn load(args: &Args, log: &Path, m: &Machine, g: &Global) -> anyhow::Result<Load
         let first = (0..cal.time.len())
             .find(|&i| !cal.time[i].is_finite())
             .unwrap_or(0);
-        notes.push(format!(
-            "warning: {}: {} samples have a blank time stamp and are left out (the first is sample {})",
+        notes.push(Note::warning(format!(
+            "{}: {} samples have a blank time stamp and are left out (the first is sample {})",
             cal.source,
             cal.time.len() - keep.len(),
             first + 1
-        ));
+        )));
     }
     let pick = |v: &[f64]| keep.iter().map(|&i| v[i]).collect::<Vec<f64>>();
     Ok(Loaded {
@@ -171,14 +172,12 @@ fn one(args: &Args, g: &Global, m: &Machine, log: &Path, out_dir: &Path) -> anyh
         minor_masses: args.masses.on(),
     };
     let loaded = load(args, log, m, g)?;
-    for n in &loaded.notes {
-        crate::message!("loadercal: {n}");
-    }
+    print_notes(&loaded.notes, g.quiet);
     let source = log.display().to_string();
     let s = loaded.samples();
     let v = validate(m, &s, &cfg).with_context(|| source.clone())?;
     for n in &v.notes {
-        if !g.quiet || n.starts_with("warning") {
+        if !g.quiet || n.level == Level::Warning {
             crate::message!("{source}: {n}");
         }
     }

@@ -146,7 +146,7 @@ pub fn weigh(path: &Path, e: &MachineEntry, m: &Machine, st: &Settings) -> anyho
             stats(&s.p[2], 1e-5),
             stats(&s.p[3], 1e-5),
         ],
-        warnings: notes,
+        warnings: notes.iter().map(|n| n.to_string()).collect(),
     };
     match &e.dynamics {
         Some(d) => in_motion(&mut w, m, &s, d, st)?,

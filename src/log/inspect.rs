@@ -152,8 +152,8 @@ fn map_report(
             warnings.extend(
                 notes
                     .into_iter()
-                    .filter(|n| n.starts_with("warning: "))
-                    .map(|n| n["warning: ".len()..].to_string()),
+                    .filter(|n| n.level == crate::console::Level::Warning)
+                    .map(|n| n.text),
             );
             let mut roles: BTreeMap<String, String> = f
                 .columns

@@ -10,6 +10,8 @@
 
 use std::collections::{BTreeMap, HashMap};
 
+use crate::console::Note;
+
 /// The role name a label channel of events (dump, truck change, ...) takes in a
 /// channel map (`event = { column = "Event" }`); a header named `Event` maps to it
 /// without a map.
@@ -224,7 +226,7 @@ pub(crate) fn mapped(
     log: &super::Log,
     roles: &[(&super::Role, &super::map::ChannelSpec, usize)],
     n: usize,
-    notes: &mut Vec<String>,
+    notes: &mut Vec<Note>,
 ) -> anyhow::Result<BTreeMap<super::Role, LabelColumn>> {
     let mut out = BTreeMap::new();
     for &(role, spec, j) in roles {
@@ -247,7 +249,7 @@ pub(crate) fn mapped(
         }
         let len = ch.labels.len();
         if len != n {
-            notes.push(format!(
+            notes.push(Note::warning(format!(
                 "{}: label channel \"{}\" ({role}) has {len} samples, time has {n}; {}",
                 log.source,
                 ch.name,
@@ -256,7 +258,7 @@ pub(crate) fn mapped(
                 } else {
                     "the extra ones are dropped"
                 }
-            ));
+            )));
         }
         let mut labels = ch.labels.clone();
         labels.resize(n);

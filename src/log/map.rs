@@ -35,6 +35,7 @@ pub use find::find_channel;
 pub use frame::{Column, Frame, output_unit};
 
 use super::{Channel, Log, XAxis, split_unit};
+use crate::console::Note;
 use crate::units::{Quantity, Unit};
 use time::{auto_time, fit_to_time, time_column};
 
@@ -428,7 +429,7 @@ impl ChannelMap {
 
     /// A map made by matching header names to role names (`p_lift_piston [bar]`,
     /// `Boom Angle (V)`, `time`), units from the headers. Notes say what was skipped.
-    pub fn from_headers(log: &Log) -> (ChannelMap, Vec<String>) {
+    pub fn from_headers(log: &Log) -> (ChannelMap, Vec<Note>) {
         let mut notes = Vec::new();
         let mut map = ChannelMap {
             time: TimeSpec::Auto,
@@ -461,10 +462,10 @@ impl ChannelMap {
                 continue;
             }
             if map.channels.contains_key(role) {
-                notes.push(format!(
+                notes.push(Note::info(format!(
                     "{}: column \"{}\" also matches role {role}; the first one is used",
                     log.source, ch.name
-                ));
+                )));
                 continue;
             }
             map.channels.insert(
@@ -481,13 +482,13 @@ impl ChannelMap {
 
     /// Applies the map to a log: finds every column, converts to SI, builds time.
     /// `map_used` says where the map came from (kept in the frame for messages).
-    pub fn apply(&self, log: &Log, map_used: &str) -> anyhow::Result<(Frame, Vec<String>)> {
+    pub fn apply(&self, log: &Log, map_used: &str) -> anyhow::Result<(Frame, Vec<Note>)> {
         self.apply_inner(log, map_used, true)
     }
 
     /// Like [`ChannelMap::apply`], with every check, but the role columns keep no
     /// values (`values` empty): for `inspect`, which needs only the time and the roles.
-    pub fn apply_roles(&self, log: &Log, map_used: &str) -> anyhow::Result<(Frame, Vec<String>)> {
+    pub fn apply_roles(&self, log: &Log, map_used: &str) -> anyhow::Result<(Frame, Vec<Note>)> {
         self.apply_inner(log, map_used, false)
     }
 
@@ -496,7 +497,7 @@ impl ChannelMap {
         log: &Log,
         map_used: &str,
         with_values: bool,
-    ) -> anyhow::Result<(Frame, Vec<String>)> {
+    ) -> anyhow::Result<(Frame, Vec<Note>)> {
         let mut notes = Vec::new();
         let mut columns = BTreeMap::new();
         let mut lens: BTreeMap<Role, usize> = BTreeMap::new();
@@ -578,17 +579,17 @@ fn resolve_unit(
     role: &Role,
     spec: &ChannelSpec,
     ch: &Channel,
-    notes: &mut Vec<String>,
+    notes: &mut Vec<Note>,
 ) -> anyhow::Result<Unit> {
     let header = ch.unit.as_deref().map(str::trim).filter(|u| !u.is_empty());
     let unit = match (spec.unit, header) {
         (Some(u), Some(h)) => {
             match h.parse::<Unit>() {
                 Ok(hu) if hu == u => {}
-                _ => notes.push(format!(
+                _ => notes.push(Note::warning(format!(
                     "{}: channel \"{}\" ({role}): the log says {h}, the map says {u}; using {u}",
                     log.source, ch.name
-                )),
+                ))),
             }
             u
         }

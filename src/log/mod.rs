@@ -26,6 +26,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::bail;
 
+use crate::console::Note;
+
 pub use labels::{LabelChannel, LabelColumn, Labels};
 pub use map::{ChannelMap, Column, Frame, Role};
 
@@ -381,12 +383,12 @@ pub fn load_frame(
     log: &Path,
     map: Option<&Path>,
     opts: &ReadOptions,
-) -> anyhow::Result<(Frame, Vec<String>)> {
+) -> anyhow::Result<(Frame, Vec<Note>)> {
     let data = read(log, opts)?;
-    let mut notes: Vec<String> = data
+    let mut notes: Vec<Note> = data
         .warnings
         .iter()
-        .map(|w| format!("warning: {}", with_source(&data.source, w)))
+        .map(|w| Note::warning(with_source(&data.source, w).to_string()))
         .collect();
     let (frame, more) = frame_of(&data, log, map)?;
     notes.extend(more);
@@ -412,21 +414,13 @@ pub fn find_map(log: &Path, map: Option<&Path>) -> Option<PathBuf> {
 }
 
 /// Applies the map that applies to `path` (see [`load_frame`]) to an already read log.
-pub fn frame_of(
-    data: &Log,
-    path: &Path,
-    map: Option<&Path>,
-) -> anyhow::Result<(Frame, Vec<String>)> {
+pub fn frame_of(data: &Log, path: &Path, map: Option<&Path>) -> anyhow::Result<(Frame, Vec<Note>)> {
     frame_with(data, path, map, true)
 }
 
 /// Like [`frame_of`], with every check, but the role columns hold no values (see
 /// [`ChannelMap::apply_roles`]).
-pub fn roles_of(
-    data: &Log,
-    path: &Path,
-    map: Option<&Path>,
-) -> anyhow::Result<(Frame, Vec<String>)> {
+pub fn roles_of(data: &Log, path: &Path, map: Option<&Path>) -> anyhow::Result<(Frame, Vec<Note>)> {
     frame_with(data, path, map, false)
 }
 
@@ -435,21 +429,21 @@ fn frame_with(
     path: &Path,
     map: Option<&Path>,
     with_values: bool,
-) -> anyhow::Result<(Frame, Vec<String>)> {
+) -> anyhow::Result<(Frame, Vec<Note>)> {
     let mut notes = Vec::new();
     let (map, used) = match find_map(path, map) {
         Some(p) => {
             let m = ChannelMap::load(&p)?;
-            notes.push(format!("using the channel map {}", p.display()));
+            notes.push(Note::info(format!("using the channel map {}", p.display())));
             (m, p.display().to_string())
         }
         None => {
             let (m, n) = ChannelMap::from_headers(data);
-            notes.push(format!(
+            notes.push(Note::info(format!(
                 "no channel map for {} (no --map, {}.map.toml or channels.toml beside it): matching header names to roles",
                 data.source,
                 path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
-            ));
+            )));
             notes.extend(n);
             (m, "header names".to_string())
         }
@@ -459,7 +453,7 @@ fn frame_with(
     } else {
         map.apply_roles(data, &used)?
     };
-    notes.extend(n.into_iter().map(|w| format!("warning: {w}")));
+    notes.extend(n);
     Ok((frame, notes))
 }
 

@@ -13,6 +13,7 @@ use serde::Serialize;
 use crate::analysis::carry::Budget;
 use crate::analysis::payload::Settings;
 use crate::analysis::weighing;
+use crate::console::Note;
 use crate::machine::Machine;
 use crate::model::{ModelKind, Options};
 
@@ -37,7 +38,7 @@ pub fn estimate(
     opts: Options,
     calibration: Option<&Path>,
     st: &Settings,
-) -> anyhow::Result<(LogEstimate, Vec<String>)> {
+) -> anyhow::Result<(LogEstimate, Vec<Note>)> {
     let (samples, mut notes) =
         crate::calibrate::samples::load_samples(path, None, calibration, m, false)?;
     let a = weighing::analyse(m, kind, opts, &samples, st, f64::NEG_INFINITY)?;
@@ -68,13 +69,13 @@ pub fn estimate(
                 .iter()
                 .max_by_key(|c| c.samples)
                 .expect("two or more cycles");
-            notes.push(format!(
-                "warning: {}: {} carry windows; the scale test uses the longest ({:.2}-{:.2} s)",
+            notes.push(Note::warning(format!(
+                "{}: {} carry windows; the scale test uses the longest ({:.2}-{:.2} s)",
                 path.display(),
                 cs.len(),
                 c.start_s,
                 c.end_s
-            ));
+            )));
             c
         }
     };
@@ -99,7 +100,7 @@ pub fn estimate_rows(
     opts: Options,
     calibration: Option<&Path>,
     st: &Settings,
-) -> anyhow::Result<(BTreeMap<usize, LogEstimate>, Vec<String>)> {
+) -> anyhow::Result<(BTreeMap<usize, LogEstimate>, Vec<Note>)> {
     let mut logs = BTreeMap::new();
     let mut notes = Vec::new();
     for (i, r) in t.rows.iter().enumerate() {

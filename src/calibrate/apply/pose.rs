@@ -4,6 +4,7 @@
 
 use anyhow::bail;
 
+use crate::console::Note;
 use crate::log::{Frame, Role};
 use crate::machine::Machine;
 use crate::math::Real;
@@ -27,7 +28,7 @@ pub(super) fn pose_channels(
     machine: &Machine,
     boom: Option<Vec<Real>>,
     bellcrank: Option<Vec<Real>>,
-    notes: &mut Vec<String>,
+    notes: &mut Vec<Note>,
 ) -> anyhow::Result<PoseChannels> {
     let src = &frame.source;
     let length_col = |r: &Role| {
@@ -43,10 +44,10 @@ pub(super) fn pose_channels(
         if let Some(c) = frame.get(&r)
             && c.unit.quantity() != Quantity::Length
         {
-            notes.push(format!(
+            notes.push(Note::info(format!(
                 "{src}: {r} is a sensor output ({}); loadercal has no calibration for extension sensors, so it is ignored",
                 c.unit
-            ));
+            )));
         }
     }
     let extensions_from_log = ext.is_some();
@@ -110,7 +111,7 @@ fn angles_of(
     l1: &[Real],
     l2: &[Real],
     src: &str,
-    notes: &mut Vec<String>,
+    notes: &mut Vec<Note>,
 ) -> (Vec<Real>, Vec<Real>) {
     let (mut th, mut ps) = (Vec::with_capacity(l1.len()), Vec::with_capacity(l1.len()));
     let mut unsolved = (0usize, None);
@@ -136,14 +137,14 @@ fn angles_of(
             }
         }
     }
-    notes.push(format!(
+    notes.push(Note::info(format!(
         "{src}: no angle channels; boom and bellcrank angles from the logged extensions by forward kinematics"
-    ));
+    )));
     if let (count, Some(first)) = unsolved {
-        notes.push(format!(
-            "warning: {src}: {count} samples have extensions the linkage cannot assemble (first at sample {}); their angles are blank",
+        notes.push(Note::warning(format!(
+            "{src}: {count} samples have extensions the linkage cannot assemble (first at sample {}); their angles are blank",
             first + 1
-        ));
+        )));
     }
     (th, ps)
 }

@@ -10,6 +10,7 @@ use super::{
     ChannelMap, ChannelSpec, Column, Role, Selector, TimeSpec, find_channel, normalise,
     resolve_unit,
 };
+use crate::console::Note;
 use crate::log::{Log, XAxis, split_unit};
 use crate::units::Unit;
 
@@ -18,7 +19,7 @@ use crate::units::Unit;
 pub(super) fn time_column(
     log: &Log,
     spec: &ChannelSpec,
-    notes: &mut Vec<String>,
+    notes: &mut Vec<Note>,
     start_time: &mut Option<String>,
 ) -> anyhow::Result<Vec<f64>> {
     let idx = find_channel(log, &spec.selector)?;
@@ -26,10 +27,10 @@ pub(super) fn time_column(
     let unit = match resolve_unit(log, &Role::Time, spec, ch, notes) {
         Ok(u) => u,
         Err(_) if spec.unit.is_none() && ch.unit.is_none() => {
-            notes.push(format!(
+            notes.push(Note::warning(format!(
                 "{}: time column \"{}\" gives no unit; taking seconds",
                 log.source, ch.name
-            ));
+            )));
             Unit::S
         }
         Err(e) => return Err(e),
@@ -44,7 +45,7 @@ pub(super) fn time_column(
 /// (`Some` replaces the log's).
 pub(super) struct AutoTime {
     pub values: Vec<f64>,
-    pub notes: Vec<String>,
+    pub notes: Vec<Note>,
     pub start_time: Option<Option<String>>,
 }
 
@@ -119,20 +120,20 @@ pub(super) fn fit_to_time(
     n: usize,
     log: &Log,
     with_values: bool,
-    notes: &mut Vec<String>,
+    notes: &mut Vec<Note>,
 ) {
     for (role, c) in columns.iter_mut() {
         let len = lens[role];
         if len < n {
-            notes.push(format!(
+            notes.push(Note::warning(format!(
                 "{}: channel \"{}\" ({role}) has {len} samples, time has {n}; the rest are blanks",
                 log.source, c.column
-            ));
+            )));
         } else if len > n {
-            notes.push(format!(
+            notes.push(Note::warning(format!(
                 "{}: channel \"{}\" ({role}) has {len} samples, time has {n}; the extra ones are dropped",
                 log.source, c.column
-            ));
+            )));
         }
         if with_values {
             c.values.resize(n, f64::NAN);
