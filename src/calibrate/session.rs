@@ -341,7 +341,10 @@ mod tests {
         assert!(c.l1ex[4].is_nan() && c.boom_angle[4].is_nan());
         assert_eq!(c.flags.len(), 1);
         assert_eq!((c.flags[0].count, c.flags[0].first_sample), (1, 4));
-        assert!(notes.iter().any(|n| n.text.contains("sample 5")), "{notes:?}");
+        assert!(
+            notes.iter().any(|n| n.text.contains("sample 5")),
+            "{notes:?}"
+        );
         // Sample 0 is the pose (0.05, 0.15) (the first of the grid).
         assert_relative_eq!(c.l1ex[0], 0.05, epsilon = 1e-9);
         assert_relative_eq!(c.l2ex[0], 0.15, epsilon = 1e-9);
