@@ -25,7 +25,8 @@ use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use loadercal::analysis::payload::Defaults;
-use loadercal::analysis::weighing::{analyse_with, load_samples};
+use loadercal::analysis::weighing::analyse_with;
+use loadercal::calibrate::samples::load_samples;
 use loadercal::log::{self, ReadOptions, checks};
 use loadercal::machine::Machine;
 use loadercal::model::{ModelKind, Options};
