@@ -111,6 +111,11 @@ pub fn print_notes<'a>(notes: impl IntoIterator<Item = &'a Note>, quiet: bool) {
     }
 }
 
+/// Prints one warning (`loadercal: warning: <text>`), shown with or without `--quiet`.
+pub fn warn(text: impl Into<String>) {
+    print_notes(&[Note::warning(text)], false);
+}
+
 /// Like `eprintln!`, through [`line()`] (so the report can capture it).
 #[macro_export]
 macro_rules! message {

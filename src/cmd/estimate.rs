@@ -79,10 +79,10 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     let pose = model::pose(&m, kind, args.at.l1ex, args.at.l2ex)?;
     let e = model::estimate(&m, kind, opts, &pose, lift_total, tilt)?;
     if e.obs.abs() < OBS_WARN {
-        crate::message!(
-            "loadercal: warning: ill-conditioned estimate: obs = {:.4} (|obs| < {OBS_WARN}): P lies nearly on the line O-H, where a force along that line loads only pin O; the error grows as about 1e-16 |F| / |obs|",
+        crate::console::warn(format!(
+            "ill-conditioned estimate: obs = {:.4} (|obs| < {OBS_WARN}): P lies nearly on the line O-H, where a force along that line loads only pin O; the error grows as about 1e-16 |F| / |obs|",
             e.obs
-        );
+        ));
     }
     let out = EstimateOut::new(&m, kind, opts, &pose, lift_total, tilt, &e);
     match args.model.format {

@@ -115,11 +115,8 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<masses::ResidualS
     for log in &args.logs {
         let cal = args.log.load(log, &nominal, g)?;
         let found = masses::log_windows(&nominal, &cal, &rules, &log.display().to_string())?;
-        if found.is_empty() && !g.quiet {
-            crate::message!(
-                "loadercal: warning: {}: no steady-state window found",
-                log.display()
-            );
+        if found.is_empty() {
+            crate::console::warn(format!("{}: no steady-state window found", log.display()));
         }
         windows.extend(found.into_iter().map(|w| (log.display().to_string(), w)));
     }
@@ -147,10 +144,8 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<masses::ResidualS
         machine_toml,
         warnings,
     } = masses::fit(&nominal, &windows, &opts)?;
-    if !g.quiet {
-        for w in &warnings {
-            crate::message!("loadercal: warning: {w}");
-        }
+    for w in &warnings {
+        crate::console::warn(w.as_str());
     }
 
     // Write: the machine, then the report.

@@ -159,11 +159,11 @@ fn truth_beside(log: &Path) -> Option<(String, LoadingTruth)> {
     match toml::from_str::<LoadingTruth>(&text) {
         Ok(t) => Some((path.display().to_string(), t)),
         Err(e) => {
-            crate::message!(
-                "loadercal: warning: {}: not a loading-log truth, no truth table: {}",
+            crate::console::warn(format!(
+                "{}: not a loading-log truth, no truth table: {}",
                 path.display(),
                 e.message()
-            );
+            ));
             None
         }
     }
@@ -371,21 +371,21 @@ fn one(
 /// The warnings on samples without an estimate and samples near the singular curve.
 fn warn_blanks(src: &str, s: &Samples, a: &Analysis, st: &Settings) {
     if let Some((i, why)) = &a.series.first_failure {
-        crate::message!(
-            "loadercal: warning: {src}: {} samples without an estimate, first at sample {} (t = {:.3} s): {why}",
+        crate::console::warn(format!(
+            "{src}: {} samples without an estimate, first at sample {} (t = {:.3} s): {why}",
             a.series.failed,
             i + 1,
             s.time[*i]
-        );
+        ));
     }
     if let Some(i) = a.series.first_near_singular {
-        crate::message!(
-            "loadercal: warning: {src}: {} samples left blank near the singular curve (|obs| < {}: P near the line O-H, where a force along O-H loads only pin O and the estimate is singular), first at sample {} (t = {:.3} s)",
+        crate::console::warn(format!(
+            "{src}: {} samples left blank near the singular curve (|obs| < {}: P near the line O-H, where a force along O-H loads only pin O and the estimate is singular), first at sample {} (t = {:.3} s)",
             a.series.near_singular,
             st.min_obs,
             i + 1,
             s.time[i]
-        );
+        ));
     }
 }
 

@@ -195,12 +195,10 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<ScaleResult>> {
     }
     for r in &result.rows {
         for f in &r.flags {
-            crate::message!(
-                "loadercal: warning: {}: {} (test \"{}\"): {f}",
-                raw.source,
-                r.at,
-                r.test
-            );
+            crate::console::warn(format!(
+                "{}: {} (test \"{}\"): {f}",
+                raw.source, r.at, r.test
+            ));
         }
     }
     print_stdout(match args.format {

@@ -18,7 +18,7 @@ use crate::calibrate::file::FileRef;
 use crate::cli::Global;
 use crate::cmd::{LogArgs, SteadyArgs, load_machine, logs};
 use crate::console::Finished;
-use crate::console::{Level, Note, print_notes};
+use crate::console::{Note, print_notes};
 use crate::machine::Machine;
 use crate::model::ModelKind;
 use crate::output::{Format, print_stdout, to_json, write_atomic};
@@ -176,11 +176,15 @@ fn one(args: &Args, g: &Global, m: &Machine, log: &Path, out_dir: &Path) -> anyh
     let source = log.display().to_string();
     let s = loaded.samples();
     let v = validate(m, &s, &cfg).with_context(|| source.clone())?;
-    for n in &v.notes {
-        if !g.quiet || n.level == Level::Warning {
-            crate::message!("{source}: {n}");
-        }
-    }
+    let named: Vec<Note> = v
+        .notes
+        .iter()
+        .map(|n| Note {
+            level: n.level,
+            text: format!("{source}: {}", n.text),
+        })
+        .collect();
+    print_notes(&named, g.quiet);
     let mut report = Summary::new(m, log, &source, &cfg);
     report.calibration = loaded.calibration.clone();
     let held = v.held.mean;

@@ -374,10 +374,10 @@ fn remove_old(dir: &Path, listed: Option<Listed>) {
         let _ = std::fs::remove_dir(dir.join(d));
     }
     if std::fs::remove_dir(dir).is_err() && dir.exists() {
-        crate::message!(
-            "loadercal: warning: left {} in place: it holds files the replaced report did not write",
+        crate::console::warn(format!(
+            "left {} in place: it holds files the replaced report did not write",
             dir.display()
-        );
+        ));
     }
 }
 
