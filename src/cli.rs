@@ -281,15 +281,14 @@ pub struct SteadyArgs {
 }
 
 impl SteadyArgs {
-    pub fn steady(&self) -> crate::analysis::steady::Options {
-        crate::analysis::steady::Options {
-            fit_window: self.fit_window,
-            min_duration: self.min_duration,
+    /// The limits in SI (the pressure rate from bar/s to Pa/s).
+    pub fn limits(&self) -> crate::analysis::steady::Limits {
+        crate::analysis::steady::Limits {
+            extension_rate_m_per_s: self.max_extension_rate,
+            pressure_rate_pa_per_s: self.max_pressure_rate * 1e5,
+            fit_window_s: self.fit_window,
+            min_duration_s: self.min_duration,
         }
-    }
-    /// Pressure rate limit in Pa/s.
-    pub fn max_pressure_rate_pa(&self) -> f64 {
-        self.max_pressure_rate * 1e5
     }
 }
 

@@ -37,7 +37,7 @@ use crate::math::{Real, rotate, v2};
 use crate::model::weigh::up_and_horizontal;
 use crate::model::{self, ModelKind, Options, Weighing};
 
-/// Settings of the CoG-independent weighing (defaults in `payload-defaults.toml`, `[weigh]`).
+/// Settings of the CoG-independent weighing (defaults in `defaults.toml`, `[weigh]`).
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct WeighSettings {

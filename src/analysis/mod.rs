@@ -5,6 +5,7 @@ pub mod carry;
 pub mod chassis;
 pub mod compare;
 pub mod cycle_truth;
+pub mod defaults;
 pub mod lift_truth;
 pub mod lifts;
 pub mod loading;

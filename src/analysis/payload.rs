@@ -30,10 +30,8 @@ pub use crate::calibrate::samples::{PRESSURES, Samples};
 use crate::machine::Machine;
 use crate::model::{self, Estimate, ModelError, ModelKind, Options};
 
-/// The defaults file embedded in the binary.
-pub const DEFAULTS_TOML: &str = include_str!("payload-defaults.toml");
-
-/// Detection and steadiness settings (defaults in `payload-defaults.toml`).
+/// Detection and steadiness settings (defaults in `defaults.toml`, `[payload]`, the
+/// steady-state ones from `[steady]`).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Settings {
@@ -52,6 +50,7 @@ pub struct Settings {
     pub peak_smooth_s: f64,
     /// Carry windows with a mean L1ex below this (m) are left out (the bucket may rest
     /// on the ground).
+    #[serde(skip_deserializing)]
     pub min_l1ex_m: f64,
     /// The dump: the payload falls below this fraction of the cycle's payload.
     pub dump_fraction: f64,
@@ -59,10 +58,14 @@ pub struct Settings {
     /// the scale test reads the empty bucket's window too).
     pub min_cycle_payload_kg: f64,
     /// Steady state: largest |rate| of an extension (m/s) and of a pressure (bar/s).
+    #[serde(skip_deserializing)]
     pub max_extension_rate_m_per_s: f64,
+    #[serde(skip_deserializing)]
     pub max_pressure_rate_bar_per_s: f64,
     /// Regression window for the rates (s) and the shortest steady window (s).
+    #[serde(skip_deserializing)]
     pub fit_window_s: f64,
+    #[serde(skip_deserializing)]
     pub min_duration_s: f64,
     /// Samples whose conditioning figure |obs| (docs/model.md §7) is below this are left
     /// blank: near the line O-H the inverse problem is singular and pressure noise
@@ -70,21 +73,7 @@ pub struct Settings {
     pub min_obs: f64,
 }
 
-/// The bundled defaults: `[scale]` and `[payload]`.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Defaults {
-    pub payload: Settings,
-    pub weigh: crate::analysis::loading::WeighSettings,
-    pub scale: crate::analysis::scale::ScaleSettings,
-}
-
-impl Defaults {
-    /// The defaults embedded from `src/analysis/payload-defaults.toml`.
-    pub fn bundled() -> Defaults {
-        toml::from_str(DEFAULTS_TOML).expect("the bundled payload defaults parse")
-    }
-}
+pub use crate::analysis::defaults::Defaults;
 
 /// The estimate at every sample.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -336,7 +325,11 @@ pub fn steady_windows(s: &Samples, st: &Settings) -> Result<steady::Found, stead
 /// in [`PRESSURES`] order, over `st.fit_window_s`): computed once for the several
 /// rate limits and durations of one log.
 pub fn steady_rates(s: &Samples, st: &Settings) -> Result<steady::Rates, steady::SteadyError> {
-    steady::rates(&s.time, &steady_signals(s, st), &steady_options(st))
+    steady::rates(
+        &s.time,
+        &steady_signals(s, st),
+        &st.steady_limits().options(),
+    )
 }
 
 /// [`steady_windows`] with the log's [`steady_rates`] (the same `fit_window_s`).
@@ -345,39 +338,18 @@ pub fn steady_windows_with(
     st: &Settings,
     rates: &steady::Rates,
 ) -> Result<steady::Found, steady::SteadyError> {
-    steady::find_with_rates(&s.time, &steady_signals(s, st), rates, &steady_options(st))
-}
-
-fn steady_options(st: &Settings) -> steady::Options {
-    steady::Options {
-        fit_window: st.fit_window_s,
-        min_duration: st.min_duration_s,
-    }
+    steady::find_with_rates(
+        &s.time,
+        &steady_signals(s, st),
+        rates,
+        &st.steady_limits().options(),
+    )
 }
 
 /// The signals of a steady window with their rate limits.
-fn steady_signals<'a>(s: &'a Samples, st: &Settings) -> Vec<Signal<'a>> {
-    let bar_per_s = st.max_pressure_rate_bar_per_s * 1e5;
-    let mut signals = vec![
-        Signal {
-            name: "l1ex",
-            values: &s.l1ex,
-            max_rate: st.max_extension_rate_m_per_s,
-        },
-        Signal {
-            name: "l2ex",
-            values: &s.l2ex,
-            max_rate: st.max_extension_rate_m_per_s,
-        },
-    ];
-    for (k, name) in PRESSURES.iter().enumerate() {
-        signals.push(Signal {
-            name,
-            values: &s.p[k],
-            max_rate: bar_per_s,
-        });
-    }
-    signals
+fn steady_signals<'a>(s: &'a Samples, st: &Settings) -> [Signal<'a>; 6] {
+    st.steady_limits()
+        .signals(&s.l1ex, &s.l2ex, [&s.p[0], &s.p[1], &s.p[2], &s.p[3]])
 }
 
 /// The uncertainty of one cycle's payload (standard uncertainties, kg, k = 1); the

@@ -71,6 +71,70 @@ impl Default for Options {
     }
 }
 
+/// What counts as still, in SI: the largest |rate| of each extension (m/s) and of
+/// each pressure (Pa/s), the rates being slopes fitted over `fit_window_s`, held for
+/// at least `min_duration_s` (s). The one set of steady-state limits of validate,
+/// fit-masses, payload and the scale test (defaults: `src/defaults.toml`, `[steady]`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    pub extension_rate_m_per_s: f64,
+    pub pressure_rate_pa_per_s: f64,
+    pub fit_window_s: f64,
+    pub min_duration_s: f64,
+}
+
+impl Limits {
+    /// The slope window and the shortest window, as [`find`] takes them.
+    pub fn options(&self) -> Options {
+        Options {
+            fit_window: self.fit_window_s,
+            min_duration: self.min_duration_s,
+        }
+    }
+
+    /// The six signals a still window holds still: both extensions (m) and the four
+    /// pressures (Pa: lift piston, lift rod, tilt piston, tilt rod), each with its limit.
+    pub fn signals<'a>(
+        &self,
+        l1ex: &'a [f64],
+        l2ex: &'a [f64],
+        p: [&'a [f64]; 4],
+    ) -> [Signal<'a>; 6] {
+        let ext = |name, values| Signal {
+            name,
+            values,
+            max_rate: self.extension_rate_m_per_s,
+        };
+        let pressure = |name, values| Signal {
+            name,
+            values,
+            max_rate: self.pressure_rate_pa_per_s,
+        };
+        [
+            ext("l1ex", l1ex),
+            ext("l2ex", l2ex),
+            pressure("p_lift_piston", p[0]),
+            pressure("p_lift_rod", p[1]),
+            pressure("p_tilt_piston", p[2]),
+            pressure("p_tilt_rod", p[3]),
+        ]
+    }
+
+    /// The still windows of a log's six channels (the one still-window finder).
+    pub fn find(&self, s: &Samples<'_>) -> Result<Found, SteadyError> {
+        find(s.time, &self.signals_of(s), &self.options())
+    }
+
+    /// [`Limits::signals`] of a log's channels.
+    pub fn signals_of<'a>(&self, s: &Samples<'a>) -> [Signal<'a>; 6] {
+        self.signals(
+            s.l1ex,
+            s.l2ex,
+            [s.p_lift_piston, s.p_lift_rod, s.p_tilt_piston, s.p_tilt_rod],
+        )
+    }
+}
+
 /// A still window: samples `start..end` (end exclusive).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub struct Window {

@@ -69,11 +69,8 @@ pub use crate::analysis::steady::Samples;
 /// What the validation is asked to do.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Config {
-    pub steady: steady::Options,
-    /// Largest extension rate (m/s) that counts as still.
-    pub max_extension_rate: f64,
-    /// Largest pressure rate (Pa/s) that counts as still.
-    pub max_pressure_rate: f64,
+    /// What counts as still (SI).
+    pub limits: steady::Limits,
     /// Windows whose mean L1ex is below this (m) are listed but left out of the
     /// statistics (the bucket may rest on the ground).
     pub min_l1ex: f64,
@@ -88,9 +85,12 @@ impl Default for Config {
     /// 5 mm/s, 5 bar/s, 0.05 m and the [`steady::Options`] defaults.
     fn default() -> Self {
         Config {
-            steady: steady::Options::default(),
-            max_extension_rate: 0.005,
-            max_pressure_rate: 5e5,
+            limits: steady::Limits {
+                extension_rate_m_per_s: 0.005,
+                pressure_rate_pa_per_s: 5e5,
+                fit_window_s: 1.0,
+                min_duration_s: 2.0,
+            },
             min_l1ex: 0.05,
             test: None,
             minor_masses: true,
@@ -425,25 +425,8 @@ pub fn validate(m: &Machine, s: &Samples<'_>, cfg: &Config) -> Result<Validation
 /// The still windows of the four pressures and two extensions (rates in Pa/s and
 /// m/s); none is an error that says how much of each signal moves.
 fn still_windows(s: &Samples<'_>, cfg: &Config) -> Result<steady::Found, ValidateError> {
-    let ext = |name, values| Signal {
-        name,
-        values,
-        max_rate: cfg.max_extension_rate,
-    };
-    let pressure = |name, values| Signal {
-        name,
-        values,
-        max_rate: cfg.max_pressure_rate,
-    };
-    let signals = [
-        ext("l1ex", s.l1ex),
-        ext("l2ex", s.l2ex),
-        pressure("p_lift_piston", s.p_lift_piston),
-        pressure("p_lift_rod", s.p_lift_rod),
-        pressure("p_tilt_piston", s.p_tilt_piston),
-        pressure("p_tilt_rod", s.p_tilt_rod),
-    ];
-    let found = steady::find(s.time, &signals, &cfg.steady)?;
+    let signals = cfg.limits.signals_of(s);
+    let found = cfg.limits.find(s)?;
     if !found.windows.is_empty() {
         return Ok(found);
     }
@@ -453,10 +436,10 @@ fn still_windows(s: &Samples<'_>, cfg: &Config) -> Result<steady::Found, Validat
         .map(|(sig, f)| format!("{} {:.0} %", sig.name, 100.0 * f))
         .collect();
     Err(ValidateError::NoStill {
-        min_duration: cfg.steady.min_duration,
-        ext_rate: cfg.max_extension_rate,
-        p_rate: cfg.max_pressure_rate / 1e5,
-        fit: cfg.steady.fit_window,
+        min_duration: cfg.limits.min_duration_s,
+        ext_rate: cfg.limits.extension_rate_m_per_s,
+        p_rate: cfg.limits.pressure_rate_pa_per_s / 1e5,
+        fit: cfg.limits.fit_window_s,
         longest: found.longest,
         moving: format!(
             "samples moving faster than the limit: {}",

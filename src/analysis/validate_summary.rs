@@ -99,10 +99,10 @@ impl Summary {
             s,
             "steady state: extensions slower than {} m/s and pressures slower than {} bar/s \
              (slopes over {} s) for at least {} s; windows below L1ex {} m are not in the statistics",
-            self.cfg.max_extension_rate,
-            self.cfg.max_pressure_rate / 1e5,
-            self.cfg.steady.fit_window,
-            self.cfg.steady.min_duration,
+            self.cfg.limits.extension_rate_m_per_s,
+            self.cfg.limits.pressure_rate_pa_per_s / 1e5,
+            self.cfg.limits.fit_window_s,
+            self.cfg.limits.min_duration_s,
             self.cfg.min_l1ex
         );
         let _ = writeln!(
@@ -179,10 +179,10 @@ impl Summary {
             },
             source: &self.source,
             steady_state: SteadyJson {
-                fit_window_s: self.cfg.steady.fit_window,
-                max_extension_rate_m_per_s: self.cfg.max_extension_rate,
-                max_pressure_rate_bar_per_s: self.cfg.max_pressure_rate / 1e5,
-                min_duration_s: self.cfg.steady.min_duration,
+                fit_window_s: self.cfg.limits.fit_window_s,
+                max_extension_rate_m_per_s: self.cfg.limits.extension_rate_m_per_s,
+                max_pressure_rate_bar_per_s: self.cfg.limits.pressure_rate_pa_per_s / 1e5,
+                min_duration_s: self.cfg.limits.min_duration_s,
                 min_l1ex_m: self.cfg.min_l1ex,
             },
             swept_extension: v.test.swept_name(),

@@ -56,7 +56,7 @@ pub struct Args {
     #[arg(long, value_enum, default_value_t = ContactPoint::Edge)]
     pub contact_point: ContactPoint,
     /// Still windows with a mean L1ex below this (m) are no carry (the bucket may rest
-    /// on the ground). Default: 0.05 (src/analysis/payload-defaults.toml).
+    /// on the ground). Default: 0.05 (src/analysis/defaults.toml).
     #[arg(long, value_name = "M")]
     pub min_l1ex: Option<f64>,
     /// Contact samples with |obs| below this are blank (the contact point near the

@@ -105,9 +105,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<masses::ResidualS
         );
     }
     let rules = WindowRules {
-        steady: args.steady.steady(),
-        max_extension_rate: args.steady.max_extension_rate,
-        max_pressure_rate: args.steady.max_pressure_rate_pa(),
+        limits: args.steady.limits(),
         min_l1ex: args.steady.min_l1ex,
         sigma_floor_n: args.sigma_floor,
     };

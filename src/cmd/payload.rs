@@ -40,7 +40,7 @@ use crate::synth::cycles::LoadingTruth;
 /// mean m with a standard uncertainty (k = 1) and its budget: noise over the window,
 /// pressure-sensor accuracy (the pressure spec's `accuracy`), the angle calibration,
 /// the friction band (+-F_c at rest, `holding_friction_bar` in
-/// src/analysis/payload-defaults.toml; `moving_friction_bar` on the window's moving
+/// src/analysis/defaults.toml; `moving_friction_bar` on the window's moving
 /// samples). A cycle without a weighed carry is listed with
 /// one reason: too_short (still, but under 2 s), never_still, in_contact,
 /// near_stroke_end (a cylinder within 5 mm of a stroke end), ill_conditioned
@@ -66,7 +66,7 @@ pub struct Args {
     pub model: crate::cli::ModelChoice,
     /// How far (N) Fx must fall below its out-of-contact level (the highest Fx of the
     /// steady windows) for the bucket to be in contact with a pile or a rig.
-    /// Default: 5000 (src/analysis/payload-defaults.toml).
+    /// Default: 5000 (src/analysis/defaults.toml).
     #[arg(value_parser = crate::limits::finite, long, value_name = "N")]
     pub contact_fx: Option<f64>,
     /// Steady windows with a mean L1ex below this (m) may rest on the ground and are
@@ -264,7 +264,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Vec<Analysis>>> {
     Ok(Finished::ok(done.into_iter().map(|d| d.analysis).collect()))
 }
 
-/// The bundled defaults (src/analysis/payload-defaults.toml) with the flags given.
+/// The bundled defaults (src/analysis/defaults.toml) with the flags given.
 fn settings(args: &Args) -> anyhow::Result<(Settings, WeighSettings)> {
     let mut st = Defaults::bundled().payload;
     if let Some(f) = args.contact_fx {

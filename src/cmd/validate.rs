@@ -164,9 +164,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Vec<Validation>>>
 /// One log: its windows against both models, its files written into `out_dir`.
 fn one(args: &Args, g: &Global, m: &Machine, log: &Path, out_dir: &Path) -> anyhow::Result<Done> {
     let cfg = Config {
-        steady: args.steady.steady(),
-        max_extension_rate: args.steady.max_extension_rate,
-        max_pressure_rate: args.steady.max_pressure_rate_pa(),
+        limits: args.steady.limits(),
         min_l1ex: args.steady.min_l1ex,
         test: args.test,
         minor_masses: args.masses.on(),

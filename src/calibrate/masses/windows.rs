@@ -21,11 +21,8 @@ pub struct WindowSample {
 /// What counts as still, for [`window_samples`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WindowRules {
-    pub steady: crate::analysis::steady::Options,
-    /// m/s
-    pub max_extension_rate: Real,
-    /// Pa/s
-    pub max_pressure_rate: Real,
+    /// What counts as still (SI).
+    pub limits: crate::analysis::steady::Limits,
     /// m: windows below are excluded (ground contact).
     pub min_l1ex: Real,
     /// N: the smallest standard error a window mean is given (sensor resolution).
@@ -41,21 +38,8 @@ pub fn window_samples(
     a: &Samples<'_>,
     rules: &WindowRules,
 ) -> Result<Vec<WindowSample>, crate::analysis::steady::SteadyError> {
-    use crate::analysis::steady::{self, Signal};
-    let sig = |name, values, max_rate| Signal {
-        name,
-        values,
-        max_rate,
-    };
-    let signals = [
-        sig("l1ex", a.l1ex, rules.max_extension_rate),
-        sig("l2ex", a.l2ex, rules.max_extension_rate),
-        sig("p_lift_piston", a.p_lift_piston, rules.max_pressure_rate),
-        sig("p_lift_rod", a.p_lift_rod, rules.max_pressure_rate),
-        sig("p_tilt_piston", a.p_tilt_piston, rules.max_pressure_rate),
-        sig("p_tilt_rod", a.p_tilt_rod, rules.max_pressure_rate),
-    ];
-    let found = steady::find(a.time, &signals, &rules.steady)?;
+    use crate::analysis::steady;
+    let found = rules.limits.find(a)?;
     let (lc, tc) = (m.lift.count as Real, m.tilt.count as Real);
     let mut out = Vec::new();
     for w in &found.windows {
