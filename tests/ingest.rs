@@ -170,6 +170,45 @@ fn convert_to_parquet_and_csv_keeps_blanks_and_names_roles() {
     );
     let b = std::fs::read(d.path().join("good.parquet")).unwrap();
     assert_eq!(&b[..4], b"PAR1");
+    // Read it back: one column per role with its unit in the name, the fixture's 20
+    // samples, and the one blank (sample 7, t = 0.35 s, no Lift Rod value) a null,
+    // not a number.
+    {
+        use polars::prelude::SerReader;
+        let f = std::fs::File::open(d.path().join("good.parquet")).unwrap();
+        let df = polars::prelude::ParquetReader::new(f).finish().unwrap();
+        let names: Vec<String> = df
+            .get_column_names()
+            .iter()
+            .map(|n| n.to_string())
+            .collect();
+        assert_eq!(
+            names,
+            [
+                "time [s]",
+                "boom_angle [V]",
+                "bellcrank_angle [V]",
+                "p_lift_piston [bar]",
+                "p_lift_rod [bar]",
+                "p_tilt_piston [bar]",
+                "p_tilt_rod [bar]"
+            ]
+        );
+        assert_eq!(df.height(), 20);
+        let col = |name: &str| df.column(name).unwrap().f64().unwrap().clone();
+        let rod = col("p_lift_rod [bar]");
+        assert_eq!((rod.null_count(), rod.get(7)), (1, None));
+        // The other columns of that row, as the fixture writes them (decimal comma).
+        assert_eq!(col("time [s]").get(7), Some(0.35));
+        assert_eq!(col("boom_angle [V]").get(7), Some(1.35));
+        assert_eq!(col("p_lift_piston [bar]").get(7), Some(135.0));
+        assert_eq!(col("p_tilt_rod [bar]").get(7), Some(5.0));
+        for name in &names {
+            if name != "p_lift_rod [bar]" {
+                assert_eq!(col(name).null_count(), 0, "{name}");
+            }
+        }
+    }
     run_expect(
         d.path(),
         &["convert", "good.csv", "--to", "sub/good.out.csv"],
