@@ -75,6 +75,18 @@ pub struct Settings {
 
 pub use crate::analysis::defaults::Defaults;
 
+impl Settings {
+    /// The steady-state limits in SI (the pressure rate from bar/s to Pa/s).
+    pub fn steady_limits(&self) -> steady::Limits {
+        steady::Limits {
+            extension_rate_m_per_s: self.max_extension_rate_m_per_s,
+            pressure_rate_pa_per_s: self.max_pressure_rate_bar_per_s * 1e5,
+            fit_window_s: self.fit_window_s,
+            min_duration_s: self.min_duration_s,
+        }
+    }
+}
+
 /// The estimate at every sample.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Series {

@@ -11,7 +11,7 @@
 //! A lift test holds the tilt cylinder and sweeps the lift cylinder; a tilt test the
 //! other way round.
 
-use crate::analysis::steady::{self, Signal, Stats, Window, stats};
+use crate::analysis::steady::{self, Stats, Window, stats};
 use crate::console::Note;
 use crate::machine::{Cylinder, Machine};
 use crate::math::{Real, Vec2};
