@@ -252,32 +252,42 @@ impl LogArgs {
     }
 }
 
-/// What counts as a steady-state (still) window. Shared by validate, fit-masses,
-/// scale-test and payload.
+/// What counts as a steady-state (still) window. Shared by validate and fit-masses;
+/// the defaults are the `[steady]` table of the one defaults file
+/// (src/analysis/defaults.toml), which payload, chassis and scale-test read too.
 #[derive(Debug, Clone, clap::Args)]
 pub struct SteadyArgs {
     /// Largest extension rate, in m/s, that counts as still (both extensions).
-    #[arg(value_parser = crate::limits::finite, long, value_name = "M/S", default_value_t = 0.005)]
+    #[arg(value_parser = crate::limits::finite, long, value_name = "M/S",
+        default_value_t = steady_defaults().max_extension_rate_m_per_s)]
     pub max_extension_rate: f64,
     /// Largest pressure rate, in bar/s, that counts as still (all four pressures).
-    #[arg(value_parser = crate::limits::finite, long, value_name = "BAR/S", default_value_t = 5.0)]
+    #[arg(value_parser = crate::limits::finite, long, value_name = "BAR/S",
+        default_value_t = steady_defaults().max_pressure_rate_bar_per_s)]
     pub max_pressure_rate: f64,
     /// Length, in s, of the sliding window over which each rate is fitted as a
     /// least-squares slope (1 s = 21 samples at 20 Hz).
-    #[arg(value_parser = crate::limits::finite, long, value_name = "S", default_value_t = 1.0)]
+    #[arg(value_parser = crate::limits::finite, long, value_name = "S",
+        default_value_t = steady_defaults().fit_window_s)]
     pub fit_window: f64,
     /// Shortest still period, in s (last minus first time stamp), that counts as a window.
-    #[arg(value_parser = crate::limits::finite, long, value_name = "S", default_value_t = 2.0)]
+    #[arg(value_parser = crate::limits::finite, long, value_name = "S",
+        default_value_t = steady_defaults().min_duration_s)]
     pub min_duration: f64,
     /// Windows whose mean L1ex is below this, in m, are listed but left out (the
     /// bucket may rest on the ground).
     #[arg(value_parser = crate::limits::finite,
         long,
         value_name = "M",
-        default_value_t = 0.05,
+        default_value_t = steady_defaults().min_l1ex_m,
         allow_negative_numbers = true
     )]
     pub min_l1ex: f64,
+}
+
+/// The `[steady]` table of the bundled defaults file.
+fn steady_defaults() -> crate::analysis::defaults::Steady {
+    crate::analysis::defaults::steady()
 }
 
 impl SteadyArgs {

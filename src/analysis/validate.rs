@@ -82,16 +82,12 @@ pub struct Config {
 }
 
 impl Default for Config {
-    /// 5 mm/s, 5 bar/s, 0.05 m and the [`steady::Options`] defaults.
+    /// The `[steady]` table of the defaults file (src/analysis/defaults.toml).
     fn default() -> Self {
+        let d = crate::analysis::defaults::steady();
         Config {
-            limits: steady::Limits {
-                extension_rate_m_per_s: 0.005,
-                pressure_rate_pa_per_s: 5e5,
-                fit_window_s: 1.0,
-                min_duration_s: 2.0,
-            },
-            min_l1ex: 0.05,
+            limits: d.limits(),
+            min_l1ex: d.min_l1ex_m,
             test: None,
             minor_masses: true,
         }
