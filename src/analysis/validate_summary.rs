@@ -5,27 +5,22 @@
 //! + = push.
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use crate::analysis::steady;
 use serde::Serialize;
 
 use crate::analysis::validate::{Config, Samples, Test, TestSource, Validation, WindowResult};
 use crate::calibrate::file::FileRef;
+use crate::log::synthetic::Synthetic;
 use crate::machine::Machine;
 use crate::model::ModelKind;
-
-/// Whether a log says it is synthetic (synth puts "synthetic" in every file name).
-fn is_synthetic(log: &Path) -> bool {
-    log.to_string_lossy()
-        .to_ascii_lowercase()
-        .contains("synthetic")
-}
 
 /// What the summaries (text, JSON) say besides the stage's result.
 pub struct Summary {
     pub source: String,
-    pub synthetic: bool,
+    /// Whether the log is SYNTHETIC, and what says so ([`crate::log::synthetic`]).
+    pub synthetic: Synthetic,
     pub machine: String,
     /// `nominal`, or `corrected` for a machine fit-masses wrote
     /// ([`crate::calibrate::masses::machine_state`]).
@@ -38,10 +33,10 @@ pub struct Summary {
 }
 
 impl Summary {
-    pub fn new(m: &Machine, log: &Path, source: &str, cfg: &Config) -> Summary {
+    pub fn new(m: &Machine, synthetic: Synthetic, source: &str, cfg: &Config) -> Summary {
         Summary {
             source: source.to_string(),
-            synthetic: is_synthetic(log),
+            synthetic,
             machine: m.name.clone(),
             machine_state: crate::calibrate::masses::machine_state(&m.name),
             lift_count: m.lift.count,
@@ -69,8 +64,12 @@ impl Summary {
 
     pub fn text(&self, v: &Validation) -> String {
         let mut s = String::new();
-        if self.synthetic {
-            s += "SYNTHETIC DATA (the file name says so): not a measurement\n";
+        if self.synthetic.is_synthetic() {
+            let _ = writeln!(
+                s,
+                "SYNTHETIC DATA ({}): not a measurement",
+                self.synthetic.why()
+            );
         }
         let _ = writeln!(s, "log: {}", self.source);
         let _ = writeln!(s, "machine: {} ({})", self.machine, self.machine_state);
@@ -186,7 +185,7 @@ impl Summary {
                 min_l1ex_m: self.cfg.min_l1ex,
             },
             swept_extension: v.test.swept_name(),
-            synthetic: self.synthetic,
+            synthetic: self.synthetic.is_synthetic(),
             test: v.test.as_str(),
             test_source: v.test_source,
             windows: v.windows.iter().map(WindowJson::new).collect(),

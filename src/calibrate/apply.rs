@@ -196,6 +196,7 @@ impl Calibrated {
             columns,
             labels: self.frame.labels.clone(),
             map_used: self.frame.map_used.clone(),
+            synthetic: self.frame.synthetic,
         }
     }
 

@@ -220,7 +220,7 @@ impl Calibration {
             "# Session: {} (channel map: {}).\n",
             self.session, self.channel_map
         ));
-        if self.session.to_ascii_lowercase().contains("synthetic") {
+        if crate::log::synthetic::of_name(&self.session).is_synthetic() {
             s.push_str(
                 "# The session is SYNTHETIC (made by `loadercal synth`), so is this calibration.\n",
             );

@@ -290,6 +290,7 @@ mod tests {
                 .collect(),
             labels: Default::default(),
             map_used: "header names".into(),
+            synthetic: crate::log::synthetic::Synthetic::FileName,
         }
     }
 

@@ -134,7 +134,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Summary>> {
     let m = load_machine(g)?;
     let st = settings(args)?;
     let opts = args.model.masses.options();
-    let (s, _) = args.input.samples(&args.log, &m, g)?;
+    let (s, frame) = args.input.samples(&args.log, &m, g)?;
     let su = ch::Setup {
         kind: args.model.model,
         opts,
@@ -149,7 +149,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Summary>> {
     };
     let loads = ch::analyse(&m, &su, &s, &st, args.reference_cycles)?;
     let src = args.log.display().to_string();
-    let synthetic = src.to_ascii_lowercase().contains("synthetic");
+    let synthetic = frame.synthetic.is_synthetic();
     let out = Out {
         log: src.clone(),
         synthetic,

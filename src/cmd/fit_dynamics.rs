@@ -81,7 +81,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<FitReport>> {
     let synthetic = id
         .lifts
         .iter()
-        .any(|l| l.name.to_ascii_lowercase().contains("synthetic"));
+        .any(|l| crate::log::synthetic::of_name(&l.name).is_synthetic());
     output::write_new(&args.out, id.file.to_toml(synthetic).as_bytes(), args.force)?;
     if let Some(dir) = &args.report_dir {
         std::fs::create_dir_all(dir)?;

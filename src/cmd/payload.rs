@@ -308,7 +308,7 @@ fn one(
     log: &Path,
     out: &Path,
 ) -> anyhow::Result<Done> {
-    let s = samples_of(log, args, g, m)?;
+    let (s, frame) = args.input.samples(log, m, g)?;
     // Name the log in errors that do not (the steady windows' time checks).
     let src = log.display().to_string();
     let opts = args.model.masses.options();
@@ -326,7 +326,8 @@ fn one(
         false => anyhow::anyhow!("{src}: {e}"),
     })?;
     warn_blanks(&src, &s, &a, st);
-    let summary = summary(args, m, log, &s, &a, (st, wst));
+    let synthetic = frame.synthetic.is_synthetic();
+    let summary = summary(args, m, (log, synthetic), &s, &a, (st, wst));
     let js = to_json(&summary);
     write_atomic(
         &out.join("payload.csv"),
@@ -393,7 +394,7 @@ fn warn_blanks(src: &str, s: &Samples, a: &Analysis, st: &Settings) {
 fn summary<'a>(
     args: &Args,
     m: &'a Machine,
-    log: &Path,
+    (log, synthetic): (&Path, bool),
     s: &Samples,
     a: &'a Analysis,
     (st, wst): (&'a Settings, &'a WeighSettings),
@@ -403,7 +404,7 @@ fn summary<'a>(
     let t0 = s.time[0];
     let t1 = *s.time.last().unwrap_or(&t0);
     Summary {
-        synthetic: src.to_ascii_lowercase().contains("synthetic"),
+        synthetic,
         log: src,
         model: args.model.model,
         minor_masses: args.model.masses.on(),

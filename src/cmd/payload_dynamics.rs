@@ -60,7 +60,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Weighed>> {
     };
     let src = args.log.display().to_string();
     let w = Weighed {
-        synthetic: src.to_ascii_lowercase().contains("synthetic"),
+        synthetic: frame.synthetic.is_synthetic(),
         log: src,
         dynamics: dynamics.display().to_string(),
         model: args.model.model,

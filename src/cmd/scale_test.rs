@@ -151,7 +151,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<ScaleResult>> {
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let synthetic = raw.source.to_ascii_lowercase().contains("synthetic");
+    let synthetic = crate::log::synthetic::of_name(&raw.source).is_synthetic();
     let title = format!(
         "Scale test {stem}{}",
         if synthetic { " (SYNTHETIC data)" } else { "" }

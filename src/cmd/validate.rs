@@ -19,6 +19,7 @@ use crate::cli::Global;
 use crate::cmd::{LogArgs, SteadyArgs, load_machine, logs};
 use crate::console::Finished;
 use crate::console::{Note, print_notes};
+use crate::log::synthetic::Synthetic;
 use crate::machine::Machine;
 use crate::model::ModelKind;
 use crate::output::{Format, print_stdout, to_json, write_atomic};
@@ -76,6 +77,8 @@ struct Loaded {
     l2ex: Vec<f64>,
     p: [Vec<f64>; 4],
     notes: Vec<Note>,
+    /// Whether the log is SYNTHETIC and what says so.
+    synthetic: Synthetic,
     /// The calibration applied (None: the log needed none).
     calibration: Option<FileRef>,
 }
@@ -120,6 +123,7 @@ fn load(args: &Args, log: &Path, m: &Machine, g: &Global) -> anyhow::Result<Load
         l2ex: pick(&cal.l2ex),
         p: [pick(a), pick(b), pick(c), pick(d)],
         notes,
+        synthetic: cal.frame.synthetic,
         calibration: cal.calibration.as_deref().map(FileRef::of).transpose()?,
     })
 }
@@ -183,7 +187,7 @@ fn one(args: &Args, g: &Global, m: &Machine, log: &Path, out_dir: &Path) -> anyh
         })
         .collect();
     print_notes(&named, g.quiet);
-    let mut report = Summary::new(m, log, &source, &cfg);
+    let mut report = Summary::new(m, loaded.synthetic, &source, &cfg);
     report.calibration = loaded.calibration.clone();
     let held = v.held.mean;
     let curves: Vec<(f64, f64, f64)> = {

@@ -79,7 +79,7 @@ pub fn text(s: &Summary) -> String {
     let mut t = format!(
         "fleet {}{}: {} logs ({} failed), {} lifts, {:.3} t moved\n\n{:<14} {:<10} {:>6} {:>10} {:>5}\n",
         s.dataset,
-        if s.dataset.to_ascii_lowercase().contains("synthetic") {
+        if crate::log::synthetic::of_name(&s.dataset).is_synthetic() {
             " (SYNTHETIC)"
         } else {
             ""

@@ -95,6 +95,7 @@ pub fn draft(log: &Log) -> Draft {
     let mut map = ChannelMap {
         time: TimeSpec::Auto,
         channels: Default::default(),
+        synthetic: None,
     };
     let mut missing = Vec::new();
     for role in Role::FIXED.iter() {

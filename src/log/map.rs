@@ -188,12 +188,16 @@ pub struct ChannelMap {
     pub time: TimeSpec,
     /// Every role except time.
     pub channels: BTreeMap<Role, ChannelSpec>,
+    /// `synthetic = true | false`: whether the log is SYNTHETIC (generated, not
+    /// measured), above what the log or its name says ([`super::synthetic`]).
+    pub synthetic: Option<bool>,
 }
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawMap {
     schema: u32,
+    synthetic: Option<bool>,
     time: Option<RawTime>,
     #[serde(default)]
     channels: BTreeMap<String, RawChannel>,
@@ -345,7 +349,11 @@ impl ChannelMap {
             }
             used.push((&spec.selector, here));
         }
-        Ok(ChannelMap { time, channels })
+        Ok(ChannelMap {
+            time,
+            channels,
+            synthetic: raw.synthetic,
+        })
     }
 
     /// A map from (role, column, unit) entries; a `Role::Time` entry is the time
@@ -354,6 +362,7 @@ impl ChannelMap {
         entries: impl IntoIterator<Item = (Role, &'a str, Unit)>,
     ) -> ChannelMap {
         let mut map = ChannelMap {
+            synthetic: None,
             time: TimeSpec::Auto,
             channels: BTreeMap::new(),
         };
@@ -432,6 +441,7 @@ impl ChannelMap {
     pub fn from_headers(log: &Log) -> (ChannelMap, Vec<Note>) {
         let mut notes = Vec::new();
         let mut map = ChannelMap {
+            synthetic: None,
             time: TimeSpec::Auto,
             channels: BTreeMap::new(),
         };
@@ -548,6 +558,7 @@ impl ChannelMap {
         let labels = super::labels::mapped(log, &label_roles, n, &mut notes)?;
         let frame = Frame {
             source: log.source.clone(),
+            synthetic: super::synthetic::of_log(log, self.synthetic),
             time,
             start_time,
             columns,

@@ -16,6 +16,7 @@ pub mod labels;
 pub(crate) mod layout;
 pub mod lvm;
 pub mod map;
+pub mod synthetic;
 pub mod table;
 pub mod tdms;
 pub mod xlsx;

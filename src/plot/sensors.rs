@@ -15,7 +15,7 @@ const CURVE_POINTS: usize = 200;
 
 /// The report page: a fit panel and a residual panel per fitted angle sensor.
 pub fn chart(cal: &Calibration) -> LineChart {
-    let synthetic = cal.session.to_ascii_lowercase().contains("synthetic");
+    let synthetic = crate::log::synthetic::of_name(&cal.session).is_synthetic();
     let mut panels = Vec::new();
     for sensor in AngleSensor::ALL {
         let Some(a) = cal.angle(sensor) else { continue };

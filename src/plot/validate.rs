@@ -252,7 +252,11 @@ pub fn check_figures(
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let syn = if r.synthetic { "SYNTHETIC: " } else { "" };
+    let syn = if r.synthetic.is_synthetic() {
+        "SYNTHETIC: "
+    } else {
+        ""
+    };
     let bar = |p: &[f64]| p.iter().map(|x| x / 1e5).collect::<Vec<f64>>();
     let tracks = vec![
         Track {
@@ -347,7 +351,11 @@ pub fn figure(
         .unwrap_or_default();
     let title = format!(
         "{}steady-state {} test at {} = {:.3} m, {} machine: {name}",
-        if r.synthetic { "SYNTHETIC: " } else { "" },
+        if r.synthetic.is_synthetic() {
+            "SYNTHETIC: "
+        } else {
+            ""
+        },
         v.test.as_str(),
         v.test.held_name(),
         v.held.mean,

@@ -545,7 +545,7 @@ impl Campaign {
         let synthetic = raw.synthetic
             || all
                 .iter()
-                .any(|p| p.to_ascii_lowercase().contains("synthetic"));
+                .any(|p| crate::log::synthetic::of_name(p).is_synthetic());
         Ok(Campaign {
             file: file.to_path_buf(),
             title: raw.title.clone().unwrap_or_else(|| name.clone()),

@@ -50,6 +50,8 @@ pub struct Frame {
     pub labels: BTreeMap<Role, crate::log::LabelColumn>,
     /// The map file used, or "header names".
     pub map_used: String,
+    /// Whether the log is SYNTHETIC and what says so ([`crate::log::synthetic`]).
+    pub synthetic: crate::log::synthetic::Synthetic,
 }
 
 impl Column {

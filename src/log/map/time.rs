@@ -73,6 +73,7 @@ pub(super) fn auto_time(
         let m = ChannelMap {
             time: TimeSpec::Column(spec),
             channels: BTreeMap::new(),
+            synthetic: None,
         };
         let (f, notes) = m.apply(log, map_used)?;
         return Ok(AutoTime {
