@@ -65,6 +65,7 @@ fn bench(c: &mut Criterion) {
     let logs = man.jobs.len() as u64;
     let st = Settings {
         truck_gap_s: 120.0,
+        samples: false,
         payload_gyration_m: 0.3,
         model: ModelKind::Analytical,
     };

@@ -595,3 +595,83 @@ fn the_drift_warning_fires_on_the_drifting_machine_only() {
         }
     }
 }
+
+/// `batch --samples`: every log's `samples` part holds as many rows as its `logs` row
+/// says, every column has its unit, and the per-sample payload is the payload
+/// command's own per-sample column for that log (the same pipeline, written twice:
+/// Parquet doubles here vs payload.csv's shortest round-trip decimals, so equal bits).
+#[test]
+fn the_samples_table_is_every_sample_as_the_payload_command_weighs_it() {
+    use polars::prelude::SerReader;
+    let dir = tempdir();
+    let man = fleet(dir.path());
+    let b = batch(dir.path(), &man, "ds", &["--samples"], 0);
+    assert_eq!(b["weighed"], 4);
+    let ds = dir.path().join("ds");
+    let read = |table: &str, rel: &str| {
+        let f = std::fs::File::open(ds.join(table).join(rel)).unwrap();
+        polars::prelude::ParquetReader::new(f).finish().unwrap()
+    };
+    let fl = man.parent().unwrap();
+    let logs = tree(&ds.join("logs"));
+    assert_eq!(logs.len(), 4);
+    assert_eq!(tree(&ds.join("samples")).len(), 4);
+    let mut checked = 0;
+    for (rel, _) in logs {
+        let row = read("logs", &rel);
+        let n = row.column("samples").unwrap().i64().unwrap().get(0).unwrap();
+        let log = row.column("log_path").unwrap().str().unwrap().get(0).unwrap().to_string();
+        let s = read("samples", &rel);
+        assert_eq!(s.height() as i64, n, "{log}");
+        let kv = loadercal::fleet::parquet::key_values(&ds.join("samples").join(&rel)).unwrap();
+        let units = &kv.iter().find(|(k, _)| k == "loadercal:units").unwrap().1;
+        let units: serde_json::Value = serde_json::from_str(units).unwrap();
+        for (c, u) in [
+            ("time_s", "s"),
+            ("l1ex_m", "m"),
+            ("p_lift_piston_bar", "bar"),
+            ("lift_force_total_n", "N"),
+            ("payload_kg", "kg"),
+        ] {
+            assert_eq!(units[c], u, "{log}: {c}");
+        }
+        let id = log.split('/').next().unwrap();
+        let out = format!("p-{checked}");
+        run_expect(
+            dir.path(),
+            &[
+                "--machine",
+                fl.join(format!("machines/{id}/machine.toml")).to_str().unwrap(),
+                "payload",
+                fl.join(&log).to_str().unwrap(),
+                "--map",
+                fl.join(format!("machines/{id}/channels.map.toml")).to_str().unwrap(),
+                "--out",
+                &out,
+                "-q",
+            ],
+            0,
+        );
+        let csv = std::fs::read_to_string(dir.path().join(&out).join("payload.csv")).unwrap();
+        let mut lines = csv.lines();
+        let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let col = head.iter().position(|h| *h == "payload [kg]").unwrap();
+        let tcol = head.iter().position(|h| *h == "time [s]").unwrap();
+        let want: Vec<(Option<f64>, Option<f64>)> = lines
+            .map(|l| {
+                let f: Vec<&str> = l.split(',').collect();
+                (f[tcol].parse().ok(), f[col].parse().ok())
+            })
+            .collect();
+        let kg = s.column("payload_kg").unwrap().f64().unwrap().clone();
+        let t = s.column("time_s").unwrap().f64().unwrap().clone();
+        assert_eq!(want.len(), s.height(), "{log}");
+        for (i, (wt, wk)) in want.iter().enumerate() {
+            assert_eq!((t.get(i), kg.get(i)), (*wt, *wk), "{log}: sample {i}");
+        }
+        // A static batch weighs at the carry: some samples carry a payload.
+        assert!(kg.into_iter().flatten().any(|v| v > 100.0), "{log}");
+        checked += 1;
+    }
+    assert_eq!(checked, 4);
+}

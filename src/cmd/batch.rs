@@ -31,7 +31,8 @@ use crate::output::{Format, print_stdout, to_json};
 /// `lifts` (payload_kg, payload_u_kg (k = 1), times in s from the log's start and
 /// start_epoch_s), `trucks` (lifts grouped by --truck-gap-s), `logs` (one row per
 /// log: input SHA-256, tool version, parameters' hash, channel statistics, warnings,
-/// error; written last: the commit marker) and `scale_tickets`. Every column has its
+/// error; written last: the commit marker), `scale_tickets` and with --samples
+/// `samples`. Every column has its
 /// unit in the Parquet field metadata (`unit`). The date is the log's start time
 /// stamp, else a YYYY-MM-DD folder of its path. A re-run skips logs whose input and
 /// parameters are unchanged and replaces the parts of those that changed; a log that
@@ -57,6 +58,13 @@ pub struct Args {
     /// The model: `analytical` or `numerical`.
     #[arg(long, value_enum, default_value_t = ModelKind::Analytical)]
     pub model: ModelKind,
+    /// Also write the `samples` table: every sample of every log, calibrated (time_s,
+    /// time_epoch_s, l1ex_m, l2ex_m, the angles in deg, the four pressures in bar), the
+    /// cylinder forces (N), the quasi-static force at P (N) and payload (kg) and, in
+    /// static weighing, the CoG-independent payload_kg, payload_u_kg and contact.
+    /// About 100 bytes a sample before compression; part of the parameters' hash.
+    #[arg(long)]
+    pub samples: bool,
     /// What stdout carries: a readable summary, or JSON (every log's outcome).
     #[arg(long, value_enum, default_value_t = Format::Text)]
     pub format: Format,
@@ -123,6 +131,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     }
     let st = Settings {
         truck_gap_s: args.truck_gap_s,
+        samples: args.samples,
         payload_gyration_m: args.payload_gyration_m,
         model: args.model,
     };

@@ -3,6 +3,7 @@
 //! peaks (pile contacts, or the pushes of a push test). Writes a per-sample CSV, a
 //! cycles CSV, a JSON summary and a figure over time to `--out`.
 
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
@@ -573,7 +574,8 @@ fn f(v: f64) -> String {
 }
 
 fn per_sample_csv(s: &Samples, e: &Series, w: &WeighSeries) -> String {
-    let mut t = String::from(
+    let mut t = String::with_capacity(160 * (s.time.len() + 1));
+    t.push_str(
         "time [s],l1ex [m],l2ex [m],p_lift_piston [bar],p_lift_rod [bar],p_tilt_piston [bar],p_tilt_rod [bar],lift force total [N],tilt force [N],Fx at P [N],Fz at P [N],payload at P [kg],obs,payload [kg],payload u [kg],load dx [m],contact\n",
     );
     for i in 0..s.time.len() {
@@ -596,8 +598,16 @@ fn per_sample_csv(s: &Samples, e: &Series, w: &WeighSeries) -> String {
             w.dx_m[i],
             if w.contact[i] { 1.0 } else { 0.0 },
         ];
-        t += &row.iter().map(|v| f(*v)).collect::<Vec<_>>().join(",");
-        t += "\n";
+        // Written in place (no String per value): the same text as `f` joined by ','.
+        for (k, v) in row.iter().enumerate() {
+            if k > 0 {
+                t.push(',');
+            }
+            if v.is_finite() {
+                let _ = write!(t, "{v}");
+            }
+        }
+        t.push('\n');
     }
     t
 }

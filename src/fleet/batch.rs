@@ -28,8 +28,9 @@ use crate::machine::Machine;
 
 /// Where a log's rows go when its date is unknown (Hive's null partition).
 pub const NULL_PARTITION: &str = "__HIVE_DEFAULT_PARTITION__";
-/// The tables written per log, the commit marker last.
-pub const TABLES: [&str; 3] = ["lifts", "trucks", "logs"];
+/// The tables written per log, the commit marker last (`samples` only with
+/// `Settings::samples`).
+pub const TABLES: [&str; 4] = ["lifts", "trucks", "samples", "logs"];
 
 /// What happened to one log.
 #[derive(Debug, Clone, PartialEq)]
@@ -302,6 +303,10 @@ fn one(
                 &job.rel,
                 "",
             )?;
+            if let Some(p) = &w.per_sample {
+                let cols = tables::samples(&facts.id, p);
+                write_part(&dir("samples"), &part, &cols, &job.rel, "")?;
+            }
         }
         let err = w.as_ref().err().map_or("", |s| s.as_str());
         write_part(
@@ -326,11 +331,12 @@ fn one(
     }
 }
 
-/// Removes the `lifts`/`trucks` parts no `logs` part commits whose log is in `mine`.
+/// Removes the parts (of every table but `logs`) no `logs` part commits whose log
+/// is in `mine`.
 fn remove_orphans(out: &Path, done: &BTreeMap<String, Committed>, mine: &[&Job]) {
     let committed: std::collections::BTreeSet<&str> =
         done.values().map(|c| c.part.as_str()).collect();
-    for table in ["lifts", "trucks"] {
+    for table in &TABLES[..TABLES.len() - 1] {
         for p in parts(out, table) {
             if committed.contains(part_hash(&p).as_str()) {
                 continue;

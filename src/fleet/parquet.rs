@@ -23,6 +23,7 @@ pub enum Values {
     F64(Vec<Option<f64>>),
     I64(Vec<i64>),
     Str(Vec<Option<String>>),
+    Bool(Vec<Option<bool>>),
 }
 
 /// A named column with its unit.
@@ -57,11 +58,19 @@ impl Col {
             values: Values::Str(v),
         }
     }
+    pub fn flag(name: &'static str, v: Vec<Option<bool>>) -> Col {
+        Col {
+            name,
+            unit: "",
+            values: Values::Bool(v),
+        }
+    }
     fn len(&self) -> usize {
         match &self.values {
             Values::F64(v) => v.len(),
             Values::I64(v) => v.len(),
             Values::Str(v) => v.len(),
+            Values::Bool(v) => v.len(),
         }
     }
     fn column(&self) -> Column {
@@ -70,6 +79,7 @@ impl Col {
             Values::F64(v) => Column::new(name, v),
             Values::I64(v) => Column::new(name, v),
             Values::Str(v) => Column::new(name, v),
+            Values::Bool(v) => Column::new(name, v),
         }
     }
 }

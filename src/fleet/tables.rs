@@ -4,7 +4,7 @@
 //! files: they are the Hive folders `machine_id=.../date=...` every engine reads.
 
 use super::parquet::Col;
-use super::weigh::{LiftRow, TruckRow, Weighed};
+use super::weigh::{LiftRow, PerSample, TruckRow, Weighed};
 
 /// The names of the channel statistics in `logs` (min, mean, max of six channels).
 const STATS: [[&str; 3]; 6] = [
@@ -144,6 +144,51 @@ pub fn log_row(f: &LogFacts, w: Result<&Weighed, &str>) -> Vec<Col> {
         }
     }
     cols
+}
+
+/// The `samples` table of one log: every sample's calibrated channels (m, bar,
+/// deg), the cylinder forces from the pressures (N), the quasi-static external force
+/// at P and its payload (N, kg), and in static weighing the CoG-independent payload,
+/// its u and the contact flag (null in motion). Blanks are nulls.
+pub fn samples(id: &Ident, p: &PerSample) -> Vec<Col> {
+    let s = &p.samples;
+    let n = s.time.len();
+    let scaled = |v: &[f64], k: f64| v.iter().map(|x| Some(x * k)).collect::<Vec<_>>();
+    let some = |v: &[f64]| scaled(v, 1.0);
+    let or_null = |v: Option<&Vec<f64>>| v.map_or(vec![None; n], |v| some(v));
+    let angle = |k: usize| {
+        s.angles
+            .as_ref()
+            .map_or(vec![None; n], |a| scaled(&a[k], 180.0 / std::f64::consts::PI))
+    };
+    vec![
+        Col::text("log_path", text(n, id.rel)),
+        Col::i64("sample", (0..n as i64).collect()),
+        Col::f64("time_s", "s", some(&s.time)),
+        Col::f64("time_epoch_s", "s", epoch(id, s.time.iter().copied())),
+        Col::f64("l1ex_m", "m", some(&s.l1ex)),
+        Col::f64("l2ex_m", "m", some(&s.l2ex)),
+        Col::f64("boom_angle_deg", "deg", angle(0)),
+        Col::f64("bellcrank_to_boom_deg", "deg", angle(1)),
+        Col::f64("p_lift_piston_bar", "bar", scaled(&s.p[0], 1e-5)),
+        Col::f64("p_lift_rod_bar", "bar", scaled(&s.p[1], 1e-5)),
+        Col::f64("p_tilt_piston_bar", "bar", scaled(&s.p[2], 1e-5)),
+        Col::f64("p_tilt_rod_bar", "bar", scaled(&s.p[3], 1e-5)),
+        Col::f64("lift_force_total_n", "N", some(&p.series.lift_n)),
+        Col::f64("tilt_force_n", "N", some(&p.series.tilt_n)),
+        Col::f64("fx_at_p_n", "N", some(&p.series.fx_n)),
+        Col::f64("fz_at_p_n", "N", some(&p.series.fz_n)),
+        Col::f64("payload_at_p_kg", "kg", some(&p.series.payload_kg)),
+        Col::f64("obs", "1", some(&p.series.obs)),
+        Col::f64("payload_kg", "kg", or_null(p.mass_kg.as_ref())),
+        Col::f64("payload_u_kg", "kg", or_null(p.mass_u_kg.as_ref())),
+        Col::flag(
+            "contact",
+            p.contact
+                .as_ref()
+                .map_or(vec![None; n], |c| c.iter().map(|b| Some(*b)).collect()),
+        ),
+    ]
 }
 
 /// One scale ticket: when the truck was weighed, its id and the net mass (kg).

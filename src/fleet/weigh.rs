@@ -28,6 +28,8 @@ pub struct Settings {
     /// In motion: a load's radius of gyration about its CoG (m).
     pub payload_gyration_m: f64,
     pub model: ModelKind,
+    /// Also write the `samples` table (every sample's calibrated channels and forces).
+    pub samples: bool,
 }
 
 /// One weighed lift.
@@ -84,6 +86,23 @@ pub struct Weighed {
     /// (min, mean, max) of l1ex, l2ex (m) and the four pressures (bar).
     pub stats: [[Option<f64>; 3]; 6],
     pub warnings: Vec<String>,
+    /// With `Settings::samples`: every sample, calibrated, with its forces.
+    pub per_sample: Option<PerSample>,
+}
+
+/// Every sample of a log (SI: s, m, Pa, N, kg), the `samples` table's content.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PerSample {
+    pub samples: crate::analysis::payload::Samples,
+    /// Total lift and tilt cylinder forces from the pressures (N), the external force
+    /// at the bucket's reference point P (N) and the payload it holds there (kg): the
+    /// quasi-static estimate of every sample (`analysis::payload::series`).
+    pub series: crate::analysis::payload::Series,
+    /// Static weighing: the CoG-independent payload (kg) and its u (kg, k = 1) per
+    /// sample, and the contact flags; `None` in motion.
+    pub mass_kg: Option<Vec<f64>>,
+    pub mass_u_kg: Option<Vec<f64>>,
+    pub contact: Option<Vec<bool>>,
 }
 
 /// Seconds since 1970-01-01 of an ISO 8601 local time (`YYYY-MM-DDTHH:MM:SS[.f]`).
@@ -147,10 +166,24 @@ pub fn weigh(path: &Path, e: &MachineEntry, m: &Machine, st: &Settings) -> anyho
             stats(&s.p[3], 1e-5),
         ],
         warnings: notes.iter().map(|n| n.to_string()).collect(),
+        per_sample: None,
     };
     match &e.dynamics {
         Some(d) => in_motion(&mut w, m, &s, d, st)?,
         None => at_carry(&mut w, m, &s, st)?,
+    }
+    if let Some(p) = &mut w.per_sample {
+        p.samples = s;
+    } else if st.samples {
+        let min_obs = Defaults::bundled().payload.min_obs;
+        let series = crate::analysis::payload::series(m, st.model, Options { minor_masses: true }, &s, min_obs);
+        w.per_sample = Some(PerSample {
+            samples: s,
+            series,
+            mass_kg: None,
+            mass_u_kg: None,
+            contact: None,
+        });
     }
     Ok(w)
 }
@@ -194,6 +227,16 @@ fn at_carry(
         let rows: Vec<&LiftRow> = group.iter().map(|&i| &w.lifts[i]).collect();
         w.trucks
             .push(truck_of(t, &rows, (indep + sys * sys).sqrt()));
+    }
+    if st.samples {
+        // The samples themselves are moved in by `weigh`.
+        w.per_sample = Some(PerSample {
+            samples: Default::default(),
+            series: a.series,
+            mass_kg: Some(a.weigh.mass_kg),
+            mass_u_kg: Some(a.weigh.u_kg),
+            contact: Some(a.weigh.contact),
+        });
     }
     Ok(())
 }
