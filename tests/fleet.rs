@@ -670,7 +670,10 @@ fn the_samples_table_is_every_sample_as_the_payload_command_weighs_it() {
             assert_eq!((t.get(i), kg.get(i)), (*wt, *wk), "{log}: sample {i}");
         }
         // A static batch weighs at the carry: some samples carry a payload.
-        assert!(kg.into_iter().flatten().any(|v| v > 100.0), "{log}");
+        assert!(
+            (0..kg.len()).any(|i| kg.get(i).is_some_and(|v| v > 100.0)),
+            "{log}"
+        );
         checked += 1;
     }
     assert_eq!(checked, 4);
