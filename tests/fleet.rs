@@ -619,8 +619,21 @@ fn the_samples_table_is_every_sample_as_the_payload_command_weighs_it() {
     let mut checked = 0;
     for (rel, _) in logs {
         let row = read("logs", &rel);
-        let n = row.column("samples").unwrap().i64().unwrap().get(0).unwrap();
-        let log = row.column("log_path").unwrap().str().unwrap().get(0).unwrap().to_string();
+        let n = row
+            .column("samples")
+            .unwrap()
+            .i64()
+            .unwrap()
+            .get(0)
+            .unwrap();
+        let log = row
+            .column("log_path")
+            .unwrap()
+            .str()
+            .unwrap()
+            .get(0)
+            .unwrap()
+            .to_string();
         let s = read("samples", &rel);
         assert_eq!(s.height() as i64, n, "{log}");
         let kv = loadercal::fleet::parquet::key_values(&ds.join("samples").join(&rel)).unwrap();
@@ -641,11 +654,15 @@ fn the_samples_table_is_every_sample_as_the_payload_command_weighs_it() {
             dir.path(),
             &[
                 "--machine",
-                fl.join(format!("machines/{id}/machine.toml")).to_str().unwrap(),
+                fl.join(format!("machines/{id}/machine.toml"))
+                    .to_str()
+                    .unwrap(),
                 "payload",
                 fl.join(&log).to_str().unwrap(),
                 "--map",
-                fl.join(format!("machines/{id}/channels.map.toml")).to_str().unwrap(),
+                fl.join(format!("machines/{id}/channels.map.toml"))
+                    .to_str()
+                    .unwrap(),
                 "--out",
                 &out,
                 "-q",

@@ -157,9 +157,9 @@ pub fn samples(id: &Ident, p: &PerSample) -> Vec<Col> {
     let some = |v: &[f64]| scaled(v, 1.0);
     let or_null = |v: Option<&Vec<f64>>| v.map_or(vec![None; n], |v| some(v));
     let angle = |k: usize| {
-        s.angles
-            .as_ref()
-            .map_or(vec![None; n], |a| scaled(&a[k], 180.0 / std::f64::consts::PI))
+        s.angles.as_ref().map_or(vec![None; n], |a| {
+            scaled(&a[k], 180.0 / std::f64::consts::PI)
+        })
     };
     vec![
         Col::text("log_path", text(n, id.rel)),

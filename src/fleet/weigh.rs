@@ -176,7 +176,13 @@ pub fn weigh(path: &Path, e: &MachineEntry, m: &Machine, st: &Settings) -> anyho
         p.samples = s;
     } else if st.samples {
         let min_obs = Defaults::bundled().payload.min_obs;
-        let series = crate::analysis::payload::series(m, st.model, Options { minor_masses: true }, &s, min_obs);
+        let series = crate::analysis::payload::series(
+            m,
+            st.model,
+            Options { minor_masses: true },
+            &s,
+            min_obs,
+        );
         w.per_sample = Some(PerSample {
             samples: s,
             series,
