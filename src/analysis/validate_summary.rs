@@ -106,23 +106,23 @@ impl Summary {
         );
         let _ = writeln!(
             s,
-            "forces: {} (N, + = push); differences are measured - model; analytical = no link or cylinder \
+            "forces: {} (kN, + = push); differences are measured - model; analytical = no link or cylinder \
              masses, numerical = with them\n",
             self.force_label(v.test)
         );
         window_tables(&mut s, v);
         let _ = writeln!(
             s,
-            "\nmodel       windows    RMS [N]  max |diff| [N]   mean [N]  RMS [%]"
+            "\nmodel       windows   RMS [kN]  max |diff| [kN]  mean [kN]  RMS [%]"
         );
         for (name, m) in [("analytical", &v.analytical), ("numerical", &v.numerical)] {
             let _ = writeln!(
                 s,
-                "{name:<11} {:>7} {:>10} {:>15} {:>10} {:>8}",
+                "{name:<11} {:>7} {:>10} {:>16} {:>10} {:>8}",
                 m.windows,
-                num(Some(m.rms_n), 1),
-                num(Some(m.max_abs_n), 1),
-                num(Some(m.mean_n), 1),
+                kn(Some(m.rms_n)),
+                kn(Some(m.max_abs_n)),
+                kn(Some(m.mean_n)),
                 num(Some(m.rms_pct), 2)
             );
         }
@@ -335,6 +335,12 @@ impl<'a> WindowJson<'a> {
 }
 
 /// A number with `d` decimals, or `-` for none / NaN.
+/// A force held in N, shown in kN to 10 N (finer than any window's mean
+/// uncertainty: the demo's per-window std is ~700 N over 100+ samples).
+fn kn(v: Option<f64>) -> String {
+    num(v.map(|x| x / 1e3), 2)
+}
+
 fn num(v: Option<f64>, d: usize) -> String {
     match v {
         Some(x) if x.is_finite() => format!("{x:.d$}"),
@@ -356,39 +362,39 @@ fn cell(v: f64) -> String {
 fn window_tables(s: &mut String, v: &Validation) {
     let _ = writeln!(
         s,
-        "{:>3} {:>9} {:>9} {:>6} {:>8} {:>8} {:>11} {:>9} {:>11} {:>10} {:>7} {:>11} {:>10} {:>7}",
+        "{:>3} {:>9} {:>9} {:>6} {:>8} {:>8} {:>13} {:>9} {:>15} {:>10} {:>7} {:>14} {:>10} {:>7}",
         "#",
         "start [s]",
         "end [s]",
         "n",
         "L1ex [m]",
         "L2ex [m]",
-        "measured",
-        "std",
-        "analytical",
-        "diff",
+        "measured [kN]",
+        "std [kN]",
+        "analytical [kN]",
+        "diff [kN]",
         "[%]",
-        "numerical",
-        "diff",
+        "numerical [kN]",
+        "diff [kN]",
         "[%]"
     );
     for (i, w) in v.windows.iter().enumerate() {
         let _ = writeln!(
             s,
-            "{:>3} {:>9.2} {:>9.2} {:>6} {:>8.4} {:>8.4} {:>11.1} {:>9.1} {:>11} {:>10} {:>7} {:>11} {:>10} {:>7}{}",
+            "{:>3} {:>9.2} {:>9.2} {:>6} {:>8.4} {:>8.4} {:>13} {:>9} {:>15} {:>10} {:>7} {:>14} {:>10} {:>7}{}",
             i + 1,
             w.start_s,
             w.end_s,
             w.window.samples(),
             w.l1ex.mean,
             w.l2ex.mean,
-            w.measured.mean,
-            w.measured.std,
-            num(w.analytical.model.as_ref().ok().copied(), 1),
-            num(Some(w.analytical.diff), 1),
+            kn(Some(w.measured.mean)),
+            kn(Some(w.measured.std)),
+            kn(w.analytical.model.as_ref().ok().copied()),
+            kn(Some(w.analytical.diff)),
             num(Some(w.analytical.diff_pct), 2),
-            num(w.numerical.model.as_ref().ok().copied(), 1),
-            num(Some(w.numerical.diff), 1),
+            kn(w.numerical.model.as_ref().ok().copied()),
+            kn(Some(w.numerical.diff)),
             num(Some(w.numerical.diff_pct), 2),
             if w.in_statistics {
                 ""

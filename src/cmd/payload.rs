@@ -108,6 +108,9 @@ pub struct Args {
 
 /// The figure's file stem: forces at P, payload and extensions over time.
 pub const FIGURE_STEM: &str = "payload-over-time";
+/// The time-series check plot of the log (pressures, extensions, cylinder forces;
+/// steady windows, contacts, blanks and unweighed samples shaded).
+pub const CHECK_STEM: &str = "log-time-series";
 
 /// The JSON summary.
 #[derive(Debug, Serialize)]
@@ -354,9 +357,25 @@ fn one(
         &crate::plot::payload::figure(&s, &a, &title),
         &out.join(FIGURE_STEM),
     )?;
+    let check_title = format!(
+        "{}{}: the log against time",
+        if summary.synthetic { "SYNTHETIC: " } else { "" },
+        log.file_name()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default(),
+    );
+    crate::plot::render(
+        &crate::plot::logcheck::figure(
+            &s,
+            &a,
+            &check_title,
+            (m.lift.count as usize, m.tilt.count as usize),
+        ),
+        &out.join(CHECK_STEM),
+    )?;
     if !g.quiet {
         crate::message!(
-            "loadercal: wrote {}/payload.{{csv,json}}, cycles.csv and {FIGURE_STEM}.{{png,svg}}",
+            "loadercal: wrote {}/payload.{{csv,json}}, cycles.csv, {FIGURE_STEM}.{{png,svg}} and {CHECK_STEM}.{{png,svg}}",
             out.display()
         );
     }

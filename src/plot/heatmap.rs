@@ -8,7 +8,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::{
-    FONT, Figure, LABEL_PX, MASKED, Raster, SIZE, TICK_PX, TITLE_PX, drawing, padded_range, tick_on,
+    FONT, Figure, LABEL_PX, MASKED, Raster, SIZE, TICK_PX, drawing, padded_range, tick_on,
 };
 
 /// Colour scale.
@@ -170,9 +170,7 @@ impl Figure for HeatMap {
                 self.ny
             );
         }
-        let body = root
-            .titled(&self.title, (FONT, TITLE_PX))
-            .map_err(drawing)?;
+        let body = super::titled(root, &self.title)?;
         let (w, _) = body.dim_in_pixel();
         let (main, bar) = body.split_horizontally(w.saturating_sub(170));
         let (x0, x1) = Self::extent(self.x_range, self.nx);

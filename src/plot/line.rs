@@ -7,8 +7,8 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use super::{
-    FONT, Figure, LABEL_PX, LINE_PX, POINT_PX, Raster, SIZE, TICK_PX, TITLE_PX, color, drawing,
-    padded_range, tick_on,
+    FONT, Figure, LABEL_PX, LINE_PX, POINT_PX, Raster, SIZE, TICK_PX, color, drawing, padded_range,
+    tick_on,
 };
 
 /// How a series is drawn.
@@ -243,9 +243,7 @@ impl Figure for LineChart {
         &self,
         root: &DrawingArea<DB, Shift>,
     ) -> anyhow::Result<Vec<Raster>> {
-        let body = root
-            .titled(&self.title, (FONT, TITLE_PX))
-            .map_err(drawing)?;
+        let body = super::titled(root, &self.title)?;
         let weights: Vec<u32> = self.panels.iter().map(|p| p.weight.max(1)).collect();
         let total: u32 = weights.iter().sum();
         let (_, h) = body.dim_in_pixel();
@@ -356,6 +354,7 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> a
     for (i, s) in p.series.iter().enumerate() {
         labelled |= draw_one(&mut chart, s, s.color.unwrap_or_else(|| color(i)), cap)?;
     }
+    draw_labels(&mut chart, p)?;
     if labelled && p.legend != Legend::None {
         draw_legend(&mut chart, p, (x0, x1), (y0, y1))?;
     }
@@ -469,31 +468,100 @@ fn draw_one<'a, DB: DrawingBackend + 'a>(
         label(anno, symbol);
     }
     let labelled = legend_done && !s.name.is_empty();
-    draw_labels(chart, s, c)?;
     draw_error_bars(chart, s, c, cap)?;
     Ok(labelled)
 }
 
-/// The text beside each finite point of `s`.
+/// A label's box in pixels: left, top, right, bottom.
+type LabelBox = (f64, f64, f64, f64);
+
+fn overlap(a: LabelBox, b: LabelBox) -> f64 {
+    let w = (a.2.min(b.2) - a.0.max(b.0)).max(0.0);
+    let h = (a.3.min(b.3) - a.1.max(b.1)).max(0.0);
+    w * h
+}
+
+/// Where each label goes: the offset (pixels, of its top-left corner from its
+/// point) of eight places around the point (up-right first) whose box overlaps
+/// the boxes already placed and every labelled marker least. `points` are the
+/// markers' pixel positions, `widths` each label's estimated width; a label of
+/// `TICK_PX` height.
+pub fn place_labels(points: &[(f64, f64)], widths: &[f64]) -> Vec<(f64, f64)> {
+    let h = TICK_PX;
+    let gap = 6.0;
+    let r = POINT_PX as f64 + 2.0;
+    let markers: Vec<LabelBox> = points
+        .iter()
+        .map(|&(x, y)| (x - r, y - r, x + r, y + r))
+        .collect();
+    let mut placed: Vec<LabelBox> = Vec::new();
+    let mut out = Vec::with_capacity(points.len());
+    for (&(x, y), &w) in points.iter().zip(widths) {
+        let candidates = [
+            (gap, -gap - h),
+            (-gap - w, -gap - h),
+            (gap, gap),
+            (-gap - w, gap),
+            (gap + 2.0, -h / 2.0),
+            (-gap - 2.0 - w, -h / 2.0),
+            (-w / 2.0, -gap - 2.0 - h),
+            (-w / 2.0, gap + 2.0),
+        ];
+        let mut best = (f64::INFINITY, candidates[0]);
+        for (dx, dy) in candidates {
+            let b = (x + dx, y + dy, x + dx + w, y + dy + h);
+            let cost: f64 = placed.iter().chain(&markers).map(|o| overlap(b, *o)).sum();
+            if cost < best.0 {
+                best = (cost, (dx, dy));
+            }
+        }
+        let (dx, dy) = best.1;
+        placed.push((x + dx, y + dy, x + dx + w, y + dy + h));
+        out.push(best.1);
+    }
+    out
+}
+
+/// The text beside each finite labelled point of the panel's series, placed
+/// together so that no two labels, and no label and a labelled marker, overlap
+/// where one of eight places around each point avoids it ([`place_labels`]).
 fn draw_labels<'a, DB: DrawingBackend + 'a>(
     chart: &mut Chart<'a, DB>,
-    s: &Series,
-    c: RGBColor,
+    p: &Panel,
 ) -> anyhow::Result<()> {
-    if s.labels.is_empty() {
+    let mut items: Vec<((f64, f64), &str, RGBColor)> = Vec::new();
+    for (i, s) in p.series.iter().enumerate() {
+        let c = s.color.unwrap_or_else(|| color(i));
+        items.extend(
+            s.points
+                .iter()
+                .zip(&s.labels)
+                .filter(|(p, t)| p.0.is_finite() && p.1.is_finite() && !t.is_empty())
+                .map(|(&p, t)| (p, t.as_str(), c)),
+        );
+    }
+    if items.is_empty() {
         return Ok(());
     }
-    let texts = s
-        .points
+    let px: Vec<(f64, f64)> = items
         .iter()
-        .zip(&s.labels)
-        .filter(|(p, t)| p.0.is_finite() && p.1.is_finite() && !t.is_empty());
-    let elems = texts.map(|(&p, t)| {
-        EmptyElement::at(p)
+        .map(|(p, _, _)| {
+            let (x, y) = chart.backend_coord(p);
+            (f64::from(x), f64::from(y))
+        })
+        .collect();
+    // DejaVu Sans: about 0.6 em per character of these short labels.
+    let widths: Vec<f64> = items
+        .iter()
+        .map(|(_, t, _)| 0.6 * TICK_PX * t.chars().count() as f64)
+        .collect();
+    let offsets = place_labels(&px, &widths);
+    let elems = items.iter().zip(offsets).map(|((p, t, c), (dx, dy))| {
+        EmptyElement::at(*p)
             + Text::new(
-                t.clone(),
-                (6, -6 - TICK_PX as i32),
-                (FONT, TICK_PX).into_font().color(&c),
+                t.to_string(),
+                (dx.round() as i32, dy.round() as i32),
+                (FONT, TICK_PX).into_font().color(c),
             )
     });
     chart.draw_series(elems).map_err(drawing)?;
@@ -700,5 +768,20 @@ mod tests {
             (a + 0.06).abs() < 1e-12 && (b - 2.06).abs() < 1e-12,
             "{a} {b}"
         );
+    }
+
+    #[test]
+    fn two_labels_at_nearly_the_same_point_do_not_overlap() {
+        // E and S of a drawing 4 px apart with 1-letter labels (9 px wide): the
+        // second label leaves the first's place (up-right) for another.
+        let pts = [(100.0, 100.0), (104.0, 101.0)];
+        let w = [9.0, 9.0];
+        let o = place_labels(&pts, &w);
+        assert_eq!(o[0], (6.0, -6.0 - TICK_PX));
+        let b = |i: usize| {
+            let (x, y) = (pts[i].0 + o[i].0, pts[i].1 + o[i].1);
+            (x, y, x + w[i], y + TICK_PX)
+        };
+        assert_eq!(overlap(b(0), b(1)), 0.0, "{o:?}");
     }
 }

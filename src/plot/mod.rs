@@ -34,6 +34,7 @@ pub mod heatmap;
 pub mod lifts;
 pub mod line;
 pub mod linkage;
+pub mod logcheck;
 pub mod masses;
 pub mod payload;
 pub mod pile;
@@ -112,6 +113,39 @@ pub fn color(i: usize) -> RGBColor {
 /// Turns any plotters drawing error into an anyhow error.
 pub fn drawing<E: std::fmt::Display>(e: E) -> anyhow::Error {
     anyhow!("drawing failed: {e}")
+}
+
+/// Draws `title` across the top of `root` and returns the area below it: at
+/// [`TITLE_PX`] when it fits 96 % of the width, else smaller down to [`LABEL_PX`],
+/// else on two lines broken at the space nearest the middle (each line as large
+/// as fits, at least [`TICK_PX`]), so that no title is cut off at the figure's edge.
+pub fn titled<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+) -> anyhow::Result<DrawingArea<DB, Shift>> {
+    let avail = 0.96 * f64::from(root.dim_in_pixel().0);
+    let width = |t: &str| -> anyhow::Result<f64> {
+        let (w, _) = root
+            .estimate_text_size(t, &TextStyle::from((FONT, TITLE_PX).into_font()))
+            .map_err(drawing)?;
+        Ok(f64::from(w.max(1)))
+    };
+    let fit = |t: &str| -> anyhow::Result<f64> { Ok((TITLE_PX * avail / width(t)?).min(TITLE_PX)) };
+    let px = fit(title)?;
+    let split = title
+        .char_indices()
+        .filter(|(_, c)| *c == ' ')
+        .map(|(i, _)| i)
+        .min_by_key(|i| i.abs_diff(title.len() / 2));
+    match split {
+        Some(i) if px < LABEL_PX => {
+            let (a, b) = (title[..i].trim_end(), title[i..].trim_start());
+            let px = fit(a)?.min(fit(b)?).max(TICK_PX);
+            let top = root.titled(a, (FONT, px)).map_err(drawing)?;
+            top.titled(b, (FONT, px)).map_err(drawing)
+        }
+        _ => root.titled(title, (FONT, px.max(TICK_PX))).map_err(drawing),
+    }
 }
 
 /// A figure kind: its size and one drawing routine shared by both backends.

@@ -25,22 +25,40 @@ pub struct Shading {
     /// Rejected spans (not in the statistics), with what the legend calls them.
     pub rejected: Vec<(f64, f64)>,
     pub rejected_label: String,
+    /// Spans in contact (a pile, a push).
+    pub contacts: Vec<(f64, f64)>,
+    /// Blank spans found elsewhere (e.g. from every sample of a log drawn as its
+    /// envelope); None: found from the tracks drawn ([`blank_spans`]).
+    pub blanks: Option<Vec<(f64, f64)>>,
 }
 
 const STEADY: RGBColor = RGBColor(44, 160, 44);
 const BLANK: RGBColor = RGBColor(127, 127, 127);
 const REJECTED: RGBColor = RGBColor(214, 39, 40);
+const CONTACT: RGBColor = RGBColor(255, 127, 14);
 
 /// Runs of samples where any series of any track is blank, as time spans (s); a
 /// single blank sample spans half a sample either side.
 pub fn blank_spans(time: &[f64], tracks: &[Track]) -> Vec<(f64, f64)> {
-    let blank = |i: usize| {
-        tracks.iter().any(|t| {
-            t.series
-                .iter()
-                .any(|(_, v)| v.get(i).is_some_and(|x| !x.is_finite()))
+    let blank: Vec<bool> = (0..time.len())
+        .map(|i| {
+            tracks.iter().any(|t| {
+                t.series
+                    .iter()
+                    .any(|(_, v)| v.get(i).is_some_and(|x| !x.is_finite()))
+            })
         })
-    };
+        .collect();
+    spans_of(time, &blank)
+}
+
+/// Runs of samples whose flag is set, as time spans (s), each widened by half a
+/// sample either side.
+pub fn spans_of(time: &[f64], flags: &[bool]) -> Vec<(f64, f64)> {
+    let blank = |i: usize| flags.get(i).copied().unwrap_or(false);
+    if time.is_empty() {
+        return Vec::new();
+    }
     let half = |i: usize| {
         let j = (i + 1).min(time.len() - 1);
         let k = i.saturating_sub(1);
@@ -76,7 +94,10 @@ fn bands(name: &str, spans: &[(f64, f64)], (lo, hi): (f64, f64), c: RGBColor) ->
 /// The check chart of one log: a panel per track over `time` (s), shading on each.
 pub fn check_chart(title: &str, time: &[f64], tracks: &[Track], shade: &Shading) -> LineChart {
     let t_range = padded_range(time.iter().copied(), 0.0);
-    let blanks = blank_spans(time, tracks);
+    let blanks = shade
+        .blanks
+        .clone()
+        .unwrap_or_else(|| blank_spans(time, tracks));
     let mut panels = Vec::new();
     for (k, track) in tracks.iter().enumerate() {
         let y = padded_range(
@@ -88,6 +109,7 @@ pub fn check_chart(title: &str, time: &[f64], tracks: &[Track], shade: &Shading)
         let mut series = vec![
             bands(&label("steady-state windows"), &shade.steady, y, STEADY),
             bands(&label(&shade.rejected_label), &shade.rejected, y, REJECTED),
+            bands(&label("in contact"), &shade.contacts, y, CONTACT),
             bands(&label("blank samples"), &blanks, y, BLANK),
         ];
         series.retain(|s| !s.points.is_empty());

@@ -298,6 +298,7 @@ pub fn check_figures(
             .map(span)
             .collect(),
         rejected_label: "windows left out (below --min-l1ex)".into(),
+        ..Shading::default()
     };
     let title = format!("{syn}{name}: the log against time");
     let chart = check_chart(&title, s.time, &tracks, &shade);

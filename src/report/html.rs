@@ -124,7 +124,39 @@ pub(super) fn page(r: &Report, here: &str, title: &str, body: &str) -> String {
     out
 }
 
-fn run_section(r: &RunOutcome) -> String {
+/// The time-series check plots (`*time-series.png`) other runs drew of the logs a
+/// run reads (a log named in its command line whose stem is another run's key),
+/// first found in step order; none for a run that draws its own.
+fn log_figures(rep: &Report, run: &RunOutcome) -> Vec<String> {
+    let own = |f: &String| f.ends_with("time-series.png");
+    if run.files.iter().any(own) {
+        return Vec::new();
+    }
+    let mut out: Vec<String> = Vec::new();
+    for a in &run.spec.args {
+        let p = Path::new(a);
+        if p.extension().is_none() {
+            continue;
+        }
+        let Some(stem) = p.file_stem().map(|x| x.to_string_lossy()) else {
+            continue;
+        };
+        let found = rep
+            .steps
+            .iter()
+            .flat_map(|s| &s.runs)
+            .filter(|o| o.spec.key == stem)
+            .find_map(|o| o.files.iter().find(|f| own(f)));
+        if let Some(f) = found
+            && !out.contains(f)
+        {
+            out.push(f.clone());
+        }
+    }
+    out
+}
+
+fn run_section(rep: &Report, step: &str, r: &RunOutcome) -> String {
     let mut b = String::new();
     let _ = writeln!(
         b,
@@ -178,6 +210,16 @@ fn run_section(r: &RunOutcome) -> String {
             );
         }
     }
+    let checks = log_figures(rep, r);
+    if !checks.is_empty() {
+        b.push_str("<p>The logs against time (time-series check plots, on the page of the step that drew them): ");
+        let links: Vec<String> = checks
+            .iter()
+            .map(|f| format!("<a href=\"{}\">{}</a>", href(f), esc(f)))
+            .collect();
+        b.push_str(&links.join(" · "));
+        b.push_str("</p>\n");
+    }
     let data: Vec<&String> = r
         .files
         .iter()
@@ -193,11 +235,25 @@ fn run_section(r: &RunOutcome) -> String {
         b.push_str(&links.join(" · "));
         b.push_str("</p>\n");
     }
-    // The dynamics runs show their own tables; every other run its JSON's.
+    // The dynamics runs show their own tables; the other steps' runs their
+    // purpose-built tables with every number of the JSON folded below, or (a step
+    // without them) the JSON's tables open.
     match super::steps::dynamics::own_tables(r.result.as_ref()) {
         Some(tables) => tables.iter().for_each(|t| b.push_str(&t.to_html())),
-        None if !r.json.is_null() => b.push_str(&super::json_tables::json_tables(&r.json)),
-        None => {}
+        None => match super::run_tables::tables(step, &r.json) {
+            Some(tables) => {
+                tables.iter().for_each(|t| b.push_str(&t.to_html()));
+                b.push_str(
+                    "<details class=\"all-numbers\"><summary>Every number of this run (its JSON as tables)</summary>\n",
+                );
+                b.push_str(&super::json_tables::json_tables(&r.json));
+                b.push_str("</details>\n");
+            }
+            None if !r.json.is_null() => {
+                b.push_str(&super::json_tables::json_tables(&r.json));
+            }
+            None => {}
+        },
     }
     b
 }
@@ -214,7 +270,7 @@ fn step_page(r: &Report, st: &StepOutcome) -> String {
         b.push_str(&t.to_html());
     }
     for run in &st.runs {
-        b.push_str(&run_section(run));
+        b.push_str(&run_section(r, st.step, run));
     }
     page(r, &st.page, st.title, &b)
 }

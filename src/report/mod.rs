@@ -13,6 +13,7 @@ pub mod index;
 pub mod json_tables;
 pub mod manifest;
 pub mod run;
+pub mod run_tables;
 pub mod step_tables;
 pub mod steps;
 pub mod xlsx;

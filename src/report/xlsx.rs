@@ -124,6 +124,10 @@ pub fn write(r: &Report, out: &Path) -> anyhow::Result<()> {
     for st in &r.steps {
         let mut tables = super::step_tables::tables(r, st);
         for run in &st.runs {
+            for mut t in super::run_tables::tables(st.step, &run.json).unwrap_or_default() {
+                t.title = format!("{}: {}", run.spec.label, t.title);
+                tables.push(t);
+            }
             for p in super::json_tables::parts(&run.json) {
                 let mut t = p.table;
                 t.title = format!("{}: {}", run.spec.label, t.title);

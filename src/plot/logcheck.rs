@@ -1,0 +1,194 @@
+//! The time-series check plot of a log weighed by `payload` (continuous cycles, the
+//! push test; the chassis page links it): stacked panels over time (s) of the four
+//! pressures (bar), the two extensions (m) and the cylinder forces from the
+//! pressures (kN, the lift force the total of its cylinders), with the steady-state
+//! windows, the samples in contact, the samples left unweighed (near-singular,
+//! ill-conditioned or failed) and the blank samples shaded on every panel.
+//!
+//! A long log is drawn as its envelope: the time axis cut into [`BUCKETS`] equal
+//! spans and, in each, the samples where any drawn channel has its smallest or
+//! largest value (and its first blank), so every extreme and gap a pixel column
+//! holds is drawn while the figure stays small. The shading comes from every
+//! sample.
+
+use crate::analysis::payload::Samples;
+use crate::analysis::weighing::Analysis;
+
+use super::LineChart;
+use super::timeseries::{Shading, Track, blank_spans, check_chart, spans_of};
+
+/// Time spans a long log is reduced to (about one per device pixel of the PNG).
+pub const BUCKETS: usize = 1500;
+
+/// The indices of `time` kept to draw `tracks`: all of them for a short log, else
+/// per bucket of equal time span, the first and last sample, each series' smallest
+/// and largest value and its first blank, in order.
+pub fn envelope(time: &[f64], tracks: &[Track], buckets: usize) -> Vec<usize> {
+    let n = time.len();
+    if n <= 4 * buckets.max(1) {
+        return (0..n).collect();
+    }
+    let (t0, t1) = (time[0], time[n - 1]);
+    let width = (t1 - t0) / buckets as f64;
+    let bucket = |t: f64| {
+        if width > 0.0 && t.is_finite() {
+            (((t - t0) / width).floor().max(0.0) as usize).min(buckets - 1)
+        } else {
+            0
+        }
+    };
+    let mut keep = Vec::new();
+    let mut start = 0;
+    while start < n {
+        let b = bucket(time[start]);
+        let mut end = start + 1;
+        while end < n && bucket(time[end]) == b {
+            end += 1;
+        }
+        let mut idx = vec![start, end - 1];
+        for v in tracks.iter().flat_map(|t| t.series.iter().map(|(_, v)| v)) {
+            let (mut lo, mut hi, mut nan) = (None::<usize>, None::<usize>, None::<usize>);
+            for i in start..end {
+                let x = v[i];
+                if !x.is_finite() {
+                    nan.get_or_insert(i);
+                    continue;
+                }
+                if lo.is_none_or(|j| x < v[j]) {
+                    lo = Some(i);
+                }
+                if hi.is_none_or(|j| x > v[j]) {
+                    hi = Some(i);
+                }
+            }
+            idx.extend([lo, hi, nan].into_iter().flatten());
+        }
+        idx.sort_unstable();
+        idx.dedup();
+        keep.extend(idx);
+        start = end;
+    }
+    keep
+}
+
+/// The check figure of a payload analysis of `s`; `counts` the lift and tilt
+/// cylinders (the force panel's label says the lift force is their total).
+pub fn figure(s: &Samples, a: &Analysis, title: &str, counts: (usize, usize)) -> LineChart {
+    let bar = |p: &[f64]| p.iter().map(|x| x / 1e5).collect::<Vec<f64>>();
+    let kn = |f: &[f64]| f.iter().map(|x| x / 1e3).collect::<Vec<f64>>();
+    let tilt = if counts.1 > 1 {
+        format!("tilt, total ({} cylinders)", counts.1)
+    } else {
+        "tilt (1 cylinder)".to_string()
+    };
+    let tracks = vec![
+        Track {
+            y_label: "pressure [bar]".into(),
+            series: vec![
+                ("lift piston".into(), bar(&s.p[0])),
+                ("lift rod".into(), bar(&s.p[1])),
+                ("tilt piston".into(), bar(&s.p[2])),
+                ("tilt rod".into(), bar(&s.p[3])),
+            ],
+        },
+        Track {
+            y_label: "extension [m]".into(),
+            series: vec![
+                ("L1ex (lift)".into(), s.l1ex.clone()),
+                ("L2ex (tilt)".into(), s.l2ex.clone()),
+            ],
+        },
+        Track {
+            y_label: "cylinder force [kN]".into(),
+            series: vec![
+                (
+                    format!("lift, total ({} cylinders)", counts.0),
+                    kn(&a.series.lift_n),
+                ),
+                (tilt, kn(&a.series.tilt_n)),
+            ],
+        },
+    ];
+    let t = &s.time;
+    let at = |i: usize| t.get(i).copied().unwrap_or(f64::NAN);
+    let blanks = blank_spans(t, &tracks);
+    // Unweighed: every input there (not a blank) but no payload (a failed pose,
+    // |obs| below min_obs, or u above max_u_kg).
+    let inputs_blank = |i: usize| {
+        tracks
+            .iter()
+            .take(2)
+            .any(|k| k.series.iter().any(|(_, v)| !v[i].is_finite()))
+    };
+    let unweighed: Vec<bool> = (0..t.len())
+        .map(|i| !inputs_blank(i) && !a.weigh.mass_kg.get(i).is_some_and(|m| m.is_finite()))
+        .collect();
+    let shade = Shading {
+        steady: a
+            .windows
+            .iter()
+            .map(|w| (at(w.start), at(w.end.saturating_sub(1))))
+            .collect(),
+        rejected: spans_of(t, &unweighed),
+        rejected_label: "not weighed (near-singular, ill-conditioned or failed)".into(),
+        contacts: spans_of(t, &a.weigh.contact),
+        blanks: Some(blanks),
+    };
+    let keep = envelope(t, &tracks, BUCKETS);
+    let time: Vec<f64> = keep.iter().map(|&i| t[i]).collect();
+    let tracks: Vec<Track> = tracks
+        .into_iter()
+        .map(|k| Track {
+            y_label: k.y_label,
+            series: k
+                .series
+                .into_iter()
+                .map(|(name, v)| (name, keep.iter().map(|&i| v[i]).collect()))
+                .collect(),
+        })
+        .collect();
+    check_chart(title, &time, &tracks, &shade)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_envelope_keeps_every_extreme_and_the_first_blank_of_each_bucket() {
+        // 10 000 samples over 10 s in 100 buckets of 100 samples: a spike at 4321, a
+        // dip at 8765, a blank at 5000; a sine elsewhere.
+        let time: Vec<f64> = (0..10_000).map(|i| i as f64 * 1e-3).collect();
+        let mut v: Vec<f64> = time.iter().map(|t| (t * 3.0).sin()).collect();
+        v[4321] = 50.0;
+        v[8765] = -50.0;
+        v[5000] = f64::NAN;
+        let tracks = [Track {
+            y_label: "p [bar]".into(),
+            series: vec![("a".into(), v.clone())],
+        }];
+        let keep = envelope(&time, &tracks, 100);
+        assert!(keep.len() <= 100 * 5, "{}", keep.len());
+        for i in [0, 4321, 8765, 5000, 9_999] {
+            assert!(keep.contains(&i), "{i}");
+        }
+        // Every bucket keeps its own largest value: the envelope's maxima are the
+        // data's, bucket by bucket.
+        for b in 0..100 {
+            let r = b * 100..(b + 1) * 100;
+            let top = r
+                .clone()
+                .filter(|i| v[*i].is_finite())
+                .map(|i| v[i])
+                .fold(f64::MIN, f64::max);
+            let kept = keep
+                .iter()
+                .filter(|i| r.contains(*i) && v[**i].is_finite())
+                .map(|i| v[*i])
+                .fold(f64::MIN, f64::max);
+            assert_eq!(top, kept, "bucket {b}");
+        }
+        // A short log is kept whole.
+        assert_eq!(envelope(&time[..300], &tracks, 100).len(), 300);
+    }
+}
