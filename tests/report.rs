@@ -218,6 +218,7 @@ fn demo_report_pages_images_numbers_and_identical_reruns() {
     }
     assert!(images >= 8, "{images} figures");
     truth_table_check(&out);
+    page_tables_check(&out);
 
     // The summary's numbers are the steps' own: the stdout each step printed (kept
     // verbatim in json/), the JSON files the steps wrote themselves where they hold
@@ -308,7 +309,7 @@ fn demo_report_pages_images_numbers_and_identical_reruns() {
 fn truth_table_check(out: &Path) {
     let page = std::fs::read_to_string(out.join("payload.html")).unwrap();
     let table = page
-        .split("<h3>synthetic truth · rows</h3>")
+        .split("<h3>Cycles against the SYNTHETIC truth</h3>")
         .nth(1)
         .expect("the payload page has the truth table");
     let table = &table[..table.find("</table>").unwrap()];
@@ -329,6 +330,63 @@ fn truth_table_check(out: &Path) {
         assert!(row.contains(&shown), "{shown} in {row}");
         assert!(row.contains("<td>weighed</td>"), "{row}");
     }
+}
+
+/// Step pages lead with purpose-built tables (labelled columns with units; kN
+/// saying per cylinder), their numbers the step's JSON rounded: the chassis page's
+/// peak |F| at O is the JSON's `pins[0].peak.magnitude_n` in kN to 10 N, the
+/// validate page's RMS the JSON's `models.numerical.rms_n`; the chassis page links
+/// the time-series check plot the payload step drew of the same log.
+fn page_tables_check(out: &Path) {
+    let chassis = std::fs::read_to_string(out.join("chassis.html")).unwrap();
+    let j = read_json(&out.join("json/chassis--loading-cycles-synthetic.json"));
+    let table = chassis
+        .split("<h3>Pin loads: peaks and percentiles of |F|</h3>")
+        .nth(1)
+        .expect("the chassis page has the pin-load table");
+    let table = &table[..table.find("</table>").unwrap()];
+    assert!(
+        table.contains("<th>peak |F| <span class=\"unit\">[kN]</span></th>"),
+        "{table}"
+    );
+    let row = table.split("<tr>").nth(2).unwrap();
+    assert!(row.starts_with(&format!(
+        "<td>{}</td>",
+        j["pins"][0]["pin"].as_str().unwrap()
+    )));
+    let peak = j["pins"][0]["peak"]["magnitude_n"].as_f64().unwrap() / 1e3;
+    assert!(
+        row.contains(&format!("<td class=\"num\">{peak:.2}</td>")),
+        "{peak:.2} in {row}"
+    );
+    assert!(
+        chassis.contains("href=\"payload/loading-cycles-synthetic/log-time-series.png\""),
+        "the chassis page links the log's check plot"
+    );
+    assert!(
+        out.join("payload/loading-cycles-synthetic/log-time-series.png")
+            .is_file()
+    );
+    let validate = std::fs::read_to_string(out.join("validate.html")).unwrap();
+    let j = read_json(&out.join("json/validate--lift-synthetic.json"));
+    let rms = j["models"]["numerical"]["rms_n"].as_f64().unwrap() / 1e3;
+    let t = validate
+        .split("<h3>Measured against each model: lift force per cylinder (2 cylinders)</h3>")
+        .nth(1)
+        .expect("the validate page has the model table");
+    let t = &t[..t.find("</table>").unwrap()];
+    assert!(
+        t.contains("RMS of measured - model <span class=\"unit\">[kN per cylinder]</span>"),
+        "{t}"
+    );
+    let row = t
+        .split("<tr>")
+        .find(|r| r.starts_with("<td>numerical</td>"))
+        .unwrap();
+    assert!(
+        row.contains(&format!("<td class=\"num\">{rms:.2}</td>")),
+        "{rms:.2} in {row}"
+    );
 }
 
 /// Splits `rel` (relative to `base`, a folder inside the report) and resolves `..`;

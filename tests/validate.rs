@@ -248,6 +248,32 @@ fn the_comparison_numbers_equal_a_hand_calculation() {
     }
     close(&v["models"]["analytical"]["rms_n"], 515.3273, 1e-3);
     close(&v["models"]["analytical"]["max_abs_n"], 674.9927, 1e-3);
+    // The text summary (the default format) gives the forces in kN, as the pages:
+    // RMS 515.33 N, largest 674.99 N, mean (274.79 + 674.99) / 2 = 474.89 N.
+    let text = run_expect(
+        dir.path(),
+        &[
+            "validate",
+            log.to_str().unwrap(),
+            "--no-minor-masses",
+            "--out",
+            dir.path().join("out-text").to_str().unwrap(),
+        ],
+        0,
+    );
+    let text = String::from_utf8_lossy(&text.stdout);
+    assert!(
+        text.contains("RMS [kN]  max |diff| [kN]  mean [kN]") && text.contains("measured [kN]"),
+        "{text}"
+    );
+    let row: Vec<&str> = text
+        .lines()
+        .find(|l| l.starts_with("analytical "))
+        .unwrap_or_else(|| panic!("{text}"))
+        .split_whitespace()
+        .collect();
+    assert_eq!(row[1..5], ["2", "0.52", "0.67", "0.47"], "{text}");
+    assert!(!text.contains("[N]"), "no force in N left:\n{text}");
     // The default run: both models with the link and cylinder masses.
     let d = json(&run_expect(
         dir.path(),

@@ -59,7 +59,7 @@ const KG0: Digits = Digits::Decimals(0);
 fn facts(title: &str, rows: Vec<(String, Cell)>) -> Option<Table> {
     let rows: Vec<_> = rows
         .into_iter()
-        .filter(|(_, c)| *c != Cell::Blank)
+        .filter(|(_, c)| *c != Cell::Blank && *c != Cell::Text(String::new()))
         .collect();
     if rows.is_empty() {
         return None;
@@ -543,7 +543,7 @@ fn pile(j: &Json) -> Vec<Table> {
     }
     if !t.rows.is_empty() {
         out.push(t.with_note(
-            "Magnitudes of the forces the pile puts on the bucket (docs/model.md §15), over the bucket's whole width; F1 empirical is scaled so that its peak equals Bekker's.",
+            "Magnitudes of the forces the pile puts on the bucket (docs/model.md §15), over the bucket's whole width; F1 empirical is scaled so that its peak equals Bekker's; F4 acts while the material slides on the floor (edge in the pile and moving), so it ends with a step when the edge leaves the pile at the end of the rollback.",
         ));
     }
     if let Some(Json::Object(ph)) = j.get("phases") {
@@ -742,6 +742,223 @@ fn chassis(j: &Json) -> Vec<Table> {
     out
 }
 
+fn fit_sensors(j: &Json) -> Vec<Table> {
+    let mut out = Vec::new();
+    let fits: Vec<(&str, &Json)> = ["boom_angle", "bellcrank_angle"]
+        .into_iter()
+        .filter_map(|k| j.pointer(&format!("/calibration/{k}")).map(|v| (k, v)))
+        .collect();
+    if !fits.is_empty() {
+        let mut t = Table::new("Angle-sensor fits")
+            .col("angle", "")
+            .col("output", "")
+            .col("degree", "")
+            .col("poses / samples", "")
+            .col("RMS residual", "deg")
+            .col("largest |residual|", "deg")
+            .col("leave-one-out RMS by degree 1, 2, ...", "deg")
+            .col("from the tape's error alone, RMS", "deg")
+            .col("output noise", "sensor unit")
+            .col("R²", "");
+        for (_, c) in &fits {
+            let loo = arr(c, "/loo_rms_deg")
+                .iter()
+                .filter_map(Json::as_f64)
+                .map(|v| crate::format::decimals(v, 3))
+                .collect::<Vec<_>>()
+                .join(", ");
+            t.push(vec![
+                Cell::text(s(c, "/angle")),
+                Cell::text(s(c, "/input_unit")),
+                Cell::text(format!(
+                    "{} ({})",
+                    f(c, "/degree").map_or(String::new(), |d| d.to_string()),
+                    s(c, "/degree_chosen_by")
+                )),
+                Cell::text(format!(
+                    "{} / {}",
+                    f(c, "/poses").unwrap_or(f64::NAN),
+                    f(c, "/samples").unwrap_or(f64::NAN)
+                )),
+                Cell::opt(f(c, "/rms_residual_deg"), Unit::Deg, M3),
+                Cell::opt(f(c, "/max_residual_deg"), Unit::Deg, M3),
+                Cell::text(loo),
+                Cell::opt(f(c, "/tape_angle_rms_deg"), Unit::Deg, M3),
+                Cell::opt(f(c, "/output_noise"), Unit::One, Digits::Sig(2)),
+                Cell::opt(f(c, "/r_squared"), Unit::One, Digits::Decimals(5)),
+            ]);
+        }
+        out.push(t.with_note(
+            "Residual = angle from the tape-measured pose - fitted angle; the degree is the one with the smallest leave-one-out RMS; the tape column is the angle error the tape's own error (tape_error_mm) gives, the floor of any fit.",
+        ));
+        for (_, c) in &fits {
+            let pts = arr(c, "/points");
+            if pts.is_empty() {
+                continue;
+            }
+            let unit = s(c, "/input_unit");
+            let mut t = Table::new(format!("Calibration poses: {}", s(c, "/angle")))
+                .col("pose", "")
+                .col("L1ex", "m")
+                .col("L2ex", "m")
+                .col("samples", "")
+                .col("output", unit)
+                .col("its spread (std)", unit)
+                .col("angle from the pose", "deg")
+                .col("fitted", "deg")
+                .col("residual", "deg")
+                .col("leverage", "")
+                .col("studentized residual", "")
+                .col("stands out", "");
+            for (i, x) in pts.iter().enumerate() {
+                t.push(vec![
+                    Cell::count(i + 1),
+                    Cell::opt(f(x, "/l1ex_m"), Unit::M, M3),
+                    Cell::opt(f(x, "/l2ex_m"), Unit::M, M3),
+                    Cell::opt(f(x, "/samples"), Unit::One, Digits::Decimals(0)),
+                    Cell::opt(f(x, "/output"), Unit::One, Digits::Decimals(4)),
+                    Cell::opt(f(x, "/output_std"), Unit::One, Digits::Sig(2)),
+                    Cell::opt(f(x, "/angle_deg"), Unit::Deg, M3),
+                    Cell::opt(f(x, "/fitted_deg"), Unit::Deg, M3),
+                    Cell::opt(f(x, "/residual_deg"), Unit::Deg, M3),
+                    Cell::opt(f(x, "/leverage"), Unit::One, S2),
+                    Cell::opt(f(x, "/studentized"), Unit::One, S2),
+                    yes_no(x, "/stands_out"),
+                ]);
+            }
+            out.push(t);
+        }
+    }
+    if let Some(Json::Object(p)) = j.pointer("/calibration/pressure") {
+        let mut t = Table::new("Pressure maps")
+            .col("channel", "")
+            .col("output", "")
+            .col("gain", "bar per output unit")
+            .col("offset", "bar")
+            .col("offset correction", "bar")
+            .col("output range", "")
+            .col("pressure range", "bar")
+            .col("accuracy, standard uncertainty", "bar");
+        let pair = |v: &Json, k: &str| {
+            let a: Vec<String> = arr(v, k)
+                .iter()
+                .filter_map(Json::as_f64)
+                .map(|x| crate::format::sig(x, 4))
+                .collect();
+            a.join(" .. ")
+        };
+        for (k, v) in p {
+            t.push(vec![
+                Cell::text(k.clone()),
+                Cell::text(s(v, "/input_unit")),
+                Cell::opt(f(v, "/gain_bar_per_unit"), Unit::One, Digits::Sig(6)),
+                Cell::opt(f(v, "/offset_bar"), Unit::Bar, Digits::Sig(6)),
+                Cell::opt(f(v, "/offset_correction_bar"), Unit::Bar, M3),
+                Cell::text(pair(v, "/output_range")),
+                Cell::text(pair(v, "/pressure_range_bar")),
+                Cell::opt(f(v, "/accuracy_u_bar"), Unit::Bar, Digits::Sig(2)),
+            ]);
+        }
+        out.push(t.with_note(format!(
+            "pressure [bar] = gain x output + offset + offset correction; from {}.",
+            s(j, "/calibration/pressure_spec")
+        )));
+    }
+    out
+}
+
+fn scale_test(j: &Json) -> Vec<Table> {
+    let mut out = Vec::new();
+    let est = arr(j, "/summary/estimators");
+    if !est.is_empty() {
+        let mut t = Table::new("Each estimator's errors and its offset and gain")
+            .col("estimator", "")
+            .col("loaded rows", "")
+            .col("error from", "% of reading")
+            .col("to", "% of reading")
+            .col("mean error", "% of reading")
+            .col("RMS error", "% of reading")
+            .col("RMS error", "kg")
+            .col("largest |error|", "% of full scale")
+            .col("empty-tared RMS error", "% of reading")
+            .col("offset ± SE", "kg")
+            .col("gain ± SE", "")
+            .col("residual RMS of the line", "kg");
+        for e in est {
+            t.push(vec![
+                Cell::text(s(e, "/estimator")),
+                Cell::opt(f(e, "/n"), Unit::One, Digits::Decimals(0)),
+                Cell::opt(f(e, "/min_error_pct"), Unit::Pct, S2),
+                Cell::opt(f(e, "/max_error_pct"), Unit::Pct, S2),
+                Cell::opt(f(e, "/mean_error_pct"), Unit::Pct, S2),
+                Cell::opt(f(e, "/rms_error_pct"), Unit::Pct, S2),
+                Cell::opt(f(e, "/rms_error_kg"), Unit::Kg, Digits::Decimals(1)),
+                Cell::opt(f(e, "/max_abs_error_pct_full"), Unit::Pct, S2),
+                Cell::opt(f(e, "/tared/rms_error_pct"), Unit::Pct, S2),
+                with_u(
+                    f(e, "/fit/offset_kg"),
+                    f(e, "/fit/offset_se_kg"),
+                    Unit::Kg,
+                    KG0,
+                ),
+                with_u(
+                    f(e, "/fit/gain"),
+                    f(e, "/fit/gain_se"),
+                    Unit::One,
+                    Digits::Decimals(4),
+                ),
+                Cell::opt(f(e, "/fit/residual_rms_kg"), Unit::Kg, Digits::Decimals(1)),
+            ]);
+        }
+        out.push(t.with_note(
+            "error = estimate - scale payload (raw, not tared), over the loaded rows; offset and gain: the least-squares line estimate = offset + gain x scale payload over every row, ± its standard error (the scale's own uncertainty is in the JSON's offset_u, gain_u).",
+        ));
+    }
+    let cmp = arr(j, "/summary/comparisons");
+    if !cmp.is_empty() {
+        let mut t = Table::new("Can two estimators be told apart?")
+            .col("estimators", "")
+            .col("mean difference", "kg")
+            .col("what the data say", "");
+        for c in cmp {
+            t.push(vec![
+                Cell::text(format!("{} - {}", s(c, "/a"), s(c, "/b"))),
+                Cell::opt(f(c, "/mean_difference_kg"), Unit::Kg, KG0),
+                Cell::text(s(c, "/statement")),
+            ]);
+        }
+        out.push(t);
+    }
+    out.extend(facts(
+        "The test",
+        vec![
+            ("tare row".into(), Cell::text(s(j, "/summary/tare_test"))),
+            (
+                "tare reading [kg]".into(),
+                Cell::opt(f(j, "/summary/tare_reading_kg"), Unit::Kg, KG0),
+            ),
+            (
+                "full scale (largest payload) [kg]".into(),
+                Cell::opt(f(j, "/summary/full_scale_payload_kg"), Unit::Kg, KG0),
+            ),
+            (
+                "scale accuracy taken as".into(),
+                Cell::text(s(j, "/summary/scale_accuracy_distribution")),
+            ),
+            (
+                "flagged rows".into(),
+                Cell::opt(
+                    f(j, "/summary/flagged_rows"),
+                    Unit::One,
+                    Digits::Decimals(0),
+                ),
+            ),
+            ("model".into(), Cell::text(s(j, "/model"))),
+        ],
+    ));
+    out
+}
+
 /// The purpose-built tables of a run of step `step` from its JSON; None when the
 /// step has none (its generic tables are then shown open).
 pub fn tables(step: &str, j: &Json) -> Option<Vec<Table>> {
@@ -752,6 +969,8 @@ pub fn tables(step: &str, j: &Json) -> Option<Vec<Table>> {
         "payload" => payload(j),
         "validate" | "validate-corrected" => validate(j),
         "fit-masses" => fit_masses(j),
+        "fit-sensors" => fit_sensors(j),
+        "scale-test" => scale_test(j),
         "compare-models" => compare_models(j),
         "pile" => pile(j),
         "chassis" => chassis(j),
@@ -829,7 +1048,31 @@ mod tests {
 
     #[test]
     fn a_step_without_purpose_built_tables_gets_none() {
-        assert!(tables("scale-test", &serde_json::json!({"rows": []})).is_none());
+        assert!(tables("fleet", &serde_json::json!({"rows": []})).is_none());
         assert!(tables("payload", &Json::Null).is_none());
+    }
+
+    #[test]
+    fn scale_test_lines_and_sensor_fits_read_as_the_uncertainty_allows() {
+        let j = serde_json::json!({"summary": {"estimators": [{"estimator": "soa", "n": 3,
+            "fit": {"offset_kg": -6.636916, "offset_se_kg": 1.858477,
+                    "gain": 0.9915418, "gain_se": 0.00066451}}]}});
+        let h = tables("scale-test", &j).unwrap()[0].to_html();
+        // SE 1.86 kg: to 0.1 kg; SE 0.00066: to 1e-5 (GUM: two digits of the SE).
+        assert!(h.contains("<td class=\"num\">-6.6 ± 1.9</td>"), "{h}");
+        assert!(
+            h.contains("<td class=\"num\">0.99154 ± 0.00066</td>"),
+            "{h}"
+        );
+        let c = serde_json::json!({"calibration": {"boom_angle": {"angle": "boom angle",
+            "input_unit": "V", "degree": 1, "degree_chosen_by": "leave-one-out",
+            "poses": 19, "samples": 151, "rms_residual_deg": 0.2048217,
+            "loo_rms_deg": [0.23886, 0.26271]}}});
+        let h = tables("fit-sensors", &c).unwrap()[0].to_html();
+        assert!(
+            h.contains("<td>1 (leave-one-out)</td><td>19 / 151</td><td class=\"num\">0.205</td>"),
+            "{h}"
+        );
+        assert!(h.contains("<td>0.239, 0.263</td>"), "{h}");
     }
 }

@@ -248,29 +248,31 @@ fn fit_tables(f: &FitReport) -> Vec<Table> {
     let sig = Digits::Sig(4);
     let mut fr = Table::new("Friction per cylinder (identified)")
         .col("actuator", "")
-        .col("Coulomb extending", "N")
-        .col("Coulomb retracting", "N")
+        .col("Coulomb extending", "kN")
+        .col("Coulomb retracting", "kN")
         .col("share of |F|", "1")
-        .col("viscous", "N s/m")
-        .col("friction at +0.1 m/s, F = 100 kN", "N")
-        .col("at -0.1 m/s, F = 100 kN", "N");
+        .col("viscous", "kN s/m")
+        .col("friction at +0.1 m/s, F = 100 kN", "kN")
+        .col("at -0.1 m/s, F = 100 kN", "kN");
     for (a, law) in [("lift", &f.lift_friction), ("tilt", &f.tilt_friction)] {
-        let cell = |key: &str| {
+        // Forces (N, N s/m) shown in kN; the load share is a pure number.
+        let cell_in = |key: &str, unit: Unit| {
             let (v, se) = parameter(f, &format!("{a}: {key}"));
             if se.is_finite() {
-                Cell::with_u(v, se, Unit::One)
+                Cell::with_u(v, se, unit)
             } else {
-                Cell::num(v, Unit::One, sig)
+                Cell::num(v, unit, sig)
             }
         };
+        let cell = |key: &str| cell_in(key, Unit::KN);
         fr.push(vec![
             Cell::text(a),
             cell("Coulomb extending [N]"),
             cell("Coulomb retracting [N]"),
-            cell("load share [1]"),
+            cell_in("load share [1]", Unit::One),
             cell("viscous [N s/m]"),
-            Cell::num(law.force(0.1, 1e5), Unit::One, sig),
-            Cell::num(law.force(-0.1, 1e5), Unit::One, sig),
+            Cell::num(law.force(0.1, 1e5), Unit::KN, sig),
+            Cell::num(law.force(-0.1, 1e5), Unit::KN, sig),
         ]);
     }
     let fr = fr.with_note(
@@ -298,9 +300,9 @@ fn fit_tables(f: &FitReport) -> Vec<Table> {
         .map(|l| format!("{}: {}", l.log, l.motion_source.text()))
         .collect();
     let inertia = inertia.with_note(format!(
-        "fit residual RMS per cylinder: lift {:.0} N, tilt {:.0} N; rank {} of {}. Motion: {}",
-        f.residual_rms_lift_n,
-        f.residual_rms_tilt_n,
+        "fit residual RMS per cylinder: lift {:.2} kN, tilt {:.2} kN; rank {} of {}. Motion: {}",
+        f.residual_rms_lift_n / 1e3,
+        f.residual_rms_tilt_n / 1e3,
         f.rank,
         f.parameter_count,
         motion.join("; ")
