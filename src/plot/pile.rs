@@ -194,7 +194,6 @@ fn forces_chart(s: &Sampled) -> LineChart {
         .flat_map(|s| s.points.iter().map(|q| q.1))
         .fold(0.0, f64::max);
     all.push(phase_marks(&r.summary, top));
-    all.push(phase_names(&r.summary, top));
     let mut panel = Panel::new(TIME, "force [kN]", all);
     panel.legend = Legend::UpperRight;
     LineChart::stacked("Digging forces over time", vec![panel])
@@ -238,30 +237,6 @@ fn by_phase(r: &Run, xs: &[f64], y: &[f64], idx: &[usize]) -> Vec<Series> {
 
 /// Dashed vertical lines from 0 to `top` at the phase boundaries (crowding ->
 /// filling -> rollback), as one series.
-/// The phases' names at the top of the panel, each at the middle of its span
-/// (text only: single points draw no line).
-fn phase_names(s: &Summary, top: f64) -> Series {
-    let ph = &s.phases;
-    let mut pts = Vec::new();
-    let mut names = Vec::new();
-    for (name, span) in [
-        ("crowding", ph.crowding.as_ref()),
-        ("filling", ph.filling.as_ref()),
-        ("rollback", ph.rollback.as_ref()),
-    ] {
-        if let Some(sp) = span {
-            pts.extend([
-                (0.5 * (sp.start_s + sp.end_s), 0.93 * top),
-                (f64::NAN, f64::NAN),
-            ]);
-            names.extend([name.to_string(), String::new()]);
-        }
-    }
-    Series::line("", pts)
-        .with_color(color(7))
-        .with_labels(names)
-}
-
 fn phase_marks(s: &Summary, top: f64) -> Series {
     let ph = &s.phases;
     let mut times: Vec<f64> = [ph.filling, ph.rollback]
@@ -274,7 +249,18 @@ fn phase_marks(s: &Summary, top: f64) -> Series {
     for t in times {
         pts.extend([(t, 0.0), (t, top), (f64::NAN, f64::NAN)]);
     }
-    Series::line("phase boundaries", pts)
+    // The legend names the phases the boundaries separate, in order (text over
+    // the curves would cross them).
+    let names: Vec<&str> = [
+        ("crowding", ph.crowding.is_some()),
+        ("filling", ph.filling.is_some()),
+        ("rollback", ph.rollback.is_some()),
+    ]
+    .into_iter()
+    .filter_map(|(n, there)| there.then_some(n))
+    .collect();
+    let name = format!("phase boundaries ({})", names.join(" | "));
+    Series::line(name, pts)
         .with_style(SeriesStyle::Dashed)
         .with_color(color(7))
 }
