@@ -355,6 +355,25 @@ mod tests {
     /// .xlsx; a formula whose cached value is an empty text is calculated, and a
     /// blank that is not counted. A sheet holding only uncached formulas is skipped
     /// with a warning that says so.
+    /// The sheet "Log" both formats' tests write: P = 10 t with the boolean of t = 3
+    /// (row 4) a blank; Twice = 2 t where cached, blank in rows 3 and 5 (uncached) and
+    /// 6 (an empty text result), and the two warnings naming B4 and C3. Returns the
+    /// warnings joined for the caller's own checks.
+    fn booleans_and_uncached_checked(log: &Log, name: &str) -> String {
+        let names: Vec<&str> = log.channels.iter().map(|c| c.name.as_str()).collect();
+        assert_eq!(names, ["Time", "P [bar]", "Twice"]);
+        let show = |v: &[f64]| format!("{v:?}");
+        assert_eq!(
+            show(&log.channels[1].values),
+            "[10.0, 20.0, NaN, 40.0, 50.0]"
+        );
+        assert_eq!(show(&log.channels[2].values), "[2.0, NaN, 6.0, NaN, NaN]");
+        let w = log.warnings.join("\n");
+        assert!(w.contains(&format!("{name}: sheet \"Log\": 1 boolean cell(s) (TRUE/FALSE) in number columns read as blanks, the first at B4 (channel \"P [bar]\")")), "{w}");
+        assert!(w.contains(&format!("{name}: sheet \"Log\": 2 formula cell(s) without a cached value (never calculated: open and save the file in a spreadsheet program) read as blanks, the first at C3")), "{w}");
+        w
+    }
+
     #[test]
     fn ods_booleans_and_uncached_formulas_are_counted_blanks_naming_the_first_cell() {
         let formula = r#"table:formula="of:=[.A2]*2""#;
@@ -383,19 +402,7 @@ mod tests {
         )];
         let bytes = ods(&[("Log", rows), ("Calc", calc)]);
         let log = read(&bytes, "t.ods", LogFormat::Ods, &ReadOptions::default()).unwrap();
-        let names: Vec<&str> = log.channels.iter().map(|c| c.name.as_str()).collect();
-        assert_eq!(names, ["Time", "P [bar]", "Twice"]);
-        let show = |v: &[f64]| format!("{v:?}");
-        // P = 10 t with the boolean of t = 3 (row 4) a blank; Twice = 2 t where
-        // cached, blank in rows 3 and 5 (uncached) and 6 (an empty text result).
-        assert_eq!(
-            show(&log.channels[1].values),
-            "[10.0, 20.0, NaN, 40.0, 50.0]"
-        );
-        assert_eq!(show(&log.channels[2].values), "[2.0, NaN, 6.0, NaN, NaN]");
-        let w = log.warnings.join("\n");
-        assert!(w.contains("t.ods: sheet \"Log\": 1 boolean cell(s) (TRUE/FALSE) in number columns read as blanks, the first at B4 (channel \"P [bar]\")"), "{w}");
-        assert!(w.contains("t.ods: sheet \"Log\": 2 formula cell(s) without a cached value (never calculated: open and save the file in a spreadsheet program) read as blanks, the first at C3"), "{w}");
+        let w = booleans_and_uncached_checked(&log, "t.ods");
         assert!(w.contains("t.ods: sheet \"Calc\" is empty (2 formula cell(s) without a cached value, the first at A1: never calculated; open and save the file in a spreadsheet program); skipped"), "{w}");
         assert_eq!(log.warnings.len(), 3, "{w}");
     }
@@ -484,17 +491,7 @@ mod tests {
             }
         });
         let log = read(&bytes, "t.xls", LogFormat::Xls, &ReadOptions::default()).unwrap();
-        let names: Vec<&str> = log.channels.iter().map(|c| c.name.as_str()).collect();
-        assert_eq!(names, ["Time", "P [bar]", "Twice"]);
-        let show = |v: &[f64]| format!("{v:?}");
-        assert_eq!(
-            show(&log.channels[1].values),
-            "[10.0, 20.0, NaN, 40.0, 50.0]"
-        );
-        assert_eq!(show(&log.channels[2].values), "[2.0, NaN, 6.0, NaN, NaN]");
-        let w = log.warnings.join("\n");
-        assert!(w.contains("t.xls: sheet \"Log\": 1 boolean cell(s) (TRUE/FALSE) in number columns read as blanks, the first at B4 (channel \"P [bar]\")"), "{w}");
-        assert!(w.contains("t.xls: sheet \"Log\": 2 formula cell(s) without a cached value (never calculated: open and save the file in a spreadsheet program) read as blanks, the first at C3"), "{w}");
+        let w = booleans_and_uncached_checked(&log, "t.xls");
         assert_eq!(log.warnings.len(), 2, "{w}");
     }
 
