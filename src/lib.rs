@@ -31,6 +31,7 @@ pub mod model;
 pub mod output;
 pub mod plot;
 pub mod report;
+pub mod shortest;
 pub mod synth;
 pub mod table;
 pub mod units;

@@ -3,7 +3,6 @@
 //! peaks (pile contacts, or the pushes of a push test). Writes a per-sample CSV, a
 //! cycles CSV, a JSON summary and a figure over time to `--out`.
 
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
@@ -617,13 +616,13 @@ fn per_sample_csv(s: &Samples, e: &Series, w: &WeighSeries) -> String {
             w.dx_m[i],
             if w.contact[i] { 1.0 } else { 0.0 },
         ];
-        // Written in place (no String per value): the same text as `f` joined by ','.
+        // Written in place (no String per value, no `fmt`): the same text as `f` joined by ','.
         for (k, v) in row.iter().enumerate() {
             if k > 0 {
                 t.push(',');
             }
             if v.is_finite() {
-                let _ = write!(t, "{v}");
+                crate::shortest::push(&mut t, *v);
             }
         }
         t.push('\n');

@@ -166,6 +166,34 @@ impl Line<'_> {
     }
 }
 
+/// A polyline as the pieces plotters can draw thick: consecutive repeats of a
+/// pixel dropped (a zero-length segment has no direction: its joint's vertex is not
+/// a number), and the line cut at every joint that turns by more than 90 degrees.
+/// plotters mitres every joint of a thick path and caps only the outer side; the
+/// inner vertex of a joint that almost reverses (a dense trace, a long log's
+/// envelope) lies far off the line and drew spikes across the figure.
+fn path_pieces(points: impl Iterator<Item = BackendCoord>) -> Vec<Vec<BackendCoord>> {
+    let mut pts: Vec<BackendCoord> = Vec::new();
+    for p in points {
+        if pts.last() != Some(&p) {
+            pts.push(p);
+        }
+    }
+    let mut pieces = Vec::new();
+    let mut start = 0;
+    for i in 1..pts.len().saturating_sub(1) {
+        let (a, b, c) = (pts[i - 1], pts[i], pts[i + 1]);
+        let dot = i64::from(b.0 - a.0) * i64::from(c.0 - b.0)
+            + i64::from(b.1 - a.1) * i64::from(c.1 - b.1);
+        if dot < 0 {
+            pieces.push(pts[start..=i].to_vec());
+            start = i;
+        }
+    }
+    pieces.push(pts[start..].to_vec());
+    pieces
+}
+
 impl DrawingBackend for Scaled<'_> {
     type ErrorType = <BitMapBackend<'static> as DrawingBackend>::ErrorType;
 
@@ -253,9 +281,12 @@ impl DrawingBackend for Scaled<'_> {
         style: &S,
     ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
         let k = self.scale;
-        let points: Vec<_> = path.into_iter().map(|p| (p.0 * k, p.1 * k)).collect();
         let wide = self.wide(style);
-        self.inner.draw_path(points, &wide)
+        let points = path_pieces(path.into_iter().map(|p| (p.0 * k, p.1 * k)));
+        for piece in points {
+            self.inner.draw_path(piece, &wide)?;
+        }
+        Ok(())
     }
 
     fn draw_circle<S: BackendStyle>(
@@ -371,6 +402,23 @@ mod tests {
             }
         }
         runs
+    }
+
+    #[test]
+    fn a_path_loses_its_repeats_and_is_cut_where_it_turns_back() {
+        // (0,0) -> (10,0) -> (10,0) repeat -> (10,10): a right angle, one piece;
+        // then back down to (10,2): a reversal (180 deg), a new piece from (10,10).
+        let p = path_pieces([(0, 0), (10, 0), (10, 0), (10, 10), (10, 2), (20, 2)].into_iter());
+        assert_eq!(
+            p,
+            vec![
+                vec![(0, 0), (10, 0), (10, 10)],
+                vec![(10, 10), (10, 2), (20, 2)]
+            ]
+        );
+        // Every segment of the input is drawn once: 4 distinct segments in, 4 out.
+        assert_eq!(p.iter().map(|q| q.len() - 1).sum::<usize>(), 4);
+        assert_eq!(path_pieces([(3, 3)].into_iter()), vec![vec![(3, 3)]]);
     }
 
     #[test]

@@ -20,10 +20,10 @@ use super::timeseries::{Shading, Track, blank_spans, check_chart, spans_of};
 /// Time spans a long log is reduced to (about one per device pixel of the PNG).
 pub const BUCKETS: usize = 1500;
 
-/// The indices of `time` kept to draw `tracks`: all of them for a short log, else
-/// per bucket of equal time span, the first and last sample, each series' smallest
-/// and largest value and its first blank, in order.
-pub fn envelope(time: &[f64], tracks: &[Track], buckets: usize) -> Vec<usize> {
+/// The indices of `time` kept to draw `series` (each as long as `time`): all of them
+/// for a short log, else per bucket of equal time span, the first and last sample,
+/// each series' smallest and largest value and its first blank, in order.
+pub fn envelope(time: &[f64], series: &[&[f64]], buckets: usize) -> Vec<usize> {
     let n = time.len();
     if n <= 4 * buckets.max(1) {
         return (0..n).collect();
@@ -46,7 +46,7 @@ pub fn envelope(time: &[f64], tracks: &[Track], buckets: usize) -> Vec<usize> {
             end += 1;
         }
         let mut idx = vec![start, end - 1];
-        for v in tracks.iter().flat_map(|t| t.series.iter().map(|(_, v)| v)) {
+        for v in series {
             let (mut lo, mut hi, mut nan) = (None::<usize>, None::<usize>, None::<usize>);
             for i in start..end {
                 let x = v[i];
@@ -134,7 +134,11 @@ pub fn figure(s: &Samples, a: &Analysis, title: &str, counts: (usize, usize)) ->
         contacts: spans_of(t, &a.weigh.contact),
         blanks: Some(blanks),
     };
-    let keep = envelope(t, &tracks, BUCKETS);
+    let drawn: Vec<&[f64]> = tracks
+        .iter()
+        .flat_map(|k| k.series.iter().map(|(_, v)| v.as_slice()))
+        .collect();
+    let keep = envelope(t, &drawn, BUCKETS);
     let time: Vec<f64> = keep.iter().map(|&i| t[i]).collect();
     let tracks: Vec<Track> = tracks
         .into_iter()
@@ -163,11 +167,8 @@ mod tests {
         v[4321] = 50.0;
         v[8765] = -50.0;
         v[5000] = f64::NAN;
-        let tracks = [Track {
-            y_label: "p [bar]".into(),
-            series: vec![("a".into(), v.clone())],
-        }];
-        let keep = envelope(&time, &tracks, 100);
+        let series = [v.as_slice()];
+        let keep = envelope(&time, &series, 100);
         assert!(keep.len() <= 100 * 5, "{}", keep.len());
         for i in [0, 4321, 8765, 5000, 9_999] {
             assert!(keep.contains(&i), "{i}");
@@ -189,6 +190,6 @@ mod tests {
             assert_eq!(top, kept, "bucket {b}");
         }
         // A short log is kept whole.
-        assert_eq!(envelope(&time[..300], &tracks, 100).len(), 300);
+        assert_eq!(envelope(&time[..300], &[&v[..300]], 100).len(), 300);
     }
 }

@@ -1,6 +1,7 @@
 //! The payload figure: over time, (1) the external force Fx and Fz at P in kN with the
 //! horizontal-force peaks marked, (2) the payload in kg with each cycle's payload and
-//! its uncertainty at its carry window, (3) the cylinder extensions in m.
+//! its uncertainty at its carry window, (3) the cylinder extensions in m. A long
+//! log is drawn as its envelope ([`super::logcheck::envelope`]).
 
 use crate::analysis::payload::Samples;
 use crate::analysis::weighing::Analysis;
@@ -9,9 +10,19 @@ use crate::plot::{Legend, LineChart, Panel, Series, SeriesStyle, color};
 /// The figure of a payload analysis.
 pub fn figure(s: &Samples, a: &Analysis, title: &str) -> LineChart {
     let t = &s.time;
-    let pts = |v: &[f64], k: f64| -> Vec<(f64, f64)> {
-        t.iter().zip(v).map(|(t, v)| (*t, v * k)).collect()
-    };
+    // A long log is drawn as its envelope (every extreme and first blank of each of
+    // about one span per pixel column), as the check plot is: the figure's size
+    // stays bounded however long the log.
+    let drawn = [
+        a.series.fx_n.as_slice(),
+        &a.series.fz_n,
+        &a.weigh.mass_kg,
+        &s.l1ex,
+        &s.l2ex,
+    ];
+    let keep = super::logcheck::envelope(t, &drawn, super::logcheck::BUCKETS);
+    let pts =
+        |v: &[f64], k: f64| -> Vec<(f64, f64)> { keep.iter().map(|&i| (t[i], v[i] * k)).collect() };
     let mut force = vec![
         Series::line("Fx (+ = forward)", pts(&a.series.fx_n, 1e-3)).with_color(color(0)),
         Series::line("Fz (+ = up)", pts(&a.series.fz_n, 1e-3)).with_color(color(1)),
