@@ -7,8 +7,8 @@
 //! re-run into the same dataset would skip every log). N logs per iteration:
 //! `LOADERCAL_FLEET_LOGS` (default 100; the figure is for 1000, e.g.
 //! `LOADERCAL_FLEET_LOGS=1000 cargo bench --bench fleet`). The target is >= 20 logs/s
-//! on the 2-core machine. Criterion reports the "logs" group in elements/s (logs/s)
-//! and the "bytes" group in bytes/s (MB/s of log input).
+//! on the 2-core machine. Criterion reports one measurement as both elements/s
+//! (logs/s) and bytes/s (MB/s of log input).
 //!
 //! Run: `cargo bench --bench fleet`.
 
@@ -80,19 +80,18 @@ fn bench(c: &mut Criterion) {
         );
         let _ = std::fs::remove_dir_all(&out);
     };
-    for (name, t) in [
-        ("logs", Throughput::Elements(logs)),
-        ("bytes", Throughput::Bytes(bytes)),
-    ] {
-        let mut g = c.benchmark_group(name);
-        g.sample_size(10)
-            .measurement_time(Duration::from_secs(30))
-            .throughput(t);
-        g.bench_function(format!("batch {logs} one-minute 50 Hz logs"), |b| {
-            b.iter(&mut run)
+    // One measurement, both rates: logs/s (elements) and MB/s of log input (bytes).
+    let mut g = c.benchmark_group("fleet");
+    g.sample_size(10)
+        .measurement_time(Duration::from_secs(30))
+        .throughput(Throughput::ElementsAndBytes {
+            elements: logs,
+            bytes,
         });
-        g.finish();
-    }
+    g.bench_function(format!("batch {logs} one-minute 50 Hz logs"), |b| {
+        b.iter(&mut run)
+    });
+    g.finish();
 }
 
 criterion_group!(benches, bench);
