@@ -16,7 +16,7 @@ use clap::{Parser, Subcommand};
 
 use crate::cmd;
 use crate::machine::Machine;
-use crate::model::{ModelKind, Options};
+use crate::model::{ModelKind, Options, Pose};
 use crate::output::Format;
 
 /// Wheel-loader field-test logs to calibrations, validated force models and report pages.
@@ -178,7 +178,30 @@ pub struct ModelChoice {
     pub masses: MinorMassArgs,
 }
 
-/// A pose given by the two cylinder extensions: shared by forces and estimate.
+/// A question at one pose, shared by forces and estimate: the two extensions, what is
+/// given at the pose (`G`: the external force, or the cylinder forces or pressures),
+/// the model. (The command's own doc comment, on the struct that flattens this one,
+/// is its --help text.)
+#[derive(Debug, Clone, clap::Args)]
+pub struct AtPose<G: clap::Args> {
+    #[command(flatten)]
+    pub at: ExtensionArgs,
+    #[command(flatten)]
+    pub given: G,
+    #[command(flatten)]
+    pub model: ModelArgs,
+}
+
+impl<G: clap::Args> AtPose<G> {
+    /// The machine (`--machine`), the model, its options and the pose they solve.
+    pub fn solve(&self, g: &Global) -> anyhow::Result<(Machine, ModelKind, Options, Pose)> {
+        let (m, kind, opts) = self.model.setup(g)?;
+        let pose = crate::model::pose(&m, kind, self.at.l1ex, self.at.l2ex)?;
+        Ok((m, kind, opts, pose))
+    }
+}
+
+/// A pose given by the two cylinder extensions.
 #[derive(Debug, Clone, Copy, clap::Args)]
 pub struct ExtensionArgs {
     /// Lift-cylinder extension L1ex in m (0 .. stroke).

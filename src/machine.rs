@@ -46,24 +46,45 @@ pub enum MachineError {
 // ---------------------------------------------------------------------------
 // Raw file types (serde)
 
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RawMachine {
-    pub schema: u32,
-    pub name: String,
-    pub gravity: Real,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub pitch_deg: Option<Real>,
-    pub chassis: RawChassis,
-    pub boom: RawBoom,
-    pub bellcrank: RawBellcrank,
-    pub bucket: RawBucket,
-    pub link: RawLink,
-    pub lift_cylinder: Cylinder,
-    pub tilt_cylinder: Cylinder,
-    pub stops: RawStops,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub sensors: Option<RawSensors>,
+/// Declares a file type (serde, unknown keys rejected) with the keys that a machine
+/// file ([`RawMachine`]) and a drawing's spec ([`drawing::Spec`]) share, around the
+/// body tables given, which differ (every point in the one, none in the other).
+/// Written once here because serde's `flatten` does not work with
+/// `deny_unknown_fields`; the keys keep their order in both files.
+macro_rules! machine_file {
+    ($(#[$meta:meta])* pub struct $name:ident { $($(#[$fmeta:meta])* pub $field:ident: $ty:ty,)* }) => {
+        $(#[$meta])*
+        #[derive(Debug, Clone, ::serde::Serialize, ::serde::Deserialize)]
+        #[serde(deny_unknown_fields)]
+        pub struct $name {
+            /// File schema: 1.
+            pub schema: u32,
+            pub name: String,
+            /// m/s^2
+            pub gravity: $crate::math::Real,
+            /// Chassis pitch (deg, + = nose up); level without it.
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub pitch_deg: Option<$crate::math::Real>,
+            $($(#[$fmeta])* pub $field: $ty,)*
+            pub lift_cylinder: $crate::machine::Cylinder,
+            pub tilt_cylinder: $crate::machine::Cylinder,
+            pub stops: $crate::machine::RawStops,
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub sensors: Option<$crate::machine::RawSensors>,
+        }
+    };
+}
+pub(crate) use machine_file;
+
+machine_file! {
+    /// A machine file as written (schema 1): every point in its body's frame.
+    pub struct RawMachine {
+        pub chassis: RawChassis,
+        pub boom: RawBoom,
+        pub bellcrank: RawBellcrank,
+        pub bucket: RawBucket,
+        pub link: RawLink,
+    }
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -356,6 +377,16 @@ impl Machine {
             rollback_stop: rad(raw.stops.bucket_rollback_deg),
             raw,
         }
+    }
+
+    /// The total lift force (all lift cylinders) and the total tilt force (N, + = push)
+    /// from the four pressures (Pa) `[lift piston, lift rod, tilt piston, tilt rod]`,
+    /// each that of one cylinder (the cylinders of a pair work at the same pressures).
+    pub fn cylinder_forces(&self, p: [Real; 4]) -> [Real; 2] {
+        [
+            self.lift.force_from_pressures(p[0], p[1]) * self.lift.count as Real,
+            self.tilt.force_from_pressures(p[2], p[3]) * self.tilt.count as Real,
+        ]
     }
 
     /// Gravity in the chassis frame (m/s^2): g (-sin pitch, -cos pitch).

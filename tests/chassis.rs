@@ -652,7 +652,8 @@ fn a_contact_estimate_at_the_edge_returns_the_force_put_there() {
         let ext = loadercal::math::v2(-35e3, -12e3);
         let f = ch::forces_load_at(&m, kind, MINOR, &pose, ext, pose.edge).unwrap();
         let (got, r) =
-            ch::estimate_at_point(&m, kind, MINOR, &pose, f.lift_total, f.tilt, pose.edge).unwrap();
+            ch::estimate_at_point(&m, kind, MINOR, &pose, [f.lift_total, f.tilt], pose.edge)
+                .unwrap();
         approx::assert_relative_eq!(got.x, ext.x, max_relative = 1e-8);
         approx::assert_relative_eq!(got.y, ext.y, max_relative = 1e-8);
         approx::assert_relative_eq!(r.o.x, f.reactions.o.x, max_relative = 1e-8);

@@ -45,7 +45,7 @@ use crate::machine::Machine;
 use crate::math::{Real, Vec2, cross, v2};
 use crate::model::numerical;
 use crate::model::{
-    self, Forces, ModelError, ModelKind, Options, Pose, Reactions, dynamics, statics,
+    self, Forces, ModelError, ModelKind, Options, Pins, Pose, Reactions, dynamics, statics,
 };
 
 /// A sample's load state.
@@ -182,7 +182,7 @@ pub fn forces_load_at(
 }
 
 /// The external force (N) at the chassis-frame point `at` that, with every body's
-/// weight, the measured total lift and tilt forces (N) hold, and the reactions
+/// weight, the measured `[total lift, tilt]` forces (N) hold, and the reactions
 /// with it. The statics are linear in the load, so two unit loads give the 2 x 2
 /// system (docs/model.md §7 with the load point moved).
 pub fn estimate_at_point(
@@ -190,8 +190,7 @@ pub fn estimate_at_point(
     kind: ModelKind,
     opts: Options,
     pose: &Pose,
-    lift_total: Real,
-    tilt: Real,
+    [lift_total, tilt]: [Real; 2],
     at: Vec2,
 ) -> Result<(Vec2, Reactions), ModelError> {
     const UNIT_N: Real = 1e4;
@@ -227,15 +226,7 @@ pub fn pins_at(
     at: ContactPoint,
 ) -> Result<PinSample, ModelError> {
     let pose = model::pose(m, kind, l1ex, l2ex)?;
-    pins_from_forces(m, kind, opts, &pose, cylinder_forces(m, p), state, at)
-}
-
-/// The total lift and the tilt force (N) from the four pressures (Pa).
-fn cylinder_forces(m: &Machine, p: [Real; 4]) -> [Real; 2] {
-    [
-        m.lift.force_from_pressures(p[0], p[1]) * m.lift.count as Real,
-        m.tilt.force_from_pressures(p[2], p[3]) * m.tilt.count as Real,
-    ]
+    pins_from_forces(m, kind, opts, &pose, m.cylinder_forces(p), state, at)
 }
 
 /// The pin reactions with the bodies' inertial loads at motion `mo`: the external
@@ -251,7 +242,7 @@ pub fn pins_in_motion(
 ) -> Result<PinSample, ModelError> {
     let pose = model::pose(m, su.kind, mo.q[0], mo.q[1])?;
     let held = inertia::inertial_forces(m, su.kind, su.opts, dy, mo)?;
-    let f = inertia::static_part(m, dy, mo, cylinder_forces(m, p), &held);
+    let f = inertia::static_part(m, dy, mo, m.cylinder_forces(p), &held);
     let mut ps = pins_from_forces(m, su.kind, su.opts, &pose, f, state, su.contact_point)?;
     ps.reactions = inertia::add(&ps.reactions, &held.reactions);
     Ok(ps)
@@ -280,7 +271,7 @@ pub fn pins_from_forces(
             } else {
                 pose.p
             };
-            let (external, reactions) = estimate_at_point(m, kind, opts, pose, lift, tilt, q)?;
+            let (external, reactions) = estimate_at_point(m, kind, opts, pose, [lift, tilt], q)?;
             Ok(PinSample {
                 reactions,
                 load,
@@ -392,18 +383,7 @@ pub fn states(s: &Samples, a: &Analysis) -> Vec<LoadState> {
 }
 
 fn blank_reactions() -> Reactions {
-    let nan2 = Vec2::new(f64::NAN, f64::NAN);
-    Reactions {
-        o: nan2,
-        a: nan2,
-        b: nan2,
-        c: nan2,
-        d: nan2,
-        e: nan2,
-        f: nan2,
-        g: nan2,
-        h: nan2,
-    }
+    Reactions(Pins::splat(Vec2::new(f64::NAN, f64::NAN)))
 }
 
 /// The per-sample model inputs beside the samples.

@@ -5,8 +5,8 @@ use std::process::ExitCode;
 
 use anyhow::bail;
 
-use crate::cli::{ExtensionArgs, Global};
-use crate::cmd::{EstimateOut, ModelArgs, OBS_WARN, reactions_text};
+use crate::cli::{AtPose, Global};
+use crate::cmd::{EstimateOut, OBS_WARN, reactions_text};
 use crate::model;
 use crate::output::{Format, print_stdout, to_json};
 
@@ -20,10 +20,15 @@ use crate::output::{Format, print_stdout, to_json};
 /// of the angle between O->H and H->P: the estimate is singular where obs = 0 and a
 /// warning is printed when |obs| < 0.05.
 #[derive(Debug, clap::Args)]
-#[command(group(clap::ArgGroup::new("input").required(true).args(["lift_force", "p_lift_piston"])))]
 pub struct Args {
     #[command(flatten)]
-    pub at: ExtensionArgs,
+    pub q: AtPose<Measured>,
+}
+
+/// What was measured at the pose: both cylinder forces (N) or the four pressures (bar).
+#[derive(Debug, Clone, Copy, clap::Args)]
+#[command(group(clap::ArgGroup::new("input").required(true).args(["lift_force", "p_lift_piston"])))]
+pub struct Measured {
     /// Total lift force of all lift cylinders in N (+ = push).
     #[arg(value_parser = crate::limits::finite,
         long,
@@ -53,30 +58,28 @@ pub struct Args {
     /// Rod-side pressure of the tilt cylinder in bar.
     #[arg(value_parser = crate::limits::finite, long, value_name = "BAR", allow_negative_numbers = true)]
     pub p_tilt_rod: Option<f64>,
-    #[command(flatten)]
-    pub model: ModelArgs,
 }
 
 pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
-    let (m, kind, opts) = args.model.setup(g)?;
-    let (lift_total, tilt) = match (args.lift_force, args.tilt_force, args.p_lift_piston) {
+    let (m, kind, opts, pose) = args.q.solve(g)?;
+    let given = &args.q.given;
+    let (lift_total, tilt) = match (given.lift_force, given.tilt_force, given.p_lift_piston) {
         (Some(l), Some(t), _) => (l, t),
-        (_, _, Some(plp)) => {
+        (_, _, Some(_)) => {
             let bar = 1e5;
-            let (plr, ptp, ptr) = (
-                args.p_lift_rod.unwrap_or_default(),
-                args.p_tilt_piston.unwrap_or_default(),
-                args.p_tilt_rod.unwrap_or_default(),
-            );
-            let lift = m.lift.force_from_pressures(plp * bar, plr * bar) * m.lift.count as f64;
-            let tilt = m.tilt.force_from_pressures(ptp * bar, ptr * bar) * m.tilt.count as f64;
+            let p = [
+                given.p_lift_piston,
+                given.p_lift_rod,
+                given.p_tilt_piston,
+                given.p_tilt_rod,
+            ];
+            let [lift, tilt] = m.cylinder_forces(p.map(|p| p.unwrap_or_default() * bar));
             (lift, tilt)
         }
         _ => bail!(
             "give --lift-force and --tilt-force, or the four pressures --p-lift-piston, --p-lift-rod, --p-tilt-piston, --p-tilt-rod"
         ),
     };
-    let pose = model::pose(&m, kind, args.at.l1ex, args.at.l2ex)?;
     let e = model::estimate(&m, kind, opts, &pose, lift_total, tilt)?;
     if e.obs.abs() < OBS_WARN {
         crate::console::warn(format!(
@@ -85,12 +88,12 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         ));
     }
     let out = EstimateOut::new(&m, kind, opts, &pose, lift_total, tilt, &e);
-    match args.model.format {
+    match args.q.model.format {
         Format::Json => print_stdout(&to_json(&out))?,
         Format::Text => {
             let mut s = format!(
                 "machine: {}\npose: L1ex {:.4} m, L2ex {:.4} m; lift force (total) {:.1} N, tilt force {:.1} N\n\n",
-                m.name, args.at.l1ex, args.at.l2ex, lift_total, tilt
+                m.name, args.q.at.l1ex, args.q.at.l2ex, lift_total, tilt
             );
             s += &format!(
                 "external force at P, Fx   {:>12.1} N (+ = forward)\n",

@@ -3,8 +3,8 @@
 
 use std::process::ExitCode;
 
-use crate::cli::{ExtensionArgs, Global};
-use crate::cmd::{ForcesOut, ModelArgs, reactions_text};
+use crate::cli::{AtPose, Global};
+use crate::cmd::{ForcesOut, reactions_text};
 use crate::math::v2;
 use crate::model;
 use crate::output::{Format, print_stdout, to_json};
@@ -19,7 +19,12 @@ use crate::output::{Format, print_stdout, to_json};
 #[derive(Debug, clap::Args)]
 pub struct Args {
     #[command(flatten)]
-    pub at: ExtensionArgs,
+    pub q: AtPose<ExternalForce>,
+}
+
+/// The external force at P (N), in addition to the bucket's weight.
+#[derive(Debug, Clone, Copy, clap::Args)]
+pub struct ExternalForce {
     /// External force on the bucket at P, x component in N (+ = forward), in addition
     /// to the bucket's weight.
     #[arg(value_parser = crate::limits::finite,
@@ -38,17 +43,14 @@ pub struct Args {
         allow_negative_numbers = true
     )]
     pub fz: f64,
-    #[command(flatten)]
-    pub model: ModelArgs,
 }
 
 pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
-    let (m, kind, opts) = args.model.setup(g)?;
-    let pose = model::pose(&m, kind, args.at.l1ex, args.at.l2ex)?;
-    let ext = v2(args.fx, args.fz);
+    let (m, kind, opts, pose) = args.q.solve(g)?;
+    let ext = v2(args.q.given.fx, args.q.given.fz);
     let f = model::forces(&m, kind, opts, &pose, ext)?;
     let out = ForcesOut::new(&m, kind, opts, &pose, &f, ext);
-    match args.model.format {
+    match args.q.model.format {
         Format::Json => print_stdout(&to_json(&out))?,
         Format::Text => {
             let mut s = format!(
@@ -60,8 +62,8 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
                 } else {
                     ""
                 },
-                args.at.l1ex,
-                args.at.l2ex,
+                args.q.at.l1ex,
+                args.q.at.l2ex,
                 ext.x,
                 ext.y
             );

@@ -18,7 +18,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{
     Cylinder, Machine, RawBellcrank, RawBoom, RawBucket, RawChassis, RawLink, RawMachine,
-    RawSensors, RawStops,
+    machine_file,
 };
 use crate::math::{Real, Vec2, angle_of, cross, deg, rad, rotate, v2};
 use crate::model::kinematics::{self, Pose};
@@ -184,25 +184,15 @@ impl PinTable {
     }
 }
 
-/// What one drawn pose cannot give (SPEC.toml, schema 1): masses, cylinders,
-/// stops, and the angles the drawing's bellcrank and bucket stand at.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Spec {
-    pub schema: u32,
-    pub name: String,
-    pub gravity: Real,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub pitch_deg: Option<Real>,
-    pub boom: SpecBody,
-    pub bellcrank: SpecBellcrank,
-    pub bucket: SpecBucket,
-    pub link: SpecLink,
-    pub lift_cylinder: Cylinder,
-    pub tilt_cylinder: Cylinder,
-    pub stops: RawStops,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub sensors: Option<RawSensors>,
+machine_file! {
+    /// What one drawn pose cannot give (SPEC.toml, schema 1): masses, cylinders,
+    /// stops, and the angles the drawing's bellcrank and bucket stand at.
+    pub struct Spec {
+        pub boom: SpecBody,
+        pub bellcrank: SpecBellcrank,
+        pub bucket: SpecBucket,
+        pub link: SpecLink,
+    }
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]

@@ -9,23 +9,18 @@
 
 use std::fmt;
 
+use super::Pins;
 use crate::machine::Machine;
 use crate::math::{Real, Vec2, angle_of, circle_intersection, deg, rotate, wrap};
 
 /// A solved pose of the implement, every point in the chassis frame (m), angles in rad.
+/// The pins' positions read as fields of the pose too (`pose.h` is `pose.pins.h`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pose {
     pub l1ex: Real,
     pub l2ex: Real,
-    pub o: Vec2,
-    pub a: Vec2,
-    pub b: Vec2,
-    pub c: Vec2,
-    pub d: Vec2,
-    pub e: Vec2,
-    pub f: Vec2,
-    pub g: Vec2,
-    pub h: Vec2,
+    /// The nine pins O to H.
+    pub pins: Pins,
     /// Boom centre of gravity.
     pub t: Vec2,
     /// Bucket centre of gravity (the external force acts here too).
@@ -46,6 +41,13 @@ pub const POINT_NAMES: [&str; 12] = [
     "O", "A", "B", "C", "D", "E", "F", "G", "H", "T", "P", "edge",
 ];
 
+impl std::ops::Deref for Pose {
+    type Target = Pins;
+    fn deref(&self) -> &Pins {
+        &self.pins
+    }
+}
+
 impl Pose {
     /// Bellcrank angle relative to the boom (rad): 0 = bellcrank frame parallel to the boom frame.
     pub fn bellcrank_rel(&self) -> Real {
@@ -57,15 +59,8 @@ impl Pose {
     }
     /// The twelve points in [`POINT_NAMES`] order.
     pub fn points(&self) -> [(&'static str, Vec2); 12] {
-        let v = [
-            self.o, self.a, self.b, self.c, self.d, self.e, self.f, self.g, self.h, self.t, self.p,
-            self.edge,
-        ];
-        let mut out = [("", Vec2::zeros()); 12];
-        for (i, name) in POINT_NAMES.iter().enumerate() {
-            out[i] = (name, v[i]);
-        }
-        out
+        let (pins, rest) = (self.pins.values(), [self.t, self.p, self.edge]);
+        std::array::from_fn(|k| (POINT_NAMES[k], if k < 9 { pins[k] } else { rest[k - 9] }))
     }
 }
 
@@ -185,15 +180,17 @@ pub fn solve_linkage(m: &Machine, boom: &BoomPose, l2ex: Real) -> Result<Pose, &
     Ok(Pose {
         l1ex: boom.l1ex,
         l2ex,
-        o: m.o,
-        a: m.a,
-        b: boom.b,
-        c: m.c,
-        d,
-        e: boom.e,
-        f,
-        g,
-        h: boom.h,
+        pins: Pins {
+            o: m.o,
+            a: m.a,
+            b: boom.b,
+            c: m.c,
+            d,
+            e: boom.e,
+            f,
+            g,
+            h: boom.h,
+        },
         t: boom.t,
         p: boom.h + rotate(m.bucket.cog, theta_bkt),
         edge: boom.h + rotate(m.bkt_edge, theta_bkt),

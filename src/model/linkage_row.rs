@@ -8,8 +8,8 @@
 
 use crate::machine::Machine;
 use crate::math::{Real, Vec2, v2};
-use crate::model::Pose;
 use crate::model::kinematics::BoomPose;
+use crate::model::{Pins, Pose};
 
 /// A rotation as (cos, sin).
 #[derive(Debug, Clone, Copy)]
@@ -90,15 +90,17 @@ impl<'a> Row<'a> {
         Some(Pose {
             l1ex: b.l1ex,
             l2ex,
-            o: m.o,
-            a: m.a,
-            b: b.b,
-            c: m.c,
-            d,
-            e: b.e,
-            f,
-            g,
-            h: b.h,
+            pins: Pins {
+                o: m.o,
+                a: m.a,
+                b: b.b,
+                c: m.c,
+                d,
+                e: b.e,
+                f,
+                g,
+                h: b.h,
+            },
             t: b.t,
             p: b.h + rk.apply(m.bucket.cog),
             edge: b.h + rk.apply(m.bkt_edge),

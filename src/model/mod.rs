@@ -11,6 +11,7 @@ pub mod dynamics;
 pub mod kinematics;
 pub mod linkage_row;
 pub mod numerical;
+pub mod pins;
 pub mod statics;
 pub mod weigh;
 
@@ -18,6 +19,7 @@ use crate::machine::Machine;
 use crate::math::{Real, Vec2};
 
 pub use kinematics::{Pose, Unreachable};
+pub use pins::{PIN_NAMES, Pins};
 pub use weigh::{Weighing, forces_with_point_load, weigh};
 
 /// Which model answers a question.
@@ -49,47 +51,19 @@ pub struct Options {
 }
 
 /// The reaction at every hinge (N, chassis frame): the force that the body on the
-/// chassis side of the pin applies to the body on the bucket side (docs/model.md §6).
+/// chassis side of the pin applies to the body on the bucket side (docs/model.md §6);
+/// at A and B the sum over all lift cylinders.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Reactions {
-    /// chassis -> boom
-    pub o: Vec2,
-    /// chassis -> lift cylinders (sum over all of them)
-    pub a: Vec2,
-    /// lift cylinders -> boom (sum)
-    pub b: Vec2,
-    /// chassis -> tilt cylinder
-    pub c: Vec2,
-    /// tilt cylinder -> bellcrank
-    pub d: Vec2,
-    /// boom -> bellcrank
-    pub e: Vec2,
-    /// bellcrank -> link
-    pub f: Vec2,
-    /// link -> bucket
-    pub g: Vec2,
-    /// boom -> bucket
-    pub h: Vec2,
+pub struct Reactions(pub Pins);
+
+impl std::ops::Deref for Reactions {
+    type Target = Pins;
+    fn deref(&self) -> &Pins {
+        &self.0
+    }
 }
 
-/// Pin names in report order.
-pub const PIN_NAMES: [&str; 9] = ["O", "A", "B", "C", "D", "E", "F", "G", "H"];
-
 impl Reactions {
-    /// The nine reactions in [`PIN_NAMES`] order.
-    pub fn named(&self) -> [(&'static str, Vec2); 9] {
-        [
-            ("O", self.o),
-            ("A", self.a),
-            ("B", self.b),
-            ("C", self.c),
-            ("D", self.d),
-            ("E", self.e),
-            ("F", self.f),
-            ("G", self.g),
-            ("H", self.h),
-        ]
-    }
     /// What the implement puts on the chassis: -(O + A + C).
     pub fn on_chassis(&self) -> Vec2 {
         -(self.o + self.a + self.c)

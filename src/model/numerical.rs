@@ -19,7 +19,7 @@ pub mod system;
 use crate::machine::Machine;
 use crate::math::{Real, Vec2, cross, rotate, v2, wrap};
 use crate::model::kinematics::{self, Condition, Unreachable};
-use crate::model::{Estimate, Forces, ModelError, Options, Pose, Reactions};
+use crate::model::{Estimate, Forces, ModelError, Options, Pins, Pose, Reactions};
 
 pub use positions::{Angles, Start};
 
@@ -59,15 +59,17 @@ pub fn pose_of(m: &Machine, q: &Angles, l1ex: Real, l2ex: Real) -> Pose {
     Pose {
         l1ex,
         l2ex,
-        o: m.o,
-        a: m.a,
-        b,
-        c: m.c,
-        d: e + rotate(m.bc_d, q.bellcrank),
-        e,
-        f: e + rotate(m.bc_f, q.bellcrank),
-        g: h + rotate(m.bkt_g, q.bucket),
-        h,
+        pins: Pins {
+            o: m.o,
+            a: m.a,
+            b,
+            c: m.c,
+            d: e + rotate(m.bc_d, q.bellcrank),
+            e,
+            f: e + rotate(m.bc_f, q.bellcrank),
+            g: h + rotate(m.bkt_g, q.bucket),
+            h,
+        },
         t: m.o + rotate(m.boom.cog, q.boom),
         p: h + rotate(m.bucket.cog, q.bucket),
         edge: h + rotate(m.bkt_edge, q.bucket),
@@ -141,7 +143,7 @@ pub fn pose(m: &Machine, l1ex: Real, l2ex: Real) -> Result<Pose, ModelError> {
 fn reactions(l: &system::Vector) -> Reactions {
     let at = |r: usize| v2(l[r], l[r + 1]);
     use system::row;
-    Reactions {
+    Reactions(Pins {
         o: at(row::O),
         a: at(row::A),
         b: at(row::B),
@@ -151,7 +153,7 @@ fn reactions(l: &system::Vector) -> Reactions {
         f: at(row::F),
         g: at(row::G),
         h: at(row::H),
-    }
+    })
 }
 
 /// Link tension (N, positive = tension): the G reaction's component along G -> F.

@@ -14,7 +14,7 @@
 
 use crate::machine::{Cylinder, Machine};
 use crate::math::{Real, Vec2, cross, v2};
-use crate::model::{Estimate, Forces, Options, Pose, Reactions};
+use crate::model::{Estimate, Forces, Options, Pins, Pose, Reactions};
 
 /// Unit normal of `u`, rotated a quarter turn counter-clockwise.
 fn normal(u: Vec2) -> Vec2 {
@@ -136,7 +136,7 @@ pub fn forces_load_at(m: &Machine, pose: &Pose, ext: Vec2, at: Vec2, opts: Optio
         lift_total,
         tilt,
         link_tension,
-        reactions: Reactions {
+        reactions: Reactions(Pins {
             o: r_o,
             a: r_a,
             b: r_b,
@@ -146,7 +146,7 @@ pub fn forces_load_at(m: &Machine, pose: &Pose, ext: Vec2, at: Vec2, opts: Optio
             f: r_f,
             g: r_g,
             h: r_h,
-        },
+        }),
     }
 }
 
@@ -209,7 +209,7 @@ pub fn estimate(m: &Machine, pose: &Pose, lift_total: Real, tilt: Real, opts: Op
         force,
         obs: observability(pose),
         link_tension,
-        reactions: Reactions {
+        reactions: Reactions(Pins {
             o: r_o,
             a: cylinder_base(&m.lift, r_b, gv, minor),
             b: r_b,
@@ -219,7 +219,7 @@ pub fn estimate(m: &Machine, pose: &Pose, lift_total: Real, tilt: Real, opts: Op
             f: r_f,
             g: r_g,
             h: r_h,
-        },
+        }),
     }
 }
 

@@ -110,15 +110,5 @@ pub fn static_part(
 
 /// a + b, reaction by reaction.
 pub fn add(a: &Reactions, b: &Reactions) -> Reactions {
-    Reactions {
-        o: a.o + b.o,
-        a: a.a + b.a,
-        b: a.b + b.b,
-        c: a.c + b.c,
-        d: a.d + b.d,
-        e: a.e + b.e,
-        f: a.f + b.f,
-        g: a.g + b.g,
-        h: a.h + b.h,
-    }
+    Reactions(a.zip_with(b, |x, y| x + y))
 }
