@@ -21,6 +21,7 @@ use calamine::{Ods, Reader, Xls, Xlsx};
 use super::{Log, LogFormat, ReadOptions};
 
 mod cells;
+pub mod props;
 mod sheet;
 mod stream;
 
@@ -57,8 +58,9 @@ pub fn read(
 }
 
 /// Reads a workbook from a seekable reader (a file: the workbook is not held in memory).
+/// An .xlsx's document properties ([`props`]) go into `Log.properties`.
 pub fn read_from<RS: std::io::Read + std::io::Seek>(
-    cur: RS,
+    mut cur: RS,
     source: &str,
     format: LogFormat,
     opts: &ReadOptions,
@@ -91,6 +93,12 @@ pub fn read_from<RS: std::io::Read + std::io::Seek>(
             ranges(wb, opts, source, &mut log)?
         }
         _ => {
+            let (props, warning) = props::core_properties(&mut cur);
+            log.properties.extend(props);
+            log.warnings
+                .extend(warning.map(|w| format!("{source}: {w}")));
+            cur.rewind()
+                .map_err(|e| anyhow::anyhow!("cannot read the log '{source}': {e}"))?;
             let wb = calamine::open_workbook_from_rs::<Xlsx<_>, _>(cur)
                 .map_err(|e| bad(e.to_string()))?;
             streamed(wb, opts, source, &mut log)?
