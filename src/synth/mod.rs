@@ -202,7 +202,8 @@ impl Table {
             FileFormat::Tdms => tdms::write(self),
         }
     }
-    /// The channel map (schema 1) for this log, as TOML text.
+    /// The channel map (schema 1) for this log, as TOML text; it says `synthetic = true`
+    /// (the flag [`crate::log::synthetic`] reads first).
     pub fn map_toml(&self) -> String {
         let format = FileFormat::from_name(&self.file).ok();
         // Where a column is: `column = ".."` (xlsx, csv, lvm) or, for TDMS, its group
@@ -221,7 +222,7 @@ impl Table {
             _ => place(&time.name),
         };
         let mut s = format!(
-            "# Channel map for {} (SYNTHETIC data made by loadercal synth)\nschema = 1\n\n[time]\n{}\nunit = {}\n\n[channels]\n",
+            "# Channel map for {} (SYNTHETIC data made by loadercal synth)\nschema = 1\nsynthetic = true\n\n[time]\n{}\nunit = {}\n\n[channels]\n",
             self.file,
             time_place.replace(", ", "\n"),
             toml_str(&time.unit)
@@ -281,6 +282,35 @@ mod tests {
         let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<Real>() / (xs.len() - 1) as Real;
         assert!(mean.abs() < 0.05, "{mean}");
         assert!((var.sqrt() - 2.0).abs() < 0.04, "{}", var.sqrt());
+    }
+
+    #[test]
+    fn every_map_synth_writes_says_synthetic_in_every_format() {
+        // The map's key is the first thing log::synthetic reads: a synthetic log keeps
+        // its flag under any name and in a format without metadata (CSV).
+        for file in [
+            "a-synthetic.xlsx",
+            "a-synthetic.csv",
+            "a-synthetic.lvm",
+            "a-synthetic.tdms",
+        ] {
+            let t = Table {
+                file: file.into(),
+                title: "test".into(),
+                columns: vec![
+                    Column::new("Time", "s", None),
+                    Column::new("Lift Piston", "bar", Some("p_lift_piston")),
+                ],
+                rows: vec![vec![Some(0.0), Some(30.0)], vec![Some(0.05), Some(31.0)]],
+                date: "2025-06-02".into(),
+                time: "09:14:00".into(),
+                sample_period_s: 0.05,
+                seed: 1,
+                holds: Vec::new(),
+            };
+            let map = crate::log::map::ChannelMap::from_toml(&t.map_toml()).unwrap();
+            assert_eq!(map.synthetic, Some(true), "{file}");
+        }
     }
 
     #[test]
