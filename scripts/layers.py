@@ -13,7 +13,7 @@ crate::{a, b}` groups included), WITHOUT the `#[cfg(test)]` items (cut out as
 
 - A module may import from its own stage and from earlier ones.
 - Shared by every stage, so anyone may import them: math, units, limits, input,
-  output, console, format, table, machine (the machine file) and model (the
+  output, console, format, shortest, table, machine (the machine file) and model (the
   equations of poses and forces: no files, no stage's data).
 - synth (the SYNTHETIC generator) stands beside the path: it may use the shared
   modules and the log writers' helpers; a stage may read its truth types (typed
@@ -34,7 +34,7 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import metrics  # noqa: E402
 
-SHARED = {"message", "math", "units", "limits", "input", "output", "console", "format", "table", "machine", "model"}
+SHARED = {"message", "math", "units", "limits", "input", "output", "console", "format", "shortest", "table", "machine", "model"}
 RANK = {"log": 1, "calibrate": 2, "analysis": 3, "fleet": 4, "plot": 5, "report": 6}
 # Modules whose stage is not their folder's: the still-window finder works on the
 # channels (samples in SI) before any calibration or comparison and imports nothing

@@ -10,6 +10,7 @@ pub mod lift_truth;
 pub mod lifts;
 pub mod loading;
 pub mod payload;
+pub mod payload_summary;
 pub mod pile;
 pub mod rainflow;
 pub mod scale;

@@ -5,18 +5,15 @@
 
 use std::path::{Path, PathBuf};
 
-use serde::Serialize;
-
-use crate::analysis::carry::LoadingCycle;
-use crate::analysis::cycle_truth::{self, TruthCheck};
-use crate::analysis::loading::{WeighSeries, WeighSettings};
-use crate::analysis::payload::{Contact, Cycle, Defaults, Samples, Series, Settings};
+use crate::analysis::cycle_truth;
+use crate::analysis::loading::WeighSettings;
+use crate::analysis::payload::{Defaults, Samples, Settings};
+use crate::analysis::payload_summary::{cycles_csv, per_sample_csv, summary, text};
 use crate::analysis::weighing::{Analysis, analyse_with};
 use crate::cli::Global;
 use crate::cmd::{load_machine, logs};
 use crate::console::Finished;
 use crate::machine::Machine;
-use crate::model::ModelKind;
 use crate::output::{Format, print_stdout, to_json, write_atomic};
 use crate::synth::cycles::LoadingTruth;
 
@@ -111,48 +108,6 @@ pub const FIGURE_STEM: &str = "payload-over-time";
 /// steady windows, contacts, blanks and unweighed samples shaded).
 pub const CHECK_STEM: &str = "log-time-series";
 
-/// The JSON summary.
-#[derive(Debug, Serialize)]
-struct Summary<'a> {
-    log: String,
-    synthetic: bool,
-    model: ModelKind,
-    minor_masses: bool,
-    machine: &'a str,
-    samples: usize,
-    duration_s: f64,
-    blank_samples: usize,
-    failed_samples: usize,
-    /// Samples left blank because |obs| < settings.min_obs.
-    near_singular_samples: usize,
-    first_failure: Option<String>,
-    settings: &'a Settings,
-    weigh_settings: &'a WeighSettings,
-    /// Samples left blank because the predicted u of the payload > max_u_kg.
-    ill_conditioned_samples: usize,
-    /// Samples flagged as in contact (the CoG-independent tests).
-    contact_samples: usize,
-    steady_windows: usize,
-    carry_windows: usize,
-    /// Fx out of contact (N): the median of the steady windows' mean Fx; not zero
-    /// where the model misses something. Null without a steady window out of contact.
-    fx_baseline_n: Option<f64>,
-    /// The horizontal-force peaks (pile contacts or pushes).
-    peaks: Peaks<'a>,
-    /// Loading cycles found (the length of `cycles`).
-    cycle_count: usize,
-    cycles: Vec<CycleOut<'a>>,
-    /// Loaded stretches ending in a dump without a weighed carry, with the reason.
-    rejected_cycles: &'a [LoadingCycle],
-    /// Fx over the first and the last second of the log (N): near zero out of contact.
-    fx_start_n: f64,
-    fx_end_n: f64,
-    /// With a SYNTHETIC truth `<stem>.truth.toml` beside the log: each truth cycle's
-    /// mass against the payload weighed.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    synthetic_truth: Option<TruthCheck>,
-}
-
 /// The truth synth writes beside a loading log (`<stem>.truth.toml`), if there is
 /// one; one that does not read as a loading truth is named in a warning and left out.
 fn truth_beside(log: &Path) -> Option<(String, LoadingTruth)> {
@@ -170,43 +125,6 @@ fn truth_beside(log: &Path) -> Option<(String, LoadingTruth)> {
             None
         }
     }
-}
-
-#[derive(Debug, Serialize)]
-struct Peaks<'a> {
-    count: usize,
-    times_s: Vec<f64>,
-    fx_n: Vec<f64>,
-    contacts: &'a [Contact],
-}
-
-#[derive(Debug, Serialize)]
-struct CycleOut<'a> {
-    #[serde(flatten)]
-    cycle: &'a Cycle,
-    /// Standard uncertainty (kg, coverage factor k = 1).
-    payload_u_kg: f64,
-    payload_kn: f64,
-    fx_at_p_n: f64,
-    fz_at_p_n: f64,
-}
-
-/// Mean of the finite values whose time lies within 1 s of `edge` on its side: the
-/// first second (`start` true: t - edge < 1 s) or the last (edge - t < 1 s).
-fn mean_over(time: &[f64], v: &[f64], edge: f64, start: bool) -> f64 {
-    let sel: Vec<f64> = time
-        .iter()
-        .zip(v)
-        .filter(|(t, _)| {
-            if start {
-                **t - edge < 1.0
-            } else {
-                edge - **t < 1.0
-            }
-        })
-        .map(|(_, v)| *v)
-        .collect();
-    crate::analysis::steady::stats(&sel).mean
 }
 
 /// The log's samples through its map and calibration (notes printed); an empty log
@@ -330,7 +248,16 @@ fn one(
     })?;
     warn_blanks(&src, &s, &a, st);
     let synthetic = frame.synthetic.is_synthetic();
-    let summary = summary(args, m, (log, synthetic), &s, &a, (st, wst));
+    let truth = truth_beside(log).map(|(f, t)| cycle_truth::check(&f, &t, &a.cycles, &a.rejected));
+    let summary = summary(
+        m,
+        (src.clone(), synthetic),
+        (args.model.model, args.model.masses.on()),
+        &s,
+        &a,
+        (st, wst),
+        truth,
+    );
     let js = to_json(&summary);
     write_atomic(
         &out.join("payload.csv"),
@@ -407,262 +334,6 @@ fn warn_blanks(src: &str, s: &Samples, a: &Analysis, st: &Settings) {
             s.time[i]
         ));
     }
-}
-
-/// The JSON summary of one log's analysis.
-fn summary<'a>(
-    args: &Args,
-    m: &'a Machine,
-    (log, synthetic): (&Path, bool),
-    s: &Samples,
-    a: &'a Analysis,
-    (st, wst): (&'a Settings, &'a WeighSettings),
-) -> Summary<'a> {
-    let src = log.display().to_string();
-    let gw = m.gravity_vector().norm();
-    let t0 = s.time[0];
-    let t1 = *s.time.last().unwrap_or(&t0);
-    Summary {
-        synthetic,
-        log: src,
-        model: args.model.model,
-        minor_masses: args.model.masses.on(),
-        machine: &m.name,
-        samples: s.time.len(),
-        duration_s: t1 - t0,
-        blank_samples: a.series.blank,
-        failed_samples: a.series.failed,
-        near_singular_samples: a.series.near_singular,
-        first_failure: a
-            .series
-            .first_failure
-            .as_ref()
-            .map(|(i, w)| format!("sample {}: {w}", i + 1)),
-        settings: st,
-        weigh_settings: wst,
-        ill_conditioned_samples: a.weigh.ill_conditioned,
-        contact_samples: a.weigh.contact.iter().filter(|c| **c).count(),
-        steady_windows: a.windows.len(),
-        carry_windows: a.carry_windows,
-        fx_baseline_n: a.fx_baseline_n,
-        peaks: Peaks {
-            count: a.contacts.len(),
-            times_s: a.contacts.iter().map(|c| c.peak_s).collect(),
-            fx_n: a.contacts.iter().map(|c| c.peak_fx_n).collect(),
-            contacts: &a.contacts,
-        },
-        cycle_count: a.cycles.len(),
-        cycles: a
-            .cycles
-            .iter()
-            .map(|c| CycleOut {
-                cycle: c,
-                payload_u_kg: c.uncertainty.total_kg,
-                payload_kn: c.payload_kg * gw / 1000.0,
-                fx_at_p_n: c.fx_n,
-                fz_at_p_n: c.fz_n,
-            })
-            .collect(),
-        rejected_cycles: &a.rejected,
-        fx_start_n: mean_over(&s.time, &a.series.fx_n, t0, true),
-        fx_end_n: mean_over(&s.time, &a.series.fx_n, t1, false),
-        synthetic_truth: truth_beside(log)
-            .map(|(f, t)| cycle_truth::check(&f, &t, &a.cycles, &a.rejected)),
-    }
-}
-
-/// The summary for a person: through the one number formatter ([`crate::format`]),
-/// forces in kN, payloads in kg to the digits their uncertainty supports.
-fn text(s: &Summary, model_name: &str) -> String {
-    use crate::format::{Digits, Unit, quantity, with_uncertainty};
-    let kn = |v: f64| quantity(v, Unit::KN, Digits::Decimals(2));
-    let sec = |v: f64| quantity(v, Unit::S, Digits::Decimals(2));
-    let m = |v: f64| quantity(v, Unit::M, Digits::Decimals(3));
-    let kg = |v: f64| quantity(v, Unit::Kg, Digits::Decimals(0));
-    let mut t = format!(
-        "log: {}{}\n",
-        s.log,
-        if s.synthetic { " (SYNTHETIC data)" } else { "" }
-    );
-    t += &format!(
-        "model: {model_name} ({} minor masses) on {}\n",
-        if s.minor_masses { "with" } else { "without" },
-        s.machine
-    );
-    t += &format!(
-        "samples: {} over {} ({} blank, {} without an estimate, {} near the singular curve |obs| < {}); {} steady windows, {} carry windows\n",
-        s.samples,
-        sec(s.duration_s),
-        s.blank_samples,
-        s.failed_samples,
-        s.near_singular_samples,
-        s.settings.min_obs,
-        s.steady_windows,
-        s.carry_windows
-    );
-    t += &format!(
-        "Fx at P over the first second {}, over the last second {}\n",
-        kn(s.fx_start_n),
-        kn(s.fx_end_n)
-    );
-    let baseline = match s.fx_baseline_n {
-        Some(v) => kn(v),
-        None => "absent (no steady window out of contact; peaks measured from 0 kN)".into(),
-    };
-    t += &format!(
-        "\nFx at P out of contact (median steady-window mean) {baseline}\nhorizontal-force peaks (Fx more than {} below it, where a contact is flagged): {}\n",
-        kn(s.settings.contact_fx_n),
-        s.peaks.count
-    );
-    for (k, c) in s.peaks.contacts.iter().enumerate() {
-        t += &format!(
-            "  {:>2}  peak Fx {:>10} at {:>9} (contact {} to {}, smallest |obs| {})\n",
-            k + 1,
-            kn(c.peak_fx_n),
-            sec(c.peak_s),
-            sec(c.start_s),
-            sec(c.end_s),
-            crate::format::sig(c.min_abs_obs, 3)
-        );
-    }
-    t += &format!(
-        "\ncycles: {} weighed (payload: CoG-independent, +- one standard uncertainty, k = 1), {} rejected\n",
-        s.cycles.len(),
-        s.rejected_cycles.len()
-    );
-    for (k, c) in s.cycles.iter().enumerate() {
-        let cy = c.cycle;
-        let b = &cy.payload_budget;
-        t += &format!(
-            "  {:>2}  payload {} ({}), load dx {}, window {} to {} ({} samples) at L1ex {}, L2ex {}; dump {}\n",
-            k + 1,
-            with_uncertainty(cy.payload_kg, c.payload_u_kg, Unit::Kg),
-            quantity(c.payload_kn * 1e3, Unit::KN, Digits::Decimals(2)),
-            cy.load_dx_m
-                .map(|d| format!("{}{}", if d >= 0.0 { "+" } else { "" }, m(d)))
-                .unwrap_or_else(|| "-".into()),
-            sec(cy.start_s),
-            sec(cy.end_s),
-            cy.samples,
-            quantity(cy.l1ex_m, Unit::M, Digits::Decimals(4)),
-            quantity(cy.l2ex_m, Unit::M, Digits::Decimals(4)),
-            cy.dump_s
-                .map(|d| format!("at {}", sec(d)))
-                .unwrap_or_else(|| "not seen".into())
-        );
-        t += &format!(
-            "      budget: noise {}, pressure accuracy {}, angle calibration {}, holding friction {}, load CoG {} (solved for)\n",
-            kg(b.noise_kg),
-            kg(b.pressure_accuracy_kg),
-            b.angle_calibration_kg
-                .map(kg)
-                .unwrap_or_else(|| "not given".into()),
-            kg(b.holding_friction_kg),
-            kg(b.load_cog_kg)
-        );
-        t += &format!(
-            "      at P: Fx {}, Fz {} (that payload {}{} off); obs {}\n",
-            kn(c.fx_at_p_n),
-            kn(c.fz_at_p_n),
-            if cy.at_p_error_kg >= 0.0 { "+" } else { "" },
-            kg(cy.at_p_error_kg),
-            crate::format::sig(cy.obs, 3)
-        );
-    }
-    for c in s.rejected_cycles {
-        t += &format!(
-            "  rejected: loaded {} to {}, dump {}: {}\n",
-            sec(c.loaded_start_s),
-            sec(c.loaded_end_s),
-            c.dump_s
-                .map(|d| format!("at {}", sec(d)))
-                .unwrap_or_else(|| "not seen".into()),
-            c.rejected.map(|r| r.name()).unwrap_or("")
-        );
-    }
-    t
-}
-
-fn f(v: f64) -> String {
-    if v.is_finite() {
-        format!("{v}")
-    } else {
-        String::new()
-    }
-}
-
-fn per_sample_csv(s: &Samples, e: &Series, w: &WeighSeries) -> String {
-    let mut t = String::with_capacity(160 * (s.time.len() + 1));
-    t.push_str(
-        "time [s],l1ex [m],l2ex [m],p_lift_piston [bar],p_lift_rod [bar],p_tilt_piston [bar],p_tilt_rod [bar],lift force total [N],tilt force [N],Fx at P [N],Fz at P [N],payload at P [kg],obs,payload [kg],payload u [kg],load dx [m],contact\n",
-    );
-    for i in 0..s.time.len() {
-        let row = [
-            s.time[i],
-            s.l1ex[i],
-            s.l2ex[i],
-            s.p[0][i] / 1e5,
-            s.p[1][i] / 1e5,
-            s.p[2][i] / 1e5,
-            s.p[3][i] / 1e5,
-            e.lift_n[i],
-            e.tilt_n[i],
-            e.fx_n[i],
-            e.fz_n[i],
-            e.payload_kg[i],
-            e.obs[i],
-            w.mass_kg[i],
-            w.u_kg[i],
-            w.dx_m[i],
-            if w.contact[i] { 1.0 } else { 0.0 },
-        ];
-        // Written in place (no String per value, no `fmt`): the same text as `f` joined by ','.
-        for (k, v) in row.iter().enumerate() {
-            if k > 0 {
-                t.push(',');
-            }
-            if v.is_finite() {
-                crate::shortest::push(&mut t, *v);
-            }
-        }
-        t.push('\n');
-    }
-    t
-}
-
-fn cycles_csv(cs: &[Cycle]) -> String {
-    let mut t = String::from(
-        "cycle,dig start [s],dig end [s],window start [s],window end [s],samples,l1ex [m],l2ex [m],Fx at P [N],Fz at P [N],payload [kg],payload u [kg],noise u [kg],pressure accuracy u [kg],angle calibration u [kg],holding friction u [kg],load dx [m],samples spread [kg],dump [s],obs\n",
-    );
-    for (k, c) in cs.iter().enumerate() {
-        let o = |v: Option<f64>| v.map(f).unwrap_or_default();
-        let u = &c.uncertainty;
-        t += &[
-            format!("{}", k + 1),
-            o(c.dig_start_s),
-            o(c.dig_end_s),
-            f(c.start_s),
-            f(c.end_s),
-            format!("{}", c.samples),
-            f(c.l1ex_m),
-            f(c.l2ex_m),
-            f(c.fx_n),
-            f(c.fz_n),
-            f(c.payload_kg),
-            f(u.total_kg),
-            f(u.pressure_noise_kg),
-            o(u.calibration_pressure_kg),
-            o(u.calibration_pose_kg),
-            f(u.holding_friction_kg),
-            o(c.load_dx_m),
-            f(c.payload_spread_kg),
-            o(c.dump_s),
-            f(c.obs),
-        ]
-        .join(",");
-        t += "\n";
-    }
-    t
 }
 
 #[cfg(test)]
