@@ -219,6 +219,7 @@ fn demo_report_pages_images_numbers_and_identical_reruns() {
     assert!(images >= 8, "{images} figures");
     truth_table_check(&out);
     page_tables_check(&out);
+    check_plots_and_settings_check(&out);
 
     // The summary's numbers are the steps' own: the stdout each step printed (kept
     // verbatim in json/), the JSON files the steps wrote themselves where they hold
@@ -301,6 +302,130 @@ fn demo_report_pages_images_numbers_and_identical_reruns() {
         let m = crate::layout::measure(&chromium, &out.join("payload.html"), t1.path());
         crate::layout::assert_readable(&m);
     }
+}
+
+/// The PNG's width and height in device pixels.
+fn png_size(p: &Path) -> (u32, u32) {
+    let bytes = std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    let info = png::Decoder::new(std::io::Cursor::new(bytes))
+        .read_info()
+        .unwrap();
+    (info.info().width, info.info().height)
+}
+
+/// Issue 17, "time-series check plots of every log": each log the report reads has
+/// its check plot, shown on (or linked from) the page of the step that reads it, at
+/// 2x (2000 px wide, as every figure). The settings: a page says where the campaign
+/// overrides a command's default (the demo's scale test and payload runs use the
+/// numerical model, the commands' default is the analytical one), else that it uses
+/// the defaults. Command lines name the campaign's files from its folder; counts
+/// print as integers.
+fn check_plots_and_settings_check(out: &Path) {
+    let page = |p: &str| std::fs::read_to_string(out.join(p)).unwrap();
+    let expect = [
+        // fit-dynamics: the six calibration lifts of the table.
+        (
+            "dynamics.html",
+            "dynamics/dyn-cal-0kg-3.2s-synthetic-log-time-series.png",
+        ),
+        (
+            "dynamics.html",
+            "dynamics/dyn-cal-0kg-5s-synthetic-log-time-series.png",
+        ),
+        (
+            "dynamics.html",
+            "dynamics/dyn-cal-0kg-7s-synthetic-log-time-series.png",
+        ),
+        (
+            "dynamics.html",
+            "dynamics/dyn-cal-3000kg-3.2s-synthetic-log-time-series.png",
+        ),
+        (
+            "dynamics.html",
+            "dynamics/dyn-cal-3000kg-5s-synthetic-log-time-series.png",
+        ),
+        (
+            "dynamics.html",
+            "dynamics/dyn-cal-3000kg-7s-synthetic-log-time-series.png",
+        ),
+        // payload --dynamics: the log weighed in motion.
+        (
+            "payload.html",
+            "payload/dyn-loading-synthetic/log-time-series.png",
+        ),
+        (
+            "payload.html",
+            "payload/loading-cycles-synthetic/log-time-series.png",
+        ),
+        // scale-test: the four logs of the table.
+        (
+            "scale-test.html",
+            "scale-test/scale-empty-synthetic-log-time-series.png",
+        ),
+        (
+            "scale-test.html",
+            "scale-test/scale-medium-low-synthetic-log-time-series.png",
+        ),
+        (
+            "scale-test.html",
+            "scale-test/scale-medium-high-synthetic-log-time-series.png",
+        ),
+        (
+            "scale-test.html",
+            "scale-test/scale-full-synthetic-log-time-series.png",
+        ),
+        // validate draws its own; fit-masses and chassis link the plots of their logs.
+        (
+            "validate.html",
+            "validate/lift-synthetic/lift-log-time-series.png",
+        ),
+        (
+            "fit-masses.html",
+            "validate/lift-synthetic/lift-log-time-series.png",
+        ),
+        (
+            "fit-masses.html",
+            "validate/tilt-synthetic/tilt-log-time-series.png",
+        ),
+        (
+            "chassis.html",
+            "payload/loading-cycles-synthetic/log-time-series.png",
+        ),
+    ];
+    for (p, png) in expect {
+        let html = page(p);
+        let shown = attrs(&html, "src").iter().any(|s| s == png)
+            || attrs(&html, "href").iter().any(|s| s == png);
+        assert!(shown, "{p} neither shows nor links {png}");
+        assert_eq!(png_size(&out.join(png)).0, 2000, "{png} at 2x");
+    }
+    let scale = page("scale-test.html");
+    assert!(
+        scale.contains("<h3>Settings the campaign overrides</h3>")
+            && scale.contains("<td>model</td><td>analytical</td><td>numerical</td>"),
+        "scale-test.html: no settings table naming model = numerical"
+    );
+    for p in ["pile.html", "fit-sensors.html", "chassis.html"] {
+        assert!(
+            page(p).contains("Settings: the defaults"),
+            "{p} does not say it runs on the defaults"
+        );
+    }
+    // The validate command lines name the logs from the campaign's folder.
+    let validate = page("validate.html");
+    assert!(
+        validate.contains("<code>loadercal validate $CAMPAIGN/lift-synthetic.xlsx "),
+        "validate.html: the command line names the log from the campaign's folder"
+    );
+    assert!(!validate.contains("<code>loadercal validate ../"));
+    // "truth lifts within 2 u": a count of lifts, an integer on the index.
+    let index = page("index.html");
+    let at = index
+        .find("truth lifts within 2 u")
+        .expect("the index has the lifts-within-2u check");
+    let row = &index[at..at + index[at..].find("</tr>").unwrap()];
+    assert!(row.contains(">12<"), "{row}");
+    assert!(!row.contains("12.0"), "{row}");
 }
 
 /// The payload page lists each of the demo loading log's 8 cycles with its mass
@@ -659,6 +784,41 @@ fn a_check_that_fails_its_tolerance_gives_exit_status_1() {
     assert_eq!(j["totals"]["checks_failed"], 2);
     assert_eq!(j["checks"][0]["verdict"], "fail");
     assert_eq!(j["checks"][0]["tolerance"], 0.0);
+}
+
+/// Issue 17: "when a campaign overrides a default the page says so": a campaign
+/// that sets fit-sensors' tape error to 3 mm (the command's default is 2 mm) gets a
+/// settings table on the fit-sensors page with that one key, its default and its
+/// value; the pile step, which it leaves at the defaults, says so.
+#[test]
+fn a_campaign_that_overrides_a_default_says_so_on_the_page() {
+    let t = tempdir();
+    let session = root().join("data/demo/sensor-calibration-synthetic.xlsx");
+    let c = write_campaign(
+        t.path(),
+        &format!(
+            "schema = 1\n[fit_sensors]\nsession = {:?}\ntape_error_mm = 3.0\n[pile]\n",
+            session.to_str().unwrap()
+        ),
+    );
+    run_expect(
+        t.path(),
+        &["report", c.to_str().unwrap(), "--out", "r", "--quiet"],
+        0,
+    );
+    let page = std::fs::read_to_string(t.path().join("r/fit-sensors.html")).unwrap();
+    assert!(
+        page.contains("<h3>Settings the campaign overrides</h3>"),
+        "{page}"
+    );
+    assert!(
+        page.contains("<td>tape_error_mm</td><td>2</td><td>3</td><td>mm</td>"),
+        "{page}"
+    );
+    assert_eq!(page.matches("<td>tape_error_mm</td>").count(), 1);
+    let pile = std::fs::read_to_string(t.path().join("r/pile.html")).unwrap();
+    assert!(pile.contains("Settings: the defaults"), "{pile}");
+    assert!(!pile.contains("Settings the campaign overrides"));
 }
 
 /// A step that fails gets its page with the error; the report still runs the others

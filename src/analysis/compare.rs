@@ -329,7 +329,7 @@ impl Comparison {
         for c in &self.tilt {
             let tilt = |pick: fn(&ForceTriple) -> Real, models: &str| {
                 difference(
-                    format!("tilt force at L1ex {} m", c.fixed),
+                    format!("tilt force (total) at L1ex {} m", c.fixed),
                     models,
                     "N",
                     c.x.iter()

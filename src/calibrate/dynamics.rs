@@ -286,12 +286,26 @@ pub fn identify(
     sel: Selection,
     half_s: Real,
 ) -> anyhow::Result<Identified> {
+    let lifts = read_lifts(m, table, half_s)?
+        .into_iter()
+        .map(|(l, _)| l)
+        .collect();
+    identified(m, kind, lifts, sel, half_s, table)
+}
+
+/// The calibration lifts `table` names, each prepared (motion, forces) beside the
+/// samples it was read into (for a check plot of the log).
+pub fn read_lifts(
+    m: &Machine,
+    table: &Path,
+    half_s: Real,
+) -> anyhow::Result<Vec<(Lift, crate::calibrate::samples::Samples)>> {
     let entries = read_table(table)?;
     let mut lifts = Vec::new();
     for e in &entries {
         let (s, _notes, _, frame) = load_samples_framed(&e.log, None, None, m, false)?;
         let gyro = Gyro::from_frame(&frame)?;
-        lifts.push(Lift {
+        let lift = Lift {
             name: e
                 .log
                 .file_name()
@@ -299,9 +313,10 @@ pub fn identify(
                 .unwrap_or_default(),
             payload_kg: e.payload_kg,
             data: prepare_with(m, &s, &gyro, half_s),
-        });
+        };
+        lifts.push((lift, s));
     }
-    identified(m, kind, lifts, sel, half_s, table)
+    Ok(lifts)
 }
 
 /// Fits prepared calibration lifts into an [`Identified`] (the fit, its rows, the

@@ -1,6 +1,6 @@
 //! `loadercal fit-dynamics TABLE --out dynamics.toml`: identify the implement's
 //! inertia and the cylinders' friction from calibration lifts with known loads
-//! (docs/model.md §18). Reads flags, calls `calibrate::dynamics::identify`, writes
+//! (docs/model.md §18). Reads flags, calls `calibrate::dynamics` (read the lifts, fit), writes
 //! the file, the summary and the figures.
 use std::path::PathBuf;
 
@@ -41,7 +41,7 @@ pub struct Args {
     #[arg(long, value_enum, default_value_t = Format::Text)]
     pub format: Format,
     /// Folder for the figures (friction against rate per actuator; measured vs
-    /// modelled force over each lift), PNG and SVG.
+    /// modelled force over each lift; each lift's log against time), PNG and SVG.
     #[arg(long, value_name = "DIR")]
     pub report_dir: Option<PathBuf>,
     /// Half width of the Savitzky-Golay window (s) for rates and accelerations.
@@ -77,7 +77,10 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<FitReport>> {
         rate_min_m_per_s: args.rate_min_m_per_s,
         travel_min_m: args.travel_min_m,
     };
-    let id = cd::identify(&m, args.model, &args.table, sel, args.half_window_s)?;
+    let (lifts, samples): (Vec<_>, Vec<_>) = cd::read_lifts(&m, &args.table, args.half_window_s)?
+        .into_iter()
+        .unzip();
+    let id = cd::identified(&m, args.model, lifts, sel, args.half_window_s, &args.table)?;
     let synthetic = id
         .lifts
         .iter()
@@ -85,7 +88,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<FitReport>> {
     output::write_new(&args.out, id.file.to_toml(synthetic).as_bytes(), args.force)?;
     if let Some(dir) = &args.report_dir {
         std::fs::create_dir_all(dir)?;
-        crate::plot::dynamics::write_all(&m, &id, dir)?;
+        crate::plot::dynamics::write_all(&m, &id, &samples, dir)?;
     }
     let report = FitReport::new(&id, &args.out.display().to_string(), synthetic);
     let text = if args.format == Format::Json {

@@ -4,8 +4,9 @@
 //! truck labels when it has them, else by `--truck-gap-s`); with synth-dynamics' truth
 //! `<stem>.truth.csv` beside a SYNTHETIC log, each lift against its truth
 //! (`analysis::lift_truth`) and the error figure (`plot::lifts`). Prints the summary
-//! (text or JSON) and writes `lifts.json` (and `lifts-error.{png,svg}`) into the
-//! output folder. Units: kg, s, m.
+//! (text or JSON) and writes `lifts.json`, the log's check plot
+//! `log-time-series.{png,svg}` (`plot::logcheck`: the lifts weighed and not) and
+//! `lifts-error.{png,svg}` with a truth into the output folder. Units: kg, s, m.
 
 use std::path::PathBuf;
 
@@ -17,6 +18,7 @@ use crate::cli::Global;
 use crate::cmd::payload::Args;
 use crate::console::Finished;
 use crate::output::{Format, print_stdout, to_json, write_atomic};
+use crate::plot::logcheck;
 
 /// Weighs the lifts of `args.log` with `args.dynamics` and writes/prints the results.
 pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Weighed>> {
@@ -76,6 +78,19 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Weighed>> {
     if let Some(t) = &w.synthetic_truth {
         crate::plot::render(&crate::plot::lifts::error(t), &out_dir.join("lifts-error"))?;
     }
+    let name = args
+        .log
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let check = logcheck::lifts_figure(
+        &s,
+        &p,
+        &w.lifts,
+        &logcheck::title(&name, w.synthetic, " (lifts weighed in motion)"),
+        (m.lift.count as usize, m.tilt.count as usize),
+    );
+    crate::plot::render(&check, &out_dir.join(logcheck::CHECK_STEM))?;
     let text = match args.format {
         Format::Json => json,
         Format::Text => {

@@ -1,7 +1,8 @@
 //! `loadercal scale-test TABLE`: the four-point truck-scale test (docs/model.md §13).
 //! Flags -> the table (read by [`crate::log::table`], parsed by
 //! [`crate::analysis::scale`]) -> the payloads of the logs it names -> the errors ->
-//! scale-test.{txt,md,csv,json,png,svg} in `--out`, the table on stdout in
+//! scale-test.{txt,md,csv,json,png,svg} and each log's check plot
+//! `<log stem>-log-time-series.{png,svg}` in `--out`, the table on stdout in
 //! `--format`; exit 1 when a self-check of the table flags a row.
 
 use std::collections::BTreeMap;
@@ -12,11 +13,14 @@ use anyhow::Context;
 use crate::analysis::payload::Defaults;
 use crate::analysis::scale::export::{self, LogModel, Page};
 use crate::analysis::scale::{self, Conventions, ScaleResult, Shown};
+use crate::analysis::weighing::Analysis;
+use crate::calibrate::samples::Samples;
 use crate::cli::Global;
 use crate::cmd::load_machine;
 use crate::console::Finished;
 use crate::model::{ModelKind, Options};
 use crate::output::{print_stdout, to_json, write_atomic};
+use crate::plot::logcheck;
 
 /// What stdout carries.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
@@ -95,11 +99,13 @@ pub struct Args {
     pub calibration: Option<PathBuf>,
 }
 
-/// The payloads of the table's logs, by row, and the model's note.
+/// The payloads of the table's logs, by row, and the model's note; each log's check
+/// plot `<log stem>-log-time-series.{png,svg}` in `out`.
 fn log_estimates(
     args: &Args,
     g: &Global,
     t: &scale::Table,
+    out: &Path,
 ) -> anyhow::Result<(BTreeMap<usize, scale::LogEstimate>, Option<String>)> {
     if !t.rows.iter().any(|r| r.log.is_some()) {
         return Ok((BTreeMap::new(), None));
@@ -111,8 +117,20 @@ fn log_estimates(
     let dir = args.table.parent().unwrap_or(Path::new(""));
     let st = Defaults::bundled().payload;
     let calibration = args.calibration.as_deref();
+    let counts = (m.lift.count as usize, m.tilt.count as usize);
+    let mut check = |row: usize, log: &str, s: &Samples, a: &Analysis| {
+        let name = Path::new(log)
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let synthetic = crate::log::synthetic::of_name(log).is_synthetic();
+        let what = format!(" (test \"{}\")", t.rows[row].test);
+        let title = logcheck::title(&name, synthetic, &what);
+        let fig = logcheck::figure(s, a, &title, counts);
+        crate::plot::render(&fig, &out.join(logcheck::stem_of(log))).map(|_| ())
+    };
     let (logs, notes) =
-        scale::from_log::estimate_rows(t, dir, &m, args.model, opts, calibration, &st)?;
+        scale::from_log::estimate_rows(t, dir, &m, args.model, opts, calibration, &st, &mut check)?;
     crate::console::print_notes(&notes, g.quiet);
     let with = if args.masses.on() { "with" } else { "without" };
     let note = format!(
@@ -144,13 +162,17 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<ScaleResult>> {
         kg_per_lb: args.kg_per_lb,
         g: args.g,
     };
-    let (logs, model_note) = log_estimates(args, g, &table)?;
-    let result = scale::evaluate(&table, &logs, conv, &Defaults::bundled().scale)?;
     let stem = args
         .table
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default();
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("reports/scale-test").join(&stem));
+    let (logs, model_note) = log_estimates(args, g, &table, &out)?;
+    let result = scale::evaluate(&table, &logs, conv, &Defaults::bundled().scale)?;
     let synthetic = crate::log::synthetic::of_name(&raw.source).is_synthetic();
     let title = format!(
         "Scale test {stem}{}",
@@ -176,10 +198,6 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<ScaleResult>> {
     let md = export::markdown_table(&result, &page);
     let csv = export::csv_table(&result, &page);
     let js = to_json(&export::document(&result, &page, log_model, &logs, &tests));
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("reports/scale-test").join(&stem));
     for (ext, body) in [("txt", &text), ("md", &md), ("csv", &csv), ("json", &js)] {
         write_atomic(&out.join(format!("scale-test.{ext}")), body.as_bytes())?;
     }

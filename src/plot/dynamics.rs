@@ -3,12 +3,15 @@
 //! cylinder) against the extension rate, with the identified friction law at the
 //! median force; (2) per calibration lift, the measured and modelled lift-cylinder
 //! force (kN per cylinder) over time (no friction modelled at rest: it is anywhere
-//! in its stiction band there).
+//! in its stiction band there); (3) per calibration lift, its log against time
+//! ([`crate::plot::logcheck`]) with the samples the fit uses shaded.
 
 use std::path::{Path, PathBuf};
 
 use crate::calibrate::dynamics::{Identified, model_force};
+use crate::calibrate::samples::Samples;
 use crate::machine::Machine;
+use crate::plot::logcheck;
 use crate::plot::{Legend, LineChart, Panel, Series, SeriesStyle, color, render};
 
 /// The friction figure.
@@ -102,8 +105,30 @@ pub fn lift_force(m: &Machine, id: &Identified, l: usize) -> LineChart {
     )
 }
 
-/// Writes every figure into `dir`; returns the files.
-pub fn write_all(m: &Machine, id: &Identified, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
+/// The time-series check plot of calibration lift `l` read into `s`: the samples
+/// the fit uses (a cylinder sliding) shaded.
+pub fn lift_check(m: &Machine, id: &Identified, l: usize, s: &Samples) -> LineChart {
+    let lift = &id.lifts[l];
+    let mut used = vec![false; s.time.len()];
+    for r in id.rows.iter().filter(|r| r.lift == l) {
+        if let Some(u) = used.get_mut(r.sample) {
+            *u = true;
+        }
+    }
+    let synthetic = crate::log::synthetic::of_name(&lift.name).is_synthetic();
+    let title = logcheck::title(&lift.name, synthetic, &format!(" ({} kg)", lift.payload_kg));
+    let counts = (m.lift.count as usize, m.tilt.count as usize);
+    logcheck::calibration_lift_figure(s, &lift.data, &used, &title, counts)
+}
+
+/// Writes every figure into `dir` (with `samples`, each lift's samples as read, the
+/// lifts' check plots); returns the files.
+pub fn write_all(
+    m: &Machine,
+    id: &Identified,
+    samples: &[Samples],
+    dir: &Path,
+) -> anyhow::Result<Vec<PathBuf>> {
     let mut out = render(&friction(id), &dir.join("friction"))?;
     for l in 0..id.lifts.len() {
         let stem = id.lifts[l]
@@ -115,6 +140,12 @@ pub fn write_all(m: &Machine, id: &Identified, dir: &Path) -> anyhow::Result<Vec
             &lift_force(m, id, l),
             &dir.join(format!("force-{stem}")),
         )?);
+        if let Some(s) = samples.get(l) {
+            out.extend(render(
+                &lift_check(m, id, l, s),
+                &dir.join(logcheck::stem_of(&id.lifts[l].name)),
+            )?);
+        }
     }
     Ok(out)
 }

@@ -1,9 +1,12 @@
-//! The time-series check plot of a log weighed by `payload` (continuous cycles, the
-//! push test; the chassis page links it): stacked panels over time (s) of the four
-//! pressures (bar), the two extensions (m) and the cylinder forces from the
-//! pressures (kN, the lift force the total of its cylinders), with the steady-state
-//! windows, the samples in contact, the samples left unweighed (near-singular,
-//! ill-conditioned or failed) and the blank samples shaded on every panel.
+//! The time-series check plots of the logs the stages read: stacked panels over time
+//! (s) of the four pressures (bar), the two extensions (m) and the cylinder forces
+//! from the pressures (kN, each label saying total or per cylinder), with what the
+//! stage made of the samples shaded on every panel, and the blank samples. [`figure`]:
+//! a log weighed by `payload` (continuous cycles, the push test; the chassis page
+//! links it; also each log of `scale-test`): steady-state windows, contacts, samples
+//! left unweighed. [`lifts_figure`]: a log weighed in motion (`payload --dynamics`):
+//! the lifts weighed and those not. [`calibration_lift_figure`]: a calibration lift of
+//! `fit-dynamics`: the samples in the fit.
 //!
 //! A long log is drawn as its envelope: the time axis cut into [`BUCKETS`] equal
 //! spans and, in each, the samples where any drawn channel has its smallest or
@@ -13,6 +16,7 @@
 
 use crate::analysis::payload::Samples;
 use crate::analysis::weighing::Analysis;
+use crate::calibrate::motion::Prepared;
 
 use super::LineChart;
 use super::timeseries::{Shading, Track, blank_spans, check_chart, spans_of};
@@ -71,69 +75,115 @@ pub fn envelope(time: &[f64], series: &[&[f64]], buckets: usize) -> Vec<usize> {
     keep
 }
 
-/// The check figure of a payload analysis of `s`; `counts` the lift and tilt
-/// cylinders (the force panel's label says the lift force is their total).
-pub fn figure(s: &Samples, a: &Analysis, title: &str, counts: (usize, usize)) -> LineChart {
+/// One log's traces for its check plot, SI (Pa, m, N; converted to bar, m, kN here).
+pub struct Traces<'a> {
+    /// s
+    pub time: &'a [f64],
+    /// Lift piston, lift rod, tilt piston, tilt rod (Pa).
+    pub p: [&'a [f64]; 4],
+    /// m
+    pub l1ex: &'a [f64],
+    pub l2ex: &'a [f64],
+    /// Cylinder forces (N), each labelled with what it is of ("lift, per cylinder").
+    pub forces: Vec<(String, &'a [f64])>,
+}
+
+impl<'a> Traces<'a> {
+    /// The pressures and extensions of `s`, no force yet.
+    pub fn of(s: &'a Samples) -> Traces<'a> {
+        Traces {
+            time: &s.time,
+            p: [&s.p[0], &s.p[1], &s.p[2], &s.p[3]],
+            l1ex: &s.l1ex,
+            l2ex: &s.l2ex,
+            forces: Vec::new(),
+        }
+    }
+
+    /// With a force trace (N) labelled `label`.
+    pub fn with_force(mut self, label: impl Into<String>, f: &'a [f64]) -> Traces<'a> {
+        self.forces.push((label.into(), f));
+        self
+    }
+}
+
+/// "lift, total (2 cylinders)" / "tilt (1 cylinder)": what a total force is of.
+pub fn total_label(name: &str, count: usize) -> String {
+    if count > 1 {
+        format!("{name}, total ({count} cylinders)")
+    } else {
+        format!("{name} (1 cylinder)")
+    }
+}
+
+/// "lift, per cylinder (2 cylinders)" / "tilt (1 cylinder)": one cylinder's force.
+pub fn per_cylinder_label(name: &str, count: usize) -> String {
+    if count > 1 {
+        format!("{name}, per cylinder ({count} cylinders)")
+    } else {
+        format!("{name} (1 cylinder)")
+    }
+}
+
+/// The check plot's title: "SYNTHETIC: <file>: the log against time", `what` after
+/// the file name when given (" (3000 kg)").
+pub fn title(file: &str, synthetic: bool, what: &str) -> String {
+    format!(
+        "{}{file}{what}: the log against time",
+        if synthetic { "SYNTHETIC: " } else { "" }
+    )
+}
+
+/// The stem of the check plot of log `log` in a folder holding several:
+/// `<log stem>-log-time-series`.
+pub fn stem_of(log: &str) -> String {
+    let name = std::path::Path::new(log)
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    format!("{name}-{CHECK_STEM}")
+}
+
+/// The stem of a check plot alone in its folder.
+pub const CHECK_STEM: &str = "log-time-series";
+
+/// The check chart of `tr` with `shade` (blanks found from every sample when the
+/// shading has none), a long log drawn as its [`envelope`].
+pub fn chart(title: &str, tr: &Traces, mut shade: Shading) -> LineChart {
     let bar = |p: &[f64]| p.iter().map(|x| x / 1e5).collect::<Vec<f64>>();
     let kn = |f: &[f64]| f.iter().map(|x| x / 1e3).collect::<Vec<f64>>();
-    let tilt = if counts.1 > 1 {
-        format!("tilt, total ({} cylinders)", counts.1)
-    } else {
-        "tilt (1 cylinder)".to_string()
-    };
-    let tracks = vec![
+    let mut tracks = vec![
         Track {
             y_label: "pressure [bar]".into(),
             series: vec![
-                ("lift piston".into(), bar(&s.p[0])),
-                ("lift rod".into(), bar(&s.p[1])),
-                ("tilt piston".into(), bar(&s.p[2])),
-                ("tilt rod".into(), bar(&s.p[3])),
+                ("lift piston".into(), bar(tr.p[0])),
+                ("lift rod".into(), bar(tr.p[1])),
+                ("tilt piston".into(), bar(tr.p[2])),
+                ("tilt rod".into(), bar(tr.p[3])),
             ],
         },
         Track {
             y_label: "extension [m]".into(),
             series: vec![
-                ("L1ex (lift)".into(), s.l1ex.clone()),
-                ("L2ex (tilt)".into(), s.l2ex.clone()),
-            ],
-        },
-        Track {
-            y_label: "cylinder force [kN]".into(),
-            series: vec![
-                (
-                    format!("lift, total ({} cylinders)", counts.0),
-                    kn(&a.series.lift_n),
-                ),
-                (tilt, kn(&a.series.tilt_n)),
+                ("L1ex (lift)".into(), tr.l1ex.to_vec()),
+                ("L2ex (tilt)".into(), tr.l2ex.to_vec()),
             ],
         },
     ];
-    let t = &s.time;
-    let at = |i: usize| t.get(i).copied().unwrap_or(f64::NAN);
-    let blanks = blank_spans(t, &tracks);
-    // Unweighed: every input there (not a blank) but no payload (a failed pose,
-    // |obs| below min_obs, or u above max_u_kg).
-    let inputs_blank = |i: usize| {
-        tracks
-            .iter()
-            .take(2)
-            .any(|k| k.series.iter().any(|(_, v)| !v[i].is_finite()))
-    };
-    let unweighed: Vec<bool> = (0..t.len())
-        .map(|i| !inputs_blank(i) && !a.weigh.mass_kg.get(i).is_some_and(|m| m.is_finite()))
-        .collect();
-    let shade = Shading {
-        steady: a
-            .windows
-            .iter()
-            .map(|w| (at(w.start), at(w.end.saturating_sub(1))))
-            .collect(),
-        rejected: spans_of(t, &unweighed),
-        rejected_label: "not weighed (near-singular, ill-conditioned or failed)".into(),
-        contacts: spans_of(t, &a.weigh.contact),
-        blanks: Some(blanks),
-    };
+    if !tr.forces.is_empty() {
+        tracks.push(Track {
+            y_label: "cylinder force [kN]".into(),
+            series: tr
+                .forces
+                .iter()
+                .map(|(name, f)| (name.clone(), kn(f)))
+                .collect(),
+        });
+    }
+    let t = tr.time;
+    if shade.blanks.is_none() {
+        shade.blanks = Some(blank_spans(t, &tracks));
+    }
     let drawn: Vec<&[f64]> = tracks
         .iter()
         .flat_map(|k| k.series.iter().map(|(_, v)| v.as_slice()))
@@ -152,6 +202,90 @@ pub fn figure(s: &Samples, a: &Analysis, title: &str, counts: (usize, usize)) ->
         })
         .collect();
     check_chart(title, &time, &tracks, &shade)
+}
+
+/// The check figure of a payload analysis of `s`; `counts` the lift and tilt
+/// cylinders (the force panel's label says the lift force is their total).
+pub fn figure(s: &Samples, a: &Analysis, title: &str, counts: (usize, usize)) -> LineChart {
+    let tr = Traces::of(s)
+        .with_force(total_label("lift", counts.0), &a.series.lift_n)
+        .with_force(total_label("tilt", counts.1), &a.series.tilt_n);
+    let t = &s.time;
+    let at = |i: usize| t.get(i).copied().unwrap_or(f64::NAN);
+    // Unweighed: every input there (not a blank) but no payload (a failed pose,
+    // |obs| below min_obs, or u above max_u_kg).
+    let inputs_blank = |i: usize| {
+        s.p.iter()
+            .chain([&s.l1ex, &s.l2ex])
+            .any(|v| !v[i].is_finite())
+    };
+    let unweighed: Vec<bool> = (0..t.len())
+        .map(|i| !inputs_blank(i) && !a.weigh.mass_kg.get(i).is_some_and(|m| m.is_finite()))
+        .collect();
+    let shade = Shading {
+        steady: a
+            .windows
+            .iter()
+            .map(|w| (at(w.start), at(w.end.saturating_sub(1))))
+            .collect(),
+        rejected: spans_of(t, &unweighed),
+        rejected_label: "not weighed (singular, u too large, failed)".into(),
+        contacts: spans_of(t, &a.weigh.contact),
+        ..Shading::default()
+    };
+    chart(title, &tr, shade)
+}
+
+/// The check figure of a log weighed in motion (`payload --dynamics`): the lifts
+/// weighed (their weighing windows) and the lifts not weighed shaded; the forces per
+/// cylinder as the dynamic model takes them (`p` from [`crate::calibrate::motion`]).
+pub fn lifts_figure(
+    s: &Samples,
+    p: &Prepared,
+    lifts: &[crate::analysis::lifts::Lift],
+    title: &str,
+    counts: (usize, usize),
+) -> LineChart {
+    let tr = Traces::of(s)
+        .with_force(per_cylinder_label("lift", counts.0), &p.force[0])
+        .with_force(per_cylinder_label("tilt", counts.1), &p.force[1]);
+    let shade = Shading {
+        steady: lifts
+            .iter()
+            .filter(|l| l.quality.rejected.is_none())
+            .filter_map(|l| l.window.as_ref().map(|w| (w.start_s, w.end_s)))
+            .collect(),
+        steady_label: "lifts weighed (their windows)".into(),
+        rejected: lifts
+            .iter()
+            .filter(|l| l.quality.rejected.is_some())
+            .map(|l| (l.start_s, l.end_s))
+            .collect(),
+        rejected_label: "lifts not weighed".into(),
+        ..Shading::default()
+    };
+    chart(title, &tr, shade)
+}
+
+/// The check figure of a calibration lift of `fit-dynamics`: the samples the fit
+/// uses (`used`, a cylinder sliding) shaded, the forces per cylinder as the fit
+/// takes them.
+pub fn calibration_lift_figure(
+    s: &Samples,
+    p: &Prepared,
+    used: &[bool],
+    title: &str,
+    counts: (usize, usize),
+) -> LineChart {
+    let tr = Traces::of(s)
+        .with_force(per_cylinder_label("lift", counts.0), &p.force[0])
+        .with_force(per_cylinder_label("tilt", counts.1), &p.force[1]);
+    let shade = Shading {
+        steady: spans_of(&s.time, used),
+        steady_label: "samples in the fit (sliding)".into(),
+        ..Shading::default()
+    };
+    chart(title, &tr, shade)
 }
 
 #[cfg(test)]

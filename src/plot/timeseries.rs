@@ -3,7 +3,9 @@
 //! [`check_chart`]: stacked panels sharing the time axis (s), one per quantity
 //! (pressures in bar, extensions in m, forces in kN, ...), with the steady-state
 //! windows shaded green, samples with a blank in any plotted channel shaded grey
-//! and rejected spans (e.g. below --min-l1ex) shaded red, on every panel.
+//! and rejected spans (e.g. below --min-l1ex) shaded red, on every panel. The
+//! legends stand in a margin right of the log's end (the time axis runs on past
+//! it), so no legend covers a curve however full the panels are.
 //! [`histogram_chart`]: counts of residuals in equal bins, the residual's unit on
 //! the x axis. Plain data in, a [`LineChart`] out; the caller renders it.
 
@@ -20,8 +22,10 @@ pub struct Track {
 /// Spans of time (s) to shade on every panel.
 #[derive(Debug, Clone, Default)]
 pub struct Shading {
-    /// Steady-state windows used.
+    /// Steady-state windows used (or what `steady_label` names).
     pub steady: Vec<(f64, f64)>,
+    /// What the legend calls the green spans; empty: "steady-state windows".
+    pub steady_label: String,
     /// Rejected spans (not in the statistics), with what the legend calls them.
     pub rejected: Vec<(f64, f64)>,
     pub rejected_label: String,
@@ -91,23 +95,69 @@ fn bands(name: &str, spans: &[(f64, f64)], (lo, hi): (f64, f64), c: RGBColor) ->
         .with_color(c)
 }
 
+/// Width (logical px) of a panel's plotting area in a [`super::SIZE`]-wide figure
+/// (the figure less its margins and the y-label area of [`super::line`]), to size
+/// the legend margin.
+const PLOT_PX: f64 = 880.0;
+
+/// The time range drawn: the log's, extended right by a margin the widest legend
+/// box fits in (at most 40 % of the plot), so the legends never cover the data.
+fn time_range_with_legend_margin(time: &[f64], labels: &[&str]) -> (f64, f64) {
+    let (t0, t1) = padded_range(time.iter().copied(), 0.0);
+    let longest = labels.iter().map(|l| l.chars().count()).max().unwrap_or(0);
+    if longest == 0 {
+        return (t0, t1);
+    }
+    // Measured on the rendered legends: about 0.45 em per character, 45 px for the
+    // symbol and padding, 10 px from the plot's edge.
+    let box_px = longest as f64 * 0.45 * super::TICK_PX + 45.0 + 10.0;
+    let frac = (box_px / PLOT_PX).min(0.4);
+    (t0, t1 + (t1 - t0) * frac / (1.0 - frac))
+}
+
 /// The check chart of one log: a panel per track over `time` (s), shading on each.
+/// The shading's legend goes with the panel of the fewest series (the first on a
+/// tie), so that no legend box grows taller than its panel.
 pub fn check_chart(title: &str, time: &[f64], tracks: &[Track], shade: &Shading) -> LineChart {
-    let t_range = padded_range(time.iter().copied(), 0.0);
     let blanks = shade
         .blanks
         .clone()
         .unwrap_or_else(|| blank_spans(time, tracks));
+    let steady_label = if shade.steady_label.is_empty() {
+        "steady-state windows"
+    } else {
+        shade.steady_label.as_str()
+    };
+    let shading_panel = (0..tracks.len())
+        .min_by_key(|&k| tracks[k].series.len())
+        .unwrap_or(0);
+    let shading_labels = [
+        (steady_label, !shade.steady.is_empty()),
+        (shade.rejected_label.as_str(), !shade.rejected.is_empty()),
+        ("in contact", !shade.contacts.is_empty()),
+        ("blank samples", !blanks.is_empty()),
+    ];
+    let labels: Vec<&str> = tracks
+        .iter()
+        .flat_map(|t| t.series.iter().map(|(n, _)| n.as_str()))
+        .chain(shading_labels.iter().filter(|(_, on)| *on).map(|(l, _)| *l))
+        .collect();
+    let t_range = time_range_with_legend_margin(time, &labels);
     let mut panels = Vec::new();
     for (k, track) in tracks.iter().enumerate() {
         let y = padded_range(
             track.series.iter().flat_map(|(_, v)| v.iter().copied()),
             0.05,
         );
-        // Legends for the shading on the first panel only.
-        let label = |s: &str| if k == 0 { s.to_string() } else { String::new() };
+        let label = |s: &str| {
+            if k == shading_panel {
+                s.to_string()
+            } else {
+                String::new()
+            }
+        };
         let mut series = vec![
-            bands(&label("steady-state windows"), &shade.steady, y, STEADY),
+            bands(&label(steady_label), &shade.steady, y, STEADY),
             bands(&label(&shade.rejected_label), &shade.rejected, y, REJECTED),
             bands(&label("in contact"), &shade.contacts, y, CONTACT),
             bands(&label("blank samples"), &blanks, y, BLANK),
@@ -127,6 +177,7 @@ pub fn check_chart(title: &str, time: &[f64], tracks: &[Track], shade: &Shading)
         let mut p = Panel::new("time t [s]", track.y_label.clone(), series);
         p.x_range = Some(t_range);
         p.y_range = Some(y);
+        p.legend = super::Legend::UpperRight;
         panels.push(p);
     }
     let n = panels.len().max(1) as u32;

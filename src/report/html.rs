@@ -156,6 +156,25 @@ fn log_figures(rep: &Report, run: &RunOutcome) -> Vec<String> {
     out
 }
 
+/// A run's command line as the pages print it: each path into the campaign's folder
+/// (`campaign_dir`, relative to the report folder) as `$CAMPAIGN/...`, so the line
+/// reads the same wherever the report was written.
+pub fn shown_args(args: &[String], campaign_dir: &str) -> Vec<String> {
+    let dir = campaign_dir.trim_end_matches('/');
+    args.iter()
+        .map(|a| {
+            if dir.is_empty() || dir == "." {
+                return a.clone();
+            }
+            match a.strip_prefix(dir) {
+                Some("") => "$CAMPAIGN".to_string(),
+                Some(rest) if rest.starts_with('/') => format!("$CAMPAIGN{rest}"),
+                _ => a.clone(),
+            }
+        })
+        .collect()
+}
+
 fn run_section(rep: &Report, step: &str, r: &RunOutcome) -> String {
     let mut b = String::new();
     let _ = writeln!(
@@ -165,17 +184,18 @@ fn run_section(rep: &Report, step: &str, r: &RunOutcome) -> String {
         status_badge(&r.status)
     );
     let cmd = std::iter::once("loadercal".to_string())
-        .chain(r.spec.args.iter().cloned())
+        .chain(shown_args(&r.spec.args, &rep.campaign_dir))
         .collect::<Vec<_>>()
         .join(" ");
     let _ = writeln!(
         b,
-        "<p class=\"note\">Run in the report folder: <code>{}</code></p>",
+        "<p class=\"note\">Run in the report folder, <code>$CAMPAIGN</code> the campaign's folder: <code>{}</code></p>",
         esc(&cmd)
     );
     if let Some(n) = &r.spec.note {
         let _ = writeln!(b, "<p class=\"note\">{}</p>", esc(n));
     }
+    b.push_str(&super::settings::html(&r.spec.args));
     if let Some(why) = &r.skipped_because {
         let _ = writeln!(b, "<pre class=\"error\">skipped: {}</pre>", esc(why));
     }
@@ -191,7 +211,9 @@ fn run_section(rep: &Report, step: &str, r: &RunOutcome) -> String {
             esc(r.stderr.trim_end())
         );
     }
-    let pngs: Vec<&String> = r.files.iter().filter(|f| f.ends_with(".png")).collect();
+    // The step's own figures first, the logs' check plots after them.
+    let mut pngs: Vec<&String> = r.files.iter().filter(|f| f.ends_with(".png")).collect();
+    pngs.sort_by_key(|f| f.ends_with("time-series.png"));
     if !pngs.is_empty() {
         b.push_str("<h3>Figures</h3>\n");
         for p in pngs {
@@ -307,5 +329,35 @@ mod tests {
         assert_eq!(num(42445.304030109975), "42445.3");
         assert_eq!(num(2.0), "2");
         assert_eq!(num(5.82e-11), "5.8200e-11");
+    }
+
+    #[test]
+    fn command_lines_name_campaign_files_from_the_campaigns_folder() {
+        let args: Vec<String> = [
+            "payload",
+            "../../data/demo/cycles.csv",
+            "../../data/demo-b/x.csv",
+            "--calibration",
+            "calibration.toml",
+            "--out",
+            "payload/cycles",
+        ]
+        .map(String::from)
+        .to_vec();
+        // The report at reports/demo, the campaign in data/demo: only paths into
+        // data/demo change; a sibling folder whose name starts alike does not.
+        assert_eq!(
+            shown_args(&args, "../../data/demo"),
+            [
+                "payload",
+                "$CAMPAIGN/cycles.csv",
+                "../../data/demo-b/x.csv",
+                "--calibration",
+                "calibration.toml",
+                "--out",
+                "payload/cycles"
+            ]
+        );
+        assert_eq!(shown_args(&args, "."), args);
     }
 }

@@ -91,15 +91,37 @@ pub fn masses_table(r: &Report) -> Option<Table> {
     (!t.rows.is_empty()).then_some(t)
 }
 
-/// The largest |error| of an estimator over the loaded rows, in kg.
-fn largest_error_kg(rows: &[crate::analysis::scale::RowResult], name: &str) -> Option<f64> {
+/// The largest |error| of an estimator over the loaded rows with its standard
+/// uncertainty (k = 1): in kg (`pct` false) or in % of the reading.
+fn largest_error(
+    rows: &[crate::analysis::scale::RowResult],
+    name: &str,
+    pct: bool,
+) -> Option<(f64, Option<f64>)> {
     rows.iter()
         .filter(|x| !x.is_tare)
-        .filter_map(|x| x.estimates.get(name).map(|e| e.error_kg))
-        .filter(|e| e.is_finite())
-        .fold(None, |a: Option<f64>, e| {
-            Some(a.map_or(e.abs(), |a| a.max(e.abs())))
+        .filter_map(|x| x.estimates.get(name))
+        .filter_map(|e| {
+            if pct {
+                e.error_pct.map(|v| (v.abs(), e.error_pct_u))
+            } else {
+                Some((e.error_kg.abs(), e.error_u_kg))
+            }
         })
+        .filter(|(e, _)| e.is_finite())
+        .fold(None, |a: Option<(f64, Option<f64>)>, e| match a {
+            Some(b) if b.0 >= e.0 => Some(b),
+            _ => Some(e),
+        })
+}
+
+/// `v ± u` to the digits of u when u is known and positive, else `v` to `d`.
+fn with_u(v: Option<(f64, Option<f64>)>, unit: Unit, d: Digits) -> Cell {
+    match v {
+        Some((v, Some(u))) if u.is_finite() && u > 0.0 => Cell::with_u(v, u, unit),
+        Some((v, _)) => Cell::num(v, unit, d),
+        None => Cell::Blank,
+    }
 }
 
 /// Each estimator's accuracy on the truck scale.
@@ -111,23 +133,40 @@ fn scale_table(r: &Report) -> Option<Table> {
     let mut t = Table::new("Payload accuracy on the truck scale (scale-test)")
         .col("estimator", "")
         .col("loaded rows", "")
-        .col("largest |error|", "kg")
-        .col("largest |error|", "% of reading")
+        .col("largest |error| ± u (k = 1)", "kg")
+        .col("largest |error| ± u (k = 1)", "% of reading")
         .col("RMS error", "kg")
         .col("mean error", "% of reading")
-        .with_note("error = estimate - scale payload (raw, not tared); `model` is loadercal's CoG-independent estimate from the logs, the others the table's columns (e.g. soa: the machine's own payload system).");
+        .col("offset ± SE", "kg")
+        .col("gain ± SE", "")
+        .with_note("error = estimate - scale payload (raw, not tared), ± its standard uncertainty (the scale's accuracy and the estimate's own u in quadrature; none where neither is known); offset and gain: the least-squares line estimate = offset + gain x scale payload, ± its standard error. `model` is loadercal's CoG-independent estimate from the logs, the others the table's columns (e.g. soa: the machine's own payload system).");
     for e in &s.summary.estimators {
+        let fit = e.fit.as_ref();
         t.push(vec![
             Cell::text(e.estimator.clone()),
             Cell::count(e.n),
-            Cell::opt(
-                largest_error_kg(&s.rows, &e.estimator),
+            with_u(
+                largest_error(&s.rows, &e.estimator, false),
                 Unit::Kg,
                 Digits::Sig(3),
             ),
-            Cell::opt(e.max_abs_error_pct, Unit::Pct, Digits::Decimals(2)),
+            with_u(
+                largest_error(&s.rows, &e.estimator, true),
+                Unit::Pct,
+                Digits::Decimals(2),
+            ),
             Cell::opt(e.rms_error_kg, Unit::Kg, Digits::Sig(3)),
             Cell::opt(e.mean_error_pct, Unit::Pct, Digits::Decimals(2)),
+            with_u(
+                fit.map(|f| (f.offset_kg, f.offset_se_kg)),
+                Unit::Kg,
+                Digits::Decimals(0),
+            ),
+            with_u(
+                fit.map(|f| (f.gain, f.gain_se)),
+                Unit::One,
+                Digits::Decimals(4),
+            ),
         ]);
     }
     (!t.rows.is_empty()).then_some(t)
@@ -206,10 +245,18 @@ fn cycles_table(r: &Report) -> Option<Table> {
 pub fn shown(v: f64, unit: &str) -> (String, &str) {
     match unit {
         "N" => (format::number(v, Unit::KN, Digits::Sig(3)), "kN"),
-        // A count.
-        "" if v.fract() == 0.0 && v.abs() < 1e15 => (format!("{v:.0}"), ""),
+        // A count (of nothing, or of lifts, cycles, ...): an integer.
+        u if is_count(u) && v.fract() == 0.0 && v.abs() < 1e15 => (format!("{v:.0}"), u),
         u => (format::sig(v, 3), u),
     }
+}
+
+/// Whether a check's unit counts things (no unit, or lifts, cycles, rows, ...).
+fn is_count(unit: &str) -> bool {
+    matches!(
+        unit,
+        "" | "lifts" | "cycles" | "rows" | "windows" | "samples" | "peaks" | "logs"
+    )
 }
 
 /// The checks as a table: step (linked), check, value, tolerance, unit, result.
@@ -446,4 +493,20 @@ fn steps_table(r: &Report) -> String {
     }
     b.push_str("</table>\n");
     b
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn counts_print_as_integers_and_forces_in_kn() {
+        // 12 lifts within 2 u: a count, not "12.0".
+        assert_eq!(shown(12.0, "lifts"), ("12".to_string(), "lifts"));
+        assert_eq!(shown(8.0, ""), ("8".to_string(), ""));
+        // A mass is not a count: three significant digits.
+        assert_eq!(shown(12.0, "kg"), ("12.0".to_string(), "kg"));
+        // 3238.4 N = 3.24 kN.
+        assert_eq!(shown(3238.4, "N"), ("3.24".to_string(), "kN"));
+    }
 }

@@ -14,6 +14,7 @@ pub mod json_tables;
 pub mod manifest;
 pub mod run;
 pub mod run_tables;
+pub mod settings;
 pub mod step_tables;
 pub mod steps;
 pub mod xlsx;
@@ -70,6 +71,11 @@ pub struct Report {
     pub site: Option<String>,
     /// The copy of the campaign file, relative to the report folder.
     pub campaign_file: String,
+    /// The campaign's folder relative to the report folder (the pages print the
+    /// command lines with `$CAMPAIGN` for it, so they do not depend on where the
+    /// report was written).
+    #[serde(skip)]
+    pub campaign_dir: String,
     pub totals: Totals,
     pub tolerances: campaign::Tolerances,
     pub checks: Vec<Check>,
@@ -223,6 +229,13 @@ pub fn build(c: &Campaign, o: &Options, runner: &run::Runner) -> anyhow::Result<
         operator: c.raw.operator.clone(),
         site: c.raw.site.clone(),
         campaign_file: copies[0].to.clone(),
+        campaign_dir: run::slash(&run::relative_to(
+            c.file
+                .parent()
+                .filter(|d| !d.as_os_str().is_empty())
+                .unwrap_or(Path::new(".")),
+            out,
+        )),
         totals,
         tolerances: c.tolerances.clone(),
         checks,

@@ -12,7 +12,8 @@ use serde::Serialize;
 
 use crate::analysis::carry::Budget;
 use crate::analysis::payload::Settings;
-use crate::analysis::weighing;
+use crate::analysis::weighing::{self, Analysis};
+use crate::calibrate::samples::Samples;
 use crate::console::Note;
 use crate::machine::Machine;
 use crate::model::{ModelKind, Options};
@@ -30,7 +31,12 @@ pub struct LogEstimate {
     pub end_s: f64,
 }
 
-/// The log's payload and the notes for stderr (the reader's, and which window).
+/// What is done with each log read, its samples and their analysis (e.g. a check
+/// plot drawn); the row index of the table, the log as the table names it.
+pub type OnLog<'a> = dyn FnMut(usize, &str, &Samples, &Analysis) -> anyhow::Result<()> + 'a;
+
+/// The log's payload and the notes for stderr (the reader's, and which window);
+/// `on_log` sees the samples and their analysis first (row `row`, the log `name`).
 pub fn estimate(
     path: &Path,
     m: &Machine,
@@ -38,10 +44,12 @@ pub fn estimate(
     opts: Options,
     calibration: Option<&Path>,
     st: &Settings,
+    (row, name, on_log): (usize, &str, &mut OnLog<'_>),
 ) -> anyhow::Result<(LogEstimate, Vec<Note>)> {
     let (samples, mut notes) =
         crate::calibrate::samples::load_samples(path, None, calibration, m, false)?;
     let a = weighing::analyse(m, kind, opts, &samples, st, f64::NEG_INFINITY)?;
+    on_log(row, name, &samples, &a)?;
     let c = match a.cycles.as_slice() {
         [] => {
             let why: Vec<&str> = a
@@ -91,7 +99,7 @@ pub fn estimate(
 }
 
 /// The payload of every row of `t` that names a log (relative to `dir`), by row
-/// index, and the notes for stderr.
+/// index, and the notes for stderr; `on_log` sees each log's samples and analysis.
 pub fn estimate_rows(
     t: &super::Table,
     dir: &Path,
@@ -100,13 +108,22 @@ pub fn estimate_rows(
     opts: Options,
     calibration: Option<&Path>,
     st: &Settings,
+    on_log: &mut OnLog<'_>,
 ) -> anyhow::Result<(BTreeMap<usize, LogEstimate>, Vec<Note>)> {
     let mut logs = BTreeMap::new();
     let mut notes = Vec::new();
     for (i, r) in t.rows.iter().enumerate() {
         let Some(log) = &r.log else { continue };
-        let (est, n) = estimate(&dir.join(log), m, kind, opts, calibration, st)
-            .with_context(|| format!("{}: {} (test \"{}\"): log {log}", t.source, r.at, r.test))?;
+        let (est, n) = estimate(
+            &dir.join(log),
+            m,
+            kind,
+            opts,
+            calibration,
+            st,
+            (i, log, on_log),
+        )
+        .with_context(|| format!("{}: {} (test \"{}\"): log {log}", t.source, r.at, r.test))?;
         notes.extend(n);
         logs.insert(i, est);
     }
