@@ -125,7 +125,7 @@ pub fn per_cylinder_label(name: &str, count: usize) -> String {
     }
 }
 
-/// The check plot's title: "SYNTHETIC: <file>: the log against time", `what` after
+/// The check plot's title: "SYNTHETIC: FILE: the log against time", `what` after
 /// the file name when given (" (3000 kg)").
 pub fn title(file: &str, synthetic: bool, what: &str) -> String {
     format!(
