@@ -374,6 +374,11 @@ fn check_plots_and_settings_check(out: &Path) {
             "scale-test.html",
             "scale-test/scale-full-synthetic-log-time-series.png",
         ),
+        // fit-sensors: the calibration session.
+        (
+            "fit-sensors.html",
+            "fit-sensors/sensor-calibration-synthetic-log-time-series.png",
+        ),
         // validate draws its own; fit-masses and chassis link the plots of their logs.
         (
             "validate.html",

@@ -32,7 +32,9 @@ use crate::plot::sensors::sig7 as sig;
 ///
 /// Writes the calibration (TOML; never overwritten without --force), a report page
 /// `fit-sensors.png`/`.svg` (fit curves with the poses, residuals per pose) and its
-/// data (`points.csv`, `curve.csv`). The summary goes to stdout.
+/// data (`points.csv`, `curve.csv`), and the session's check plot
+/// `<session stem>-log-time-series.png`/`.svg` (extensions and sensor outputs
+/// against time). The summary goes to stdout.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// The calibration session log (.xlsx/.xlsm/.xls/.ods, .csv/.tsv/.txt, .lvm, .tdms).
@@ -146,7 +148,20 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Calibration>> {
     crate::console::print_notes(&notes, g.quiet);
     write_toml(&out, &cal.to_toml(), args.force)?;
     let mut files = vec![out.display().to_string()];
-    let report = write_report(&cal, &report_dir)?;
+    let mut report = write_report(&cal, &report_dir)?;
+    let name = file_name(&args.session);
+    let check = plot::logcheck::session_figure(
+        &frame,
+        &plot::logcheck::title(
+            &name,
+            frame.synthetic.is_synthetic(),
+            " (calibration session)",
+        ),
+    );
+    report.extend(plot::render(
+        &check,
+        &report_dir.join(plot::logcheck::stem_of(&name)),
+    )?);
     files.extend(report.iter().map(|p| p.display().to_string()));
     if !g.quiet {
         for f in &files {

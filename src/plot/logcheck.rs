@@ -6,7 +6,9 @@
 //! links it; also each log of `scale-test`): steady-state windows, contacts, samples
 //! left unweighed. [`lifts_figure`]: a log weighed in motion (`payload --dynamics`):
 //! the lifts weighed and those not. [`calibration_lift_figure`]: a calibration lift of
-//! `fit-dynamics`: the samples in the fit.
+//! `fit-dynamics`: the samples in the fit. [`session_figure`]: a calibration session
+//! of `fit-sensors`: its hand-measured extensions and angle-sensor outputs, the
+//! samples in no pose shaded.
 //!
 //! A long log is drawn as its envelope: the time axis cut into [`BUCKETS`] equal
 //! spans and, in each, the samples where any drawn channel has its smallest or
@@ -17,6 +19,7 @@
 use crate::analysis::payload::Samples;
 use crate::analysis::weighing::Analysis;
 use crate::calibrate::motion::Prepared;
+use crate::log::Frame;
 
 use super::LineChart;
 use super::timeseries::{Shading, Track, blank_spans, check_chart, spans_of};
@@ -236,6 +239,13 @@ pub fn figure(s: &Samples, a: &Analysis, title: &str, counts: (usize, usize)) ->
     chart(title, &tr, shade)
 }
 
+/// The traces of `s` with the per-cylinder forces the dynamic model takes (`p`).
+fn per_cylinder_traces<'a>(s: &'a Samples, p: &'a Prepared, counts: (usize, usize)) -> Traces<'a> {
+    Traces::of(s)
+        .with_force(per_cylinder_label("lift", counts.0), &p.force[0])
+        .with_force(per_cylinder_label("tilt", counts.1), &p.force[1])
+}
+
 /// The check figure of a log weighed in motion (`payload --dynamics`): the lifts
 /// weighed (their weighing windows) and the lifts not weighed shaded; the forces per
 /// cylinder as the dynamic model takes them (`p` from [`crate::calibrate::motion`]).
@@ -246,9 +256,7 @@ pub fn lifts_figure(
     title: &str,
     counts: (usize, usize),
 ) -> LineChart {
-    let tr = Traces::of(s)
-        .with_force(per_cylinder_label("lift", counts.0), &p.force[0])
-        .with_force(per_cylinder_label("tilt", counts.1), &p.force[1]);
+    let tr = per_cylinder_traces(s, p, counts);
     let shade = Shading {
         steady: lifts
             .iter()
@@ -277,9 +285,7 @@ pub fn calibration_lift_figure(
     title: &str,
     counts: (usize, usize),
 ) -> LineChart {
-    let tr = Traces::of(s)
-        .with_force(per_cylinder_label("lift", counts.0), &p.force[0])
-        .with_force(per_cylinder_label("tilt", counts.1), &p.force[1]);
+    let tr = per_cylinder_traces(s, p, counts);
     let shade = Shading {
         steady: spans_of(&s.time, used),
         steady_label: "samples in the fit (sliding)".into(),
@@ -288,9 +294,120 @@ pub fn calibration_lift_figure(
     chart(title, &tr, shade)
 }
 
+/// The check figure of a calibration session (`fit-sensors`): the hand-measured
+/// extensions (m) and the angle sensors' outputs (V, or mA for a current output)
+/// against time, the samples that belong to no hand-measured pose shaded (the fit
+/// averages each pose's samples, [`crate::calibrate::sensors::group_poses`], and
+/// skips these); the title counts the poses.
+pub fn session_figure(frame: &Frame, title: &str) -> LineChart {
+    use crate::log::Role;
+    use crate::units::Quantity;
+    let col = |r: Role| frame.get(&r).map(|c| c.values.as_slice());
+    let nan = vec![f64::NAN; frame.time.len()];
+    let l1 = col(Role::L1ex).unwrap_or(&nan);
+    let l2 = col(Role::L2ex).unwrap_or(&nan);
+    let mut tracks = vec![Track {
+        y_label: "hand-measured extension [m]".into(),
+        series: vec![
+            ("L1ex (lift)".into(), l1.to_vec()),
+            ("L2ex (tilt)".into(), l2.to_vec()),
+        ],
+    }];
+    for (q, label, scale) in [
+        (Quantity::Voltage, "angle-sensor output [V]", 1.0),
+        (Quantity::Current, "angle-sensor output [mA]", 1e3),
+    ] {
+        let series: Vec<(String, Vec<f64>)> = [
+            (Role::BoomAngle, "boom angle sensor"),
+            (Role::BellcrankAngle, "bellcrank angle sensor"),
+        ]
+        .into_iter()
+        .filter_map(|(r, name)| {
+            let c = frame.get(&r).filter(|c| c.unit.quantity() == q)?;
+            Some((
+                name.to_string(),
+                c.values.iter().map(|v| v * scale).collect(),
+            ))
+        })
+        .collect();
+        if !series.is_empty() {
+            tracks.push(Track {
+                y_label: label.into(),
+                series,
+            });
+        }
+    }
+    let mut in_pose = vec![false; frame.time.len()];
+    let (groups, _) = crate::calibrate::sensors::group_poses(l1, l2);
+    for i in groups.iter().flat_map(|g| &g.rows) {
+        if let Some(x) = in_pose.get_mut(*i) {
+            *x = true;
+        }
+    }
+    // A session is a run of poses, each a few samples: every sample with both
+    // extensions is in one, so the ones shaded are those the fit skips.
+    let skipped: Vec<bool> = in_pose.iter().map(|x| !x).collect();
+    let shade = Shading {
+        rejected: spans_of(&frame.time, &skipped),
+        rejected_label: "skipped (an extension blank)".into(),
+        ..Shading::default()
+    };
+    let title = format!("{title} ({} poses)", groups.len());
+    check_chart(&title, &frame.time, &tracks, &shade)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_calibration_lift_shades_the_samples_in_the_fit_and_labels_forces_per_cylinder() {
+        // 10 samples at 1 s; the fit uses samples 3..=5: one band from 2.5 to 5.5 s
+        // (half a sample either side), on the panel with the fewest series (the
+        // extensions: 2), its legend naming what it is.
+        let n = 10;
+        let time: Vec<f64> = (0..n).map(f64::from).collect();
+        let s = Samples {
+            time: time.clone(),
+            l1ex: vec![0.3; n as usize],
+            l2ex: vec![0.2; n as usize],
+            p: std::array::from_fn(|k| vec![1e6 * (k + 1) as f64; n as usize]),
+            angles: None,
+            angle_u: None,
+            pressure_u: None,
+        };
+        let p = Prepared {
+            time,
+            force: [vec![1e5; n as usize], vec![5e4; n as usize]],
+            ..Prepared::default()
+        };
+        let used: Vec<bool> = (0..n).map(|i| (3..=5).contains(&i)).collect();
+        let c = calibration_lift_figure(&s, &p, &used, "t", (2, 1));
+        assert_eq!(c.panels.len(), 3);
+        let band = c.panels[1]
+            .series
+            .iter()
+            .find(|x| x.name == "samples in the fit (sliding)")
+            .expect("the band's legend on the extensions' panel");
+        let xs: Vec<f64> = band
+            .points
+            .iter()
+            .map(|q| q.0)
+            .filter(|x| x.is_finite())
+            .collect();
+        assert_eq!(xs.iter().copied().fold(f64::INFINITY, f64::min), 2.5);
+        assert_eq!(xs.iter().copied().fold(f64::NEG_INFINITY, f64::max), 5.5);
+        // Pressures in bar (1e6 Pa = 10 bar), forces in kN per cylinder; the bands
+        // (unnamed off the extensions' panel) come before the data.
+        let data = |k: usize, name: &str| -> f64 {
+            let s = c.panels[k].series.iter().find(|x| x.name == name);
+            s.unwrap_or_else(|| panic!("no {name}")).points[0].1
+        };
+        assert_eq!(data(0, "lift piston"), 10.0);
+        assert_eq!(data(0, "tilt rod"), 40.0);
+        assert_eq!(data(2, "lift, per cylinder (2 cylinders)"), 100.0);
+        assert_eq!(data(2, "tilt (1 cylinder)"), 50.0);
+    }
 
     #[test]
     fn the_envelope_keeps_every_extreme_and_the_first_blank_of_each_bucket() {

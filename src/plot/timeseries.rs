@@ -236,6 +236,34 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_legends_get_a_margin_right_of_the_logs_end() {
+        // A 100 s log whose longest legend label has 25 characters: a box of
+        // 25 x 0.45 x 15 + 55 = 223.75 px of the 880 px plot, fraction f = 0.2543; the
+        // time axis runs to 100 / (1 - f) = 134.1 s, so the box right of 100 s covers
+        // no sample. Every panel puts its legend there (upper right).
+        let time: Vec<f64> = (0..=100).map(f64::from).collect();
+        let tracks = [
+            Track {
+                y_label: "f [kN]".into(),
+                series: vec![("lift, total (2 cylinders)".into(), vec![1.0; 101])],
+            },
+            Track {
+                y_label: "p [bar]".into(),
+                series: vec![("a".into(), vec![2.0; 101]), ("b".into(), vec![3.0; 101])],
+            },
+        ];
+        let c = check_chart("t", &time, &tracks, &Shading::default());
+        let f = (25.0 * 0.45 * 15.0 + 55.0) / 880.0;
+        for p in &c.panels {
+            let (a, b) = p.x_range.unwrap();
+            assert_eq!(a, 0.0);
+            assert!((b - 100.0 / (1.0 - f)).abs() < 1e-9, "{b}");
+            assert!((b - 134.1).abs() < 0.05, "{b}");
+            assert_eq!(p.legend, crate::plot::Legend::UpperRight);
+        }
+    }
+
+    #[test]
     fn blank_runs_become_spans_of_half_a_sample_either_side() {
         let time: Vec<f64> = (0..10).map(f64::from).collect();
         let mut v = vec![1.0; 10];
