@@ -184,8 +184,7 @@ pub fn weigh_series(
                 return None;
             }
             let pose = model::pose(m, kind, s.l1ex[i], s.l2ex[i]).ok()?;
-            let lift = m.lift.force_from_pressures(p[0], p[1]) * m.lift.count as f64;
-            let tilt = m.tilt.force_from_pressures(p[2], p[3]) * m.tilt.count as f64;
+            let [lift, tilt] = m.cylinder_forces(p);
             let w = model::weigh(m, kind, &pose, lift, tilt, opts).ok()?;
             Some((pose, w))
         })

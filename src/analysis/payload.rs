@@ -118,8 +118,7 @@ pub fn estimate_at(
     l2ex: f64,
     p: [f64; 4],
 ) -> Result<(Estimate, f64, f64), ModelError> {
-    let lift = m.lift.force_from_pressures(p[0], p[1]) * m.lift.count as f64;
-    let tilt = m.tilt.force_from_pressures(p[2], p[3]) * m.tilt.count as f64;
+    let [lift, tilt] = m.cylinder_forces(p);
     let pose = model::pose(m, kind, l1ex, l2ex)?;
     Ok((
         model::estimate(m, kind, opts, &pose, lift, tilt)?,
