@@ -246,12 +246,17 @@ fn parse_parallel(
     }
     let ranges: Vec<(usize, usize)> = cuts.windows(2).map(|w| (w[0], w[1])).collect();
     // Lines per chunk: an upper bound on its rows.
-    let caps: Vec<usize> = ranges
-        .par_iter()
-        .map(|&(a, b)| {
-            memchr::memchr_iter(b'\n', &region[a..b]).count() + usize::from(region[b - 1] != b'\n')
-        })
-        .collect();
+    let lines = |&(a, b): &(usize, usize)| {
+        memchr::memchr_iter(b'\n', &region[a..b]).count() + usize::from(region[b - 1] != b'\n')
+    };
+    // One chunk (a region under 1 MiB): parsed on this thread, no hand-off to rayon's
+    // (a thread wake-up per call cost more than parsing a small file).
+    let one = ranges.len() < 2;
+    let caps: Vec<usize> = if one {
+        ranges.iter().map(lines).collect()
+    } else {
+        ranges.par_iter().map(lines).collect()
+    };
     let total: usize = caps.iter().sum();
     let mut cols: Vec<Vec<f64>> = (0..ncols).map(|_| vec![f64::NAN; total]).collect();
     let mut per_chunk: Vec<Vec<&mut [f64]>> = (0..ranges.len())
@@ -265,18 +270,23 @@ fn parse_parallel(
             rest = tail;
         }
     }
-    let used: Vec<Result<(usize, Texts), (usize, LineErr)>> = per_chunk
-        .into_par_iter()
-        .zip(ranges.par_iter())
-        .map(|(slices, &(a, b))| {
-            let mut sink = Sink {
-                cols: slices,
-                texts: Texts::new(),
-            };
-            let rows = parse_region(&region[a..b], base + a, ctx, &mut sink)?;
-            Ok((rows, sink.texts))
-        })
-        .collect();
+    let parse = |(slices, &(a, b)): (Vec<&mut [f64]>, &(usize, usize))| {
+        let mut sink = Sink {
+            cols: slices,
+            texts: Texts::new(),
+        };
+        let rows = parse_region(&region[a..b], base + a, ctx, &mut sink)?;
+        Ok((rows, sink.texts))
+    };
+    let used: Vec<Result<(usize, Texts), (usize, LineErr)>> = if one {
+        per_chunk.into_iter().zip(ranges.iter()).map(parse).collect()
+    } else {
+        per_chunk
+            .into_par_iter()
+            .zip(ranges.par_iter())
+            .map(parse)
+            .collect()
+    };
     let mut rows = Vec::with_capacity(used.len());
     let mut texts = Texts::new();
     for u in used {
