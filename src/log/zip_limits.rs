@@ -17,6 +17,7 @@ pub fn check<R: Read + Seek>(r: R, source: &str) -> anyhow::Result<()> {
         return Ok(());
     };
     let mut total = 0u64;
+    let mut buf = vec![0u8; 1 << 16];
     for i in 0..zip.len() {
         let Ok(mut member) = zip.by_index(i) else {
             continue;
@@ -29,7 +30,7 @@ pub fn check<R: Read + Seek>(r: R, source: &str) -> anyhow::Result<()> {
             );
         }
         let shared = name.eq_ignore_ascii_case("xl/sharedStrings.xml");
-        let n = match inflate(&mut member, shared) {
+        let n = match inflate(&mut member, shared, &mut buf) {
             Ok(n) => n,
             // A corrupt member: calamine reports it with its own words.
             Err(Inflate::Io) => continue,
@@ -59,13 +60,12 @@ enum Inflate {
 /// Inflates `r` into a counter; with `shared`, also measures the distance between
 /// consecutive `<si` tags. A tag split across two reads is missed, which can only
 /// overestimate a string by its neighbour (each at most 128 KiB in a valid file).
-fn inflate(r: &mut impl Read, shared: bool) -> Result<u64, Inflate> {
+fn inflate(r: &mut impl Read, shared: bool, buf: &mut [u8]) -> Result<u64, Inflate> {
     let finder = memchr::memmem::Finder::new(b"<si");
-    let mut buf = vec![0u8; 1 << 16];
     let mut total = 0u64;
     let mut since = 0usize;
     loop {
-        let n = match r.read(&mut buf) {
+        let n = match r.read(buf) {
             Ok(0) => return Ok(total),
             Ok(n) => n,
             Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
