@@ -1,6 +1,7 @@
-//! Any bytes given to the .xlsx reader give Ok or Err (a zip bomb or a huge shared
-//! string is refused, never inflated); an Ok log has every channel as long as the
-//! log's rows.
+//! Any bytes given to the .xlsx reader give Ok or Err; an Ok log has every channel
+//! as long as the log's rows. The zip-bomb and shared-string bounds
+//! (`log::zip_limits::check`, which `log::read` runs on a file first) are not called
+//! here: at `-max_len=16384` a member inflates to at most about 17 MB.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
