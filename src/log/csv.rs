@@ -279,7 +279,11 @@ fn parse_parallel(
         Ok((rows, sink.texts))
     };
     let used: Vec<Result<(usize, Texts), (usize, LineErr)>> = if one {
-        per_chunk.into_iter().zip(ranges.iter()).map(parse).collect()
+        per_chunk
+            .into_iter()
+            .zip(ranges.iter())
+            .map(parse)
+            .collect()
     } else {
         per_chunk
             .into_par_iter()
