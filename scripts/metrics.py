@@ -9,6 +9,9 @@ summary, `--root DIR` for another checkout). Everything is counted WITHOUT the
   the largest file, the median, and every file over 700 lines;
 - functions: every `fn` with a body (nested ones and methods included), from the
   line of `fn` to its closing brace; every one over 120 lines;
+- commands: the length of every file under `src/cmd/` (the same count), each one
+  over 150 lines listed (issue 16: a command is Args -> checked plan -> stage ->
+  export -> exit code, "~150 lines at most"); reported, not part of the exit status;
 - repeated runs: a "place" is a maximal stretch of a file whose lines belong to a
   run of 6 or more consecutive significant lines that stands, identical, somewhere
   else in `src/` (another file or elsewhere in the same file). Significant lines:
@@ -34,6 +37,7 @@ MAX_FN = 120
 MEDIAN_RANGE = (150, 300)
 RUN = 6
 MAX_PLACES = 5
+MAX_CMD = 150
 
 
 def mask(src):
@@ -277,6 +281,9 @@ def main():
     largest = max(sizes.items(), key=lambda kv: kv[1])
     median = statistics.median(sizes.values())
     over = sorted(((n, p) for p, n in sizes.items() if n > MAX_FILE), reverse=True)
+    cmd_dir = os.path.join("src", "cmd") + os.sep
+    cmds = sorted(((n, p) for p, n in sizes.items() if p.startswith(cmd_dir)), reverse=True)
+    cmds_over = [(n, p) for n, p in cmds if n > MAX_CMD]
     ok = (
         largest[1] <= MAX_FILE
         and not long_fns
@@ -290,6 +297,8 @@ def main():
             "largest_file": {"path": largest[0], "lines": largest[1]},
             "files_over_700": [{"path": p, "lines": n} for n, p in over],
             "median_file_lines": median,
+            "cmd_files": [{"path": p, "lines": n} for n, p in cmds],
+            "cmd_files_over_150": [{"path": p, "lines": n} for n, p in cmds_over],
             "functions_over_120": [{"path": p, "line": l, "name": f, "lines": n} for n, p, l, f in long_fns],
             "repeated_places": [{"path": p, "first_line": a, "last_line": b} for p, a, b in places],
             "targets_met": ok,
@@ -301,6 +310,9 @@ def main():
         print(f"files over {MAX_FILE} lines: {len(over)}")
         for n, p in over:
             print(f"  {n:5} {p}")
+        print(f"src/cmd/ files: {len(cmds)}, over {MAX_CMD} lines: {len(cmds_over)} (issue 16: ~{MAX_CMD} at most; not in the exit status)")
+        for n, p in cmds:
+            print(f"  {n:5} {p}{'  over' if n > MAX_CMD else ''}")
         print(f"functions over {MAX_FN} lines: {len(long_fns)} (target 0)")
         for n, p, l, f in long_fns:
             print(f"  {n:5} {p}:{l} {f}")
