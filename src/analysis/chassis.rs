@@ -33,6 +33,7 @@
 //! SI inside: s, m, N, N m.
 
 pub mod inertia;
+pub mod outputs;
 pub mod summary;
 
 pub use summary::*;

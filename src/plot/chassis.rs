@@ -237,3 +237,32 @@ pub fn spectra(s: &Summary, title: &str) -> LineChart {
     LineChart::stacked(format!("Load spectra (rainflow): {title}"), vec![a, b])
         .with_size((1000, 800))
 }
+
+/// Renders every chassis figure (pins over time, the front frame, one polar figure
+/// per chassis pin, the spectra) into `dir` (PNG and SVG each); returns how many.
+pub fn render_all(
+    loads: &crate::analysis::chassis::ChassisLoads,
+    title: &str,
+    dir: &std::path::Path,
+) -> anyhow::Result<usize> {
+    use crate::plot::render;
+    render(
+        &pins_over_time(&loads.pins, title),
+        &dir.join("chassis-pins"),
+    )?;
+    render(
+        &front_frame(&loads.pins, title),
+        &dir.join("chassis-front-frame"),
+    )?;
+    let mut n = 2;
+    for &k in &CHASSIS_PINS {
+        let stem = format!("chassis-polar-{}", PIN_NAMES[k]);
+        render(&polar(&loads.pins, k, title), &dir.join(stem))?;
+        n += 1;
+    }
+    render(
+        &spectra(&loads.summary, title),
+        &dir.join("chassis-spectra"),
+    )?;
+    Ok(n + 1)
+}
