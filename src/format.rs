@@ -194,6 +194,11 @@ pub fn with_uncertainty(v: f64, u: f64, unit: Unit) -> String {
     }
 }
 
+/// `v` to 7 significant digits, without conversion noise (2.6042062500000003 -> 2.604206).
+pub fn sig7(v: f64) -> f64 {
+    format!("{v:.6e}").parse().unwrap_or(v)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

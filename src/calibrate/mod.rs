@@ -27,6 +27,7 @@ pub mod pressure;
 mod raw;
 pub mod samples;
 pub mod sensors;
+pub mod sensors_summary;
 pub mod session;
 
 pub use apply::{

@@ -212,10 +212,7 @@ fn short(sensor: AngleSensor) -> &'static str {
     }
 }
 
-/// `v` to 7 significant digits, without conversion noise (2.6042062500000003 -> 2.604206).
-pub fn sig7(v: f64) -> f64 {
-    format!("{v:.6e}").parse().unwrap_or(v)
-}
+pub use crate::format::sig7;
 
 /// The smallest of 1, 2, 4, 5, 8 times a power of ten that is >= v (v > 0).
 fn nice_ceil(v: f64) -> f64 {
@@ -225,4 +222,20 @@ fn nice_ceil(v: f64) -> f64 {
         .map(|k| k * p)
         .find(|x| *x >= v * (1.0 - 1e-12))
         .unwrap_or(10.0 * p)
+}
+
+/// Writes the report page (fit curves with the poses, residuals per pose,
+/// `plot::sensors`) and its data; returns the files, PNG first.
+pub fn write_page(
+    cal: &Calibration,
+    dir: &std::path::Path,
+) -> anyhow::Result<Vec<std::path::PathBuf>> {
+    let mut files = crate::plot::render(&chart(cal), &dir.join("fit-sensors"))?;
+    let p = dir.join("points.csv");
+    crate::output::write_atomic(&p, points_csv(cal).as_bytes())?;
+    files.push(p);
+    let c = dir.join("curve.csv");
+    crate::output::write_atomic(&c, curve_csv(cal).as_bytes())?;
+    files.push(c);
+    Ok(files)
 }
