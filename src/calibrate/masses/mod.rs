@@ -24,6 +24,7 @@
 
 mod cog;
 mod fit;
+pub mod outputs;
 mod regression;
 mod solve;
 mod windows;
@@ -186,6 +187,28 @@ impl Default for Bounds {
             offset_n: 20_000.0,
         }
     }
+}
+
+/// The parameters of the bodies `--params` names (boom, bellcrank, bucket, minor,
+/// offsets), each once, sorted; an unknown body is an error naming it.
+pub fn params_of_bodies(list: &[String]) -> anyhow::Result<Vec<Param>> {
+    let mut out: Vec<Param> = Vec::new();
+    for body in list {
+        let body = body.trim();
+        let Some(ps) = Param::of_body(body) else {
+            anyhow::bail!(
+                "--params: unknown body \"{body}\" (expected one of {})",
+                BODIES.join(", ")
+            );
+        };
+        for p in ps {
+            if !out.contains(p) {
+                out.push(*p);
+            }
+        }
+    }
+    out.sort();
+    Ok(out)
 }
 
 #[cfg(test)]
