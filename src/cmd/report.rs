@@ -4,21 +4,20 @@
 //! calibrations/ changes) and writes index.html, one page per step and report.json.
 //! Prints the summary's checks on stdout.
 
-use std::fmt::Write as _;
+mod steps;
+
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use anyhow::{Context, bail};
-use clap::ValueEnum;
+use anyhow::Context;
 
-use crate::cli::{Cli, Command, Global};
-use crate::cmd;
-use crate::model::ModelKind;
-use crate::output::{Format, print_stdout, to_json};
-use crate::report::checks::Verdict;
+use crate::cli::Global;
+use crate::output::{Format, print_stdout};
 use crate::report::run::StepRun;
-use crate::report::steps::{self, StepInput, StepResult};
-use crate::report::{self, campaign::Campaign, index::shown};
+use crate::report::steps::StepInput;
+use crate::report::{self, campaign::Campaign};
+pub use steps::command_of;
+use steps::dispatch;
 
 /// Run a whole field campaign and write its report pages.
 ///
@@ -76,63 +75,8 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         &run_step,
     )?;
     match args.format {
-        Format::Json => print_stdout(&to_json(&serde_json::json!({
-            "campaign": r.campaign,
-            "synthetic": r.synthetic,
-            "totals": r.totals,
-            "checks": r.checks,
-        })))?,
-        Format::Text => {
-            let mut s = String::new();
-            if let Some(line) = incomplete(&r) {
-                let _ = writeln!(s, "{line}");
-            }
-            if r.synthetic {
-                s.push_str("SYNTHETIC campaign (generated inputs, not measurements)\n");
-            }
-            let (sw, cw) = r.checks.iter().fold((4, 5), |(a, b), ch| {
-                (
-                    a.max(ch.step.chars().count()),
-                    b.max(ch.label.chars().count()),
-                )
-            });
-            let _ = writeln!(
-                s,
-                "{:<sw$} {:<cw$} {:>12} {:>12} {:<4} result",
-                "step", "check", "value", "tolerance", "unit"
-            );
-            for ch in &r.checks {
-                // Through the one number formatter, as the index page shows them.
-                let unit = ch
-                    .value
-                    .or(ch.tolerance)
-                    .map_or(ch.unit.as_str(), |x| shown(x, &ch.unit).1);
-                let v = ch
-                    .value
-                    .map_or_else(|| "-".into(), |x| shown(x, &ch.unit).0);
-                let t = ch
-                    .tolerance
-                    .map_or_else(|| "-".into(), |x| shown(x, &ch.unit).0);
-                let verdict = match ch.verdict {
-                    Verdict::Pass => "pass",
-                    Verdict::Fail => "FAIL",
-                    Verdict::Info => "info",
-                    Verdict::NotRun => "not run",
-                };
-                let _ = writeln!(
-                    s,
-                    "{:<sw$} {:<cw$} {v:>12} {t:>12} {unit:<4} {verdict}",
-                    ch.step, ch.label
-                );
-            }
-            let t = &r.totals;
-            let _ = writeln!(
-                s,
-                "runs: {} ran, {} failed, {} skipped; checks: {} passed, {} failed",
-                t.runs_ok, t.runs_failed, t.runs_skipped, t.checks_passed, t.checks_failed
-            );
-            print_stdout(&s)?;
-        }
+        Format::Json => print_stdout(&report::stdout::json(&r))?,
+        Format::Text => print_stdout(&report::stdout::text(&r))?,
     }
     if !g.quiet {
         crate::message!("loadercal: wrote {}", out.join("index.html").display());
@@ -149,7 +93,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
             }
         }
     }
-    if let Some(line) = incomplete(&r) {
+    if let Some(line) = report::stdout::incomplete(&r) {
         anyhow::bail!(
             "{}: {line} (see {})",
             args.campaign.display(),
@@ -164,256 +108,6 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         );
     }
     Ok(ExitCode::from(r.totals.exit_status))
-}
-
-/// The summary's first line when some run could not run (exit status 2).
-fn incomplete(r: &report::Report) -> Option<String> {
-    let t = &r.totals;
-    let not_run: Vec<String> = r
-        .steps
-        .iter()
-        .flat_map(|st| st.runs.iter().map(move |run| (st, run)))
-        .filter(|(_, run)| !run.ran())
-        .map(|(st, run)| format!("{} {}", st.step, run.spec.label))
-        .collect();
-    (!not_run.is_empty()).then(|| {
-        format!(
-            "INCOMPLETE: {} of {} runs could not run ({} failed, {} skipped: {}); the others ran and are in the report",
-            not_run.len(),
-            t.runs,
-            t.runs_failed,
-            t.runs_skipped,
-            not_run.join("; ")
-        )
-    })
-}
-
-/// A command's arguments at their clap defaults (one source of the defaults), given
-/// placeholders for the required arguments (`required`, e.g. `["-"]` for one
-/// positional), which the caller then sets.
-fn defaults<A: clap::Args + clap::FromArgMatches>(required: &[&str]) -> anyhow::Result<A> {
-    let cmd = A::augment_args(clap::Command::new("step").no_binary_name(true));
-    let m = cmd.try_get_matches_from(required)?;
-    Ok(A::from_arg_matches(&m)?)
-}
-
-fn path(p: &Option<String>) -> Option<PathBuf> {
-    p.as_ref().map(PathBuf::from)
-}
-
-fn model(m: &Option<String>, default: ModelKind) -> anyhow::Result<ModelKind> {
-    match m {
-        None => Ok(default),
-        Some(s) => ModelKind::from_str(s, false)
-            .map_err(|_| anyhow::anyhow!("model {s:?}: expected analytical or numerical")),
-    }
-}
-
-/// The command a typed step input runs: the same arguments its command line parses
-/// to (checked by a test), JSON on stdout, warnings only.
-pub fn command_of(input: &StepInput) -> anyhow::Result<Cli> {
-    let (machine, command) = match input {
-        StepInput::FitSensors(f) => (&f.machine, Command::FitSensors(args_fit_sensors(f)?)),
-        StepInput::Validate(v) => (&v.machine, Command::Validate(args_validate(v)?)),
-        StepInput::FitMasses(f) => (&f.machine, Command::FitMasses(args_fit_masses(f)?)),
-        StepInput::ScaleTest(st) => (&st.machine, Command::ScaleTest(args_scale_test(st)?)),
-        StepInput::Payload(p) => (&p.log.machine, Command::Payload(args_payload(p)?)),
-        StepInput::FitDynamics(f) => (&f.machine, Command::FitDynamics(args_fit_dynamics(f)?)),
-        StepInput::Chassis(c) => (&c.log.machine, Command::Chassis(args_chassis(c)?)),
-        StepInput::CompareModels(c) => {
-            (&c.machine, Command::CompareModels(args_compare_models(c)?))
-        }
-        StepInput::Pile(p) => (&p.machine, Command::Pile(args_pile(p)?)),
-    };
-    Ok(Cli {
-        global: Global {
-            machine: path(machine),
-            quiet: true,
-        },
-        command,
-    })
-}
-
-fn args_fit_sensors(f: &steps::FitSensorsInput) -> anyhow::Result<cmd::fit_sensors::Args> {
-    let mut a: cmd::fit_sensors::Args = defaults(&["-"])?;
-    a.session = f.session.clone().into();
-    a.map = path(&f.map);
-    a.pressure_spec = path(&f.pressure_spec);
-    if let Some(d) = f.degree {
-        let max = crate::calibrate::sensors::MAX_DEGREE;
-        match u8::try_from(d) {
-            Ok(d) if (1..=max as u8).contains(&d) => a.degree = Some(d),
-            _ => bail!("degree {d}: expected 1 to {max}"),
-        }
-    }
-    if let Some(t) = f.tape_error_mm {
-        a.tape_error_mm = t;
-    }
-    a.sheet = f.sheet.clone();
-    a.out = Some(f.out.clone().into());
-    a.force = true;
-    a.report_dir = Some(f.report_dir.clone().into());
-    a.format = Format::Json;
-    Ok(a)
-}
-
-fn args_validate(v: &steps::LogInput) -> anyhow::Result<cmd::validate::Args> {
-    let mut a: cmd::validate::Args = defaults(&["-"])?;
-    a.logs = vec![v.log.clone().into()];
-    a.input.map = path(&v.map);
-    a.input.calibration = path(&v.calibration);
-    a.out = Some(v.out.clone().into());
-    a.format = Format::Json;
-    Ok(a)
-}
-
-fn args_fit_masses(f: &steps::FitMassesInput) -> anyhow::Result<cmd::fit_masses::Args> {
-    let mut a: cmd::fit_masses::Args = defaults(&["-", "--out", "-"])?;
-    a.logs = f.logs.iter().map(PathBuf::from).collect();
-    a.log.map = path(&f.map);
-    a.log.calibration = path(&f.calibration);
-    if let Some(p) = &f.params {
-        a.params = p.split(',').map(String::from).collect();
-    }
-    a.model = model(&f.model, a.model)?;
-    if let Some(t) = f.mass_tolerance {
-        a.mass_tolerance = t;
-    }
-    if let Some(b) = f.cog_box_m {
-        a.cog_box = b;
-    }
-    a.out = f.out.clone().into();
-    a.force = true;
-    a.report_dir = Some(f.report_dir.clone().into());
-    a.format = Format::Json;
-    Ok(a)
-}
-
-fn args_scale_test(st: &steps::ScaleTestInput) -> anyhow::Result<cmd::scale_test::Args> {
-    let mut a: cmd::scale_test::Args = defaults(&["-"])?;
-    a.table = st.table.clone().into();
-    a.calibration = path(&st.calibration);
-    a.model = model(&st.model, a.model)?;
-    a.masses.no_minor_masses = st.minor_masses == Some(false);
-    a.scale_accuracy = st.scale_accuracy.clone();
-    a.out = Some(st.out.clone().into());
-    a.format = cmd::scale_test::TableFormat::Json;
-    Ok(a)
-}
-
-fn args_payload(p: &steps::PayloadInput) -> anyhow::Result<cmd::payload::Args> {
-    let l = &p.log;
-    let mut a: cmd::payload::Args = defaults(&["-"])?;
-    a.logs = vec![l.log.clone().into()];
-    a.input.map = path(&l.map);
-    a.input.calibration = path(&l.calibration);
-    a.model.model = model(&p.model, a.model.model)?;
-    a.model.masses.no_minor_masses = p.minor_masses == Some(false);
-    a.dynamics = path(&p.dynamics);
-    a.out = Some(l.out.clone().into());
-    a.format = Format::Json;
-    Ok(a)
-}
-
-fn args_fit_dynamics(
-    f: &steps::dynamics::FitDynamicsInput,
-) -> anyhow::Result<cmd::fit_dynamics::Args> {
-    let mut a: cmd::fit_dynamics::Args = defaults(&["-", "--out", "-"])?;
-    a.table = f.table.clone().into();
-    a.model = model(&f.model, a.model)?;
-    a.out = f.out.clone().into();
-    a.force = true;
-    a.report_dir = Some(f.report_dir.clone().into());
-    a.format = Format::Json;
-    Ok(a)
-}
-
-fn args_chassis(c: &steps::ChassisInput) -> anyhow::Result<cmd::chassis::Args> {
-    let l = &c.log;
-    let mut a: cmd::chassis::Args = defaults(&["-"])?;
-    a.log = l.log.clone().into();
-    a.input.map = path(&l.map);
-    a.input.calibration = path(&l.calibration);
-    a.model.model = model(&c.model, a.model.model)?;
-    a.model.masses.no_minor_masses = c.minor_masses == Some(false);
-    a.reference_cycles = c.reference_cycles;
-    a.out = Some(l.out.clone().into());
-    a.format = Format::Json;
-    Ok(a)
-}
-
-fn args_compare_models(c: &steps::CompareModelsInput) -> anyhow::Result<cmd::compare_models::Args> {
-    let mut a: cmd::compare_models::Args = defaults(&[])?;
-    if let Some(n) = c.n {
-        a.n = n as usize;
-    }
-    a.out = c.out.clone().into();
-    a.format = Format::Json;
-    Ok(a)
-}
-
-fn args_pile(p: &steps::PileInput) -> anyhow::Result<cmd::pile::Args> {
-    let mut a: cmd::pile::Args = defaults(&[])?;
-    a.params = path(&p.params);
-    a.trajectory = path(&p.trajectory);
-    a.out = p.out.clone().into();
-    a.format = Format::Json;
-    Ok(a)
-}
-
-/// Runs a step's command; its typed result.
-fn dispatch(cli: &Cli) -> anyhow::Result<(u8, StepResult)> {
-    let g = &cli.global;
-    Ok(match &cli.command {
-        Command::FitSensors(a) => {
-            let f = cmd::fit_sensors::run(a, g)?;
-            (f.exit, StepResult::FitSensors(Box::new(f.result)))
-        }
-        Command::Validate(a) => {
-            let f = cmd::validate::run(a, g)?;
-            let v = f.result.into_iter().next();
-            let v = v.ok_or_else(|| anyhow::anyhow!("validate: a report step runs one log"))?;
-            (f.exit, StepResult::Validate(Box::new(v)))
-        }
-        Command::FitMasses(a) => {
-            let f = cmd::fit_masses::run(a, g)?;
-            (f.exit, StepResult::FitMasses(f.result))
-        }
-        Command::ScaleTest(a) => {
-            let f = cmd::scale_test::run(a, g)?;
-            (f.exit, StepResult::ScaleTest(Box::new(f.result)))
-        }
-        Command::Payload(a) if a.dynamics.is_some() => {
-            // The log of the run is set as `payload` sets it for each of its logs.
-            let log = a.logs.first().cloned().unwrap_or_default();
-            let f = cmd::payload_dynamics::run(&cmd::payload::Args { log, ..a.clone() }, g)?;
-            (f.exit, StepResult::Lifts(Box::new(f.result)))
-        }
-        Command::FitDynamics(a) => {
-            let f = cmd::fit_dynamics::run(a, g)?;
-            (f.exit, StepResult::FitDynamics(Box::new(f.result)))
-        }
-        Command::Payload(a) => {
-            let f = cmd::payload::run(a, g)?;
-            let analysis = f.result.into_iter().next().ok_or_else(|| {
-                anyhow::anyhow!("payload: a report step runs one log without --dynamics")
-            })?;
-            (f.exit, StepResult::Payload(Box::new(analysis)))
-        }
-        Command::CompareModels(a) => {
-            let f = cmd::compare_models::run(a, g)?;
-            (f.exit, StepResult::CompareModels(f.result))
-        }
-        Command::Pile(a) => {
-            let f = cmd::pile::run(a, g)?;
-            (f.exit, StepResult::Pile(f.result.map(Box::new)))
-        }
-        Command::Chassis(a) => {
-            let f = cmd::chassis::run(a, g)?;
-            (f.exit, StepResult::Chassis(Box::new(f.result)))
-        }
-        other => bail!("{other:?} is not a report step"),
-    })
 }
 
 /// The working folder, restored when dropped.
@@ -461,6 +155,7 @@ fn run_step(input: &StepInput, report: &Path) -> StepRun {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::cli::Cli;
     use clap::Parser;
 
     #[test]

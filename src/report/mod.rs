@@ -15,6 +15,7 @@ pub mod manifest;
 pub mod run;
 pub mod run_tables;
 pub mod settings;
+pub mod stdout;
 pub mod step_tables;
 pub mod steps;
 pub mod xlsx;
