@@ -71,6 +71,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
             out: abs,
             machine: g.machine.clone(),
             quiet: g.quiet,
+            commands: <crate::cli::Cli as clap::CommandFactory>::command(),
         },
         &run_step,
     )?;

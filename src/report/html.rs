@@ -195,7 +195,7 @@ fn run_section(rep: &Report, step: &str, r: &RunOutcome) -> String {
     if let Some(n) = &r.spec.note {
         let _ = writeln!(b, "<p class=\"note\">{}</p>", esc(n));
     }
-    b.push_str(&super::settings::html(&r.spec.args));
+    b.push_str(&super::settings::html(&rep.commands, &r.spec.args));
     if let Some(why) = &r.skipped_because {
         let _ = writeln!(b, "<pre class=\"error\">skipped: {}</pre>", esc(why));
     }

@@ -39,6 +39,9 @@ pub struct Options {
     pub machine: Option<PathBuf>,
     /// No progress bar.
     pub quiet: bool,
+    /// The command line's commands (the CLI's clap tree): the pages' settings tables
+    /// compare a run's flags with their defaults there.
+    pub commands: clap::Command,
 }
 
 /// Counts for the summary and the exit status.
@@ -81,6 +84,9 @@ pub struct Report {
     pub tolerances: campaign::Tolerances,
     pub checks: Vec<Check>,
     pub steps: Vec<StepOutcome>,
+    /// The command line's commands ([`Options::commands`]).
+    #[serde(skip)]
+    pub commands: clap::Command,
 }
 
 /// `p` absolute with every existing ancestor's symlinks resolved.
@@ -241,6 +247,7 @@ pub fn build(c: &Campaign, o: &Options, runner: &run::Runner) -> anyhow::Result<
         tolerances: c.tolerances.clone(),
         checks,
         steps: done,
+        commands: o.commands.clone(),
     };
     html::write_all(&report, out)?;
     crate::output::write_atomic(

@@ -5,8 +5,6 @@
 //! which take theirs from the one defaults file (src/analysis/defaults.toml) where it
 //! has them, so a page says exactly what a standalone run would have used instead.
 
-use clap::CommandFactory;
-
 use crate::table::{Cell, Table};
 
 /// Flags the report sets itself (where to read and write, in what form): never a
@@ -76,13 +74,12 @@ fn default_from_help(help: &str) -> Option<String> {
     (!d.is_empty()).then(|| d.to_string())
 }
 
-/// The settings of a run's command line (`args[0]` the command) that differ from the
-/// command's defaults, in the order given.
-pub fn overrides(args: &[String]) -> Vec<Setting> {
+/// The settings of a run's command line (`args[0]` the command, one of `root`'s
+/// subcommands) that differ from the command's defaults, in the order given.
+pub fn overrides(root: &clap::Command, args: &[String]) -> Vec<Setting> {
     let Some(name) = args.first() else {
         return Vec::new();
     };
-    let root = crate::cli::Cli::command();
     let Some(cmd) = root.find_subcommand(name) else {
         return Vec::new();
     };
@@ -146,8 +143,8 @@ pub fn overrides(args: &[String]) -> Vec<Setting> {
 
 /// The page's word on a run's settings: the table of what the campaign overrides, or
 /// a line saying the run used the defaults.
-pub fn html(args: &[String]) -> String {
-    let o = overrides(args);
+pub fn html(root: &clap::Command, args: &[String]) -> String {
+    let o = overrides(root, args);
     if o.is_empty() {
         return "<p class=\"note\">Settings: the defaults (the campaign overrides none of this command's defaults).</p>\n".into();
     }
@@ -171,6 +168,11 @@ pub fn html(args: &[String]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use clap::CommandFactory;
+
+    fn root() -> clap::Command {
+        crate::cli::Cli::command()
+    }
 
     fn args(a: &[&str]) -> Vec<String> {
         a.iter().map(|s| s.to_string()).collect()
@@ -180,18 +182,21 @@ mod tests {
     fn only_a_value_that_differs_from_the_commands_default_is_an_override() {
         // fit-sensors' --tape-error-mm defaults to 2.0 (its flag definition): 3 is
         // an override, in mm (the key's suffix); 2.0 written as "2" is not.
-        let o = overrides(&args(&[
-            "fit-sensors",
-            "../s.xlsx",
-            "--tape-error-mm",
-            "3",
-            "--out",
-            "calibration.toml",
-            "--force",
-            "--format",
-            "json",
-            "--quiet",
-        ]));
+        let o = overrides(
+            &root(),
+            &args(&[
+                "fit-sensors",
+                "../s.xlsx",
+                "--tape-error-mm",
+                "3",
+                "--out",
+                "calibration.toml",
+                "--force",
+                "--format",
+                "json",
+                "--quiet",
+            ]),
+        );
         assert_eq!(
             o,
             vec![Setting {
@@ -201,17 +206,24 @@ mod tests {
                 unit: "mm".into(),
             }]
         );
-        assert!(overrides(&args(&["fit-sensors", "s.xlsx", "--tape-error-mm", "2"])).is_empty());
+        assert!(
+            overrides(
+                &root(),
+                &args(&["fit-sensors", "s.xlsx", "--tape-error-mm", "2"])
+            )
+            .is_empty()
+        );
         // The report's plumbing (--out, --machine, ...) is never an override.
-        let h = html(&args(&[
-            "pile", "--out", "pile", "--format", "json", "--quiet",
-        ]));
+        let h = html(
+            &root(),
+            &args(&["pile", "--out", "pile", "--format", "json", "--quiet"]),
+        );
         assert!(h.contains("Settings: the defaults"), "{h}");
     }
 
     #[test]
     fn a_switch_off_reads_as_the_campaign_key_false() {
-        let o = overrides(&args(&["payload", "log.csv", "--no-minor-masses"]));
+        let o = overrides(&root(), &args(&["payload", "log.csv", "--no-minor-masses"]));
         assert_eq!(o.len(), 1, "{o:?}");
         assert_eq!(
             (
@@ -221,7 +233,7 @@ mod tests {
             ),
             ("minor_masses", "true", "false")
         );
-        let h = html(&args(&["payload", "log.csv", "--no-minor-masses"]));
+        let h = html(&root(), &args(&["payload", "log.csv", "--no-minor-masses"]));
         assert!(
             h.contains("<h3>Settings the campaign overrides</h3>"),
             "{h}"
