@@ -38,6 +38,7 @@ pub mod logcheck;
 pub mod masses;
 pub mod payload;
 pub mod pile;
+mod png_encode;
 pub mod scale;
 pub mod sensors;
 pub mod timeseries;
@@ -46,12 +47,13 @@ pub mod validate;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-use anyhow::{Context, anyhow};
+use anyhow::anyhow;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 pub use plotters::style::RGBColor;
 
 use crate::output::write_atomic;
+pub use png_encode::encode_png;
 
 pub use heatmap::{ColorMap, HeatMap};
 pub use line::{Legend, LineChart, Panel, Series, SeriesStyle};
@@ -239,21 +241,6 @@ pub fn render_bytes<F: Figure>(fig: &F) -> anyhow::Result<(Vec<u8>, String)> {
         svg.insert_str(at, &images);
     }
     Ok((png_bytes, svg))
-}
-
-/// Encodes an RGB8 buffer of `size` as PNG bytes (deterministic settings).
-pub fn encode_png(rgb: &[u8], size: (u32, u32)) -> anyhow::Result<Vec<u8>> {
-    let mut out = Vec::new();
-    {
-        let mut enc = png::Encoder::new(&mut out, size.0, size.1);
-        enc.set_color(png::ColorType::Rgb);
-        enc.set_depth(png::BitDepth::Eight);
-        enc.set_compression(png::Compression::Default);
-        let mut w = enc.write_header().context("cannot encode the PNG")?;
-        w.write_image_data(rgb).context("cannot encode the PNG")?;
-        w.finish().context("cannot encode the PNG")?;
-    }
-    Ok(out)
 }
 
 /// Standard base64 (RFC 4648, with padding), for rasters embedded in SVG.
