@@ -60,20 +60,21 @@ pub fn push(out: &mut String, v: f64) {
     if point <= 0 {
         out.push_str("0.");
         (0..-point).for_each(|_| out.push('0'));
-        out.push_str(ascii(d));
+        out.extend(ascii(d));
     } else if point as usize >= d.len() {
-        out.push_str(ascii(d));
+        out.extend(ascii(d));
         (0..point as usize - d.len()).for_each(|_| out.push('0'));
     } else {
         let (int, frac) = d.split_at(point as usize);
-        out.push_str(ascii(int));
+        out.extend(ascii(int));
         out.push('.');
-        out.push_str(ascii(frac));
+        out.extend(ascii(frac));
     }
 }
 
-fn ascii(b: &[u8]) -> &str {
-    std::str::from_utf8(b).expect("ryu writes ASCII digits")
+/// Ryu's digits as text (ASCII, so each byte is its char: no UTF-8 check per value).
+fn ascii(b: &[u8]) -> impl Iterator<Item = char> + '_ {
+    b.iter().map(|&c| char::from(c))
 }
 
 fn parse_exp(s: &[u8]) -> i32 {

@@ -277,12 +277,32 @@ fn f(v: f64) -> String {
 
 /// payload.csv: every sample's extensions, pressures (bar), cylinder forces, force at
 /// P, the payload and its u, the load's offset and the contact flag.
+///
+/// The rows are formatted in parallel blocks (rayon) and joined in order into one
+/// allocation of the final size: the same text as one sequential pass (a long log
+/// has tens of millions of values, and their digits were the command's largest
+/// single cost after the model).
 pub fn per_sample_csv(s: &Samples, e: &Series, w: &WeighSeries) -> String {
-    let mut t = String::with_capacity(160 * (s.time.len() + 1));
-    t.push_str(
-        "time [s],l1ex [m],l2ex [m],p_lift_piston [bar],p_lift_rod [bar],p_tilt_piston [bar],p_tilt_rod [bar],lift force total [N],tilt force [N],Fx at P [N],Fz at P [N],payload at P [kg],obs,payload [kg],payload u [kg],load dx [m],contact\n",
-    );
-    for i in 0..s.time.len() {
+    use rayon::prelude::*;
+    const HEADER: &str = "time [s],l1ex [m],l2ex [m],p_lift_piston [bar],p_lift_rod [bar],p_tilt_piston [bar],p_tilt_rod [bar],lift force total [N],tilt force [N],Fx at P [N],Fz at P [N],payload at P [kg],obs,payload [kg],payload u [kg],load dx [m],contact\n";
+    const BLOCK: usize = 16_384;
+    let n = s.time.len();
+    let blocks: Vec<String> = (0..n.div_ceil(BLOCK))
+        .into_par_iter()
+        .map(|b| csv_rows(s, e, w, b * BLOCK..((b + 1) * BLOCK).min(n)))
+        .collect();
+    let mut t = String::with_capacity(HEADER.len() + blocks.iter().map(String::len).sum::<usize>());
+    t.push_str(HEADER);
+    for b in &blocks {
+        t.push_str(b);
+    }
+    t
+}
+
+/// The payload.csv rows of samples `rows`.
+fn csv_rows(s: &Samples, e: &Series, w: &WeighSeries, rows: std::ops::Range<usize>) -> String {
+    let mut t = String::with_capacity(240 * rows.len());
+    for i in rows {
         let row = [
             s.time[i],
             s.l1ex[i],
@@ -350,4 +370,69 @@ pub fn cycles_csv(cs: &[Cycle]) -> String {
         t += "\n";
     }
     t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// 40 000 samples are three blocks of rows formatted in parallel: the joined text
+    /// is the header then every row in sample order, each as the sequential writer
+    /// makes it (blank where a value is not finite, `1`/`0` for the contact flag).
+    #[test]
+    fn parallel_blocks_join_into_the_sequential_text() {
+        let n = 40_000;
+        let col = |k: usize| -> Vec<f64> {
+            (0..n)
+                .map(|i| {
+                    if (i + k) % 977 == 0 {
+                        f64::NAN
+                    } else {
+                        (i as f64) * 0.02 + k as f64 * 1.25e-3
+                    }
+                })
+                .collect()
+        };
+        let s = Samples {
+            time: col(0),
+            l1ex: col(1),
+            l2ex: col(2),
+            p: [col(3), col(4), col(5), col(6)],
+            ..Default::default()
+        };
+        let e = Series {
+            lift_n: col(7),
+            tilt_n: col(8),
+            fx_n: col(9),
+            fz_n: col(10),
+            payload_kg: col(11),
+            obs: col(12),
+            ..Default::default()
+        };
+        let w = WeighSeries {
+            mass_kg: col(13),
+            u_kg: col(14),
+            dx_m: col(15),
+            contact: (0..n).map(|i| i % 3 == 0).collect(),
+            ..Default::default()
+        };
+        let text = per_sample_csv(&s, &e, &w);
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), n + 1);
+        assert!(lines[0].starts_with("time [s],l1ex [m],"));
+        assert_eq!(
+            &lines[1..],
+            csv_rows(&s, &e, &w, 0..n).lines().collect::<Vec<_>>()
+        );
+        // Row 20 000 (second block) by hand: time 400 s, l1ex 400.00125 m, p / 1e5.
+        let row: Vec<&str> = lines[20_001].split(',').collect();
+        assert_eq!(row.len(), 17);
+        assert_eq!((row[0], row[1], row[16]), ("400", "400.00125", "0"));
+        assert_eq!(
+            row[3].parse::<f64>().unwrap(),
+            (400.0 + 3.0 * 1.25e-3) / 1e5
+        );
+        // Sample 977 * 20 = 19 540 has time NaN: a blank first field.
+        assert!(lines[19_541].starts_with(",390.8"));
+    }
 }
