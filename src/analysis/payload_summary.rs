@@ -385,7 +385,7 @@ mod tests {
         let col = |k: usize| -> Vec<f64> {
             (0..n)
                 .map(|i| {
-                    if (i + k) % 977 == 0 {
+                    if (i + k).is_multiple_of(977) {
                         f64::NAN
                     } else {
                         (i as f64) * 0.02 + k as f64 * 1.25e-3
@@ -413,7 +413,7 @@ mod tests {
             mass_kg: col(13),
             u_kg: col(14),
             dx_m: col(15),
-            contact: (0..n).map(|i| i % 3 == 0).collect(),
+            contact: (0..n).map(|i| i.is_multiple_of(3)).collect(),
             ..Default::default()
         };
         let text = per_sample_csv(&s, &e, &w);
