@@ -4,6 +4,7 @@
 pub mod carry;
 pub mod chassis;
 pub mod compare;
+pub mod compare_summary;
 pub mod cycle_truth;
 pub mod defaults;
 pub mod lift_truth;
@@ -17,5 +18,6 @@ pub mod scale;
 pub mod steady;
 pub mod sweep;
 pub mod validate;
+pub mod validate_input;
 pub mod validate_summary;
 pub mod weighing;

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, bail};
 
 use crate::analysis::compare::{self, Comparison, Difference, Plan};
+use crate::analysis::compare_summary::{Out, differences_csv, text};
 use crate::cli::Global;
 use crate::cmd::load_machine;
 use crate::console::Finished;
@@ -54,19 +55,6 @@ pub struct Args {
     /// Summary format on stdout: a readable table with units, or JSON. Default text.
     #[arg(long, value_enum, default_value_t = Format::Text)]
     pub format: Format,
-}
-
-/// The summary as printed in JSON.
-#[derive(Debug, serde::Serialize)]
-struct Out<'a> {
-    machine: &'a str,
-    n: usize,
-    l2ex_fixed_m: f64,
-    l1ex_fixed_m: &'a [f64],
-    /// Grid points where one model calls the pose reachable and the other does not.
-    reach_disagreements: usize,
-    files: Vec<String>,
-    differences: Vec<Difference>,
 }
 
 fn check_plan(m: &Machine, args: &Args) -> anyhow::Result<Plan> {
@@ -128,93 +116,13 @@ pub fn write_all(m: &Machine, c: &Comparison, out: &Path) -> anyhow::Result<Vec<
     Ok(files)
 }
 
-fn differences_csv(d: &[Difference]) -> String {
-    let mut s =
-        String::from("quantity,models,unit,min,max,max_abs,at l1ex [m],at l2ex [m],points\n");
-    for r in d {
-        let f = |v: f64| {
-            if v.is_finite() {
-                v.to_string()
-            } else {
-                String::new()
-            }
-        };
-        s += &format!(
-            "{},{},{},{},{},{},{},{},{}\n",
-            r.quantity,
-            r.models,
-            r.unit,
-            f(r.min),
-            f(r.max),
-            f(r.max_abs),
-            f(r.at_l1ex_m),
-            f(r.at_l2ex_m),
-            r.points
-        );
-    }
-    s
-}
-
-fn text(m: &Machine, c: &Comparison, files: &[PathBuf]) -> String {
-    let mut s = format!("machine: {}\n", m.name);
-    s += &format!(
-        "grid: {n} points per stroke ({n} x {n} for the surfaces); reachability disagreements: {}\n",
-        c.bucket.reach_disagreements,
-        n = c.plan.n
-    );
-    s += "largest differences (no external load):\n";
-    s += &format!(
-        "{:<38} {:<42} {:>13} {:>13} {:>13}  at L1ex, L2ex [m]\n",
-        "quantity", "models", "min", "max", "max |diff|"
-    );
-    for r in c.differences() {
-        let at = if r.at_l2ex_m.is_finite() {
-            format!("{:.4}, {:.4}", r.at_l1ex_m, r.at_l2ex_m)
-        } else {
-            format!("{:.4}, -", r.at_l1ex_m)
-        };
-        s += &format!(
-            "{:<38} {:<42} {:>13} {:>13} {:>13}  {at}\n",
-            format!("{} [{}]", r.quantity, r.unit),
-            r.models,
-            sig(r.min),
-            sig(r.max),
-            sig(r.max_abs)
-        );
-    }
-    s += "files:\n";
-    for f in files {
-        s += &format!("  {}\n", f.display());
-    }
-    s
-}
-
-/// A number in a table: fixed point for ordinary magnitudes, exponent for round-off.
-fn sig(v: f64) -> String {
-    if !v.is_finite() {
-        "-".into()
-    } else if v == 0.0 || (1e-2..1e7).contains(&v.abs()) {
-        format!("{v:.3}")
-    } else {
-        format!("{v:.3e}")
-    }
-}
-
 pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Vec<Difference>>> {
     let m = load_machine(g)?;
     let plan = check_plan(&m, args)?;
     let c = compare::compare(&m, &plan)?;
     let files = write_all(&m, &c, &args.out)?;
     match args.format {
-        Format::Json => print_stdout(&to_json(&Out {
-            machine: &m.name,
-            n: plan.n,
-            l2ex_fixed_m: plan.l2ex_fixed,
-            l1ex_fixed_m: &plan.l1ex_fixed,
-            reach_disagreements: c.bucket.reach_disagreements,
-            files: files.iter().map(|f| f.display().to_string()).collect(),
-            differences: c.differences(),
-        }))?,
+        Format::Json => print_stdout(&to_json(&Out::new(&m, &c, &files)))?,
         Format::Text => print_stdout(&text(&m, &c, &files))?,
     }
     Ok(Finished::ok(c.differences()))
