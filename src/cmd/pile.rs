@@ -2,12 +2,10 @@
 //! parameters and the edge trajectory, runs [`crate::analysis::pile::simulate`], and
 //! writes the series (CSV), the figures (PNG + SVG) and a summary (text or JSON).
 
-use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use serde::Serialize;
-
-use crate::analysis::pile::{self, Params, Run, Summary, Trajectory};
+use crate::analysis::pile::outputs::{JsonOut, series_csv, text_summary};
+use crate::analysis::pile::{self, Params, Trajectory};
 use crate::cli::Global;
 use crate::console::Finished;
 use crate::output::{Format, print_stdout, to_json, write_atomic};
@@ -48,14 +46,6 @@ pub struct Args {
     /// Summary on stdout: text (default) or json (SI units; keys carry them).
     #[arg(long, value_enum, default_value_t = Format::Text)]
     pub format: Format,
-}
-
-/// The JSON summary: the model's numbers and the files written.
-#[derive(Serialize)]
-struct JsonOut<'a> {
-    #[serde(flatten)]
-    summary: &'a Summary,
-    files: Vec<String>,
 }
 
 pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Option<pile::Summary>>> {
@@ -109,119 +99,4 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Option<pile::Summ
         exit,
         result: Some(run.summary),
     })
-}
-
-/// The per-sample series as CSV (headers with units).
-pub fn series_csv(r: &Run) -> String {
-    let mut s = String::from(
-        "t [s],x [m],z [m],tilt [rad],surface z [m],H [m],kappa [rad],xdot [m/s],sliding,F1 Bekker [N],\
-         F1 empirical [N],area [m^2],M [kg],F3 [N],F4 [N],F5 [N],phase\n",
-    );
-    for k in 0..r.t.len() {
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            r.t[k],
-            r.x[k],
-            r.z[k],
-            r.tilt[k],
-            r.surface[k],
-            r.h[k],
-            r.kappa[k],
-            r.xdot[k],
-            u8::from(r.sliding[k]),
-            r.f1_bekker[k],
-            r.f1_empirical[k],
-            r.area[k],
-            r.mass[k],
-            r.f3[k],
-            r.f4[k],
-            r.f5[k],
-            r.phase[k].label()
-        );
-    }
-    s
-}
-
-fn text_summary(p: &Params, s: &Summary) -> String {
-    let kn = |v: f64| v / 1e3;
-    let span = |name: &str, sp: &Option<pile::Span>| match sp {
-        Some(sp) => format!("{name} {:.3} .. {:.3} s", sp.start_s, sp.end_s),
-        None => format!("{name} (none)"),
-    };
-    let mut t = String::new();
-    let _ = writeln!(t, "parameters: {}", s.params);
-    let _ = writeln!(
-        t,
-        "trajectory: {} ({} samples, {:.3} s)",
-        s.trajectory, s.samples, s.duration_s
-    );
-    let _ = writeln!(
-        t,
-        "in the pile:        {:.3} .. {:.3} s",
-        s.entry_t_s, s.exit_t_s
-    );
-    let _ = writeln!(
-        t,
-        "phases:             {}, {}, {}",
-        span("crowding", &s.phases.crowding),
-        span("filling", &s.phases.filling),
-        span("rollback", &s.phases.rollback)
-    );
-    let _ = writeln!(
-        t,
-        "sinkage depth H:    max {:.4} m at t = {:.3} s",
-        s.h_max_m, s.h_max_t_s
-    );
-    let _ = writeln!(
-        t,
-        "F1 Bekker:          peak {:.2} kN at t = {:.3} s",
-        kn(s.f1_bekker_peak_n),
-        s.f1_bekker_peak_t_s
-    );
-    let _ = writeln!(
-        t,
-        "F1 empirical:       K = {:.4} (tuned to Bekker's peak); peak {:.2} kN at t = {:.3} s",
-        s.f1_empirical_k,
-        kn(s.f1_empirical_peak_n),
-        s.f1_empirical_peak_t_s
-    );
-    let _ = writeln!(
-        t,
-        "F3 = M g at the end: {:.2} kN (M = {:.1} kg)",
-        kn(s.f3_final_n),
-        s.mass_final_kg
-    );
-    let _ = writeln!(
-        t,
-        "F4 (sliding):       peak {:.2} kN at t = {:.3} s",
-        kn(s.f4_peak_n),
-        s.f4_peak_t_s
-    );
-    let _ = writeln!(
-        t,
-        "F5 (passive):       peak {:.2} kN at t = {:.3} s (K_p = {:.4})",
-        kn(s.f5_peak_n),
-        s.f5_peak_t_s,
-        s.k_p
-    );
-    let _ = writeln!(
-        t,
-        "payload check:      area {:.6} m^2 x width {} m x rho {} kg/m^3 x g {} m/s^2 = {:.2} kN (volume {:.4} m^3)",
-        s.area_m2,
-        p.width,
-        p.density,
-        p.gravity,
-        kn(s.payload_check_n),
-        s.volume_m3
-    );
-    let _ = writeln!(
-        t,
-        "                    F3 at the end {:.2} kN: relative difference {:.3e} (tolerance {}): {}",
-        kn(s.f3_final_n),
-        s.payload_check_rel_diff,
-        s.payload_check_rel_tolerance,
-        if s.payload_check_ok { "ok" } else { "FAILED" }
-    );
-    t
 }

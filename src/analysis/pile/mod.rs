@@ -21,8 +21,10 @@
 //! Files: `params.rs` (the parameter file -> validated [`Params`], the pile's
 //! surface), `soil.rs` (the force equations F1, F4, F5 and Coulomb's K_p),
 //! `trajectory.rs` (the edge's path: the default parabola or a CSV),
-//! `simulate.rs` (the run along a trajectory, its phases and summary).
+//! `simulate.rs` (the run along a trajectory, its phases and summary), `outputs.rs`
+//! (the summaries and the series CSV `pile` writes).
 
+pub mod outputs;
 mod params;
 mod simulate;
 mod soil;
