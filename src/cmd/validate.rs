@@ -12,16 +12,14 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 
-use crate::analysis::validate::{Config, Samples, Test, Validation, model_curve, validate};
+use crate::analysis::validate::{Config, Test, Validation, validate};
+use crate::analysis::validate_input::{both_curves, from_calibrated};
 use crate::analysis::validate_summary::{Summary, curves_csv, trace_csv, windows_csv};
-use crate::calibrate::file::FileRef;
 use crate::cli::Global;
 use crate::cmd::{LogArgs, SteadyArgs, load_machine, logs};
 use crate::console::Finished;
 use crate::console::{Note, print_notes};
-use crate::log::synthetic::Synthetic;
 use crate::machine::Machine;
-use crate::model::ModelKind;
 use crate::output::{Format, print_stdout, to_json, write_atomic};
 use crate::plot::validate::{check_figures, figure, forces_stem};
 
@@ -70,64 +68,6 @@ pub struct Args {
 /// Points per model curve over the stroke.
 const CURVE_POINTS: usize = 160;
 
-/// A log read into SI arrays, with the notes for stderr.
-struct Loaded {
-    time: Vec<f64>,
-    l1ex: Vec<f64>,
-    l2ex: Vec<f64>,
-    p: [Vec<f64>; 4],
-    notes: Vec<Note>,
-    /// Whether the log is SYNTHETIC and what says so.
-    synthetic: Synthetic,
-    /// The calibration applied (None: the log needed none).
-    calibration: Option<FileRef>,
-}
-
-impl Loaded {
-    fn samples(&self) -> Samples<'_> {
-        Samples {
-            time: &self.time,
-            l1ex: &self.l1ex,
-            l2ex: &self.l2ex,
-            p_lift_piston: &self.p[0],
-            p_lift_rod: &self.p[1],
-            p_tilt_piston: &self.p[2],
-            p_tilt_rod: &self.p[3],
-        }
-    }
-}
-
-fn load(args: &Args, log: &Path, m: &Machine, g: &Global) -> anyhow::Result<Loaded> {
-    let cal = args.input.load(log, m, g)?;
-    let mut notes = Vec::new();
-    let [a, b, c, d] = cal.pressures()?;
-    // Samples without a time stamp cannot be placed in time: dropped, with a warning.
-    let keep: Vec<usize> = (0..cal.time.len())
-        .filter(|&i| cal.time[i].is_finite())
-        .collect();
-    if keep.len() < cal.time.len() {
-        let first = (0..cal.time.len())
-            .find(|&i| !cal.time[i].is_finite())
-            .unwrap_or(0);
-        notes.push(Note::warning(format!(
-            "{}: {} samples have a blank time stamp and are left out (the first is sample {})",
-            cal.source,
-            cal.time.len() - keep.len(),
-            first + 1
-        )));
-    }
-    let pick = |v: &[f64]| keep.iter().map(|&i| v[i]).collect::<Vec<f64>>();
-    Ok(Loaded {
-        time: pick(&cal.time),
-        l1ex: pick(&cal.l1ex),
-        l2ex: pick(&cal.l2ex),
-        p: [pick(a), pick(b), pick(c), pick(d)],
-        notes,
-        synthetic: cal.frame.synthetic,
-        calibration: cal.calibration.as_deref().map(FileRef::of).transpose()?,
-    })
-}
-
 /// One log's outcome: the result and its summaries as printed.
 struct Done {
     validation: Validation,
@@ -173,7 +113,7 @@ fn one(args: &Args, g: &Global, m: &Machine, log: &Path, out_dir: &Path) -> anyh
         test: args.test,
         minor_masses: args.masses.on(),
     };
-    let loaded = load(args, log, m, g)?;
+    let loaded = from_calibrated(&args.input.load(log, m, g)?)?;
     print_notes(&loaded.notes, g.quiet);
     let source = log.display().to_string();
     let s = loaded.samples();
@@ -189,13 +129,7 @@ fn one(args: &Args, g: &Global, m: &Machine, log: &Path, out_dir: &Path) -> anyh
     print_notes(&named, g.quiet);
     let mut report = Summary::new(m, loaded.synthetic, &source, &cfg);
     report.calibration = loaded.calibration.clone();
-    let held = v.held.mean;
-    let curves: Vec<(f64, f64, f64)> = {
-        let o = args.masses.options();
-        let a = model_curve(m, ModelKind::Analytical, o, v.test, held, CURVE_POINTS);
-        let n = model_curve(m, ModelKind::Numerical, o, v.test, held, CURVE_POINTS);
-        a.iter().zip(&n).map(|(a, n)| (a.0, a.1, n.1)).collect()
-    };
+    let curves = both_curves(m, args.masses.options(), v.test, v.held.mean, CURVE_POINTS);
     let fig = figure(&report, &s, &v, &curves);
     let stem = out_dir.join(forces_stem(v.test, report.machine_state));
     let mut files = fig.render(&stem)?;
