@@ -250,6 +250,76 @@ mod tests {
         out.finish().unwrap().into_inner()
     }
 
+    /// The workbook with `f` applied to every worksheet's XML.
+    fn sheet_xml_edited(bytes: &[u8], f: impl Fn(String) -> String) -> Vec<u8> {
+        use std::io::{Read, Write};
+        let mut zin = zip::ZipArchive::new(Cursor::new(bytes)).unwrap();
+        let mut out = zip::ZipWriter::new(Cursor::new(Vec::new()));
+        for i in 0..zin.len() {
+            let mut m = zin.by_index(i).unwrap();
+            let mut data = Vec::new();
+            m.read_to_end(&mut data).unwrap();
+            let name = m.name().unwrap().to_string();
+            if name.starts_with("xl/worksheets/") {
+                data = f(String::from_utf8(data).unwrap()).into_bytes();
+            }
+            out.start_file(name, zip::write::SimpleFileOptions::default())
+                .unwrap();
+            out.write_all(&data).unwrap();
+        }
+        out.finish().unwrap().into_inner()
+    }
+
+    /// Fuzzing (issue 18, xlsx target, session 8) found a workbook whose rows come
+    /// out of order past the first 200: a cell above the data rows wrapped the
+    /// streamed sample index to ~4e9 and the channel's allocation aborted the
+    /// process. Here a 300-row log (header in row 1) with its row 300 renumbered to
+    /// row 1 (above the data) and, separately, to row 5 (after row 299: it would land
+    /// on the wrong sample) is refused naming the sheet, the cell and the row it
+    /// follows; the book unedited reads its 299 samples.
+    #[test]
+    fn rows_out_of_order_past_the_first_rows_are_an_error_not_an_allocation() {
+        let bytes = book(|ws| {
+            ws.write_string(0, 0, "Time").unwrap();
+            ws.write_string(0, 1, "P [bar]").unwrap();
+            for r in 1..300u32 {
+                ws.write_number(r, 0, f64::from(r)).unwrap();
+                ws.write_number(r, 1, 10.0 * f64::from(r)).unwrap();
+            }
+        });
+        let log = read(&bytes, "t.xlsx", LogFormat::Xlsx, &ReadOptions::default()).unwrap();
+        assert_eq!(log.channels[1].values.len(), 299);
+        for (to, after) in [(1, 299), (5, 299)] {
+            let moved = sheet_xml_edited(&bytes, |x| {
+                assert!(x.contains(r#"<row r="300""#) && x.contains(r#"<c r="B300""#));
+                x.replace(r#"<row r="300""#, &format!(r#"<row r="{to}""#))
+                    .replace(r#"<c r="A300""#, &format!(r#"<c r="A{to}""#))
+                    .replace(r#"<c r="B300""#, &format!(r#"<c r="B{to}""#))
+            });
+            let e = read(&moved, "t.xlsx", LogFormat::Xlsx, &ReadOptions::default())
+                .unwrap_err()
+                .to_string();
+            assert_eq!(
+                e,
+                format!(
+                    "t.xlsx: sheet \"Log\": cell A{to} comes after row {after}: the rows are out of order; the file is corrupt"
+                )
+            );
+        }
+        // The fuzzer's own input (kept in the fuzz corpus): an error, not an abort.
+        let found =
+            include_bytes!("../../fuzz/corpus/xlsx/crash-7a501b7265c19523ab864e949b72f0540e3868d1");
+        let e = read(
+            found,
+            "crash.xlsx",
+            LogFormat::Xlsx,
+            &ReadOptions::default(),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("out of order"), "{e}");
+    }
+
     #[test]
     fn labels_booleans_and_uncached_formulas_are_kept_or_counted_never_silent() {
         // Rows 1..=300 (past the 200 head rows): Time, P [bar] (TRUE in rows 5 and

@@ -130,6 +130,9 @@ struct Rest {
     targets: BTreeMap<u32, Target>,
     /// The row after the last sample (absolute, 0-based).
     last: u32,
+    /// The row of the last cell streamed (absolute, 0-based; the data's first row
+    /// before any).
+    row: u32,
     /// The first cell with a value in a column that has no channel.
     unheaded: Option<String>,
     /// Text cells of label channels (by `Log::labels` index): (sample, text).
@@ -147,6 +150,7 @@ impl Rest {
         Rest {
             targets: numbers.chain(labels).collect(),
             last: sheet.data_row + sheet.rows as u32,
+            row: sheet.data_row,
             unheaded: None,
             label_cells: BTreeMap::new(),
             late_text: BTreeMap::new(),
@@ -162,6 +166,19 @@ impl Rest {
         n: &str,
     ) -> anyhow::Result<()> {
         let (r, col) = c.get_position();
+        // Past the first rows the cells must come in row order (as the format
+        // requires): a row above the last one would land on the wrong sample, and one
+        // above the data rows would index before the first (fuzzing found the
+        // wrapped index sizing a channel to 4 G samples).
+        if r < self.row {
+            bail!(
+                "{}: sheet \"{n}\": cell {} comes after row {}: the rows are out of order; the file is corrupt",
+                log.source,
+                a1(r, col),
+                u64::from(self.row) + 1
+            );
+        }
+        self.row = r;
         let at = (r - sheet.data_row) as usize;
         let i = match self.targets.get(&col) {
             Some(Target::Number(i)) => *i,
