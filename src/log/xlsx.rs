@@ -229,25 +229,7 @@ mod tests {
 
     /// The workbook with every formula's cached value taken out (never calculated).
     fn uncached(bytes: &[u8]) -> Vec<u8> {
-        use std::io::{Read, Write};
-        let mut zin = zip::ZipArchive::new(Cursor::new(bytes)).unwrap();
-        let mut out = zip::ZipWriter::new(Cursor::new(Vec::new()));
-        for i in 0..zin.len() {
-            let mut f = zin.by_index(i).unwrap();
-            let mut data = Vec::new();
-            f.read_to_end(&mut data).unwrap();
-            let name = f.name().unwrap().to_string();
-            if name.starts_with("xl/worksheets/") {
-                data = String::from_utf8(data)
-                    .unwrap()
-                    .replace("</f><v>0</v>", "</f>")
-                    .into_bytes();
-            }
-            out.start_file(name, zip::write::SimpleFileOptions::default())
-                .unwrap();
-            out.write_all(&data).unwrap();
-        }
-        out.finish().unwrap().into_inner()
+        sheet_xml_edited(bytes, |x| x.replace("</f><v>0</v>", "</f>"))
     }
 
     /// The workbook with `f` applied to every worksheet's XML.
