@@ -6,8 +6,8 @@ use std::process::ExitCode;
 use anyhow::bail;
 
 use crate::cli::{AtPose, Global};
-use crate::cmd::{EstimateOut, OBS_WARN, reactions_text};
 use crate::model;
+use crate::model::summary::{EstimateOut, OBS_WARN, reactions_text};
 use crate::output::{Format, print_stdout, to_json};
 
 /// External force on the bucket from cylinder forces or pressures.

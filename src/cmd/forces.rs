@@ -4,9 +4,9 @@
 use std::process::ExitCode;
 
 use crate::cli::{AtPose, Global};
-use crate::cmd::{ForcesOut, reactions_text};
 use crate::math::v2;
 use crate::model;
+use crate::model::summary::{ForcesOut, reactions_text};
 use crate::output::{Format, print_stdout, to_json};
 
 /// Static (quasi-static, no friction) forces at a pose.

@@ -6,8 +6,9 @@ use std::process::ExitCode;
 use anyhow::bail;
 
 use crate::cli::Global;
-use crate::cmd::{ModelArgs, PoseOut, load_machine};
+use crate::cmd::{ModelArgs, load_machine};
 use crate::math::rad;
+use crate::model::summary::PoseOut;
 use crate::model::{self, kinematics};
 use crate::output::{Format, print_stdout, to_json};
 

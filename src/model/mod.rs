@@ -4,6 +4,8 @@
 //! - [`statics`]: analytical static forces, hinge reactions, the external-force
 //!   estimate, optionally with the link and cylinder masses in closed form (docs/model.md §6, §7, §9)
 //! - [`numerical`]: the independent numerical cross-check (constraint solver + virtual work, docs/model.md §8)
+//! - [`summary`]: a pose, its forces and an estimate as `pose`, `forces` and
+//!   `estimate` print them (JSON structs, text tables)
 //! - [`weigh()`]: the payload mass and its horizontal offset from the two cylinder
 //!   forces, without the load-at-P assumption (docs/model.md §17), both models
 
@@ -13,6 +15,7 @@ pub mod linkage_row;
 pub mod numerical;
 pub mod pins;
 pub mod statics;
+pub mod summary;
 pub mod weigh;
 
 use crate::machine::Machine;
