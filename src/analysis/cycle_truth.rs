@@ -15,6 +15,26 @@ use crate::analysis::carry::LoadingCycle;
 use crate::analysis::payload::Cycle;
 use crate::synth::cycles::{CycleTruth, LoadingTruth};
 
+/// The truth synth writes beside a loading log (`<stem>.truth.toml`), if there is
+/// one, with its path as written; one that does not read as a loading truth is named
+/// in a warning and left out.
+pub fn beside(log: &std::path::Path) -> Option<(String, LoadingTruth)> {
+    let stem = log.file_stem()?.to_string_lossy().into_owned();
+    let path = log.with_file_name(format!("{stem}.truth.toml"));
+    let text = std::fs::read_to_string(&path).ok()?;
+    match toml::from_str::<LoadingTruth>(&text) {
+        Ok(t) => Some((path.display().to_string(), t)),
+        Err(e) => {
+            crate::console::warn(format!(
+                "{}: not a loading-log truth, no truth table: {}",
+                path.display(),
+                e.message()
+            ));
+            None
+        }
+    }
+}
+
 /// One truth cycle against what was weighed.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TruthRow {

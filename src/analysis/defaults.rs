@@ -93,6 +93,54 @@ pub fn steady() -> Steady {
     Defaults::bundled().steady
 }
 
+/// Values given for the payload and weighing settings (flags of `payload` and
+/// `chassis`), each replacing its bundled default once checked.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Overrides {
+    /// `--contact-fx`, N: > 0.
+    pub contact_fx_n: Option<f64>,
+    /// `--min-l1ex`, m: finite.
+    pub min_l1ex_m: Option<f64>,
+    /// `--min-obs`: in [0, 1).
+    pub min_obs: Option<f64>,
+    /// `--max-u-kg`, kg: > 0.
+    pub max_u_kg: Option<f64>,
+}
+
+impl Overrides {
+    /// The bundled `[payload]` and `[weigh]` settings with the values given; a value
+    /// out of its range is an error naming the flag and the value.
+    pub fn apply(&self) -> anyhow::Result<(Settings, WeighSettings)> {
+        let mut st = Defaults::bundled().payload;
+        if let Some(f) = self.contact_fx_n {
+            if !(f.is_finite() && f > 0.0) {
+                anyhow::bail!("--contact-fx {f}: expected a positive force in N");
+            }
+            st.contact_fx_n = f;
+        }
+        if let Some(l) = self.min_l1ex_m {
+            if !l.is_finite() {
+                anyhow::bail!("--min-l1ex {l}: expected an extension in m");
+            }
+            st.min_l1ex_m = l;
+        }
+        if let Some(o) = self.min_obs {
+            if !(0.0..1.0).contains(&o) {
+                anyhow::bail!("--min-obs {o}: expected a conditioning figure in [0, 1)");
+            }
+            st.min_obs = o;
+        }
+        let mut wst = Defaults::bundled().weigh;
+        if let Some(u) = self.max_u_kg {
+            if !(u.is_finite() && u > 0.0) {
+                anyhow::bail!("--max-u-kg {u}: expected a positive mass in kg");
+            }
+            wst.max_u_kg = u;
+        }
+        Ok((st, wst))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -132,5 +180,58 @@ mod tests {
         let text = DEFAULTS_TOML.replace("[payload]\n", "[payload]\nfit_window_s = 3.0\n");
         let e = Defaults::parse(&text).unwrap_err().to_string();
         assert!(e.contains("fit_window_s"), "{e}");
+    }
+
+    #[test]
+    fn overrides_replace_the_defaults_and_refuse_values_out_of_range() {
+        let d = Defaults::bundled();
+        // Nothing given: the bundled values.
+        let (st, wst) = Overrides::default().apply().unwrap();
+        assert_eq!((st, wst), (d.payload, d.weigh));
+        let given = Overrides {
+            contact_fx_n: Some(4000.0),
+            min_l1ex_m: Some(0.1),
+            min_obs: Some(0.0),
+            max_u_kg: Some(300.0),
+        };
+        let (st, wst) = given.apply().unwrap();
+        assert_eq!(
+            (st.contact_fx_n, st.min_l1ex_m, st.min_obs, wst.max_u_kg),
+            (4000.0, 0.1, 0.0, 300.0)
+        );
+        // Each range edge: a force and a mass must be > 0, |obs| is a sine below 1.
+        for (o, flag) in [
+            (
+                Overrides {
+                    contact_fx_n: Some(0.0),
+                    ..Default::default()
+                },
+                "--contact-fx 0",
+            ),
+            (
+                Overrides {
+                    min_l1ex_m: Some(f64::INFINITY),
+                    ..Default::default()
+                },
+                "--min-l1ex inf",
+            ),
+            (
+                Overrides {
+                    min_obs: Some(1.0),
+                    ..Default::default()
+                },
+                "--min-obs 1",
+            ),
+            (
+                Overrides {
+                    max_u_kg: Some(-1.0),
+                    ..Default::default()
+                },
+                "--max-u-kg -1",
+            ),
+        ] {
+            let e = o.apply().unwrap_err().to_string();
+            assert!(e.starts_with(flag), "{e}");
+        }
     }
 }

@@ -372,6 +372,29 @@ pub fn cycles_csv(cs: &[Cycle]) -> String {
     t
 }
 
+/// The warnings on samples without an estimate and samples near the singular curve.
+pub fn blank_warnings(src: &str, s: &Samples, a: &Analysis, st: &Settings) -> Vec<String> {
+    let mut out = Vec::new();
+    if let Some((i, why)) = &a.series.first_failure {
+        out.push(format!(
+            "{src}: {} samples without an estimate, first at sample {} (t = {:.3} s): {why}",
+            a.series.failed,
+            i + 1,
+            s.time[*i]
+        ));
+    }
+    if let Some(i) = a.series.first_near_singular {
+        out.push(format!(
+            "{src}: {} samples left blank near the singular curve (|obs| < {}: P near the line O-H, where a force along O-H loads only pin O and the estimate is singular), first at sample {} (t = {:.3} s)",
+            a.series.near_singular,
+            st.min_obs,
+            i + 1,
+            s.time[i]
+        ));
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -7,7 +7,8 @@ use std::path::PathBuf;
 
 use crate::analysis::chassis::outputs::{Out, RunInfo, per_sample_csv, spectra_csv, text};
 use crate::analysis::chassis::{self as ch, ContactPoint, Summary};
-use crate::analysis::payload::{Defaults, Settings};
+use crate::analysis::defaults::Overrides;
+use crate::analysis::payload::Settings;
 use crate::cli::Global;
 use crate::cmd::load_machine;
 use crate::console::Finished;
@@ -82,19 +83,12 @@ pub struct Args {
 
 /// The payload settings with the flags applied.
 fn settings(args: &Args) -> anyhow::Result<Settings> {
-    let mut st = Defaults::bundled().payload;
-    if let Some(l) = args.min_l1ex {
-        if !l.is_finite() {
-            anyhow::bail!("--min-l1ex {l}: expected an extension in m");
-        }
-        st.min_l1ex_m = l;
-    }
-    if let Some(o) = args.min_obs {
-        if !(0.0..1.0).contains(&o) {
-            anyhow::bail!("--min-obs {o}: expected a conditioning figure in [0, 1)");
-        }
-        st.min_obs = o;
-    }
+    let given = Overrides {
+        min_l1ex_m: args.min_l1ex,
+        min_obs: args.min_obs,
+        ..Default::default()
+    };
+    let (st, _) = given.apply()?;
     if let Some(n) = args.reference_cycles
         && !(n.is_finite() && n > 0.0)
     {
@@ -135,23 +129,18 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Summary>> {
         Some(d) => d.clone(),
         None => PathBuf::from("reports/chassis").join(args.log.file_stem().unwrap_or_default()),
     };
-    let js = to_json(&out);
-    let txt = text(&out);
-    write_atomic(
-        &dir.join("chassis.csv"),
-        per_sample_csv(&loads.pins).as_bytes(),
-    )?;
-    write_atomic(
-        &dir.join("spectra.csv"),
-        spectra_csv(&loads.summary).as_bytes(),
-    )?;
-    write_atomic(&dir.join("chassis.json"), js.as_bytes())?;
-    write_atomic(&dir.join("chassis.txt"), txt.as_bytes())?;
-    let name = args
-        .log
-        .file_name()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    let (js, txt) = (to_json(&out), text(&out));
+    let pins = per_sample_csv(&loads.pins);
+    let spectra = spectra_csv(&loads.summary);
+    for (name, body) in [
+        ("chassis.csv", &pins),
+        ("spectra.csv", &spectra),
+        ("chassis.json", &js),
+        ("chassis.txt", &txt),
+    ] {
+        write_atomic(&dir.join(name), body.as_bytes())?;
+    }
+    let name = crate::cmd::logs::file_name(&args.log);
     let title = format!("{name}{}", if synthetic { ", SYNTHETIC" } else { "" });
     let figures = crate::plot::chassis::render_all(&loads, &title, &dir)?;
     if !g.quiet {

@@ -57,6 +57,13 @@ pub fn stem(log: &Path) -> String {
         .unwrap_or_else(|| "log".into())
 }
 
+/// The path's file name as text ("" for none).
+pub fn file_name(p: &Path) -> String {
+    p.file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
 /// The output folder of each log: with one log, `--out` itself (default
 /// `default(log)`); with several, `--out/<log stem>/` (default `default(log)`,
 /// itself per stem). Two logs with one stem would share a folder: an error naming both.

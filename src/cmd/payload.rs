@@ -6,16 +6,17 @@
 use std::path::{Path, PathBuf};
 
 use crate::analysis::cycle_truth;
+use crate::analysis::defaults::Overrides;
 use crate::analysis::loading::WeighSettings;
-use crate::analysis::payload::{Defaults, Samples, Settings};
-use crate::analysis::payload_summary::{cycles_csv, per_sample_csv, summary, text};
+use crate::analysis::payload::Settings;
+use crate::analysis::payload_summary::{blank_warnings, cycles_csv, per_sample_csv, summary, text};
 use crate::analysis::weighing::{Analysis, analyse_with};
 use crate::cli::Global;
 use crate::cmd::{load_machine, logs};
 use crate::console::Finished;
 use crate::machine::Machine;
 use crate::output::{Format, print_stdout, to_json, write_atomic};
-use crate::synth::cycles::LoadingTruth;
+use crate::plot;
 
 /// Per-sample payload of a log, every loading cycle weighed, horizontal-force peaks.
 ///
@@ -108,35 +109,6 @@ pub const FIGURE_STEM: &str = "payload-over-time";
 /// steady windows, contacts, blanks and unweighed samples shaded).
 pub const CHECK_STEM: &str = "log-time-series";
 
-/// The truth synth writes beside a loading log (`<stem>.truth.toml`), if there is
-/// one; one that does not read as a loading truth is named in a warning and left out.
-fn truth_beside(log: &Path) -> Option<(String, LoadingTruth)> {
-    let stem = log.file_stem()?.to_string_lossy().into_owned();
-    let path = log.with_file_name(format!("{stem}.truth.toml"));
-    let text = std::fs::read_to_string(&path).ok()?;
-    match toml::from_str::<LoadingTruth>(&text) {
-        Ok(t) => Some((path.display().to_string(), t)),
-        Err(e) => {
-            crate::console::warn(format!(
-                "{}: not a loading-log truth, no truth table: {}",
-                path.display(),
-                e.message()
-            ));
-            None
-        }
-    }
-}
-
-/// The log's samples through its map and calibration (notes printed); an empty log
-/// is an error. `args.log` is the log of this run.
-pub fn samples(args: &Args, g: &Global, m: &Machine) -> anyhow::Result<Samples> {
-    samples_of(&args.log, args, g, m)
-}
-
-fn samples_of(log: &Path, args: &Args, g: &Global, m: &Machine) -> anyhow::Result<Samples> {
-    Ok(args.input.samples(log, m, g)?.0)
-}
-
 /// reports/payload/<log stem>/
 pub fn default_out(log: &Path) -> PathBuf {
     PathBuf::from("reports/payload").join(logs::stem(log))
@@ -162,7 +134,13 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Vec<Analysis>>> {
         return Ok(Finished::ok(Vec::new()));
     }
     let m = load_machine(g)?;
-    let (st, wst) = settings(args)?;
+    let settings = Overrides {
+        contact_fx_n: args.contact_fx,
+        min_l1ex_m: args.min_l1ex,
+        min_obs: args.min_obs,
+        max_u_kg: args.max_u_kg,
+    }
+    .apply()?;
     let outs = logs::out_dirs(&logs, args.out.as_deref(), default_out)?;
     let bar = logs::progress(logs.len(), g.quiet);
     bar.set_prefix("payload");
@@ -173,54 +151,19 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Vec<Analysis>>> {
             format!("payload: {}", log.display()),
             g.quiet || logs.len() > 1,
         );
-        let d = one(args, g, &m, (&st, &wst), log, out);
+        let d = one(args, g, &m, (&settings.0, &settings.1), log, out);
         spin.finish_and_clear();
         done.push(d?);
         bar.inc(1);
     }
     bar.finish_and_clear();
-    let pairs: Vec<_> = done.iter().map(|d| (d.text.as_str(), &d.json)).collect();
-    let stdout = logs::stdout_of(args.format, &pairs);
-    print_stdout(&stdout)?;
-    Ok(Finished::ok(done.into_iter().map(|d| d.analysis).collect()))
+    let pairs: Vec<_> = done.iter().map(|d| (d.1.as_str(), &d.2)).collect();
+    print_stdout(&logs::stdout_of(args.format, &pairs))?;
+    Ok(Finished::ok(done.into_iter().map(|d| d.0).collect()))
 }
 
-/// The bundled defaults (src/analysis/defaults.toml) with the flags given.
-fn settings(args: &Args) -> anyhow::Result<(Settings, WeighSettings)> {
-    let mut st = Defaults::bundled().payload;
-    if let Some(f) = args.contact_fx {
-        if !(f.is_finite() && f > 0.0) {
-            anyhow::bail!("--contact-fx {f}: expected a positive force in N");
-        }
-        st.contact_fx_n = f;
-    }
-    if let Some(l) = args.min_l1ex {
-        st.min_l1ex_m = l;
-    }
-    if let Some(o) = args.min_obs {
-        if !(0.0..1.0).contains(&o) {
-            anyhow::bail!("--min-obs {o}: expected a conditioning figure in [0, 1)");
-        }
-        st.min_obs = o;
-    }
-    let mut wst = Defaults::bundled().weigh;
-    if let Some(u) = args.max_u_kg {
-        if !(u.is_finite() && u > 0.0) {
-            anyhow::bail!("--max-u-kg {u}: expected a positive mass in kg");
-        }
-        wst.max_u_kg = u;
-    }
-    Ok((st, wst))
-}
-
-/// One log's outcome: the analysis and its summaries as printed.
-struct Done {
-    analysis: Analysis,
-    text: String,
-    json: serde_json::Value,
-}
-
-/// One log: analysed, its warnings printed, its files written into `out`.
+/// One log: analysed, its warnings printed, its files written into `out`; the
+/// analysis with its text and JSON summaries.
 fn one(
     args: &Args,
     g: &Global,
@@ -228,112 +171,60 @@ fn one(
     (st, wst): (&Settings, &WeighSettings),
     log: &Path,
     out: &Path,
-) -> anyhow::Result<Done> {
+) -> anyhow::Result<(Analysis, String, serde_json::Value)> {
     let (s, frame) = args.input.samples(log, m, g)?;
     // Name the log in errors that do not (the steady windows' time checks).
     let src = log.display().to_string();
-    let opts = args.model.masses.options();
-    let a = analyse_with(
-        m,
-        args.model.model,
-        opts,
-        &s,
-        st,
-        wst,
-        st.min_cycle_payload_kg,
-    )
-    .map_err(|e| match e.to_string().starts_with(&src) {
-        true => e,
-        false => anyhow::anyhow!("{src}: {e}"),
-    })?;
-    warn_blanks(&src, &s, &a, st);
+    let (kind, opts) = (args.model.model, args.model.masses.options());
+    let a =
+        analyse_with(m, kind, opts, &s, st, wst, st.min_cycle_payload_kg).map_err(|e| {
+            match e.to_string().starts_with(&src) {
+                true => e,
+                false => anyhow::anyhow!("{src}: {e}"),
+            }
+        })?;
+    blank_warnings(&src, &s, &a, st)
+        .into_iter()
+        .for_each(crate::console::warn);
     let synthetic = frame.synthetic.is_synthetic();
-    let truth = truth_beside(log).map(|(f, t)| cycle_truth::check(&f, &t, &a.cycles, &a.rejected));
+    let truth =
+        cycle_truth::beside(log).map(|(f, t)| cycle_truth::check(&f, &t, &a.cycles, &a.rejected));
+    let masses = args.model.masses.on();
     let summary = summary(
         m,
-        (src.clone(), synthetic),
-        (args.model.model, args.model.masses.on()),
+        (src, synthetic),
+        (kind, masses),
         &s,
         &a,
         (st, wst),
         truth,
     );
     let js = to_json(&summary);
-    write_atomic(
-        &out.join("payload.csv"),
-        per_sample_csv(&s, &a.series, &a.weigh).as_bytes(),
-    )?;
+    let per_sample = per_sample_csv(&s, &a.series, &a.weigh);
+    write_atomic(&out.join("payload.csv"), per_sample.as_bytes())?;
     write_atomic(&out.join("cycles.csv"), cycles_csv(&a.cycles).as_bytes())?;
     write_atomic(&out.join("payload.json"), js.as_bytes())?;
-    let title = format!(
-        "Payload: {}{} - {} model{}, {} machine",
-        log.file_name()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_default(),
-        if summary.synthetic { ", SYNTHETIC" } else { "" },
-        args.model.model.name(),
-        if args.model.masses.on() {
-            " with minor masses"
-        } else {
-            ""
-        },
-        crate::calibrate::masses::machine_state(&m.name)
-    );
-    crate::plot::render(
-        &crate::plot::payload::figure(&s, &a, &title),
+    let name = logs::file_name(log);
+    let state = crate::calibrate::masses::machine_state(&m.name);
+    let title = plot::payload::title(&name, summary.synthetic, kind, masses, state);
+    plot::render(
+        &plot::payload::figure(&s, &a, &title),
         &out.join(FIGURE_STEM),
     )?;
-    let check_title = format!(
-        "{}{}: the log against time",
-        if summary.synthetic { "SYNTHETIC: " } else { "" },
-        log.file_name()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_default(),
-    );
-    crate::plot::render(
-        &crate::plot::logcheck::figure(
-            &s,
-            &a,
-            &check_title,
-            (m.lift.count as usize, m.tilt.count as usize),
-        ),
-        &out.join(CHECK_STEM),
-    )?;
+    let check_title = plot::logcheck::title(&name, summary.synthetic, "");
+    let counts = (m.lift.count as usize, m.tilt.count as usize);
+    let check = plot::logcheck::figure(&s, &a, &check_title, counts);
+    plot::render(&check, &out.join(CHECK_STEM))?;
     if !g.quiet {
         crate::message!(
             "loadercal: wrote {}/payload.{{csv,json}}, cycles.csv, {FIGURE_STEM}.{{png,svg}} and {CHECK_STEM}.{{png,svg}}",
             out.display()
         );
     }
-    let text = text(&summary, args.model.model.name());
+    let text = text(&summary, kind.name());
     let json = serde_json::to_value(&summary)?;
     drop(summary);
-    Ok(Done {
-        analysis: a,
-        text,
-        json,
-    })
-}
-
-/// The warnings on samples without an estimate and samples near the singular curve.
-fn warn_blanks(src: &str, s: &Samples, a: &Analysis, st: &Settings) {
-    if let Some((i, why)) = &a.series.first_failure {
-        crate::console::warn(format!(
-            "{src}: {} samples without an estimate, first at sample {} (t = {:.3} s): {why}",
-            a.series.failed,
-            i + 1,
-            s.time[*i]
-        ));
-    }
-    if let Some(i) = a.series.first_near_singular {
-        crate::console::warn(format!(
-            "{src}: {} samples left blank near the singular curve (|obs| < {}: P near the line O-H, where a force along O-H loads only pin O and the estimate is singular), first at sample {} (t = {:.3} s)",
-            a.series.near_singular,
-            st.min_obs,
-            i + 1,
-            s.time[i]
-        ));
-    }
+    Ok((a, text, json))
 }
 
 #[cfg(test)]

@@ -7,6 +7,27 @@ use crate::analysis::payload::Samples;
 use crate::analysis::weighing::Analysis;
 use crate::plot::{Legend, LineChart, Panel, Series, SeriesStyle, color};
 
+/// The figure's title: the log, SYNTHETIC when it is, the model, with or without the
+/// minor masses, the machine's state (nominal, corrected).
+pub fn title(
+    file: &str,
+    synthetic: bool,
+    model: crate::model::ModelKind,
+    minor_masses: bool,
+    machine_state: &str,
+) -> String {
+    format!(
+        "Payload: {file}{} - {} model{}, {machine_state} machine",
+        if synthetic { ", SYNTHETIC" } else { "" },
+        model.name(),
+        if minor_masses {
+            " with minor masses"
+        } else {
+            ""
+        },
+    )
+}
+
 /// The figure of a payload analysis.
 pub fn figure(s: &Samples, a: &Analysis, title: &str) -> LineChart {
     let t = &s.time;
