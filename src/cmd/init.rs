@@ -9,8 +9,12 @@ use std::process::ExitCode;
 use anyhow::{Context, bail};
 
 use crate::cli::Global;
+use crate::cmd::logs::file_name;
+use crate::input::read_text;
 use crate::machine::Machine;
-use crate::machine::drawing::{PinTable, Spec, drawing_of, machine_from_drawing};
+use crate::machine::drawing::{
+    PinTable, Spec, drawing_of, machine_from_drawing, pin_table_comment, spec_text,
+};
 use crate::output::{print_stdout, write_new};
 
 /// The commented campaign template `init campaign` writes.
@@ -114,32 +118,34 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
             (_, Some(machine)) => to_drawing(a, machine, g),
             _ => bail!("give --from-drawing PINS.csv or --to-drawing MACHINE.toml"),
         },
-        What::Spec(a) => {
-            write_new(&a.out, SPEC_TEMPLATE.as_bytes(), a.force)?;
-            info(
-                g,
-                &format!("wrote {} (replace every number)", a.out.display()),
-            );
-            Ok(ExitCode::SUCCESS)
-        }
-        What::Campaign(a) => {
-            let path = a.dir.join("campaign.toml");
-            write_new(&path, CAMPAIGN_TEMPLATE.as_bytes(), a.force)?;
-            info(g, &format!("wrote {}", path.display()));
-            Ok(ExitCode::SUCCESS)
-        }
+        What::Spec(a) => template(&a.out, SPEC_TEMPLATE, a.force, g, " (replace every number)"),
+        What::Campaign(a) => template(
+            &a.dir.join("campaign.toml"),
+            CAMPAIGN_TEMPLATE,
+            a.force,
+            g,
+            "",
+        ),
     }
+}
+
+/// Writes a template to `path` (never over a file without --force).
+fn template(
+    path: &Path,
+    text: &str,
+    force: bool,
+    g: &Global,
+    note: &str,
+) -> anyhow::Result<ExitCode> {
+    write_new(path, text.as_bytes(), force)?;
+    info(g, &format!("wrote {}{note}", path.display()));
+    Ok(ExitCode::SUCCESS)
 }
 
 fn info(g: &Global, msg: &str) {
     if !g.quiet {
         eprintln!("loadercal: {msg}");
     }
-}
-
-/// Reads a text input (recorded, so that no output of this run replaces it).
-fn read(path: &Path, what: &str) -> anyhow::Result<String> {
-    crate::input::read_text(path, what)
 }
 
 /// Refuses an output that is one of the inputs.
@@ -161,64 +167,31 @@ fn from_drawing(a: &MachineArgs, pins_path: &Path, g: &Global) -> anyhow::Result
     };
     not_an_input(out, &[pins_path, spec_path])?;
     let file = pins_path.display().to_string();
-    let pins = PinTable::from_csv(&read(pins_path, "the pin table")?, &file)?;
-    let spec = Spec::from_toml_str(
-        &read(spec_path, "the machine spec")?,
-        &spec_path.display().to_string(),
-    )?;
+    let pins = PinTable::from_csv(&read_text(pins_path, "the pin table")?, &file)?;
+    let spec_text = read_text(spec_path, "the machine spec")?;
+    let spec = Spec::from_toml_str(&spec_text, &spec_path.display().to_string())?;
     let built = machine_from_drawing(&pins, &spec, &file)?;
-    let header = format!(
-        "# Machine file (schema 1) made by `loadercal init machine` from the drawing {} and\n\
-         # the spec {}. Drawn pose: L1ex = {:.4} m, L2ex = {:.4} m. Frames: x forward, z up,\n\
-         # origin at O; each point in its own body's frame (docs/model.md §3). Units: m, kg, deg.\n",
-        file_name(pins_path),
-        file_name(spec_path),
-        built.l1ex,
-        built.l2ex
-    );
-    let body = toml::to_string(&built.machine.raw).context("cannot serialise the machine")?;
-    crate::output::write_toml(out, &format!("{header}{body}"), a.force)?;
+    let text = built.file_text(&file_name(pins_path), &file_name(spec_path))?;
+    crate::output::write_toml(out, &text, a.force)?;
     let dir = match &a.report_dir {
         Some(d) => d.clone(),
         None => out.parent().map(Path::to_path_buf).unwrap_or_default(),
     };
-    let stem = out
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let title = format!(
-        "Linkage check: drawing vs model at L1ex {:.3} m, L2ex {:.3} m",
-        built.l1ex, built.l2ex
+    let stem = crate::cmd::logs::stem(out);
+    let chart = crate::plot::linkage::chart(
+        &crate::plot::linkage::title(built.l1ex, built.l2ex),
+        &pins,
+        &built.model,
     );
-    let chart = crate::plot::linkage::chart(&title, &pins, &built.model);
     let files = crate::plot::render(&chart, &dir.join(format!("{stem}-linkage-check")))?;
-    print_stdout(&format!(
-        "machine: {}\nwrote: {}\ndrawn pose: L1ex {:.4} m, L2ex {:.4} m\n\
-         largest distance drawing - model: {:.1e} m (point {})\nlinkage check figure: {}\n",
-        spec.name,
-        out.display(),
-        built.l1ex,
-        built.l2ex,
-        built.worst.1,
-        built.worst.0,
-        files[0].display()
-    ))?;
+    let (out_name, figure) = (out.display().to_string(), files[0].display().to_string());
+    print_stdout(&built.summary(&spec.name, &out_name, &figure))?;
+    let next = format!("--l1ex {:.4} --l2ex {:.4}", built.l1ex, built.l2ex);
     info(
         g,
-        &format!(
-            "next: loadercal --machine {} pose --l1ex {:.4} --l2ex {:.4}",
-            out.display(),
-            built.l1ex,
-            built.l2ex
-        ),
+        &format!("next: loadercal --machine {out_name} pose {next}"),
     );
     Ok(ExitCode::SUCCESS)
-}
-
-fn file_name(p: &Path) -> String {
-    p.file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default()
 }
 
 fn to_drawing(a: &MachineArgs, machine_path: &Path, g: &Global) -> anyhow::Result<ExitCode> {
@@ -228,33 +201,30 @@ fn to_drawing(a: &MachineArgs, machine_path: &Path, g: &Global) -> anyhow::Resul
     let m = Machine::load(machine_path)?;
     let (pins, pose) = drawing_of(&m, l1ex, l2ex)
         .with_context(|| format!("{}: L1ex {l1ex} m, L2ex {l2ex} m", machine_path.display()))?;
-    let comment = vec![
-        format!(
-            "pin table of {} at L1ex = {l1ex} m, L2ex = {l2ex} m",
-            m.name
-        ),
-        "chassis frame: x forward, z up, origin O; T, S, P: boom, bellcrank, bucket CoG".into(),
-    ];
-    let csv = pins.to_csv(&comment);
+    let csv = pins.to_csv(&pin_table_comment(&m.name, l1ex, l2ex));
     match &a.out {
-        Some(out) => {
-            not_an_input(out, &[machine_path])?;
-            write_new(out, csv.as_bytes(), a.force)?;
-            info(g, &format!("wrote {}", out.display()));
-        }
+        Some(out) => write_checked(out, &csv, machine_path, a.force, g)?,
         None => print_stdout(&csv)?,
     }
     if let Some(spec_out) = &a.spec_out {
-        not_an_input(spec_out, &[machine_path])?;
-        let text = format!(
-            "# spec of {} drawn at L1ex = {l1ex} m, L2ex = {l2ex} m (loadercal init machine --to-drawing)\n{}",
-            m.name,
-            Spec::of_machine(&m, &pose).to_toml()
-        );
-        write_new(spec_out, text.as_bytes(), a.force)?;
-        info(g, &format!("wrote {}", spec_out.display()));
+        let text = spec_text(&m, &pose, l1ex, l2ex);
+        write_checked(spec_out, &text, machine_path, a.force, g)?;
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Writes `text` to `out`, which must not be the machine file `input`.
+fn write_checked(
+    out: &Path,
+    text: &str,
+    input: &Path,
+    force: bool,
+    g: &Global,
+) -> anyhow::Result<()> {
+    not_an_input(out, &[input])?;
+    write_new(out, text.as_bytes(), force)?;
+    info(g, &format!("wrote {}", out.display()));
+    Ok(())
 }
 
 #[cfg(test)]

@@ -464,6 +464,50 @@ pub fn drawing_of(m: &Machine, l1ex: Real, l2ex: Real) -> anyhow::Result<(PinTab
     Ok((pins, pose))
 }
 
+impl FromDrawing {
+    /// The machine file's text: a comment naming the drawing `pins_file`, the spec
+    /// `spec_file` and the drawn pose, then the machine (TOML, schema 1).
+    pub fn file_text(&self, pins_file: &str, spec_file: &str) -> anyhow::Result<String> {
+        let header = format!(
+            "# Machine file (schema 1) made by `loadercal init machine` from the drawing {pins_file} and\n\
+             # the spec {spec_file}. Drawn pose: L1ex = {:.4} m, L2ex = {:.4} m. Frames: x forward, z up,\n\
+             # origin at O; each point in its own body's frame (docs/model.md §3). Units: m, kg, deg.\n",
+            self.l1ex, self.l2ex
+        );
+        use anyhow::Context as _;
+        let body = toml::to_string(&self.machine.raw).context("cannot serialise the machine")?;
+        Ok(format!("{header}{body}"))
+    }
+
+    /// What `init machine --from-drawing` prints: the machine, the file written
+    /// (`out`), the drawn pose, the largest distance drawing - model, the figure.
+    pub fn summary(&self, name: &str, out: &str, figure: &str) -> String {
+        format!(
+            "machine: {name}\nwrote: {out}\ndrawn pose: L1ex {:.4} m, L2ex {:.4} m\n\
+             largest distance drawing - model: {:.1e} m (point {})\nlinkage check figure: {figure}\n",
+            self.l1ex, self.l2ex, self.worst.1, self.worst.0,
+        )
+    }
+}
+
+/// The comment lines of machine `name`'s pin table at (`l1ex`, `l2ex`) (m).
+pub fn pin_table_comment(name: &str, l1ex: Real, l2ex: Real) -> Vec<String> {
+    vec![
+        format!("pin table of {name} at L1ex = {l1ex} m, L2ex = {l2ex} m"),
+        "chassis frame: x forward, z up, origin O; T, S, P: boom, bellcrank, bucket CoG".into(),
+    ]
+}
+
+/// The spec file of machine `m` drawn at `pose` (extensions `l1ex`, `l2ex` in m), with
+/// a comment line saying so.
+pub fn spec_text(m: &Machine, pose: &Pose, l1ex: Real, l2ex: Real) -> String {
+    format!(
+        "# spec of {} drawn at L1ex = {l1ex} m, L2ex = {l2ex} m (loadercal init machine --to-drawing)\n{}",
+        m.name,
+        Spec::of_machine(m, pose).to_toml()
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -31,6 +31,11 @@ fn polylines(t: &PinTable) -> Vec<(f64, f64)> {
     pts
 }
 
+/// The figure's title: the drawn pose's extensions (m).
+pub fn title(l1ex: f64, l2ex: f64) -> String {
+    format!("Linkage check: drawing vs model at L1ex {l1ex:.3} m, L2ex {l2ex:.3} m")
+}
+
 /// The figure: `model` as lines, `drawn` as markers (pins) and crosses (CoGs).
 pub fn chart(title: &str, drawn: &PinTable, model: &PinTable) -> LineChart {
     let pin = |n: &&str| !matches!(*n, "T" | "S" | "P");
