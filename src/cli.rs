@@ -116,6 +116,18 @@ where
     }
 }
 
+/// A command's arguments at their clap defaults (one source of the defaults), given
+/// placeholders for the required arguments (`required`, e.g. `["-"]` for one
+/// positional), which the caller then sets: how the report's steps and `synth
+/// --fit-sensors` run a command in this process with typed arguments.
+pub fn args_at_defaults<A: clap::Args + clap::FromArgMatches>(
+    required: &[&str],
+) -> anyhow::Result<A> {
+    let cmd = A::augment_args(clap::Command::new("step").no_binary_name(true));
+    let m = cmd.try_get_matches_from(required)?;
+    Ok(A::from_arg_matches(&m)?)
+}
+
 // ---- Argument groups shared by the commands' --help and the report's steps ----
 
 /// The link and cylinder masses: in by default in every command (docs/model.md §8);

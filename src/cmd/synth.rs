@@ -114,61 +114,36 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     for (name, bytes) in &out.files {
         output::write_atomic(&args.out.join(name), bytes)?;
     }
-    let mut text = format!(
-        "SYNTHETIC campaign (seed {seed}, machine {}) written to {}\n{:<36} {:>7} {:>12}  what\n",
-        machine.name,
-        args.out.display(),
-        "file",
-        "samples",
-        "duration [s]"
-    );
-    for l in &out.logs {
-        text.push_str(&format!(
-            "{:<36} {:>7} {:>12.2}  {}\n",
-            l.file, l.rows, l.duration_s, l.title
-        ));
-    }
-    text.push_str(&format!(
-        "{} files in all (logs, channel maps, scale table, truth.toml, README.md)\n",
-        out.files.len()
-    ));
+    let text = synth::summary::campaign(&out, seed, &machine.name, &args.out);
     output::print_stdout(&text)?;
     if args.fit_sensors {
-        let session = args.out.join(&truth.campaign.calibration.file);
-        let tape_mm = (truth.effects.calibration.tape_error_m * 1000.0).to_string();
-        let mut argv: Vec<std::ffi::OsString> =
-            vec!["loadercal".into(), "fit-sensors".into(), session.into()];
-        for (flag, value) in [
-            ("--out", args.out.join("calibration.toml").into_os_string()),
-            (
-                "--report-dir",
-                args.out
-                    .join(synth::campaign::FIT_REPORT_DIR)
-                    .into_os_string(),
-            ),
-            ("--tape-error-mm", tape_mm.into()),
-        ] {
-            argv.push(flag.into());
-            argv.push(value);
-        }
-        argv.push("--force".into());
-        // The fit needs the geometry only: the nominal machine by name, or, for a truth
-        // with its own machine, the real-mass copy written beside the logs (same geometry).
-        let machine = match (&g.machine, &truth.machine) {
-            (Some(m), _) => Some(m.clone()),
-            (None, Some(_)) => Some(args.out.join(synth::campaign::TRUE_MACHINE_FILE)),
-            (None, None) => None,
-        };
-        if let Some(m) = machine {
-            argv.push("--machine".into());
-            argv.push(m.into_os_string());
-        }
-        if g.quiet {
-            argv.push("--quiet".into());
-        }
-        return crate::cli::run(argv);
+        return fit_sensors(args, g, &truth);
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// `--fit-sensors`: `fit-sensors` on the calibration session just written, into
+/// DIR/calibration.toml (replacing one there) and DIR/fit-sensors/.
+fn fit_sensors(args: &Args, g: &Global, truth: &Truth) -> anyhow::Result<ExitCode> {
+    let mut a: crate::cmd::fit_sensors::Args = crate::cli::args_at_defaults(&["-"])?;
+    a.session = args.out.join(&truth.campaign.calibration.file);
+    a.out = Some(args.out.join("calibration.toml"));
+    a.report_dir = Some(args.out.join(synth::campaign::FIT_REPORT_DIR));
+    a.tape_error_mm = truth.effects.calibration.tape_error_m * 1000.0;
+    a.force = true;
+    // The fit needs the geometry only: the nominal machine by name, or, for a truth
+    // with its own machine, the real-mass copy written beside the logs (same geometry).
+    let machine = match (&g.machine, &truth.machine) {
+        (Some(m), _) => Some(m.clone()),
+        (None, Some(_)) => Some(args.out.join(synth::campaign::TRUE_MACHINE_FILE)),
+        (None, None) => None,
+    };
+    let g = Global {
+        machine,
+        ..g.clone()
+    };
+    let f = crate::cmd::fit_sensors::run(&a, &g)?;
+    Ok(ExitCode::from(f.exit))
 }
 
 /// `--fleet N`: the fleet's logs, machine files, maps, manifest, tickets and truth.
@@ -191,22 +166,11 @@ fn fleet(
         ..Default::default()
     };
     let out = synth::fleet::generate(&plan, machine, &text, seed)?;
-    let bytes: usize = out.files.iter().map(|(_, b)| b.len()).sum();
     for (name, b) in &out.files {
         output::write_atomic(&args.out.join(name), b)?;
     }
-    output::print_stdout(&format!(
-        "SYNTHETIC fleet (seed {seed}, machine {}) written to {}: {machines} machines x {} days x {} logs = {} logs ({} samples), {} files, {:.1} MB; then: loadercal batch {} --out DATASET\n",
-        machine.name,
-        args.out.display(),
-        plan.days,
-        plan.logs_per_day,
-        out.logs,
-        out.samples,
-        out.files.len(),
-        bytes as f64 / 1e6,
-        args.out.join("manifest.toml").display()
-    ))?;
+    let text = synth::summary::fleet(&out, &plan, seed, &machine.name, &args.out);
+    output::print_stdout(&text)?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -229,27 +193,6 @@ fn loading_cycles(
     let curves = [&truth.effects.boom_sensor, &truth.effects.bellcrank_sensor];
     let log = synth::cycles::generate(&spec, &real, Some(curves), seed)?;
     log.write(&args.out)?;
-    let mut text = format!(
-        "SYNTHETIC loading log (seed {seed}, machine {}) written to {}\n{} ({} samples, {:.1} s), {}, {}\n{:>5} {:>9} {:>10} {:>9} {:>13}\n",
-        real.name,
-        args.out.display(),
-        log.table.file,
-        log.table.rows.len(),
-        log.table.rows.last().and_then(|r| r[0]).unwrap_or(0.0),
-        log.table.map_file(),
-        log.truth_file(),
-        "cycle",
-        "mass [kg]",
-        "dx [m]",
-        "L1ex [m]",
-        "carry [s]"
-    );
-    for c in &log.truth.cycles {
-        text.push_str(&format!(
-            "{:>5} {:>9.1} {:>10.4} {:>9.3} {:>6.1}-{:<6.1}\n",
-            c.cycle, c.mass_kg, c.load_dx_m, c.carry_l1ex_m, c.carry_start_s, c.carry_end_s
-        ));
-    }
-    output::print_stdout(&text)?;
+    output::print_stdout(&synth::summary::loading(&log, seed, &real.name, &args.out))?;
     Ok(ExitCode::SUCCESS)
 }

@@ -25,6 +25,7 @@ pub mod heap;
 pub mod lagrange;
 pub mod lvm;
 pub mod path;
+pub mod summary;
 pub mod tdms;
 pub mod truth;
 pub mod xlsx;

@@ -9,20 +9,11 @@ use std::path::PathBuf;
 use anyhow::bail;
 use clap::ValueEnum;
 
-use crate::cli::{Cli, Command, Global};
+use crate::cli::{Cli, Command, Global, args_at_defaults};
 use crate::cmd;
 use crate::model::ModelKind;
 use crate::output::Format;
 use crate::report::steps::{self, StepInput, StepResult};
-
-/// A command's arguments at their clap defaults (one source of the defaults), given
-/// placeholders for the required arguments (`required`, e.g. `["-"]` for one
-/// positional), which the caller then sets.
-fn defaults<A: clap::Args + clap::FromArgMatches>(required: &[&str]) -> anyhow::Result<A> {
-    let cmd = A::augment_args(clap::Command::new("step").no_binary_name(true));
-    let m = cmd.try_get_matches_from(required)?;
-    Ok(A::from_arg_matches(&m)?)
-}
 
 fn path(p: &Option<String>) -> Option<PathBuf> {
     p.as_ref().map(PathBuf::from)
@@ -62,7 +53,7 @@ pub fn command_of(input: &StepInput) -> anyhow::Result<Cli> {
 }
 
 fn args_fit_sensors(f: &steps::FitSensorsInput) -> anyhow::Result<cmd::fit_sensors::Args> {
-    let mut a: cmd::fit_sensors::Args = defaults(&["-"])?;
+    let mut a: cmd::fit_sensors::Args = args_at_defaults(&["-"])?;
     a.session = f.session.clone().into();
     a.map = path(&f.map);
     a.pressure_spec = path(&f.pressure_spec);
@@ -85,7 +76,7 @@ fn args_fit_sensors(f: &steps::FitSensorsInput) -> anyhow::Result<cmd::fit_senso
 }
 
 fn args_validate(v: &steps::LogInput) -> anyhow::Result<cmd::validate::Args> {
-    let mut a: cmd::validate::Args = defaults(&["-"])?;
+    let mut a: cmd::validate::Args = args_at_defaults(&["-"])?;
     a.logs = vec![v.log.clone().into()];
     a.input.map = path(&v.map);
     a.input.calibration = path(&v.calibration);
@@ -95,7 +86,7 @@ fn args_validate(v: &steps::LogInput) -> anyhow::Result<cmd::validate::Args> {
 }
 
 fn args_fit_masses(f: &steps::FitMassesInput) -> anyhow::Result<cmd::fit_masses::Args> {
-    let mut a: cmd::fit_masses::Args = defaults(&["-", "--out", "-"])?;
+    let mut a: cmd::fit_masses::Args = args_at_defaults(&["-", "--out", "-"])?;
     a.logs = f.logs.iter().map(PathBuf::from).collect();
     a.log.map = path(&f.map);
     a.log.calibration = path(&f.calibration);
@@ -117,7 +108,7 @@ fn args_fit_masses(f: &steps::FitMassesInput) -> anyhow::Result<cmd::fit_masses:
 }
 
 fn args_scale_test(st: &steps::ScaleTestInput) -> anyhow::Result<cmd::scale_test::Args> {
-    let mut a: cmd::scale_test::Args = defaults(&["-"])?;
+    let mut a: cmd::scale_test::Args = args_at_defaults(&["-"])?;
     a.table = st.table.clone().into();
     a.calibration = path(&st.calibration);
     a.model = model(&st.model, a.model)?;
@@ -130,7 +121,7 @@ fn args_scale_test(st: &steps::ScaleTestInput) -> anyhow::Result<cmd::scale_test
 
 fn args_payload(p: &steps::PayloadInput) -> anyhow::Result<cmd::payload::Args> {
     let l = &p.log;
-    let mut a: cmd::payload::Args = defaults(&["-"])?;
+    let mut a: cmd::payload::Args = args_at_defaults(&["-"])?;
     a.logs = vec![l.log.clone().into()];
     a.input.map = path(&l.map);
     a.input.calibration = path(&l.calibration);
@@ -145,7 +136,7 @@ fn args_payload(p: &steps::PayloadInput) -> anyhow::Result<cmd::payload::Args> {
 fn args_fit_dynamics(
     f: &steps::dynamics::FitDynamicsInput,
 ) -> anyhow::Result<cmd::fit_dynamics::Args> {
-    let mut a: cmd::fit_dynamics::Args = defaults(&["-", "--out", "-"])?;
+    let mut a: cmd::fit_dynamics::Args = args_at_defaults(&["-", "--out", "-"])?;
     a.table = f.table.clone().into();
     a.model = model(&f.model, a.model)?;
     a.out = f.out.clone().into();
@@ -157,7 +148,7 @@ fn args_fit_dynamics(
 
 fn args_chassis(c: &steps::ChassisInput) -> anyhow::Result<cmd::chassis::Args> {
     let l = &c.log;
-    let mut a: cmd::chassis::Args = defaults(&["-"])?;
+    let mut a: cmd::chassis::Args = args_at_defaults(&["-"])?;
     a.log = l.log.clone().into();
     a.input.map = path(&l.map);
     a.input.calibration = path(&l.calibration);
@@ -170,7 +161,7 @@ fn args_chassis(c: &steps::ChassisInput) -> anyhow::Result<cmd::chassis::Args> {
 }
 
 fn args_compare_models(c: &steps::CompareModelsInput) -> anyhow::Result<cmd::compare_models::Args> {
-    let mut a: cmd::compare_models::Args = defaults(&[])?;
+    let mut a: cmd::compare_models::Args = args_at_defaults(&[])?;
     if let Some(n) = c.n {
         a.n = n as usize;
     }
@@ -180,7 +171,7 @@ fn args_compare_models(c: &steps::CompareModelsInput) -> anyhow::Result<cmd::com
 }
 
 fn args_pile(p: &steps::PileInput) -> anyhow::Result<cmd::pile::Args> {
-    let mut a: cmd::pile::Args = defaults(&[])?;
+    let mut a: cmd::pile::Args = args_at_defaults(&[])?;
     a.params = path(&p.params);
     a.trajectory = path(&p.trajectory);
     a.out = p.out.clone().into();
