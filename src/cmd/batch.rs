@@ -9,7 +9,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use crate::cli::Global;
-use crate::fleet::batch::{self, Outcome, Progress, Status};
+use crate::fleet::batch::{self, Progress};
+use crate::fleet::batch_summary::Summary;
 use crate::fleet::manifest::{Manifest, parse_shard};
 use crate::fleet::weigh::Settings;
 use crate::model::ModelKind;
@@ -70,44 +71,6 @@ pub struct Args {
     pub format: Format,
 }
 
-#[derive(serde::Serialize)]
-struct Summary<'a> {
-    manifest: String,
-    dataset: String,
-    shard: String,
-    logs: usize,
-    weighed: usize,
-    unchanged: usize,
-    failed: usize,
-    lifts: usize,
-    total_kg: f64,
-    outcomes: Vec<OutcomeOut<'a>>,
-}
-
-#[derive(serde::Serialize)]
-struct OutcomeOut<'a> {
-    log_path: &'a str,
-    status: &'static str,
-    lifts: Option<usize>,
-    total_kg: Option<f64>,
-    error: Option<&'a str>,
-}
-
-fn out_of(o: &Outcome) -> OutcomeOut<'_> {
-    let (status, lifts, total_kg, error) = match &o.status {
-        Status::Unchanged { error } => ("unchanged", None, None, error.as_deref()),
-        Status::Weighed { lifts, total_kg } => ("weighed", Some(*lifts), Some(*total_kg), None),
-        Status::Failed(e) => ("failed", None, None, Some(e.as_str())),
-    };
-    OutcomeOut {
-        log_path: &o.rel,
-        status,
-        lifts,
-        total_kg,
-        error,
-    }
-}
-
 pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     if g.machine.is_some() {
         anyhow::bail!(
@@ -146,22 +109,13 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         batch::run(&man, &args.out, args.shard, &st, &progress)?
     };
     let secs = t0.elapsed().as_secs_f64();
-    let list: Vec<OutcomeOut> = outcomes.iter().map(out_of).collect();
-    let count = |s: &str| list.iter().filter(|o| o.status == s).count();
-    let failed = list.iter().filter(|o| o.error.is_some()).count();
-    let summary = Summary {
-        manifest: args.manifest.display().to_string(),
-        dataset: args.out.display().to_string(),
-        shard: format!("{}/{}", args.shard.0, args.shard.1),
-        logs: list.len(),
-        weighed: count("weighed"),
-        unchanged: count("unchanged"),
-        failed,
-        lifts: list.iter().filter_map(|o| o.lifts).sum(),
-        // + 0.0: an empty f64 sum is -0.0.
-        total_kg: list.iter().filter_map(|o| o.total_kg).sum::<f64>() + 0.0,
-        outcomes: list,
-    };
+    let (manifest, dataset) = (args.manifest.display(), args.out.display());
+    let summary = Summary::new(
+        manifest.to_string(),
+        dataset.to_string(),
+        args.shard,
+        &outcomes,
+    );
     if !g.quiet {
         let mb = progress.bytes.load(Ordering::Relaxed) as f64 / 1e6;
         let n = progress.logs.load(Ordering::Relaxed) as f64;
@@ -173,9 +127,9 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     }
     match args.format {
         Format::Json => print_stdout(&to_json(&summary))?,
-        Format::Text => print_stdout(&text(&summary))?,
+        Format::Text => print_stdout(&summary.text())?,
     }
-    Ok(ExitCode::from(if failed > 0 { 2 } else { 0 }))
+    Ok(ExitCode::from(if summary.failed > 0 { 2 } else { 0 }))
 }
 
 /// Runs `work` with a progress bar on stderr (a terminal) that reads `progress`: logs
@@ -220,23 +174,4 @@ fn with_bar<T>(progress: &Progress, t0: Instant, work: impl FnOnce() -> T) -> T 
     });
     bar.finish_and_clear();
     out
-}
-
-fn text(s: &Summary) -> String {
-    let mut t = format!(
-        "batch {} -> {} (shard {}): {} logs: {} weighed, {} unchanged (skipped), {} failed; {} lifts weighed now, {:.3} t\n",
-        s.manifest,
-        s.dataset,
-        s.shard,
-        s.logs,
-        s.weighed,
-        s.unchanged,
-        s.failed,
-        s.lifts,
-        s.total_kg / 1000.0
-    );
-    for o in s.outcomes.iter().filter(|o| o.error.is_some()) {
-        t += &format!("  failed: {}: {}\n", o.log_path, o.error.unwrap_or(""));
-    }
-    t
 }

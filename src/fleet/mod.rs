@@ -12,6 +12,7 @@
 //! in the logger's clock (`_epoch_s`, no time zone).
 
 pub mod batch;
+pub mod batch_summary;
 pub mod manifest;
 pub mod page;
 pub mod parquet;
