@@ -21,6 +21,7 @@ pub mod dynamics_file;
 pub mod dynamics_report;
 pub mod dynamics_solve;
 pub mod file;
+pub mod frame_table;
 pub mod masses;
 pub mod motion;
 pub mod pressure;
