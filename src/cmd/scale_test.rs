@@ -19,7 +19,7 @@ use crate::cli::Global;
 use crate::cmd::load_machine;
 use crate::console::Finished;
 use crate::model::{ModelKind, Options};
-use crate::output::{print_stdout, to_json, write_atomic};
+use crate::output::{print_stdout, write_atomic};
 use crate::plot::logcheck;
 
 /// What stdout carries.
@@ -119,10 +119,7 @@ fn log_estimates(
     let calibration = args.calibration.as_deref();
     let counts = (m.lift.count as usize, m.tilt.count as usize);
     let mut check = |row: usize, log: &str, s: &Samples, a: &Analysis| {
-        let name = Path::new(log)
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
+        let name = crate::cmd::logs::file_name(Path::new(log));
         let synthetic = crate::log::synthetic::of_name(log).is_synthetic();
         let what = format!(" (test \"{}\")", t.rows[row].test);
         let title = logcheck::title(&name, synthetic, &what);
@@ -132,12 +129,7 @@ fn log_estimates(
     let (logs, notes) =
         scale::from_log::estimate_rows(t, dir, &m, args.model, opts, calibration, &st, &mut check)?;
     crate::console::print_notes(&notes, g.quiet);
-    let with = if args.masses.on() { "with" } else { "without" };
-    let note = format!(
-        "model: {} ({with} minor masses) on {}",
-        args.model.name(),
-        m.name
-    );
+    let note = export::model_note(args.model, args.masses.on(), &m.name);
     Ok((logs, Some(note)))
 }
 
@@ -174,10 +166,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<ScaleResult>> {
     let (logs, model_note) = log_estimates(args, g, &table, &out)?;
     let result = scale::evaluate(&table, &logs, conv, &Defaults::bundled().scale)?;
     let synthetic = crate::log::synthetic::of_name(&raw.source).is_synthetic();
-    let title = format!(
-        "Scale test {stem}{}",
-        if synthetic { " (SYNTHETIC data)" } else { "" }
-    );
+    let title = export::title(&stem, synthetic);
     let page = Page {
         title: &title,
         source: &raw.source,
@@ -194,11 +183,8 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<ScaleResult>> {
         .iter()
         .map(|r| (r.test.clone(), r.log.clone()))
         .collect();
-    let text = export::text_table(&result, &page);
-    let md = export::markdown_table(&result, &page);
-    let csv = export::csv_table(&result, &page);
-    let js = to_json(&export::document(&result, &page, log_model, &logs, &tests));
-    for (ext, body) in [("txt", &text), ("md", &md), ("csv", &csv), ("json", &js)] {
+    let files = export::files(&result, &page, log_model, &logs, &tests);
+    for (ext, body) in &files {
         write_atomic(&out.join(format!("scale-test.{ext}")), body.as_bytes())?;
     }
     crate::plot::render(
@@ -211,19 +197,15 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<ScaleResult>> {
             out.display()
         );
     }
-    for r in &result.rows {
-        for f in &r.flags {
-            crate::console::warn(format!(
-                "{}: {} (test \"{}\"): {f}",
-                raw.source, r.at, r.test
-            ));
-        }
-    }
+    export::flag_warnings(&result, &raw.source)
+        .into_iter()
+        .for_each(crate::console::warn);
+    let [text, md, csv, js] = &files;
     print_stdout(match args.format {
-        TableFormat::Text => &text,
-        TableFormat::Json => &js,
-        TableFormat::Markdown => &md,
-        TableFormat::Csv => &csv,
+        TableFormat::Text => &text.1,
+        TableFormat::Json => &js.1,
+        TableFormat::Markdown => &md.1,
+        TableFormat::Csv => &csv.1,
     })?;
     let exit = u8::from(result.summary.flagged_rows > 0);
     Ok(Finished { exit, result })

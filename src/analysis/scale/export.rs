@@ -478,3 +478,47 @@ pub fn document<'a>(
             .collect(),
     }
 }
+
+/// The page's title: `Scale test STEM` (the table's file stem), with `(SYNTHETIC data)` when it is.
+pub fn title(stem: &str, synthetic: bool) -> String {
+    format!(
+        "Scale test {stem}{}",
+        if synthetic { " (SYNTHETIC data)" } else { "" }
+    )
+}
+
+/// The note on the model that weighed the table's logs on `machine`.
+pub fn model_note(model: ModelKind, minor_masses: bool, machine: &str) -> String {
+    let with = if minor_masses { "with" } else { "without" };
+    format!("model: {} ({with} minor masses) on {machine}", model.name())
+}
+
+/// One warning per flag of a row: the table `source`, the row's place, its test.
+pub fn flag_warnings(r: &ScaleResult, source: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    for row in &r.rows {
+        for f in &row.flags {
+            out.push(format!("{source}: {} (test \"{}\"): {f}", row.at, row.test));
+        }
+    }
+    out
+}
+
+/// The four outputs as (extension, text): txt, md, csv and the JSON document.
+pub fn files(
+    r: &ScaleResult,
+    c: &Page,
+    log_model: LogModel,
+    logs: &BTreeMap<usize, LogEstimate>,
+    tests: &[(String, Option<String>)],
+) -> [(&'static str, String); 4] {
+    [
+        ("txt", text_table(r, c)),
+        ("md", markdown_table(r, c)),
+        ("csv", csv_table(r, c)),
+        (
+            "json",
+            crate::output::to_json(&document(r, c, log_model, logs, tests)),
+        ),
+    ]
+}
