@@ -83,6 +83,38 @@ pub fn file_name(p: &Path) -> String {
         .unwrap_or_else(|| p.display().to_string())
 }
 
+/// The calibration's default path: `calibration.toml` beside the session, where
+/// validate, payload and convert look for it.
+pub fn default_out(session: &Path) -> PathBuf {
+    session.parent().unwrap_or(Path::new("")).join(BESIDE_LOG)
+}
+
+/// The report page's default folder: `reports/fit-sensors/<session stem>/`.
+pub fn default_report_dir(session: &Path) -> PathBuf {
+    let stem = session
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "session".into());
+    PathBuf::from("reports").join("fit-sensors").join(stem)
+}
+
+/// The channel map as the calibration names it: "header names", else its file name.
+pub fn map_name(map_used: &str) -> String {
+    if map_used == "header names" {
+        map_used.to_string()
+    } else {
+        file_name(Path::new(map_used))
+    }
+}
+
+/// The note when the pressure maps come from the bundled spec.
+pub fn bundled_spec_note() -> crate::console::Note {
+    crate::console::Note::info(format!(
+        "pressure maps from {} (0.5-4.5 V over 0-400 bar): pass --pressure-spec for your sensors",
+        crate::calibrate::pressure::DEFAULT_SPEC_PATH
+    ))
+}
+
 /// The text summary.
 pub fn text(cal: &Calibration, machine: &str) -> String {
     let mut s = String::new();

@@ -2,19 +2,21 @@
 //! angle sensors' outputs) -> a calibration file (angle fits, pressure maps), a
 //! report page (PNG and SVG) and the data behind it (CSV).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::bail;
 
-use crate::calibrate::apply::BESIDE_LOG;
 use crate::calibrate::file::Calibration;
 use crate::calibrate::pressure::PressureSpec;
 use crate::calibrate::sensors::MAX_DEGREE;
-use crate::calibrate::sensors_summary::{Summary, file_name, next_commands, text};
+use crate::calibrate::sensors_summary::{
+    Summary, bundled_spec_note, default_out, default_report_dir, file_name, map_name,
+    next_commands, text,
+};
 use crate::calibrate::session::{SessionOptions, fit_session};
 use crate::cli::Global;
 use crate::cmd::load_machine;
-use crate::console::{Finished, Note};
+use crate::console::Finished;
 use crate::log::{self, ReadOptions};
 use crate::output::{Format, print_stdout, to_json, write_toml};
 use crate::plot;
@@ -81,17 +83,10 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Calibration>> {
         );
     }
     let m = load_machine(g)?;
-    let stem = args
-        .session
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "session".into());
-    let beside = args
-        .session
-        .parent()
-        .unwrap_or(Path::new(""))
-        .join(BESIDE_LOG);
-    let out = args.out.clone().unwrap_or(beside);
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| default_out(&args.session));
     crate::output::check_toml_name(&out)?;
     if out.exists() && !args.force {
         bail!(
@@ -102,7 +97,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Calibration>> {
     let report_dir = args
         .report_dir
         .clone()
-        .unwrap_or_else(|| PathBuf::from("reports").join("fit-sensors").join(&stem));
+        .unwrap_or_else(|| default_report_dir(&args.session));
     let spec = match &args.pressure_spec {
         Some(p) => PressureSpec::load(p)?,
         None => PressureSpec::bundled(),
@@ -112,11 +107,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Calibration>> {
         ..Default::default()
     };
     let (frame, mut notes) = log::load_frame(&args.session, args.map.as_deref(), &read)?;
-    let map_name = if frame.map_used == "header names" {
-        frame.map_used.clone()
-    } else {
-        file_name(Path::new(&frame.map_used))
-    };
+    let map_name = map_name(&frame.map_used);
     let opts = SessionOptions {
         degree: args.degree.map(usize::from),
         tape_error_m: args.tape_error_mm * 1e-3,
@@ -131,10 +122,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Calibration>> {
         cal.pressure_spec = file_name(p);
     }
     if args.pressure_spec.is_none() {
-        notes.push(Note::info(format!(
-            "pressure maps from {} (0.5-4.5 V over 0-400 bar): pass --pressure-spec for your sensors",
-            crate::calibrate::pressure::DEFAULT_SPEC_PATH
-        )));
+        notes.push(bundled_spec_note());
     }
     crate::console::print_notes(&notes, g.quiet);
     write_toml(&out, &cal.to_toml(), args.force)?;
