@@ -81,17 +81,8 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     }
     if !g.quiet {
         crate::message!("loadercal: wrote {}", out.join("index.html").display());
-        for st in &r.steps {
-            for run in &st.runs {
-                if !run.ran() {
-                    crate::message!(
-                        "loadercal: step {} ({}) did not run: see {}",
-                        st.step,
-                        run.spec.label,
-                        out.join(&st.page).display()
-                    );
-                }
-            }
+        for line in report::stdout::not_run(&r, &out) {
+            crate::message!("{line}");
         }
     }
     if let Some(line) = report::stdout::incomplete(&r) {
@@ -101,12 +92,10 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
             out.join("index.html").display()
         );
     }
-    if r.totals.exit_status == 1 && !g.quiet {
-        crate::message!(
-            "loadercal: every run ran, but {} checks failed their tolerance and {} runs their own check",
-            r.totals.checks_failed,
-            r.totals.runs_check_failed
-        );
+    if let Some(line) = report::stdout::checks_failed(&r)
+        && !g.quiet
+    {
+        crate::message!("{line}");
     }
     Ok(ExitCode::from(r.totals.exit_status))
 }

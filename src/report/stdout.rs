@@ -1,6 +1,7 @@
 //! What `loadercal report` prints on stdout: the summary's checks as a table (text),
 //! or report.json's totals and checks (JSON); and the summary's first line when a run
-//! could not run. Nothing here reads or writes a file.
+//! could not run; on stderr, each run that did not run and the checks that failed.
+//! Nothing here reads or writes a file.
 
 use std::fmt::Write as _;
 
@@ -91,6 +92,33 @@ pub fn incomplete(r: &Report) -> Option<String> {
             t.runs_failed,
             t.runs_skipped,
             not_run.join("; ")
+        )
+    })
+}
+
+/// The messages on stderr for each run that did not run, naming its page in the
+/// report folder `out`.
+pub fn not_run(r: &Report, out: &std::path::Path) -> Vec<String> {
+    let mut lines = Vec::new();
+    for st in &r.steps {
+        for run in st.runs.iter().filter(|run| !run.ran()) {
+            lines.push(format!(
+                "loadercal: step {} ({}) did not run: see {}",
+                st.step,
+                run.spec.label,
+                out.join(&st.page).display()
+            ));
+        }
+    }
+    lines
+}
+
+/// The message on stderr when every run ran but a check failed (exit status 1).
+pub fn checks_failed(r: &Report) -> Option<String> {
+    (r.totals.exit_status == 1).then(|| {
+        format!(
+            "loadercal: every run ran, but {} checks failed their tolerance and {} runs their own check",
+            r.totals.checks_failed, r.totals.runs_check_failed
         )
     })
 }
