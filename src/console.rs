@@ -101,6 +101,58 @@ pub fn line(text: &str) {
     }
 }
 
+/// The notes with `prefix: ` before each text (e.g. the log they are about).
+pub fn prefixed(notes: &[Note], prefix: &str) -> Vec<Note> {
+    notes
+        .iter()
+        .map(|n| Note {
+            level: n.level,
+            text: format!("{prefix}: {}", n.text),
+        })
+        .collect()
+}
+
+/// Runs `work` with a progress bar on stderr in indicatif's `template` (bar drawn
+/// `=> `), redrawn every 120 ms from `poll` (length, position, message) by a second
+/// thread; the bar is cleared however `work` ends (a panic too: the scope joins the
+/// thread before it unwinds).
+pub fn with_bar<T>(
+    template: &str,
+    poll: impl Fn() -> (u64, u64, String) + Sync,
+    work: impl FnOnce() -> T,
+) -> T {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let bar = indicatif::ProgressBar::new(0);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(template)
+            .expect("a valid template")
+            .progress_chars("=> "),
+    );
+    let stop = AtomicBool::new(false);
+    let out = std::thread::scope(|sc| {
+        sc.spawn(|| {
+            while !stop.load(Ordering::Relaxed) {
+                let (len, pos, msg) = poll();
+                bar.set_length(len);
+                bar.set_position(pos);
+                bar.set_message(msg);
+                bar.tick();
+                std::thread::sleep(std::time::Duration::from_millis(120));
+            }
+        });
+        struct Stop<'a>(&'a AtomicBool);
+        impl Drop for Stop<'_> {
+            fn drop(&mut self) {
+                self.0.store(true, Ordering::Relaxed);
+            }
+        }
+        let _stop = Stop(&stop);
+        work()
+    });
+    bar.finish_and_clear();
+    out
+}
+
 /// Prints notes as `loadercal: <note>` (a warning as `loadercal: warning: <text>`);
 /// `quiet` drops the informational ones, never the warnings.
 pub fn print_notes<'a>(notes: impl IntoIterator<Item = &'a Note>, quiet: bool) {

@@ -123,6 +123,47 @@ pub fn refuse_input(path: &Path) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Refuses an existing `path` without `force`, before the work that would write it.
+pub fn check_new(path: &Path, force: bool) -> anyhow::Result<()> {
+    if path.exists() && !force {
+        anyhow::bail!(
+            "{} exists already; pass --force to overwrite it",
+            path.display()
+        );
+    }
+    Ok(())
+}
+
+/// Refuses an output folder `dir` that is a file.
+pub fn check_folder(dir: &Path) -> anyhow::Result<()> {
+    if dir.is_file() {
+        anyhow::bail!(
+            "{}: expected a folder for --out, found a file",
+            dir.display()
+        );
+    }
+    Ok(())
+}
+
+/// Refuses an output folder `dir` that is a file or, without `force`, one that is
+/// not empty.
+pub fn check_empty_folder(dir: &Path, force: bool) -> anyhow::Result<()> {
+    check_folder(dir)?;
+    if !force && dir.is_dir() {
+        let non_empty = std::fs::read_dir(dir)
+            .map_err(|e| anyhow::anyhow!("{}: cannot read the folder: {e}", dir.display()))?
+            .next()
+            .is_some();
+        if non_empty {
+            anyhow::bail!(
+                "{} is not empty; pass --force to write into it",
+                dir.display()
+            );
+        }
+    }
+    Ok(())
+}
+
 /// Whether a file name is one of our temporary files.
 pub fn is_temporary(name: &str) -> bool {
     name.starts_with('.') && name.ends_with(TMP_SUFFIX)

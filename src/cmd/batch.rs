@@ -5,8 +5,8 @@
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::{Duration, Instant};
+use std::sync::atomic::Ordering;
+use std::time::Instant;
 
 use crate::cli::Global;
 use crate::fleet::batch::{self, Progress};
@@ -86,12 +86,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
         }
     }
     let man = Manifest::load(&args.manifest)?;
-    if args.out.is_file() {
-        anyhow::bail!(
-            "{}: expected a folder for --out, found a file",
-            args.out.display()
-        );
-    }
+    crate::output::check_folder(&args.out)?;
     let st = Settings {
         truck_gap_s: args.truck_gap_s,
         samples: args.samples,
@@ -101,12 +96,12 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     let progress = Progress::default();
     let t0 = Instant::now();
     let show = !g.quiet && std::io::stderr().is_terminal();
+    let work = || batch::run(&man, &args.out, args.shard, &st, &progress);
     let outcomes = if show {
-        with_bar(&progress, t0, || {
-            batch::run(&man, &args.out, args.shard, &st, &progress)
-        })?
+        let template = "{spinner} batch [{bar:30}] {pos}/{len} logs {wide_msg}";
+        crate::console::with_bar(template, || bar_state(&progress, t0), work)?
     } else {
-        batch::run(&man, &args.out, args.shard, &st, &progress)?
+        work()?
     };
     let secs = t0.elapsed().as_secs_f64();
     let (manifest, dataset) = (args.manifest.display(), args.out.display());
@@ -132,46 +127,13 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::from(if summary.failed > 0 { 2 } else { 0 }))
 }
 
-/// Runs `work` with a progress bar on stderr (a terminal) that reads `progress`: logs
-/// done of the share, logs/s and MB/s of input since `t0`.
-fn with_bar<T>(progress: &Progress, t0: Instant, work: impl FnOnce() -> T) -> T {
-    let bar = indicatif::ProgressBar::new(0);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{spinner} batch [{bar:30}] {pos}/{len} logs {wide_msg}",
-        )
-        .expect("a valid template")
-        .progress_chars("=> "),
-    );
-    let stop = AtomicBool::new(false);
-    let out = std::thread::scope(|sc| {
-        sc.spawn(|| {
-            while !stop.load(Ordering::Relaxed) {
-                let secs = t0.elapsed().as_secs_f64().max(1e-9);
-                let n = progress.logs.load(Ordering::Relaxed);
-                let mb = progress.bytes.load(Ordering::Relaxed) as f64 / 1e6;
-                bar.set_length(progress.total.load(Ordering::Relaxed) as u64);
-                bar.set_position(n as u64);
-                bar.set_message(format!(
-                    "{:.1} logs/s, {:.1} MB/s",
-                    n as f64 / secs,
-                    mb / secs
-                ));
-                bar.tick();
-                std::thread::sleep(Duration::from_millis(120));
-            }
-        });
-        // Stops the drawing thread however `work` ends (a panic too: the scope
-        // joins the thread before it unwinds).
-        struct Stop<'a>(&'a AtomicBool);
-        impl Drop for Stop<'_> {
-            fn drop(&mut self) {
-                self.0.store(true, Ordering::Relaxed);
-            }
-        }
-        let _stop = Stop(&stop);
-        work()
-    });
-    bar.finish_and_clear();
-    out
+/// The bar's length, position and message: logs done of the share, logs/s and MB/s
+/// of input since `t0`.
+fn bar_state(progress: &Progress, t0: Instant) -> (u64, u64, String) {
+    let secs = t0.elapsed().as_secs_f64().max(1e-9);
+    let n = progress.logs.load(Ordering::Relaxed);
+    let mb = progress.bytes.load(Ordering::Relaxed) as f64 / 1e6;
+    let len = progress.total.load(Ordering::Relaxed) as u64;
+    let msg = format!("{:.1} logs/s, {:.1} MB/s", n as f64 / secs, mb / secs);
+    (len, n as u64, msg)
 }

@@ -4,8 +4,6 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::bail;
-
 use crate::cli::Global;
 use crate::output;
 use crate::synth::{self, Truth};
@@ -86,24 +84,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
     };
     let machine = truth.nominal_machine(g.machine.as_deref(), base.as_deref())?;
     let seed = args.seed.or(truth.seed).unwrap_or(1);
-    if args.out.is_file() {
-        bail!(
-            "{}: expected a folder for --out, found a file",
-            args.out.display()
-        );
-    }
-    if !args.force && args.out.is_dir() {
-        let non_empty = std::fs::read_dir(&args.out)
-            .map_err(|e| anyhow::anyhow!("{}: cannot read the folder: {e}", args.out.display()))?
-            .next()
-            .is_some();
-        if non_empty {
-            bail!(
-                "{} is not empty; pass --force to write into it",
-                args.out.display()
-            );
-        }
-    }
+    output::check_empty_folder(&args.out, args.force)?;
     if let Some(n) = args.fleet {
         return fleet(args, g, &machine, n, seed);
     }
