@@ -432,6 +432,20 @@ fn window_tables(s: &mut String, v: &Validation) {
     }
 }
 
+/// The data files beside the figures: (file name, CSV text) of the windows, the
+/// models' curves and the trace.
+pub fn csv_files(
+    v: &Validation,
+    curves: &[(f64, f64, f64)],
+    s: &Samples<'_>,
+) -> [(&'static str, String); 3] {
+    [
+        ("windows.csv", windows_csv(v)),
+        ("curves.csv", curves_csv(v, curves)),
+        ("trace.csv", trace_csv(s, v)),
+    ]
+}
+
 pub fn windows_csv(v: &Validation) -> String {
     let mut s = String::from(
         "window,in_statistics,start [s],end [s],samples,l1ex [m],l1ex std [m],l2ex [m],l2ex std [m],\

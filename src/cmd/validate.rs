@@ -14,11 +14,11 @@ use anyhow::Context;
 
 use crate::analysis::validate::{Config, Test, Validation, validate};
 use crate::analysis::validate_input::{both_curves, from_calibrated};
-use crate::analysis::validate_summary::{Summary, curves_csv, trace_csv, windows_csv};
+use crate::analysis::validate_summary::{Summary, csv_files};
 use crate::cli::Global;
 use crate::cmd::{LogArgs, SteadyArgs, load_machine, logs};
 use crate::console::Finished;
-use crate::console::{Note, print_notes};
+use crate::console::{prefixed, print_notes};
 use crate::machine::Machine;
 use crate::output::{Format, print_stdout, to_json, write_atomic};
 use crate::plot::validate::{check_figures, figure, forces_stem};
@@ -118,15 +118,7 @@ fn one(args: &Args, g: &Global, m: &Machine, log: &Path, out_dir: &Path) -> anyh
     let source = log.display().to_string();
     let s = loaded.samples();
     let v = validate(m, &s, &cfg).with_context(|| source.clone())?;
-    let named: Vec<Note> = v
-        .notes
-        .iter()
-        .map(|n| Note {
-            level: n.level,
-            text: format!("{source}: {}", n.text),
-        })
-        .collect();
-    print_notes(&named, g.quiet);
+    print_notes(&prefixed(&v.notes, &source), g.quiet);
     let mut report = Summary::new(m, loaded.synthetic, &source, &cfg);
     report.calibration = loaded.calibration.clone();
     let curves = both_curves(m, args.masses.options(), v.test, v.held.mean, CURVE_POINTS);
@@ -134,12 +126,7 @@ fn one(args: &Args, g: &Global, m: &Machine, log: &Path, out_dir: &Path) -> anyh
     let stem = out_dir.join(forces_stem(v.test, report.machine_state));
     let mut files = fig.render(&stem)?;
     files.extend(check_figures(&report, &s, &v, out_dir)?);
-    let csv_files = [
-        ("windows.csv", windows_csv(&v)),
-        ("curves.csv", curves_csv(&v, &curves)),
-        ("trace.csv", trace_csv(&s, &v)),
-    ];
-    for (name, text) in &csv_files {
+    for (name, text) in &csv_files(&v, &curves, &s) {
         let p = out_dir.join(name);
         write_atomic(&p, text.as_bytes())?;
         files.push(p);
