@@ -8,11 +8,7 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::bail;
-
-use crate::calibrate::masses::{
-    self, Bounds, FitOptions, MassFit, Param, Summary, WindowRules, WindowSample, outputs,
-};
+use crate::calibrate::masses::{self, Bounds, FitOptions, MassFit, Summary, WindowRules, outputs};
 use crate::cli::Global;
 use crate::cmd::{LogArgs, MinorMassArgs, SteadyArgs, load_machine};
 use crate::console::Finished;
@@ -87,36 +83,19 @@ pub struct Args {
 
 pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<masses::ResidualStats>> {
     let nominal = load_machine(g)?;
-    let params = masses::params_of_bodies(&args.params)?;
-    if !args.minor.on() && params.contains(&Param::MinorScale) {
-        bail!(
-            "--params minor with --no-minor-masses: the massless-link model has no link and cylinder masses to scale; leave out one of the two"
-        );
-    }
+    let params = masses::params_for(&args.params, args.minor.on())?;
     crate::output::check_toml_name(&args.out)?;
     crate::input::distinct(&args.logs, "log")?;
     // The machine is an input: never the output (also through a link).
     crate::output::refuse_input(&args.out)?;
-    if args.out.exists() && !args.force {
-        bail!(
-            "{} exists already; pass --force to overwrite it",
-            args.out.display()
-        );
-    }
+    crate::output::check_new(&args.out, args.force)?;
     let rules = WindowRules {
         limits: args.steady.limits(),
         min_l1ex: args.steady.min_l1ex,
         sigma_floor_n: args.sigma_floor,
     };
-    let mut windows: Vec<(String, WindowSample)> = Vec::new();
-    for log in &args.logs {
-        let cal = args.log.load(log, &nominal, g)?;
-        let found = masses::log_windows(&nominal, &cal, &rules, &log.display().to_string())?;
-        if found.is_empty() {
-            crate::console::warn(format!("{}: no steady-state window found", log.display()));
-        }
-        windows.extend(found.into_iter().map(|w| (log.display().to_string(), w)));
-    }
+    let load = |log: &Path| args.log.load(log, &nominal, g);
+    let windows = masses::windows_of_logs(&nominal, &args.logs, &rules, load)?;
     let opts = FitOptions {
         nominal_name: g
             .machine

@@ -88,12 +88,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Calibration>> {
         .clone()
         .unwrap_or_else(|| default_out(&args.session));
     crate::output::check_toml_name(&out)?;
-    if out.exists() && !args.force {
-        bail!(
-            "{} exists already; pass --force to overwrite it",
-            out.display()
-        );
-    }
+    crate::output::check_new(&out, args.force)?;
     let report_dir = args
         .report_dir
         .clone()

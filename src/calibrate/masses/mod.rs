@@ -35,7 +35,7 @@ pub use regression::{Regression, build, build_with, corrected_machine};
 pub use solve::{
     BoundedFit, Fit, ResidualStats, residual_after, residual_stats, solve_bounded, solve_unbounded,
 };
-pub use windows::{WindowRules, WindowSample, log_windows, window_samples};
+pub use windows::{WindowRules, WindowSample, log_windows, window_samples, windows_of_logs};
 
 use crate::machine::Machine;
 use crate::math::Real;
@@ -209,6 +209,18 @@ pub fn params_of_bodies(list: &[String]) -> anyhow::Result<Vec<Param>> {
     }
     out.sort();
     Ok(out)
+}
+
+/// [`params_of_bodies`], refusing `minor` for the massless-link model (`minor_masses`
+/// false: no link and cylinder masses to scale).
+pub fn params_for(list: &[String], minor_masses: bool) -> anyhow::Result<Vec<Param>> {
+    let params = params_of_bodies(list)?;
+    if !minor_masses && params.contains(&Param::MinorScale) {
+        anyhow::bail!(
+            "--params minor with --no-minor-masses: the massless-link model has no link and cylinder masses to scale; leave out one of the two"
+        );
+    }
+    Ok(params)
 }
 
 #[cfg(test)]

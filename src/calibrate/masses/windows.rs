@@ -104,3 +104,23 @@ pub fn log_windows(
     use anyhow::Context as _;
     window_samples(m, &arrays, rules).with_context(|| log.to_string())
 }
+
+/// The windows of every log in turn, each with its log's name; `load` reads a log
+/// through its map and calibration. A log without a window is named in a warning.
+pub fn windows_of_logs(
+    m: &Machine,
+    logs: &[std::path::PathBuf],
+    rules: &WindowRules,
+    load: impl Fn(&std::path::Path) -> anyhow::Result<crate::calibrate::Calibrated>,
+) -> anyhow::Result<Vec<(String, WindowSample)>> {
+    let mut windows = Vec::new();
+    for log in logs {
+        let cal = load(log)?;
+        let found = log_windows(m, &cal, rules, &log.display().to_string())?;
+        if found.is_empty() {
+            crate::console::warn(format!("{}: no steady-state window found", log.display()));
+        }
+        windows.extend(found.into_iter().map(|w| (log.display().to_string(), w)));
+    }
+    Ok(windows)
+}
