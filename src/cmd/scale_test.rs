@@ -8,8 +8,6 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use anyhow::Context;
-
 use crate::analysis::payload::Defaults;
 use crate::analysis::scale::export::{self, LogModel, Page};
 use crate::analysis::scale::{self, Conventions, ScaleResult, Shown};
@@ -144,11 +142,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<ScaleResult>> {
         );
     }
     if let Some(acc) = &args.scale_accuracy {
-        let v = scale::table::parse_limit(acc)
-            .with_context(|| format!("--scale-accuracy \"{acc}\""))?;
-        for r in &mut table.rows {
-            r.accuracy.get_or_insert_with(|| v.clone());
-        }
+        table.default_accuracy(acc)?;
     }
     let conv = Conventions {
         kg_per_lb: args.kg_per_lb,

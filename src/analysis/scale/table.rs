@@ -355,6 +355,19 @@ fn row_of(src: &str, cols: &[Column], cells: &[Cell]) -> anyhow::Result<Row> {
     Ok(row)
 }
 
+impl Table {
+    /// The accuracy `--scale-accuracy` gives ([`parse_limit`]) for every row without
+    /// its own `scale_accuracy`; a bad value is an error naming the flag.
+    pub fn default_accuracy(&mut self, text: &str) -> anyhow::Result<()> {
+        use anyhow::Context as _;
+        let v = parse_limit(text).with_context(|| format!("--scale-accuracy \"{text}\""))?;
+        for r in &mut self.rows {
+            r.accuracy.get_or_insert_with(|| v.clone());
+        }
+        Ok(())
+    }
+}
+
 /// A +- limit with its unit as a flag gives it ("60 lb"), for rows without a
 /// `scale_accuracy` column.
 pub fn parse_limit(text: &str) -> anyhow::Result<Value> {
