@@ -1,17 +1,18 @@
 //! The outputs of a payload analysis ([`crate::analysis::weighing::Analysis`]) of one
 //! log: the JSON summary (its struct), the summary for a person (text), the
-//! per-sample CSV and the cycles CSV. `loadercal payload` writes them; nothing here
-//! reads or writes a file.
+//! per-sample CSV and the cycles CSV; [`weigh_log`] runs the analysis and builds
+//! them. `loadercal payload` writes them; nothing here writes a file, and the only
+//! file read is the truth beside a SYNTHETIC log ([`cycle_truth::beside`]).
 
 use serde::Serialize;
 
 use crate::analysis::carry::LoadingCycle;
-use crate::analysis::cycle_truth::TruthCheck;
+use crate::analysis::cycle_truth::{self, TruthCheck};
 use crate::analysis::loading::{WeighSeries, WeighSettings};
 use crate::analysis::payload::{Contact, Cycle, Samples, Series, Settings};
 use crate::analysis::weighing::Analysis;
 use crate::machine::Machine;
-use crate::model::ModelKind;
+use crate::model::{ModelKind, Options};
 
 /// The JSON summary.
 #[derive(Debug, Serialize)]
@@ -370,6 +371,60 @@ pub fn cycles_csv(cs: &[Cycle]) -> String {
         t += "\n";
     }
     t
+}
+
+/// One log weighed, with its summaries as `payload` writes and prints them.
+pub struct Weighed {
+    pub analysis: Analysis,
+    /// payload.json's text.
+    pub json: String,
+    /// The JSON summary as a value (one of `{"logs": [...]}`).
+    pub value: serde_json::Value,
+    /// The summary for a person.
+    pub text: String,
+}
+
+/// Weighs the samples `s` of log `log` (`src` as written, `synthetic` from its
+/// metadata): the analysis ([`analyse_with`](crate::analysis::weighing::analyse_with),
+/// its errors naming the log), the blank-sample warnings printed, the cycles checked
+/// against the truth beside a SYNTHETIC log, the summaries.
+pub fn weigh_log(
+    m: &Machine,
+    (kind, opts): (ModelKind, Options),
+    s: &Samples,
+    (st, wst): (&Settings, &WeighSettings),
+    (log, src, synthetic): (&std::path::Path, String, bool),
+) -> anyhow::Result<Weighed> {
+    let a =
+        crate::analysis::weighing::analyse_with(m, kind, opts, s, st, wst, st.min_cycle_payload_kg)
+            .map_err(|e| match e.to_string().starts_with(&src) {
+                true => e,
+                false => anyhow::anyhow!("{src}: {e}"),
+            })?;
+    for w in blank_warnings(&src, s, &a, st) {
+        crate::console::warn(w);
+    }
+    let truth =
+        cycle_truth::beside(log).map(|(f, t)| cycle_truth::check(&f, &t, &a.cycles, &a.rejected));
+    let sum = summary(
+        m,
+        (src, synthetic),
+        (kind, opts.minor_masses),
+        s,
+        &a,
+        (st, wst),
+        truth,
+    );
+    let json = crate::output::to_json(&sum);
+    let text = text(&sum, kind.name());
+    let value = serde_json::to_value(&sum)?;
+    drop(sum);
+    Ok(Weighed {
+        analysis: a,
+        json,
+        value,
+        text,
+    })
 }
 
 /// The warnings on samples without an estimate and samples near the singular curve.

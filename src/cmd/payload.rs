@@ -5,18 +5,18 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::analysis::cycle_truth;
 use crate::analysis::defaults::Overrides;
 use crate::analysis::loading::WeighSettings;
 use crate::analysis::payload::Settings;
-use crate::analysis::payload_summary::{blank_warnings, cycles_csv, per_sample_csv, summary, text};
-use crate::analysis::weighing::{Analysis, analyse_with};
+use crate::analysis::payload_summary::{cycles_csv, per_sample_csv, weigh_log};
+use crate::analysis::weighing::Analysis;
 use crate::cli::Global;
 use crate::cmd::{load_machine, logs};
 use crate::console::Finished;
 use crate::machine::Machine;
-use crate::output::{Format, print_stdout, to_json, write_atomic};
+use crate::output::{Format, print_stdout, write_atomic};
 use crate::plot;
+use crate::plot::logcheck::CHECK_STEM;
 
 /// Per-sample payload of a log, every loading cycle weighed, horizontal-force peaks.
 ///
@@ -105,9 +105,6 @@ pub struct Args {
 
 /// The figure's file stem: forces at P, payload and extensions over time.
 pub const FIGURE_STEM: &str = "payload-over-time";
-/// The time-series check plot of the log (pressures, extensions, cylinder forces;
-/// steady windows, contacts, blanks and unweighed samples shaded).
-pub const CHECK_STEM: &str = "log-time-series";
 
 /// reports/payload/<log stem>/
 pub fn default_out(log: &Path) -> PathBuf {
@@ -162,58 +159,37 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Vec<Analysis>>> {
     Ok(Finished::ok(done.into_iter().map(|d| d.0).collect()))
 }
 
-/// One log: analysed, its warnings printed, its files written into `out`; the
+/// One log: weighed, its warnings printed, its files written into `out`; the
 /// analysis with its text and JSON summaries.
 fn one(
     args: &Args,
     g: &Global,
     m: &Machine,
-    (st, wst): (&Settings, &WeighSettings),
+    settings: (&Settings, &WeighSettings),
     log: &Path,
     out: &Path,
 ) -> anyhow::Result<(Analysis, String, serde_json::Value)> {
     let (s, frame) = args.input.samples(log, m, g)?;
-    // Name the log in errors that do not (the steady windows' time checks).
-    let src = log.display().to_string();
-    let (kind, opts) = (args.model.model, args.model.masses.options());
-    let a =
-        analyse_with(m, kind, opts, &s, st, wst, st.min_cycle_payload_kg).map_err(|e| {
-            match e.to_string().starts_with(&src) {
-                true => e,
-                false => anyhow::anyhow!("{src}: {e}"),
-            }
-        })?;
-    blank_warnings(&src, &s, &a, st)
-        .into_iter()
-        .for_each(crate::console::warn);
+    let (kind, masses) = (args.model.model, args.model.masses.on());
     let synthetic = frame.synthetic.is_synthetic();
-    let truth =
-        cycle_truth::beside(log).map(|(f, t)| cycle_truth::check(&f, &t, &a.cycles, &a.rejected));
-    let masses = args.model.masses.on();
-    let summary = summary(
-        m,
-        (src, synthetic),
-        (kind, masses),
-        &s,
-        &a,
-        (st, wst),
-        truth,
-    );
-    let js = to_json(&summary);
+    // Name the log in errors that do not (the steady windows' time checks).
+    let src = (log, log.display().to_string(), synthetic);
+    let w = weigh_log(m, (kind, args.model.masses.options()), &s, settings, src)?;
+    let a = &w.analysis;
     let per_sample = per_sample_csv(&s, &a.series, &a.weigh);
     write_atomic(&out.join("payload.csv"), per_sample.as_bytes())?;
     write_atomic(&out.join("cycles.csv"), cycles_csv(&a.cycles).as_bytes())?;
-    write_atomic(&out.join("payload.json"), js.as_bytes())?;
+    write_atomic(&out.join("payload.json"), w.json.as_bytes())?;
     let name = logs::file_name(log);
     let state = crate::calibrate::masses::machine_state(&m.name);
-    let title = plot::payload::title(&name, summary.synthetic, kind, masses, state);
+    let title = plot::payload::title(&name, synthetic, kind, masses, state);
     plot::render(
-        &plot::payload::figure(&s, &a, &title),
+        &plot::payload::figure(&s, a, &title),
         &out.join(FIGURE_STEM),
     )?;
-    let check_title = plot::logcheck::title(&name, summary.synthetic, "");
+    let check_title = plot::logcheck::title(&name, synthetic, "");
     let counts = (m.lift.count as usize, m.tilt.count as usize);
-    let check = plot::logcheck::figure(&s, &a, &check_title, counts);
+    let check = plot::logcheck::figure(&s, a, &check_title, counts);
     plot::render(&check, &out.join(CHECK_STEM))?;
     if !g.quiet {
         crate::message!(
@@ -221,10 +197,7 @@ fn one(
             out.display()
         );
     }
-    let text = text(&summary, kind.name());
-    let json = serde_json::to_value(&summary)?;
-    drop(summary);
-    Ok((a, text, json))
+    Ok((w.analysis, w.text, w.value))
 }
 
 #[cfg(test)]
