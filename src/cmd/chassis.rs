@@ -5,14 +5,15 @@
 
 use std::path::PathBuf;
 
-use crate::analysis::chassis::outputs::{Out, RunInfo, per_sample_csv, spectra_csv, text};
+use crate::analysis::chassis::outputs::{Out, RunInfo, files};
 use crate::analysis::chassis::{self as ch, ContactPoint, Summary};
 use crate::analysis::defaults::Overrides;
 use crate::analysis::payload::Settings;
+use crate::calibrate::dynamics_file::DynamicsFile;
 use crate::cli::Global;
 use crate::cmd::load_machine;
 use crate::console::Finished;
-use crate::output::{Format, print_stdout, to_json, write_atomic};
+use crate::output::{Format, print_stdout, write_atomic};
 
 /// Chassis pin loads over a log: every hinge reaction, the front-frame load, spectra.
 ///
@@ -100,19 +101,18 @@ fn settings(args: &Args) -> anyhow::Result<Settings> {
 pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Summary>> {
     let m = load_machine(g)?;
     let st = settings(args)?;
-    let opts = args.model.masses.options();
     let (s, frame) = args.input.samples(&args.log, &m, g)?;
+    let dynamics = args
+        .dynamics
+        .as_deref()
+        .map(DynamicsFile::load)
+        .transpose()?;
     let su = ch::Setup {
         kind: args.model.model,
-        opts,
+        opts: args.model.masses.options(),
         contact_point: args.contact_point,
         min_obs: st.min_obs,
-        dynamics: match &args.dynamics {
-            Some(p) => Some(ch::inertia::Dynamics::of_file(
-                &crate::calibrate::dynamics_file::DynamicsFile::load(p)?,
-            )),
-            None => None,
-        },
+        dynamics: dynamics.as_ref().map(ch::inertia::Dynamics::of_file),
     };
     let loads = ch::analyse(&m, &su, &s, &st, args.reference_cycles)?;
     let run = RunInfo {
@@ -129,19 +129,12 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Summary>> {
         Some(d) => d.clone(),
         None => PathBuf::from("reports/chassis").join(args.log.file_stem().unwrap_or_default()),
     };
-    let (js, txt) = (to_json(&out), text(&out));
-    let pins = per_sample_csv(&loads.pins);
-    let spectra = spectra_csv(&loads.summary);
-    for (name, body) in [
-        ("chassis.csv", &pins),
-        ("spectra.csv", &spectra),
-        ("chassis.json", &js),
-        ("chassis.txt", &txt),
-    ] {
+    let files = files(&out, &loads.pins, &loads.summary);
+    for (name, body) in &files {
         write_atomic(&dir.join(name), body.as_bytes())?;
     }
     let name = crate::cmd::logs::file_name(&args.log);
-    let title = format!("{name}{}", if synthetic { ", SYNTHETIC" } else { "" });
+    let title = crate::plot::chassis::title(&name, synthetic);
     let figures = crate::plot::chassis::render_all(&loads, &title, &dir)?;
     if !g.quiet {
         crate::message!(
@@ -150,9 +143,10 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Summary>> {
             figures
         );
     }
-    match args.format {
-        Format::Json => print_stdout(&js)?,
-        Format::Text => print_stdout(&txt)?,
-    }
+    let [_, _, (_, js), (_, txt)] = &files;
+    print_stdout(match args.format {
+        Format::Json => js,
+        Format::Text => txt,
+    })?;
     Ok(Finished::ok(loads.summary))
 }

@@ -107,6 +107,11 @@ fn all_shading(p: &PinSeries, (lo, hi): (f64, f64)) -> Vec<Series> {
         .collect()
 }
 
+/// The figures' title: the log's file name, ", SYNTHETIC" when it is.
+pub fn title(file: &str, synthetic: bool) -> String {
+    format!("{file}{}", if synthetic { ", SYNTHETIC" } else { "" })
+}
+
 /// The chassis pins O, A, C over time: magnitude, x and z (kN), states shaded.
 pub fn pins_over_time(p: &PinSeries, title: &str) -> LineChart {
     let mut panels = Vec::new();

@@ -85,6 +85,17 @@ fn f(v: f64, decimals: usize) -> String {
     }
 }
 
+/// The four files of a run, (name, text): chassis.csv (per sample), spectra.csv,
+/// chassis.json and chassis.txt.
+pub fn files(o: &Out, pins: &PinSeries, summary: &Summary) -> [(&'static str, String); 4] {
+    [
+        ("chassis.csv", per_sample_csv(pins)),
+        ("spectra.csv", spectra_csv(summary)),
+        ("chassis.json", crate::output::to_json(o)),
+        ("chassis.txt", text(o)),
+    ]
+}
+
 /// One row per sample: time, every pin (x, z), the front frame, state.
 pub fn per_sample_csv(p: &PinSeries) -> String {
     let mut t = String::from("time [s]");
