@@ -209,45 +209,100 @@ pub fn slopes(time: &[f64], values: &[f64], fit_window: f64) -> Vec<f64> {
     let n = time.len().min(values.len());
     let half = 0.5 * fit_window;
     let mut out = vec![f64::NAN; n];
+    // The window lo..=hi slides; its sums are kept as samples enter and leave, about
+    // a reference (t0, x0) that moves to the current sample every RECENTRE samples,
+    // when the sums are taken afresh (round-off neither accumulates nor cancels).
+    const RECENTRE: usize = 64;
+    let mut sums = WindowSums::default();
+    if n > 0 {
+        sums.add(time[0], values[0]);
+    }
     let (mut lo, mut hi) = (0usize, 0usize);
     for i in 0..n {
         let ti = time[i];
         while lo < i && time[lo] < ti - half {
+            sums.remove(time[lo], values[lo]);
             lo += 1;
         }
         if hi < i {
             hi = i;
+            sums.add(time[i], values[i]);
         }
         while hi + 1 < n && time[hi + 1] <= ti + half {
             hi += 1;
+            sums.add(time[hi], values[hi]);
         }
-        // Two passes with centred sums: exact for exactly constant data.
-        let (mut k, mut st, mut sx) = (0usize, 0.0, 0.0);
-        for j in lo..=hi {
-            if values[j].is_finite() {
-                k += 1;
-                st += time[j] - ti;
-                sx += values[j];
-            }
+        if i % RECENTRE == 0 {
+            let x0 = if values[i].is_finite() { values[i] } else { 0.0 };
+            sums = WindowSums::about(ti, x0, &time[lo..=hi], &values[lo..=hi]);
         }
         let total = hi - lo + 1;
-        if k < 3 || 2 * k < total {
-            continue;
-        }
-        let (tm, xm) = (st / k as f64, sx / k as f64);
-        let (mut stt, mut stx) = (0.0, 0.0);
-        for j in lo..=hi {
-            if values[j].is_finite() {
-                let dt = time[j] - ti - tm;
-                stt += dt * dt;
-                stx += dt * (values[j] - xm);
-            }
-        }
-        if stt > 0.0 {
-            out[i] = stx / stt;
+        if let Some(slope) = sums.slope(total) {
+            out[i] = slope;
         }
     }
     out
+}
+
+/// The finite samples' count and sums of dt = t - t0, dx = x - x0, dt^2 and dt dx.
+#[derive(Debug, Default, Clone, Copy)]
+struct WindowSums {
+    t0: f64,
+    x0: f64,
+    k: usize,
+    st: f64,
+    sx: f64,
+    stt: f64,
+    stx: f64,
+}
+
+impl WindowSums {
+    fn about(t0: f64, x0: f64, time: &[f64], values: &[f64]) -> Self {
+        let mut s = Self {
+            t0,
+            x0,
+            ..Self::default()
+        };
+        for (t, x) in time.iter().zip(values) {
+            s.add(*t, *x);
+        }
+        s
+    }
+
+    fn add(&mut self, t: f64, x: f64) {
+        if x.is_finite() {
+            let (dt, dx) = (t - self.t0, x - self.x0);
+            self.k += 1;
+            self.st += dt;
+            self.sx += dx;
+            self.stt += dt * dt;
+            self.stx += dt * dx;
+        }
+    }
+
+    fn remove(&mut self, t: f64, x: f64) {
+        if x.is_finite() {
+            let (dt, dx) = (t - self.t0, x - self.x0);
+            self.k -= 1;
+            self.st -= dt;
+            self.sx -= dx;
+            self.stt -= dt * dt;
+            self.stx -= dt * dx;
+        }
+    }
+
+    /// The least-squares slope, `None` with fewer than 3 finite samples, fewer than
+    /// half of the window's `total`, or no spread in time.
+    fn slope(&self, total: usize) -> Option<f64> {
+        if self.k < 3 || 2 * self.k < total {
+            return None;
+        }
+        let k = self.k as f64;
+        let stt = self.stt - self.st * self.st / k;
+        let stx = self.stx - self.st * self.sx / k;
+        // A spread in time lost in the round-off of the sums is no spread.
+        (stt > 1e-9 * self.stt).then(|| stx / stt)
+    }
 }
 
 /// Checks that every time stamp is finite and none goes backwards.
@@ -540,6 +595,63 @@ mod tests {
         }
         let c = vec![2.5; 100];
         assert!(slopes(&t, &c, 1.0).iter().all(|s| *s == 0.0));
+    }
+
+    /// The least-squares slope at sample `i` by its definition: the window's finite
+    /// samples, centred sums (the sliding sums' reference).
+    fn slope_by_definition(time: &[f64], x: &[f64], i: usize, half: f64) -> f64 {
+        let w: Vec<(f64, f64)> = (0..time.len())
+            .filter(|&j| (time[j] - time[i]).abs() <= half || j == i)
+            .filter(|&j| time[j] >= time[i] - half)
+            .map(|j| (time[j], x[j]))
+            .collect();
+        let fin: Vec<(f64, f64)> = w.iter().copied().filter(|(_, x)| x.is_finite()).collect();
+        if fin.len() < 3 || 2 * fin.len() < w.len() {
+            return f64::NAN;
+        }
+        let k = fin.len() as f64;
+        let tm = fin.iter().map(|p| p.0).sum::<f64>() / k;
+        let xm = fin.iter().map(|p| p.1).sum::<f64>() / k;
+        let stt: f64 = fin.iter().map(|p| (p.0 - tm).powi(2)).sum();
+        let stx: f64 = fin.iter().map(|p| (p.0 - tm) * (p.1 - xm)).sum();
+        if stt > 0.0 { stx / stt } else { f64::NAN }
+    }
+
+    #[test]
+    fn sliding_sums_give_the_slopes_by_definition() {
+        // 3000 samples at 50 Hz with jitter, a start time of 1.7e9 s (a clock in
+        // epoch seconds), a pressure-like random walk of 1e7 around 2e7 with steps,
+        // 3 % blanks and a run of 40 blanks: every slope agrees with the window's
+        // centred least squares to 1e-9 of the signal's scale per second, and NaN
+        // exactly where that is NaN.
+        let mut r = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            r ^= r << 13;
+            r ^= r >> 7;
+            r ^= r << 17;
+            (r >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let n = 3000;
+        let mut t = Vec::with_capacity(n);
+        let mut x = Vec::with_capacity(n);
+        let mut level = 2e7;
+        for i in 0..n {
+            t.push(1.7e9 + i as f64 * 0.02 + 0.004 * (next() - 0.5));
+            level += 1e5 * (next() - 0.5) + if i % 700 == 0 { 3e6 } else { 0.0 };
+            let blank = next() < 0.03 || (1200..1240).contains(&i);
+            x.push(if blank { f64::NAN } else { level });
+        }
+        let got = slopes(&t, &x, 1.0);
+        let mut checked = 0;
+        for i in 0..n {
+            let want = slope_by_definition(&t, &x, i, 0.5);
+            assert_eq!(got[i].is_nan(), want.is_nan(), "sample {i}: {} vs {want}", got[i]);
+            if want.is_finite() {
+                assert!((got[i] - want).abs() < 1e-9 * 2e7, "sample {i}: {} vs {want}", got[i]);
+                checked += 1;
+            }
+        }
+        assert!(checked > 2800, "{checked} slopes compared");
     }
 
     #[test]
