@@ -30,6 +30,12 @@ const TMP_SUFFIX: &str = ".loadercal-tmp";
 /// symlinks and hard links, whatever `--force` says. Temporary files left by a
 /// killed earlier run in that folder are removed.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    write_atomic_parts(path, &[bytes])
+}
+
+/// [`write_atomic`] of the concatenation of `parts` (a long text built in blocks
+/// is written without joining it first).
+pub fn write_atomic_parts<B: AsRef<[u8]>>(path: &Path, parts: &[B]) -> anyhow::Result<()> {
     refuse_input(path)?;
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
@@ -62,7 +68,9 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
             e.raw_os_error()
                 .map_or(e, std::io::Error::from_raw_os_error)
         })?;
-        tmp.write_all(bytes)?;
+        for part in parts {
+            tmp.write_all(part.as_ref())?;
+        }
         tmp.as_file().sync_all()?;
         tmp.persist(path).map_err(|e| e.error)?;
         Ok::<(), std::io::Error>(())

@@ -279,25 +279,23 @@ fn f(v: f64) -> String {
 /// payload.csv: every sample's extensions, pressures (bar), cylinder forces, force at
 /// P, the payload and its u, the load's offset and the contact flag.
 ///
-/// The rows are formatted in parallel blocks (rayon) and joined in order into one
-/// allocation of the final size: the same text as one sequential pass (a long log
-/// has tens of millions of values, and their digits were the command's largest
-/// single cost after the model).
-pub fn per_sample_csv(s: &Samples, e: &Series, w: &WeighSeries) -> String {
+/// The header, then the rows in blocks formatted in parallel (rayon), in order:
+/// their concatenation is the text of one sequential pass, written as it stands
+/// (`output::write_atomic_parts`) without joining it (a long log has tens of
+/// millions of values, and their digits were the command's largest single cost
+/// after the model).
+pub fn per_sample_csv(s: &Samples, e: &Series, w: &WeighSeries) -> Vec<String> {
     use rayon::prelude::*;
     const HEADER: &str = "time [s],l1ex [m],l2ex [m],p_lift_piston [bar],p_lift_rod [bar],p_tilt_piston [bar],p_tilt_rod [bar],lift force total [N],tilt force [N],Fx at P [N],Fz at P [N],payload at P [kg],obs,payload [kg],payload u [kg],load dx [m],contact\n";
     const BLOCK: usize = 16_384;
     let n = s.time.len();
-    let blocks: Vec<String> = (0..n.div_ceil(BLOCK))
-        .into_par_iter()
-        .map(|b| csv_rows(s, e, w, b * BLOCK..((b + 1) * BLOCK).min(n)))
-        .collect();
-    let mut t = String::with_capacity(HEADER.len() + blocks.iter().map(String::len).sum::<usize>());
-    t.push_str(HEADER);
-    for b in &blocks {
-        t.push_str(b);
-    }
-    t
+    let mut parts = vec![HEADER.to_string()];
+    parts.par_extend(
+        (0..n.div_ceil(BLOCK))
+            .into_par_iter()
+            .map(|b| csv_rows(s, e, w, b * BLOCK..((b + 1) * BLOCK).min(n))),
+    );
+    parts
 }
 
 /// The payload.csv rows of samples `rows`.
@@ -494,7 +492,7 @@ mod tests {
             contact: (0..n).map(|i| i.is_multiple_of(3)).collect(),
             ..Default::default()
         };
-        let text = per_sample_csv(&s, &e, &w);
+        let text = per_sample_csv(&s, &e, &w).concat();
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(lines.len(), n + 1);
         assert!(lines[0].starts_with("time [s],l1ex [m],"));

@@ -14,7 +14,7 @@ use crate::cli::Global;
 use crate::cmd::{load_machine, logs};
 use crate::console::Finished;
 use crate::machine::Machine;
-use crate::output::{Format, print_stdout, write_atomic};
+use crate::output::{Format, print_stdout, write_atomic, write_atomic_parts};
 use crate::plot;
 use crate::plot::logcheck::CHECK_STEM;
 
@@ -177,7 +177,7 @@ fn one(
     let w = weigh_log(m, (kind, args.model.masses.options()), &s, settings, src)?;
     let a = &w.analysis;
     let per_sample = per_sample_csv(&s, &a.series, &a.weigh);
-    write_atomic(&out.join("payload.csv"), per_sample.as_bytes())?;
+    write_atomic_parts(&out.join("payload.csv"), &per_sample)?;
     write_atomic(&out.join("cycles.csv"), cycles_csv(&a.cycles).as_bytes())?;
     write_atomic(&out.join("payload.json"), w.json.as_bytes())?;
     let name = logs::file_name(log);
