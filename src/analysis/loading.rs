@@ -138,9 +138,40 @@ fn floor_span(m: &Machine, pose: &model::Pose) -> [f64; 2] {
     [a.min(b), a.max(b)]
 }
 
+/// One sample's weighing with what the contact tests need of its pose.
+#[derive(Debug, Clone)]
+pub struct WeighedAt {
+    pub weighing: Weighing,
+    pub theta_bkt: f64,
+    /// The floor span's ends relative to P along the horizontal (m).
+    pub span: [f64; 2],
+    /// (P - H) . h (m).
+    pub p_h: f64,
+}
+
+/// The weighing at a solved pose from the four pressures (Pa); None where the
+/// model fails.
+pub fn weigh_at_pose(
+    m: &Machine,
+    kind: ModelKind,
+    opts: Options,
+    pose: &model::Pose,
+    p: [f64; 4],
+) -> Option<WeighedAt> {
+    let [lift, tilt] = m.cylinder_forces(p);
+    let weighing = model::weigh(m, kind, pose, lift, tilt, opts).ok()?;
+    Some(WeighedAt {
+        weighing,
+        theta_bkt: pose.theta_bkt,
+        span: floor_span(m, pose),
+        p_h: (pose.p - pose.h).dot(&up_and_horizontal(m).1),
+    })
+}
+
 /// The weighing at every sample with its predicted uncertainty and contact flags.
 /// `steady` windows are exempt from the fixed-load-point fit; `still` says which
 /// samples are at rest by their rates (the holding- or the moving-friction band).
+#[allow(clippy::too_many_arguments)]
 pub fn weigh_series(
     m: &Machine,
     kind: ModelKind,
@@ -151,6 +182,30 @@ pub fn weigh_series(
     smooth_s: f64,
     steady: &[Window],
     still: &[bool],
+) -> WeighSeries {
+    // The samples are independent: weighed in parallel, then gathered in order.
+    use rayon::prelude::*;
+    let at: Vec<Option<WeighedAt>> = (0..s.time.len())
+        .into_par_iter()
+        .with_min_len(1024)
+        .map(|i| {
+            let p = crate::analysis::payload::complete(s, i)?;
+            let pose = model::pose(m, kind, s.l1ex[i], s.l2ex[i]).ok()?;
+            weigh_at_pose(m, kind, opts, &pose, p)
+        })
+        .collect();
+    weigh_series_of(m, s, st, acc, smooth_s, (steady, still), at)
+}
+
+/// [`weigh_series`] from the samples' weighings, in sample order.
+pub fn weigh_series_of(
+    m: &Machine,
+    s: &Samples,
+    st: &WeighSettings,
+    acc: &PressureAccuracy,
+    smooth_s: f64,
+    (steady, still): (&[Window], &[bool]),
+    at: Vec<Option<WeighedAt>>,
 ) -> WeighSeries {
     let n = s.time.len();
     let nan = vec![f64::NAN; n];
@@ -172,28 +227,17 @@ pub fn weigh_series(
         var[0][0] + var[1][0] + var[2][0],
         var[0][1] + var[1][1] + var[2][1],
     ];
-    // The samples are independent: weighed in parallel, then gathered in order.
-    use rayon::prelude::*;
-    let at: Vec<Option<(model::Pose, Weighing)>> = (0..n)
-        .into_par_iter()
-        .with_min_len(1024)
-        .map(|i| {
-            let p = [s.p[0][i], s.p[1][i], s.p[2][i], s.p[3][i]];
-            if !(s.l1ex[i].is_finite() && s.l2ex[i].is_finite() && p.iter().all(|v| v.is_finite()))
-            {
-                return None;
-            }
-            let pose = model::pose(m, kind, s.l1ex[i], s.l2ex[i]).ok()?;
-            let [lift, tilt] = m.cylinder_forces(p);
-            let w = model::weigh(m, kind, &pose, lift, tilt, opts).ok()?;
-            Some((pose, w))
-        })
-        .collect();
     for (i, r) in at.into_iter().enumerate() {
-        let Some((pose, w)) = r else {
+        let Some(WeighedAt {
+            weighing: w,
+            theta_bkt,
+            span,
+            p_h,
+        }) = r
+        else {
             continue;
         };
-        out.theta_bkt[i] = pose.theta_bkt;
+        out.theta_bkt[i] = theta_bkt;
         let u = var_of(w.mass_gradient(), total).sqrt();
         out.u_kg[i] = u;
         if u > st.max_u_kg {
@@ -205,8 +249,8 @@ pub fn weigh_series(
         if w.mass > 3.0 * u {
             out.dx_m[i] = w.dx;
         }
-        out.span[i] = floor_span(m, &pose);
-        out.p_h[i] = (pose.p - pose.h).dot(&up_and_horizontal(m).1);
+        out.span[i] = span;
+        out.p_h[i] = p_h;
         out.weighings[i] = Some(w);
     }
     flag_span(s, &mut out, st, &var, smooth_s, still);

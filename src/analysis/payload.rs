@@ -118,19 +118,56 @@ pub fn estimate_at(
     l2ex: f64,
     p: [f64; 4],
 ) -> Result<(Estimate, f64, f64), ModelError> {
-    let [lift, tilt] = m.cylinder_forces(p);
     let pose = model::pose(m, kind, l1ex, l2ex)?;
+    estimate_at_pose(m, kind, opts, &pose, p)
+}
+
+/// The external force at a solved pose from the four pressures (Pa), with the
+/// total lift and the tilt force (N).
+pub fn estimate_at_pose(
+    m: &Machine,
+    kind: ModelKind,
+    opts: Options,
+    pose: &model::Pose,
+    p: [f64; 4],
+) -> Result<(Estimate, f64, f64), ModelError> {
+    let [lift, tilt] = m.cylinder_forces(p);
     Ok((
-        model::estimate(m, kind, opts, &pose, lift, tilt)?,
+        model::estimate(m, kind, opts, pose, lift, tilt)?,
         lift,
         tilt,
     ))
 }
 
+/// Sample `i`'s four pressures (Pa), None when a pressure or an extension is blank.
+pub fn complete(s: &Samples, i: usize) -> Option<[f64; 4]> {
+    let p = [s.p[0][i], s.p[1][i], s.p[2][i], s.p[3][i]];
+    let complete =
+        s.l1ex[i].is_finite() && s.l2ex[i].is_finite() && p.iter().all(|v| v.is_finite());
+    complete.then_some(p)
+}
+
+/// One sample's estimate with the cylinder forces: None where a value is blank, the
+/// model's error where the pose is unreachable or the model failed.
+pub type EstimateAt = Option<Result<(Estimate, f64, f64), ModelError>>;
+
 /// The estimate at every sample (NaN where a value is blank, the pose unreachable,
 /// or |obs| < `min_obs`; obs and the cylinder forces are kept there).
 pub fn series(m: &Machine, kind: ModelKind, opts: Options, s: &Samples, min_obs: f64) -> Series {
-    let n = s.time.len();
+    // The samples are independent: estimated in parallel, then gathered in order
+    // (the same numbers, counts and first failure as one pass).
+    use rayon::prelude::*;
+    let at: Vec<EstimateAt> = (0..s.time.len())
+        .into_par_iter()
+        .with_min_len(1024)
+        .map(|i| complete(s, i).map(|p| estimate_at(m, kind, opts, s.l1ex[i], s.l2ex[i], p)))
+        .collect();
+    series_of(m, at, min_obs)
+}
+
+/// [`series`] from the samples' estimates, in sample order.
+pub fn series_of(m: &Machine, at: Vec<EstimateAt>, min_obs: f64) -> Series {
+    let n = at.len();
     let mut out = Series {
         fx_n: vec![f64::NAN; n],
         fz_n: vec![f64::NAN; n],
@@ -140,20 +177,6 @@ pub fn series(m: &Machine, kind: ModelKind, opts: Options, s: &Samples, min_obs:
         tilt_n: vec![f64::NAN; n],
         ..Default::default()
     };
-    // The samples are independent: estimated in parallel, then gathered in order
-    // (the same numbers, counts and first failure as one pass).
-    use rayon::prelude::*;
-    type At = Option<Result<(Estimate, f64, f64), ModelError>>;
-    let at: Vec<At> = (0..n)
-        .into_par_iter()
-        .with_min_len(1024)
-        .map(|i| {
-            let p = [s.p[0][i], s.p[1][i], s.p[2][i], s.p[3][i]];
-            let complete =
-                s.l1ex[i].is_finite() && s.l2ex[i].is_finite() && p.iter().all(|v| v.is_finite());
-            complete.then(|| estimate_at(m, kind, opts, s.l1ex[i], s.l2ex[i], p))
-        })
-        .collect();
     for (i, r) in at.into_iter().enumerate() {
         let Some(r) = r else {
             out.blank += 1;

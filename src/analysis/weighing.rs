@@ -72,7 +72,8 @@ pub fn analyse_with(
     wst: &WeighSettings,
     min_payload_kg: f64,
 ) -> anyhow::Result<Analysis> {
-    let series = pl::series(m, kind, opts, s, st.min_obs);
+    let (estimates, weighed) = per_sample(m, kind, opts, s);
+    let series = pl::series_of(m, estimates, st.min_obs);
     // The signals' rates once (the costly part); the three looks below differ only in
     // rate limits and durations, so each finds what steady_windows would.
     let rates =
@@ -108,17 +109,8 @@ pub fn analyse_with(
         (short.windows.clone(), &[][..])
     };
     let acc = s.pressure_u.unwrap_or_else(bundled_accuracy);
-    let weigh = loading::weigh_series(
-        m,
-        kind,
-        opts,
-        s,
-        wst,
-        &acc,
-        st.smooth_s,
-        &holds,
-        &short.still,
-    );
+    let weigh =
+        loading::weigh_series_of(m, s, wst, &acc, st.smooth_s, (&holds, &short.still), weighed);
     let free: Vec<Window> = found
         .windows
         .iter()
@@ -171,6 +163,34 @@ pub fn analyse_with(
         rejected,
         loading,
     })
+}
+
+/// Every sample's estimate at P and its CoG-independent weighing, from one pose
+/// solved per sample (in parallel, gathered in order): what [`pl::series`] and
+/// [`loading::weigh_series`] each compute, the pose shared.
+fn per_sample(
+    m: &Machine,
+    kind: ModelKind,
+    opts: Options,
+    s: &Samples,
+) -> (Vec<pl::EstimateAt>, Vec<Option<loading::WeighedAt>>) {
+    use rayon::prelude::*;
+    (0..s.time.len())
+        .into_par_iter()
+        .with_min_len(1024)
+        .map(|i| {
+            let Some(p) = pl::complete(s, i) else {
+                return (None, None);
+            };
+            match crate::model::pose(m, kind, s.l1ex[i], s.l2ex[i]) {
+                Ok(pose) => (
+                    Some(pl::estimate_at_pose(m, kind, opts, &pose, p)),
+                    loading::weigh_at_pose(m, kind, opts, &pose, p),
+                ),
+                Err(e) => (Some(Err(e)), None),
+            }
+        })
+        .unzip()
 }
 
 /// The bundled pressure spec's standard uncertainties (Pa), [`pl::PRESSURES`] order
