@@ -1,12 +1,12 @@
 //! The full-precision text of an `f64` that data columns carry (per-sample CSV):
 //! the shortest digits that read back to the same bits, in plain decimal notation
 //! (never an exponent), as Rust's `{}` prints it, written without `fmt`'s machinery.
-//! The digits come from Ryu (the `ryu` crate); only the layout is ours. Where two
-//! shortest digit strings are equally close to the value (an exact tie, as
-//! 1658206780088562.25 between ...562.2 and ...562.3), Ryu takes the even digit and
-//! std the upper one; both read back to the same bits. A `payload` run on a long
-//! log formats tens of millions of values, and `fmt`'s path was a quarter of its
-//! time.
+//! The digits come from Żmij (the `zmij` crate: Schubfach's shortest digits in
+//! Ryu's text); only the layout is ours. Where two shortest digit strings are
+//! equally close to the value (an exact tie, as 1658206780088562.25 between
+//! ...562.2 and ...562.3), the last digit may differ from std's; both read back to
+//! the same bits. A `payload` run on a long log formats tens of millions of
+//! values, and `fmt`'s path was a quarter of its time.
 
 /// Appends the text of `format!("{v}")` for a finite `v` (also `-0` for -0.0; an
 /// exact tie as above may end in the even digit instead).
@@ -22,8 +22,20 @@ pub fn push(out: &mut String, v: f64) {
         });
         return;
     }
-    let mut buf = ryu::Buffer::new();
-    let s = buf.format_finite(v).as_bytes();
+    let mut buf = zmij::Buffer::new();
+    let s = buf.format_finite(v);
+    // Without an exponent Żmij's text is std's but for a trailing ".0" on whole
+    // numbers (the values of a log almost always: 1e-5 <= |v| < 1e16).
+    if !s.as_bytes().contains(&b'e') {
+        out.push_str(s.strip_suffix(".0").unwrap_or(s));
+        return;
+    }
+    layout(out, s.as_bytes());
+}
+
+/// Appends Żmij's text `s` (`1.5e-7`, `1.5e+21` or plain) in std's plain decimal
+/// layout: the digits without leading or trailing zeros around the point.
+fn layout(out: &mut String, s: &[u8]) {
     let (neg, s) = match s.first() {
         Some(b'-') => (true, &s[1..]),
         _ => (false, s),
@@ -72,7 +84,7 @@ pub fn push(out: &mut String, v: f64) {
     }
 }
 
-/// Ryu's digits as text (ASCII, so each byte is its char: no UTF-8 check per value).
+/// The digits as text (ASCII, so each byte is its char: no UTF-8 check per value).
 fn ascii(b: &[u8]) -> impl Iterator<Item = char> + '_ {
     b.iter().map(|&c| char::from(c))
 }
@@ -80,6 +92,7 @@ fn ascii(b: &[u8]) -> impl Iterator<Item = char> + '_ {
 fn parse_exp(s: &[u8]) -> i32 {
     let (neg, s) = match s.first() {
         Some(b'-') => (true, &s[1..]),
+        Some(b'+') => (false, &s[1..]),
         _ => (false, s),
     };
     let e = s.iter().fold(0i32, |e, &c| e * 10 + (c - b'0') as i32);
@@ -88,7 +101,36 @@ fn parse_exp(s: &[u8]) -> i32 {
 
 #[cfg(test)]
 mod tests {
-    use super::push;
+    use super::{layout, push};
+
+    #[test]
+    fn the_plain_path_is_the_general_layout_of_the_digits_text() {
+        // Whole numbers ("90687.0"), fractions, -0.0, the edges of the plain
+        // range (1e-5, just under 1e16) and random doubles in a log's ranges: the
+        // shortcut's text is the digit layout's.
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        let mut values = vec![0.0, -0.0, 1.0, 90687.0, -3.5, 1e-5, 9.999999999999998e15, 0.017];
+        for _ in 0..20_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let u = (x >> 11) as f64 / (1u64 << 53) as f64;
+            values.push((u - 0.5) * 10f64.powi((x % 23) as i32 - 6));
+        }
+        let mut plain = 0;
+        for v in values {
+            let mut buf = zmij::Buffer::new();
+            let r = buf.format_finite(v);
+            if r.contains('e') {
+                continue;
+            }
+            plain += 1;
+            let mut general = String::new();
+            layout(&mut general, r.as_bytes());
+            assert_eq!(text(v), general, "{v:e}");
+        }
+        assert!(plain > 15_000, "{plain} plain values checked");
+    }
 
     fn text(v: f64) -> String {
         let mut s = String::new();
