@@ -180,7 +180,7 @@ fn font_ref() -> anyhow::Result<ab_glyph::FontRef<'static>> {
 
 /// Renders `fig` to PNG and SVG in memory and writes `<stem>.png` and `<stem>.svg`
 /// atomically. Returns the two paths, PNG first.
-pub fn render<F: Figure>(fig: &F, stem: &Path) -> anyhow::Result<Vec<PathBuf>> {
+pub fn render<F: Figure + Sync>(fig: &F, stem: &Path) -> anyhow::Result<Vec<PathBuf>> {
     ensure_font()?;
     let (png_bytes, svg_text) = render_bytes(fig)?;
     let (png_path, svg_path) = paths(stem);
@@ -189,9 +189,16 @@ pub fn render<F: Figure>(fig: &F, stem: &Path) -> anyhow::Result<Vec<PathBuf>> {
     Ok(vec![png_path, svg_path])
 }
 
-/// The PNG bytes and SVG text of `fig` (what [`render`] writes).
-pub fn render_bytes<F: Figure>(fig: &F) -> anyhow::Result<(Vec<u8>, String)> {
+/// The PNG bytes and SVG text of `fig` (what [`render`] writes), drawn on two
+/// threads (rayon): the two drawings share nothing but the figure.
+pub fn render_bytes<F: Figure + Sync>(fig: &F) -> anyhow::Result<(Vec<u8>, String)> {
     ensure_font()?;
+    let (png, svg) = rayon::join(|| png_of(fig), || svg_of(fig));
+    Ok((png?, svg?))
+}
+
+/// The figure drawn on a [`PNG_SCALE`] bitmap, its rasters painted in, encoded.
+fn png_of<F: Figure>(fig: &F) -> anyhow::Result<Vec<u8>> {
     let size = fig.size();
     let k = PNG_SCALE;
     let device = (size.0 * k, size.1 * k);
@@ -212,7 +219,12 @@ pub fn render_bytes<F: Figure>(fig: &F) -> anyhow::Result<(Vec<u8>, String)> {
         }
         root.present().map_err(drawing)?;
     }
-    let png_bytes = encode_png(&buf, device)?;
+    encode_png(&buf, device)
+}
+
+/// The figure as SVG text, its rasters embedded as PNG images.
+fn svg_of<F: Figure>(fig: &F) -> anyhow::Result<String> {
+    let size = fig.size();
     let mut svg = String::new();
     let rasters = {
         let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
@@ -240,7 +252,7 @@ pub fn render_bytes<F: Figure>(fig: &F) -> anyhow::Result<(Vec<u8>, String)> {
         }
         svg.insert_str(at, &images);
     }
-    Ok((png_bytes, svg))
+    Ok(svg)
 }
 
 /// Standard base64 (RFC 4648, with padding), for rasters embedded in SVG.

@@ -84,15 +84,37 @@ pub fn spans_of(time: &[f64], flags: &[bool]) -> Vec<(f64, f64)> {
     spans
 }
 
-/// Bands over `(lo, hi)` for each span, as one Filled series (NaN separates them).
-fn bands(name: &str, spans: &[(f64, f64)], (lo, hi): (f64, f64), c: RGBColor) -> Series {
-    let mut pts = Vec::with_capacity(spans.len() * 5);
-    for &(a, b) in spans {
+/// Bands over `(lo, hi)` for each span, as one Filled series (NaN separates them);
+/// spans less than `px` (s, a pixel of the plot) apart are drawn as one band.
+fn bands(
+    name: &str,
+    spans: &[(f64, f64)],
+    (lo, hi): (f64, f64),
+    c: RGBColor,
+    px: f64,
+) -> Series {
+    let merged = merge_spans(spans, px);
+    let mut pts = Vec::with_capacity(merged.len() * 5);
+    for (a, b) in merged {
         pts.extend([(a, lo), (b, lo), (b, hi), (a, hi), (f64::NAN, f64::NAN)]);
     }
     Series::line(name, pts)
         .with_style(SeriesStyle::Filled)
         .with_color(c)
+}
+
+/// The spans (in time order) with those that start less than `gap` after the
+/// previous one ends joined into one: at the figure's resolution the gap is not
+/// there, and a long log's thousands of windows draw as a few hundred bands.
+fn merge_spans(spans: &[(f64, f64)], gap: f64) -> Vec<(f64, f64)> {
+    let mut out: Vec<(f64, f64)> = Vec::with_capacity(spans.len());
+    for &(a, b) in spans {
+        match out.last_mut() {
+            Some(last) if a >= last.0 && a - last.1 < gap => last.1 = last.1.max(b),
+            _ => out.push((a, b)),
+        }
+    }
+    out
 }
 
 /// Width (logical px) of a panel's plotting area in a [`super::SIZE`]-wide figure
@@ -143,6 +165,7 @@ pub fn check_chart(title: &str, time: &[f64], tracks: &[Track], shade: &Shading)
         .chain(shading_labels.iter().filter(|(_, on)| *on).map(|(l, _)| *l))
         .collect();
     let t_range = time_range_with_legend_margin(time, &labels);
+    let px = (t_range.1 - t_range.0) / PLOT_PX;
     let mut panels = Vec::new();
     for (k, track) in tracks.iter().enumerate() {
         let y = padded_range(
@@ -157,10 +180,10 @@ pub fn check_chart(title: &str, time: &[f64], tracks: &[Track], shade: &Shading)
             }
         };
         let mut series = vec![
-            bands(&label(steady_label), &shade.steady, y, STEADY),
-            bands(&label(&shade.rejected_label), &shade.rejected, y, REJECTED),
-            bands(&label("in contact"), &shade.contacts, y, CONTACT),
-            bands(&label("blank samples"), &blanks, y, BLANK),
+            bands(&label(steady_label), &shade.steady, y, STEADY, px),
+            bands(&label(&shade.rejected_label), &shade.rejected, y, REJECTED, px),
+            bands(&label("in contact"), &shade.contacts, y, CONTACT, px),
+            bands(&label("blank samples"), &blanks, y, BLANK, px),
         ];
         series.retain(|s| !s.points.is_empty());
         for (name, v) in &track.series {
@@ -234,6 +257,22 @@ pub fn histogram_chart(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn spans_closer_than_a_pixel_are_one_band() {
+        // Gaps of 0.5 and 2 s with a 1 s pixel: the first pair joins, the one 2 s
+        // on stays; an overlap joins; a span inside the previous one changes nothing.
+        let spans = [(0.0, 1.0), (1.5, 3.0), (5.0, 6.0), (5.5, 7.0), (6.0, 6.5), (9.0, 9.5)];
+        assert_eq!(
+            merge_spans(&spans, 1.0),
+            vec![(0.0, 3.0), (5.0, 7.0), (9.0, 9.5)]
+        );
+        // Without a pixel to join across, only the overlaps join.
+        assert_eq!(
+            merge_spans(&spans, 0.0),
+            vec![(0.0, 1.0), (1.5, 3.0), (5.0, 7.0), (9.0, 9.5)]
+        );
+    }
 
     #[test]
     fn the_legends_get_a_margin_right_of_the_logs_end() {
