@@ -28,7 +28,7 @@ use crate::analysis::carry::{Budget, Carry, LoadingCycle};
 use crate::analysis::steady::{self, Signal, Window};
 pub use crate::calibrate::samples::{PRESSURES, Samples};
 use crate::machine::Machine;
-use crate::model::{self, Estimate, ModelError, ModelKind, Options};
+use crate::model::{self, ModelError, ModelKind, Options};
 
 /// Detection and steadiness settings (defaults in `defaults.toml`, `[payload]`, the
 /// steady-state ones from `[steady]`).
@@ -109,6 +109,18 @@ pub struct Series {
     pub first_near_singular: Option<usize>,
 }
 
+/// What the payload series keeps of one sample's estimate at P: the external force
+/// (N), its conditioning figure obs, the payload it stands for (kg) and the total
+/// lift and the tilt force (N) it came from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AtP {
+    pub force: crate::math::Vec2,
+    pub obs: f64,
+    pub payload_kg: f64,
+    pub lift_n: f64,
+    pub tilt_n: f64,
+}
+
 /// The external force from the pose and the four pressures (Pa).
 pub fn estimate_at(
     m: &Machine,
@@ -117,26 +129,28 @@ pub fn estimate_at(
     l1ex: f64,
     l2ex: f64,
     p: [f64; 4],
-) -> Result<(Estimate, f64, f64), ModelError> {
+) -> Result<AtP, ModelError> {
     let pose = model::pose(m, kind, l1ex, l2ex)?;
     estimate_at_pose(m, kind, opts, &pose, p)
 }
 
-/// The external force at a solved pose from the four pressures (Pa), with the
-/// total lift and the tilt force (N).
+/// The external force at a solved pose from the four pressures (Pa).
 pub fn estimate_at_pose(
     m: &Machine,
     kind: ModelKind,
     opts: Options,
     pose: &model::Pose,
     p: [f64; 4],
-) -> Result<(Estimate, f64, f64), ModelError> {
+) -> Result<AtP, ModelError> {
     let [lift, tilt] = m.cylinder_forces(p);
-    Ok((
-        model::estimate(m, kind, opts, pose, lift, tilt)?,
-        lift,
-        tilt,
-    ))
+    let e = model::estimate(m, kind, opts, pose, lift, tilt)?;
+    Ok(AtP {
+        force: e.force,
+        obs: e.obs,
+        payload_kg: e.payload_kg(m),
+        lift_n: lift,
+        tilt_n: tilt,
+    })
 }
 
 /// Sample `i`'s four pressures (Pa), None when a pressure or an extension is blank.
@@ -147,9 +161,9 @@ pub fn complete(s: &Samples, i: usize) -> Option<[f64; 4]> {
     complete.then_some(p)
 }
 
-/// One sample's estimate with the cylinder forces: None where a value is blank, the
-/// model's error where the pose is unreachable or the model failed.
-pub type EstimateAt = Option<Result<(Estimate, f64, f64), ModelError>>;
+/// One sample's estimate: None where a value is blank, the model's error where the
+/// pose is unreachable or the model failed.
+pub type EstimateAt = Option<Result<AtP, ModelError>>;
 
 /// The estimate at every sample (NaN where a value is blank, the pose unreachable,
 /// or |obs| < `min_obs`; obs and the cylinder forces are kept there).
@@ -162,11 +176,11 @@ pub fn series(m: &Machine, kind: ModelKind, opts: Options, s: &Samples, min_obs:
         .with_min_len(1024)
         .map(|i| complete(s, i).map(|p| estimate_at(m, kind, opts, s.l1ex[i], s.l2ex[i], p)))
         .collect();
-    series_of(m, at, min_obs)
+    series_of(at, min_obs)
 }
 
 /// [`series`] from the samples' estimates, in sample order.
-pub fn series_of(m: &Machine, at: Vec<EstimateAt>, min_obs: f64) -> Series {
+pub fn series_of(at: Vec<EstimateAt>, min_obs: f64) -> Series {
     let n = at.len();
     let mut out = Series {
         fx_n: vec![f64::NAN; n],
@@ -183,10 +197,10 @@ pub fn series_of(m: &Machine, at: Vec<EstimateAt>, min_obs: f64) -> Series {
             continue;
         };
         match r {
-            Ok((e, lift, tilt)) => {
+            Ok(e) => {
                 out.obs[i] = e.obs;
-                out.lift_n[i] = lift;
-                out.tilt_n[i] = tilt;
+                out.lift_n[i] = e.lift_n;
+                out.tilt_n[i] = e.tilt_n;
                 if e.obs.abs() < min_obs {
                     out.near_singular += 1;
                     out.first_near_singular.get_or_insert(i);
@@ -194,7 +208,7 @@ pub fn series_of(m: &Machine, at: Vec<EstimateAt>, min_obs: f64) -> Series {
                 }
                 out.fx_n[i] = e.force.x;
                 out.fz_n[i] = e.force.y;
-                out.payload_kg[i] = e.payload_kg(m);
+                out.payload_kg[i] = e.payload_kg;
             }
             Err(err) => {
                 out.failed += 1;

@@ -73,7 +73,7 @@ pub fn analyse_with(
     min_payload_kg: f64,
 ) -> anyhow::Result<Analysis> {
     let (estimates, weighed) = per_sample(m, kind, opts, s);
-    let series = pl::series_of(m, estimates, st.min_obs);
+    let series = pl::series_of(estimates, st.min_obs);
     // The signals' rates once (the costly part); the three looks below differ only in
     // rate limits and durations, so each finds what steady_windows would.
     let rates =
