@@ -139,6 +139,8 @@ fn parse_region(
     };
     let n = sink.cols.len();
     let len = region.len();
+    // A delimiter that a number can hold keeps to the two-step path.
+    let fused = !matches!(d, b'0'..=b'9' | b'.' | b'-');
     let (mut pos, mut row) = (0, 0);
     while pos < len {
         let b0 = region[pos];
@@ -162,6 +164,31 @@ fn parse_region(
         let mut k = 0;
         let mut from = pos;
         loop {
+            // A number field parsed in the same pass that finds its end.
+            if fused
+                && k < n
+                && matches!(ctx.kinds[k], Kind::Number | Kind::Unknown)
+                && let Some((v, used)) = decimal_prefix(&region[from..])
+            {
+                let e = from + used;
+                let next = match region.get(e) {
+                    None => Some(len),
+                    Some(&b) if b == d || b == b'\n' => Some(e),
+                    Some(b'\r') if matches!(region.get(e + 1), None | Some(b'\n')) => {
+                        Some((e + 1).min(len))
+                    }
+                    _ => None,
+                };
+                if let Some(i) = next {
+                    sink.cols[k][row] = v;
+                    k += 1;
+                    from = i + 1;
+                    if i >= len || region[i] == b'\n' {
+                        break;
+                    }
+                    continue;
+                }
+            }
             let mut i = from;
             while i < len && region[i] != d && region[i] != b'\n' {
                 i += 1;
@@ -784,6 +811,29 @@ mod tests {
         assert_eq!(days_from_civil(2000, 3, 1), 11017);
         assert_eq!(civil_from_days(11017), (2000, 3, 1));
         assert_eq!(iso(0.25), "1970-01-01T00:00:00.250");
+    }
+
+    #[test]
+    fn number_fields_end_at_the_delimiter_the_line_end_or_crlf() {
+        // CRLF lines, a CR inside a line, a field that is a number and then text, an
+        // exponent, a 17-digit mantissa, a blank last field and a file without a
+        // final newline: each value is the field's number, as str::parse reads the
+        // trimmed field; the blank is NaN.
+        let log = rd(
+            "a,b,c\r\n1.5,-2,3e2\r\n 4,5.,-0.25\r\n7,8\r,9\r\n12345678901234567,0.1,\r\n-3,.5,6",
+        );
+        let col = |k: usize| log.channels[k].values.clone();
+        assert_eq!(col(0), vec![1.5, 4.0, 7.0, 12345678901234567.0, -3.0]);
+        assert_eq!(col(1), vec![-2.0, 5.0, 8.0, 0.1, 0.5]);
+        let c = col(2);
+        assert_eq!(&c[..3], &[300.0, -0.25, 9.0]);
+        assert!(c[3].is_nan());
+        assert_eq!(c[4], 6.0);
+        // Text after a number's digits is the text, not the number.
+        assert_eq!(
+            err("a,b\n1,2\n3,4x\n"),
+            "t.csv: line 3, column 2 (\"b\"): expected a number, found \"4x\""
+        );
     }
 
     #[test]

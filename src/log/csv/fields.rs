@@ -133,12 +133,24 @@ pub(super) const POW10: [f64; 23] = [
 /// longer mantissas), which the full parser then reads.
 #[inline]
 pub(super) fn decimal(f: &[u8]) -> Option<f64> {
-    let (neg, digits) = match f.first() {
-        Some(b'-') => (true, &f[1..]),
-        _ => (false, f),
+    match decimal_prefix(f) {
+        Some((v, used)) if used == f.len() => Some(v),
+        _ => None,
+    }
+}
+
+/// [`decimal`] of the longest start of `b` in its grammar, with the bytes it used:
+/// the caller checks that a field ends there (one pass over a field, not a scan for
+/// its end and then a parse). `None` without a digit, or with more digits or
+/// decimals than the fast path takes.
+#[inline]
+pub(super) fn decimal_prefix(b: &[u8]) -> Option<(f64, usize)> {
+    let (neg, mut i) = match b.first() {
+        Some(b'-') => (true, 1),
+        _ => (false, 0),
     };
     let (mut m, mut sig, mut frac, mut dot, mut any) = (0u64, 0u32, 0usize, false, false);
-    for &c in digits {
+    while let Some(&c) = b.get(i) {
         match c {
             b'0'..=b'9' => {
                 any = true;
@@ -154,14 +166,15 @@ pub(super) fn decimal(f: &[u8]) -> Option<f64> {
                 }
             }
             b'.' if !dot => dot = true,
-            _ => return None,
+            _ => break,
         }
+        i += 1;
     }
     if !any {
         return None;
     }
     let v = m as f64 / POW10[frac];
-    Some(if neg { -v } else { v })
+    Some((if neg { -v } else { v }, i))
 }
 
 /// Parses a number, with `,` as the decimal mark if `comma`.
