@@ -109,7 +109,16 @@ mod tests {
         // range (1e-5, just under 1e16) and random doubles in a log's ranges: the
         // shortcut's text is the digit layout's.
         let mut x = 0x2545_f491_4f6c_dd1du64;
-        let mut values = vec![0.0, -0.0, 1.0, 90687.0, -3.5, 1e-5, 9.999999999999998e15, 0.017];
+        let mut values = vec![
+            0.0,
+            -0.0,
+            1.0,
+            90687.0,
+            -3.5,
+            1e-5,
+            9.999999999999998e15,
+            0.017,
+        ];
         for _ in 0..20_000 {
             x ^= x << 13;
             x ^= x >> 7;

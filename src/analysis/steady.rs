@@ -233,7 +233,11 @@ pub fn slopes(time: &[f64], values: &[f64], fit_window: f64) -> Vec<f64> {
             sums.add(time[hi], values[hi]);
         }
         if i % RECENTRE == 0 {
-            let x0 = if values[i].is_finite() { values[i] } else { 0.0 };
+            let x0 = if values[i].is_finite() {
+                values[i]
+            } else {
+                0.0
+            };
             sums = WindowSums::about(ti, x0, &time[lo..=hi], &values[lo..=hi]);
         }
         let total = hi - lo + 1;
@@ -645,9 +649,18 @@ mod tests {
         let mut checked = 0;
         for i in 0..n {
             let want = slope_by_definition(&t, &x, i, 0.5);
-            assert_eq!(got[i].is_nan(), want.is_nan(), "sample {i}: {} vs {want}", got[i]);
+            assert_eq!(
+                got[i].is_nan(),
+                want.is_nan(),
+                "sample {i}: {} vs {want}",
+                got[i]
+            );
             if want.is_finite() {
-                assert!((got[i] - want).abs() < 1e-9 * 2e7, "sample {i}: {} vs {want}", got[i]);
+                assert!(
+                    (got[i] - want).abs() < 1e-9 * 2e7,
+                    "sample {i}: {} vs {want}",
+                    got[i]
+                );
                 checked += 1;
             }
         }

@@ -109,8 +109,15 @@ pub fn analyse_with(
         (short.windows.clone(), &[][..])
     };
     let acc = s.pressure_u.unwrap_or_else(bundled_accuracy);
-    let weigh =
-        loading::weigh_series_of(m, s, wst, &acc, st.smooth_s, (&holds, &short.still), weighed);
+    let weigh = loading::weigh_series_of(
+        m,
+        s,
+        wst,
+        &acc,
+        st.smooth_s,
+        (&holds, &short.still),
+        weighed,
+    );
     let free: Vec<Window> = found
         .windows
         .iter()

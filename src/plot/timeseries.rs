@@ -86,13 +86,7 @@ pub fn spans_of(time: &[f64], flags: &[bool]) -> Vec<(f64, f64)> {
 
 /// Bands over `(lo, hi)` for each span, as one Filled series (NaN separates them);
 /// spans less than `px` (s, a pixel of the plot) apart are drawn as one band.
-fn bands(
-    name: &str,
-    spans: &[(f64, f64)],
-    (lo, hi): (f64, f64),
-    c: RGBColor,
-    px: f64,
-) -> Series {
+fn bands(name: &str, spans: &[(f64, f64)], (lo, hi): (f64, f64), c: RGBColor, px: f64) -> Series {
     let merged = merge_spans(spans, px);
     let mut pts = Vec::with_capacity(merged.len() * 5);
     for (a, b) in merged {
@@ -181,7 +175,13 @@ pub fn check_chart(title: &str, time: &[f64], tracks: &[Track], shade: &Shading)
         };
         let mut series = vec![
             bands(&label(steady_label), &shade.steady, y, STEADY, px),
-            bands(&label(&shade.rejected_label), &shade.rejected, y, REJECTED, px),
+            bands(
+                &label(&shade.rejected_label),
+                &shade.rejected,
+                y,
+                REJECTED,
+                px,
+            ),
             bands(&label("in contact"), &shade.contacts, y, CONTACT, px),
             bands(&label("blank samples"), &blanks, y, BLANK, px),
         ];
@@ -262,7 +262,14 @@ mod tests {
     fn spans_closer_than_a_pixel_are_one_band() {
         // Gaps of 0.5 and 2 s with a 1 s pixel: the first pair joins, the one 2 s
         // on stays; an overlap joins; a span inside the previous one changes nothing.
-        let spans = [(0.0, 1.0), (1.5, 3.0), (5.0, 6.0), (5.5, 7.0), (6.0, 6.5), (9.0, 9.5)];
+        let spans = [
+            (0.0, 1.0),
+            (1.5, 3.0),
+            (5.0, 6.0),
+            (5.5, 7.0),
+            (6.0, 6.5),
+            (9.0, 9.5),
+        ];
         assert_eq!(
             merge_spans(&spans, 1.0),
             vec![(0.0, 3.0), (5.0, 7.0), (9.0, 9.5)]
