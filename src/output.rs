@@ -30,12 +30,15 @@ const TMP_SUFFIX: &str = ".loadercal-tmp";
 /// symlinks and hard links, whatever `--force` says. Temporary files left by a
 /// killed earlier run in that folder are removed.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    write_atomic_parts(path, &[bytes])
+    write_atomic_with(path, |w| w.write_all(bytes))
 }
 
-/// [`write_atomic`] of the concatenation of `parts` (a long text built in blocks
-/// is written without joining it first).
-pub fn write_atomic_parts<B: AsRef<[u8]>>(path: &Path, parts: &[B]) -> anyhow::Result<()> {
+/// [`write_atomic`] of what `fill` writes (a long text streamed out as it is made,
+/// in bounded memory). An error of `fill` leaves no file and no temporary file.
+pub fn write_atomic_with(
+    path: &Path,
+    fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> anyhow::Result<()> {
     refuse_input(path)?;
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
@@ -68,8 +71,10 @@ pub fn write_atomic_parts<B: AsRef<[u8]>>(path: &Path, parts: &[B]) -> anyhow::R
             e.raw_os_error()
                 .map_or(e, std::io::Error::from_raw_os_error)
         })?;
-        for part in parts {
-            tmp.write_all(part.as_ref())?;
+        {
+            let mut w = std::io::BufWriter::with_capacity(1 << 16, &mut tmp);
+            fill(&mut w)?;
+            w.flush()?;
         }
         tmp.as_file().sync_all()?;
         tmp.persist(path).map_err(|e| e.error)?;

@@ -279,28 +279,47 @@ fn f(v: f64) -> String {
 /// payload.csv: every sample's extensions, pressures (bar), cylinder forces, force at
 /// P, the payload and its u, the load's offset and the contact flag.
 ///
-/// The header, then the rows in blocks formatted in parallel (rayon), in order:
-/// their concatenation is the text of one sequential pass, written as it stands
-/// (`output::write_atomic_parts`) without joining it (a long log has tens of
-/// millions of values, and their digits were the command's largest single cost
-/// after the model).
-pub fn per_sample_csv(s: &Samples, e: &Series, w: &WeighSeries) -> Vec<String> {
+/// Writes payload.csv to `out`: the header, then the rows in blocks of 16 384
+/// formatted in parallel (rayon), a few blocks at a time into buffers that are
+/// reused, written in order: the text of one sequential pass, in bounded memory (a
+/// long log has tens of millions of values, and their digits were the command's
+/// largest single cost after the model).
+pub fn write_per_sample_csv(
+    out: &mut dyn std::io::Write,
+    s: &Samples,
+    e: &Series,
+    w: &WeighSeries,
+) -> std::io::Result<()> {
     use rayon::prelude::*;
     const HEADER: &str = "time [s],l1ex [m],l2ex [m],p_lift_piston [bar],p_lift_rod [bar],p_tilt_piston [bar],p_tilt_rod [bar],lift force total [N],tilt force [N],Fx at P [N],Fz at P [N],payload at P [kg],obs,payload [kg],payload u [kg],load dx [m],contact\n";
     const BLOCK: usize = 16_384;
+    out.write_all(HEADER.as_bytes())?;
     let n = s.time.len();
-    let mut parts = vec![HEADER.to_string()];
-    parts.par_extend(
-        (0..n.div_ceil(BLOCK))
-            .into_par_iter()
-            .map(|b| csv_rows(s, e, w, b * BLOCK..((b + 1) * BLOCK).min(n))),
-    );
-    parts
+    let blocks = n.div_ceil(BLOCK);
+    let mut bufs = vec![String::new(); (2 * rayon::current_num_threads()).clamp(1, blocks.max(1))];
+    for first in (0..blocks).step_by(bufs.len()) {
+        let batch = (blocks - first).min(bufs.len());
+        bufs[..batch].par_iter_mut().enumerate().for_each(|(j, t)| {
+            let b = first + j;
+            t.clear();
+            csv_rows(t, s, e, w, b * BLOCK..((b + 1) * BLOCK).min(n));
+        });
+        for t in &bufs[..batch] {
+            out.write_all(t.as_bytes())?;
+        }
+    }
+    Ok(())
 }
 
 /// The payload.csv rows of samples `rows`.
-fn csv_rows(s: &Samples, e: &Series, w: &WeighSeries, rows: std::ops::Range<usize>) -> String {
-    let mut t = String::with_capacity(240 * rows.len());
+fn csv_rows(
+    t: &mut String,
+    s: &Samples,
+    e: &Series,
+    w: &WeighSeries,
+    rows: std::ops::Range<usize>,
+) {
+    t.reserve(240 * rows.len());
     for i in rows {
         let row = [
             s.time[i],
@@ -327,12 +346,11 @@ fn csv_rows(s: &Samples, e: &Series, w: &WeighSeries, rows: std::ops::Range<usiz
                 t.push(',');
             }
             if v.is_finite() {
-                crate::shortest::push(&mut t, *v);
+                crate::shortest::push(t, *v);
             }
         }
         t.push('\n');
     }
-    t
 }
 
 /// cycles.csv: one row per loading cycle weighed, with its budget.
@@ -452,12 +470,19 @@ pub fn blank_warnings(src: &str, s: &Samples, a: &Analysis, st: &Settings) -> Ve
 mod tests {
     use super::*;
 
-    /// 40 000 samples are three blocks of rows formatted in parallel: the joined text
-    /// is the header then every row in sample order, each as the sequential writer
+    fn per_sample_csv(s: &Samples, e: &Series, w: &WeighSeries) -> String {
+        let mut out = Vec::new();
+        write_per_sample_csv(&mut out, s, e, w).unwrap();
+        String::from_utf8(out).unwrap()
+    }
+
+    /// 200 000 samples are 13 blocks of rows formatted in parallel, a few at a time
+    /// into reused buffers (several rounds on any core count up to 6): the text is
+    /// the header then every row in sample order, each as the sequential writer
     /// makes it (blank where a value is not finite, `1`/`0` for the contact flag).
     #[test]
     fn parallel_blocks_join_into_the_sequential_text() {
-        let n = 40_000;
+        let n = 200_000;
         let col = |k: usize| -> Vec<f64> {
             (0..n)
                 .map(|i| {
@@ -492,13 +517,19 @@ mod tests {
             contact: (0..n).map(|i| i.is_multiple_of(3)).collect(),
             ..Default::default()
         };
-        let text = per_sample_csv(&s, &e, &w).concat();
+        let text = per_sample_csv(&s, &e, &w);
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(lines.len(), n + 1);
         assert!(lines[0].starts_with("time [s],l1ex [m],"));
         assert_eq!(
             &lines[1..],
-            csv_rows(&s, &e, &w, 0..n).lines().collect::<Vec<_>>()
+            {
+                let mut t = String::new();
+                csv_rows(&mut t, &s, &e, &w, 0..n);
+                t
+            }
+            .lines()
+            .collect::<Vec<_>>()
         );
         // Row 20 000 (second block) by hand: time 400 s, l1ex 400.00125 m, p / 1e5.
         let row: Vec<&str> = lines[20_001].split(',').collect();

@@ -8,13 +8,13 @@ use std::path::{Path, PathBuf};
 use crate::analysis::defaults::Overrides;
 use crate::analysis::loading::WeighSettings;
 use crate::analysis::payload::Settings;
-use crate::analysis::payload_summary::{cycles_csv, per_sample_csv, weigh_log};
+use crate::analysis::payload_summary::{cycles_csv, weigh_log, write_per_sample_csv};
 use crate::analysis::weighing::Analysis;
 use crate::cli::Global;
 use crate::cmd::{load_machine, logs};
 use crate::console::Finished;
 use crate::machine::Machine;
-use crate::output::{Format, print_stdout, write_atomic, write_atomic_parts};
+use crate::output::{Format, print_stdout, write_atomic, write_atomic_with};
 use crate::plot;
 use crate::plot::logcheck::CHECK_STEM;
 
@@ -176,8 +176,9 @@ fn one(
     let src = (log, log.display().to_string(), synthetic);
     let w = weigh_log(m, (kind, args.model.masses.options()), &s, settings, src)?;
     let a = &w.analysis;
-    let per_sample = per_sample_csv(&s, &a.series, &a.weigh);
-    write_atomic_parts(&out.join("payload.csv"), &per_sample)?;
+    write_atomic_with(&out.join("payload.csv"), |f| {
+        write_per_sample_csv(f, &s, &a.series, &a.weigh)
+    })?;
     write_atomic(&out.join("cycles.csv"), cycles_csv(&a.cycles).as_bytes())?;
     write_atomic(&out.join("payload.json"), w.json.as_bytes())?;
     let name = logs::file_name(log);
