@@ -176,22 +176,32 @@ fn one(
     let src = (log, log.display().to_string(), synthetic);
     let w = weigh_log(m, (kind, args.model.masses.options()), &s, settings, src)?;
     let a = &w.analysis;
-    write_atomic_with(&out.join("payload.csv"), |f| {
-        write_per_sample_csv(f, &s, &a.series, &a.weigh)
-    })?;
     write_atomic(&out.join("cycles.csv"), cycles_csv(&a.cycles).as_bytes())?;
     write_atomic(&out.join("payload.json"), w.json.as_bytes())?;
-    let name = logs::file_name(log);
-    let state = crate::calibrate::masses::machine_state(&m.name);
-    let title = plot::payload::title(&name, synthetic, kind, masses, state);
-    plot::render(
-        &plot::payload::figure(&s, a, &title),
-        &out.join(FIGURE_STEM),
-    )?;
-    let check_title = plot::logcheck::title(&name, synthetic, "");
-    let counts = (m.lift.count as usize, m.tilt.count as usize);
-    let check = plot::logcheck::figure(&s, a, &check_title, counts);
-    plot::render(&check, &out.join(CHECK_STEM))?;
+    // The per-sample CSV (its formatting, writes and fsync) beside the figures.
+    let (csv, figures) = rayon::join(
+        || {
+            write_atomic_with(&out.join("payload.csv"), |f| {
+                write_per_sample_csv(f, &s, &a.series, &a.weigh)
+            })
+        },
+        || -> anyhow::Result<()> {
+            let name = logs::file_name(log);
+            let state = crate::calibrate::masses::machine_state(&m.name);
+            let title = plot::payload::title(&name, synthetic, kind, masses, state);
+            plot::render(
+                &plot::payload::figure(&s, a, &title),
+                &out.join(FIGURE_STEM),
+            )?;
+            let check_title = plot::logcheck::title(&name, synthetic, "");
+            let counts = (m.lift.count as usize, m.tilt.count as usize);
+            let check = plot::logcheck::figure(&s, a, &check_title, counts);
+            plot::render(&check, &out.join(CHECK_STEM))?;
+            Ok(())
+        },
+    );
+    csv?;
+    figures?;
     if !g.quiet {
         crate::message!(
             "loadercal: wrote {}/payload.{{csv,json}}, cycles.csv, {FIGURE_STEM}.{{png,svg}} and {CHECK_STEM}.{{png,svg}}",
