@@ -171,6 +171,9 @@ pub fn weigh_at_pose(
 /// The weighing at every sample with its predicted uncertainty and contact flags.
 /// `steady` windows are exempt from the fixed-load-point fit; `still` says which
 /// samples are at rest by their rates (the holding- or the moving-friction band).
+/// Tests only: the payload pipeline solves each pose once for the estimate at P and
+/// this weighing (`weighing::analyse_with`) and gathers with [`weigh_series_of`].
+#[cfg(test)]
 #[allow(clippy::too_many_arguments)]
 pub fn weigh_series(
     m: &Machine,
@@ -197,7 +200,8 @@ pub fn weigh_series(
     weigh_series_of(m, s, st, acc, smooth_s, (steady, still), at)
 }
 
-/// [`weigh_series`] from the samples' weighings, in sample order.
+/// The weighing series with its uncertainties and contact flags from the samples'
+/// weighings (one per sample, in order; None where blank).
 pub fn weigh_series_of(
     m: &Machine,
     s: &Samples,

@@ -174,7 +174,7 @@ pub fn analyse_with(
 
 /// Every sample's estimate at P and its CoG-independent weighing, from one pose
 /// solved per sample (in parallel, gathered in order): what [`pl::series`] and
-/// [`loading::weigh_series`] each compute, the pose shared.
+/// `loading::weigh_series` (tests) each compute, the pose shared.
 fn per_sample(
     m: &Machine,
     kind: ModelKind,
