@@ -153,6 +153,20 @@ pub fn distinct(paths: &[PathBuf], what: &str) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Refuses an output `out` that is one of the files `inputs` (after symlinks),
+/// before anything is read: "--out OUT is an input; choose another file".
+pub fn refuse_output_onto(out: &Path, inputs: &[&Path]) -> anyhow::Result<()> {
+    let canon = |p: &Path| std::fs::canonicalize(p).ok();
+    if let Some(o) = canon(out) {
+        for i in inputs {
+            if canon(i).as_ref() == Some(&o) {
+                bail!("--out {} is an input; choose another file", out.display());
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Opens `path` (`what`: "the log", "the channel map", ... for messages) for
 /// reading: a regular file of at most `limit` bytes, recorded as an input. Returns
 /// the file and its size.

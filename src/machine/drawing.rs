@@ -23,6 +23,9 @@ use super::{
 use crate::math::{Real, Vec2, angle_of, cross, deg, rad, rotate, v2};
 use crate::model::kinematics::{self, Pose};
 
+/// The commented spec template `init spec` writes (the reference machine's numbers).
+pub const SPEC_TEMPLATE: &str = include_str!("../../assets/spec-template.toml");
+
 /// The points of a pin table, in the order it is written.
 pub const POINTS: [&str; 13] = [
     "O", "A", "C", "B", "E", "H", "D", "F", "G", "edge", "T", "S", "P",
@@ -511,6 +514,11 @@ pub fn spec_text(m: &Machine, pose: &Pose, l1ex: Real, l2ex: Real) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_spec_template_parses() {
+        Spec::from_toml_str(SPEC_TEMPLATE, "spec-template.toml").unwrap();
+    }
 
     fn assert_same(a: &RawMachine, b: &RawMachine, tol: Real) {
         let pts = |r: &RawMachine| {

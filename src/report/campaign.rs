@@ -10,6 +10,9 @@ use std::path::{Path, PathBuf};
 use anyhow::bail;
 use serde::Deserialize;
 
+/// The commented campaign template `init campaign` writes (every key commented).
+pub const CAMPAIGN_TEMPLATE: &str = include_str!("../../assets/campaign-template.toml");
+
 /// The file as written.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -652,6 +655,23 @@ mod tests {
     fn parse(text: &str) -> anyhow::Result<Campaign> {
         let raw: RawCampaign = crate::input::parse_toml(text, "")?;
         Campaign::resolve(Path::new("site/field-2026.toml"), raw)
+    }
+
+    #[test]
+    fn the_campaign_template_with_every_key_uncommented_is_a_valid_campaign() {
+        // Remove the `# ` of every commented key: the campaign reader (unknown keys
+        // refused) must take the result, so the template names only real keys.
+        let text: String = CAMPAIGN_TEMPLATE
+            .lines()
+            .map(|l| l.strip_prefix("# ").unwrap_or(l))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        let raw: RawCampaign = toml::from_str(&text).unwrap();
+        assert!(raw.fit_sensors.is_some() && raw.pile.is_some());
+        assert_eq!(raw.tolerances.sensor_fit_rms_deg, Some(0.5));
+        // As written (keys commented), it parses too: a campaign with no steps.
+        let bare: RawCampaign = toml::from_str(CAMPAIGN_TEMPLATE).unwrap();
+        assert!(bare.validate.is_none());
     }
 
     #[test]
