@@ -6,7 +6,7 @@ use std::process::ExitCode;
 
 use crate::cli::Global;
 use crate::output;
-use crate::synth::{self, Truth};
+use crate::synth::{self, Setup, Truth};
 
 /// Generate a SYNTHETIC field campaign from a known truth.
 ///
@@ -78,27 +78,21 @@ pub struct Args {
 }
 
 pub fn run(args: &Args, g: &Global) -> anyhow::Result<ExitCode> {
-    let (truth, base) = match &args.truth {
-        Some(p) => (Truth::load(p)?, p.parent().map(|d| d.to_path_buf())),
-        None => (Truth::default_truth(), None),
-    };
-    let machine = truth.nominal_machine(g.machine.as_deref(), base.as_deref())?;
-    let seed = args.seed.or(truth.seed).unwrap_or(1);
+    let (t, m) = (args.truth.as_deref(), g.machine.as_deref());
+    let setup = Setup::resolve(t, m, args.seed)?;
     output::check_empty_folder(&args.out, args.force)?;
     if let Some(n) = args.fleet {
-        return fleet(args, g, &machine, n, seed);
+        return fleet(args, g, &setup, n);
     }
     if args.loading_cycles || args.loading_spec.is_some() {
-        return loading_cycles(args, &truth, &machine, seed);
+        return loading_cycles(args, &setup);
     }
-    let out = synth::generate(&truth, &machine, seed)?;
-    for (name, bytes) in &out.files {
-        output::write_atomic(&args.out.join(name), bytes)?;
-    }
-    let text = synth::summary::campaign(&out, seed, &machine.name, &args.out);
+    let out = synth::generate(&setup.truth, &setup.machine, setup.seed)?;
+    synth::write_files(&args.out, &out.files)?;
+    let text = synth::summary::campaign(&out, setup.seed, &setup.machine.name, &args.out);
     output::print_stdout(&text)?;
     if args.fit_sensors {
-        return fit_sensors(args, g, &truth);
+        return fit_sensors(args, g, &setup.truth);
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -112,33 +106,18 @@ fn fit_sensors(args: &Args, g: &Global, truth: &Truth) -> anyhow::Result<ExitCod
     a.report_dir = Some(args.out.join(synth::campaign::FIT_REPORT_DIR));
     a.tape_error_mm = truth.effects.calibration.tape_error_m * 1000.0;
     a.force = true;
-    // The fit needs the geometry only: the nominal machine by name, or, for a truth
-    // with its own machine, the real-mass copy written beside the logs (same geometry).
-    let machine = match (&g.machine, &truth.machine) {
-        (Some(m), _) => Some(m.clone()),
-        (None, Some(_)) => Some(args.out.join(synth::campaign::TRUE_MACHINE_FILE)),
-        (None, None) => None,
-    };
+    let machine = synth::campaign::fit_machine(g.machine.as_deref(), truth, &args.out);
     let g = Global {
         machine,
-        ..g.clone()
+        quiet: g.quiet,
     };
-    let f = crate::cmd::fit_sensors::run(&a, &g)?;
-    Ok(ExitCode::from(f.exit))
+    crate::cmd::fit_sensors::run(&a, &g).map(|f| ExitCode::from(f.exit))
 }
 
 /// `--fleet N`: the fleet's logs, machine files, maps, manifest, tickets and truth.
-fn fleet(
-    args: &Args,
-    g: &Global,
-    machine: &crate::machine::Machine,
-    machines: usize,
-    seed: u64,
-) -> anyhow::Result<ExitCode> {
-    let text = match &g.machine {
-        Some(p) => crate::input::read_text(p, "the machine file")?,
-        None => crate::machine::REFERENCE_TOML.to_string(),
-    };
+fn fleet(args: &Args, g: &Global, setup: &Setup, machines: usize) -> anyhow::Result<ExitCode> {
+    let (m, seed) = (&setup.machine, setup.seed);
+    let text = synth::fleet::machine_text(g.machine.as_deref())?;
     let plan = synth::fleet::FleetPlan {
         machines,
         days: args.days,
@@ -146,34 +125,22 @@ fn fleet(
         cycles: args.cycles_per_log,
         ..Default::default()
     };
-    let out = synth::fleet::generate(&plan, machine, &text, seed)?;
-    for (name, b) in &out.files {
-        output::write_atomic(&args.out.join(name), b)?;
-    }
-    let text = synth::summary::fleet(&out, &plan, seed, &machine.name, &args.out);
+    let out = synth::fleet::generate(&plan, m, &text, seed)?;
+    synth::write_files(&args.out, &out.files)?;
+    let text = synth::summary::fleet(&out, &plan, seed, &m.name, &args.out);
     output::print_stdout(&text)?;
     Ok(ExitCode::SUCCESS)
 }
 
-/// `--loading-cycles`: the loading log, its map and truth on the truth's real machine.
-fn loading_cycles(
-    args: &Args,
-    truth: &Truth,
-    nominal: &crate::machine::Machine,
-    seed: u64,
-) -> anyhow::Result<ExitCode> {
-    let spec = match &args.loading_spec {
-        Some(p) => synth::cycles::LoadingSpec::load(p)?,
-        None => synth::cycles::LoadingSpec::default_spec(),
-    };
-    // The machine as given unless a truth file says how the real one differs.
-    let real = match args.truth {
-        Some(_) => truth.true_machine(nominal)?,
-        None => nominal.clone(),
-    };
+/// `--loading-cycles`: the loading log, its map and truth on the truth's real machine
+/// (the machine as given unless a truth file says how the real one differs).
+fn loading_cycles(args: &Args, setup: &Setup) -> anyhow::Result<ExitCode> {
+    let Setup { truth, seed, .. } = setup;
+    let spec = synth::cycles::LoadingSpec::load_or_default(args.loading_spec.as_deref())?;
+    let real = truth.loading_machine(&setup.machine, args.truth.is_some())?;
     let curves = [&truth.effects.boom_sensor, &truth.effects.bellcrank_sensor];
-    let log = synth::cycles::generate(&spec, &real, Some(curves), seed)?;
+    let log = synth::cycles::generate(&spec, &real, Some(curves), *seed)?;
     log.write(&args.out)?;
-    output::print_stdout(&synth::summary::loading(&log, seed, &real.name, &args.out))?;
+    output::print_stdout(&synth::summary::loading(&log, *seed, &real.name, &args.out))?;
     Ok(ExitCode::SUCCESS)
 }

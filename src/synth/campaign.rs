@@ -535,6 +535,21 @@ pub const FIT_REPORT_DIR: &str = "fit-sensors";
 /// The file holding the real machine (nominal plus mass changes).
 pub const TRUE_MACHINE_FILE: &str = "true-machine-synthetic.toml";
 
+/// The machine `synth --fit-sensors` fits with (the geometry only): `given`
+/// (--machine), or, for a truth with its own machine, the real-mass copy written
+/// beside the logs in `out` (same geometry); none for the bundled reference.
+pub fn fit_machine(
+    given: Option<&std::path::Path>,
+    truth: &Truth,
+    out: &std::path::Path,
+) -> Option<std::path::PathBuf> {
+    match (given, &truth.machine) {
+        (Some(m), _) => Some(m.to_path_buf()),
+        (None, Some(_)) => Some(out.join(TRUE_MACHINE_FILE)),
+        (None, None) => None,
+    }
+}
+
 fn readme(
     truth: &Truth,
     nominal: &Machine,

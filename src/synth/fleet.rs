@@ -54,6 +54,15 @@ impl Default for FleetPlan {
     }
 }
 
+/// The text of the machine file every fleet machine copies: the file `path`
+/// (--machine) names, else the bundled reference machine's.
+pub fn machine_text(path: Option<&std::path::Path>) -> anyhow::Result<String> {
+    match path {
+        Some(p) => crate::input::read_text(p, "the machine file"),
+        None => Ok(crate::machine::REFERENCE_TOML.to_string()),
+    }
+}
+
 /// The most logs one fleet may hold (bounded time and disk).
 pub const MAX_LOGS: usize = 100_000;
 

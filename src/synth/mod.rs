@@ -38,7 +38,15 @@ use crate::math::{Real, Vec2};
 use crate::model::{self, Forces, ModelKind, Options, Pose};
 
 pub use campaign::{Output, generate};
-pub use truth::Truth;
+pub use truth::{Setup, Truth};
+
+/// Writes generated files (path relative to `dir`, bytes) into `dir`, each atomically.
+pub fn write_files(dir: &std::path::Path, files: &[(String, Vec<u8>)]) -> anyhow::Result<()> {
+    for (name, bytes) in files {
+        crate::output::write_atomic(&dir.join(name), bytes)?;
+    }
+    Ok(())
+}
 
 /// The truth forces at a pose with external force `ext` (N) at P: the numerical
 /// model with the minor masses (link and cylinders). The one place that chooses it.

@@ -358,6 +358,38 @@ pub struct PushPlan {
     pub phases: usize,
 }
 
+/// What a `synth` run starts from: the truth, its nominal machine and the seed.
+#[derive(Debug, Clone)]
+pub struct Setup {
+    pub truth: Truth,
+    pub machine: Machine,
+    pub seed: u64,
+}
+
+impl Setup {
+    /// The truth file `truth` (--truth) names, else the bundled default; its nominal
+    /// machine ([`Truth::nominal_machine`]: `machine` (--machine), the truth's own,
+    /// or the reference; a relative path read from the truth file's folder); the
+    /// seed `seed` (--seed), else the truth's `seed`, else 1.
+    pub fn resolve(
+        truth: Option<&Path>,
+        machine: Option<&Path>,
+        seed: Option<u64>,
+    ) -> anyhow::Result<Setup> {
+        let (truth, base) = match truth {
+            Some(p) => (Truth::load(p)?, p.parent()),
+            None => (Truth::default_truth(), None),
+        };
+        let machine = truth.nominal_machine(machine, base)?;
+        let seed = seed.or(truth.seed).unwrap_or(1);
+        Ok(Setup {
+            truth,
+            machine,
+            seed,
+        })
+    }
+}
+
 impl Truth {
     /// The bundled default truth.
     pub fn default_truth() -> Truth {
@@ -551,6 +583,15 @@ impl Truth {
             Some(MachineSpec::Inline(raw)) => {
                 Ok(Machine::from_raw((**raw).clone(), "truth [machine]")?)
             }
+        }
+    }
+
+    /// The machine the loading log is made on: `nominal` as it is when no truth file
+    /// was given (`from_file` false), else the truth's real machine.
+    pub fn loading_machine(&self, nominal: &Machine, from_file: bool) -> anyhow::Result<Machine> {
+        match from_file {
+            true => self.true_machine(nominal),
+            false => Ok(nominal.clone()),
         }
     }
 

@@ -118,6 +118,14 @@ impl LoadingSpec {
         LoadingSpec::with_overrides(&table, &name)
     }
 
+    /// The spec file `path` names, else the bundled default.
+    pub fn load_or_default(path: Option<&FsPath>) -> anyhow::Result<LoadingSpec> {
+        match path {
+            Some(p) => LoadingSpec::load(p),
+            None => Ok(LoadingSpec::default_spec()),
+        }
+    }
+
     fn check(&self) -> anyhow::Result<()> {
         if !self.file.to_ascii_lowercase().contains("synthetic") {
             bail!(
