@@ -9,30 +9,16 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use crate::analysis::payload::Defaults;
-use crate::analysis::scale::export::{self, LogModel, Page};
+use crate::analysis::scale::export::{self, LogModel, Page, TableFormat};
 use crate::analysis::scale::{self, Conventions, ScaleResult, Shown};
 use crate::analysis::weighing::Analysis;
 use crate::calibrate::samples::Samples;
 use crate::cli::Global;
 use crate::cmd::load_machine;
 use crate::console::Finished;
-use crate::model::{ModelKind, Options};
+use crate::model::ModelKind;
 use crate::output::{print_stdout, write_atomic};
 use crate::plot::logcheck;
-
-/// What stdout carries.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
-pub enum TableFormat {
-    /// A readable table with units.
-    #[default]
-    Text,
-    /// JSON (masses in kg): `rows` (`test`, `scale_payload_kg`, `<name>_payload_kg`, `<name>_error_pct`, ..., `flags`), `summary`, `logs`.
-    Json,
-    /// A Markdown table.
-    Markdown,
-    /// CSV, units in the headers.
-    Csv,
-}
 
 /// Four-point truck-scale test: payload errors of each estimator against the scale.
 ///
@@ -102,19 +88,13 @@ pub struct Args {
 fn log_estimates(
     args: &Args,
     g: &Global,
-    t: &scale::Table,
+    (t, lm): (&scale::Table, LogModel),
     out: &Path,
 ) -> anyhow::Result<(BTreeMap<usize, scale::LogEstimate>, Option<String>)> {
     if !t.rows.iter().any(|r| r.log.is_some()) {
         return Ok((BTreeMap::new(), None));
     }
     let m = load_machine(g)?;
-    let opts = Options {
-        minor_masses: args.masses.on(),
-    };
-    let dir = args.table.parent().unwrap_or(Path::new(""));
-    let st = Defaults::bundled().payload;
-    let calibration = args.calibration.as_deref();
     let counts = (m.lift.count as usize, m.tilt.count as usize);
     let mut check = |row: usize, log: &str, s: &Samples, a: &Analysis| {
         let name = crate::cmd::logs::file_name(Path::new(log));
@@ -124,23 +104,17 @@ fn log_estimates(
         let fig = logcheck::figure(s, a, &title, counts);
         crate::plot::render(&fig, &out.join(logcheck::stem_of(log))).map(|_| ())
     };
-    let (logs, notes) =
-        scale::from_log::estimate_rows(t, dir, &m, args.model, opts, calibration, &st, &mut check)?;
+    let cal = args.calibration.as_deref();
+    let (logs, notes) = scale::from_log::estimate_rows(t, &args.table, &m, lm, cal, &mut check)?;
     crate::console::print_notes(&notes, g.quiet);
-    let note = export::model_note(args.model, args.masses.on(), &m.name);
+    let note = export::model_note(lm.model, lm.minor_masses, &m.name);
     Ok((logs, Some(note)))
 }
 
 pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<ScaleResult>> {
     let raw = crate::log::table::read(&args.table, "the scale table", args.sheet.as_deref())?;
     let mut table = scale::parse(&raw)?;
-    if !table.ignored.is_empty() && !g.quiet {
-        crate::message!(
-            "loadercal: {}: columns ignored (not a scale-table column): {}",
-            raw.source,
-            table.ignored.join(", ")
-        );
-    }
+    crate::console::print_notes(&table.ignored_note(), g.quiet);
     if let Some(acc) = &args.scale_accuracy {
         table.default_accuracy(acc)?;
     }
@@ -148,41 +122,23 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<ScaleResult>> {
         kg_per_lb: args.kg_per_lb,
         g: args.g,
     };
-    let stem = args
-        .table
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
     let out = args
         .out
         .clone()
-        .unwrap_or_else(|| PathBuf::from("reports/scale-test").join(&stem));
-    let (logs, model_note) = log_estimates(args, g, &table, &out)?;
-    let result = scale::evaluate(&table, &logs, conv, &Defaults::bundled().scale)?;
-    let synthetic = crate::log::synthetic::of_name(&raw.source).is_synthetic();
-    let title = export::title(&stem, synthetic);
-    let page = Page {
-        title: &title,
-        source: &raw.source,
-        model: model_note.as_deref(),
-        synthetic,
-        unit: args.unit,
-    };
-    let log_model = LogModel {
+        .unwrap_or_else(|| export::default_out(&args.table));
+    let lm = LogModel {
         model: args.model,
         minor_masses: args.masses.on(),
     };
-    let tests: Vec<(String, Option<String>)> = table
-        .rows
-        .iter()
-        .map(|r| (r.test.clone(), r.log.clone()))
-        .collect();
-    let files = export::files(&result, &page, log_model, &logs, &tests);
+    let (logs, model_note) = log_estimates(args, g, (&table, lm), &out)?;
+    let result = scale::evaluate(&table, &logs, conv, &Defaults::bundled().scale)?;
+    let page = Page::new(&args.table, &raw.source, model_note.as_deref(), args.unit);
+    let files = export::files(&result, &page, lm, &logs, &table.rows);
     for (ext, body) in &files {
         write_atomic(&out.join(format!("scale-test.{ext}")), body.as_bytes())?;
     }
     crate::plot::render(
-        &crate::plot::scale::figure(&result, &title, args.unit),
+        &crate::plot::scale::figure(&result, &page.title, args.unit),
         &out.join("scale-test"),
     )?;
     if !g.quiet {
@@ -194,13 +150,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<ScaleResult>> {
     export::flag_warnings(&result, &raw.source)
         .into_iter()
         .for_each(crate::console::warn);
-    let [text, md, csv, js] = &files;
-    print_stdout(match args.format {
-        TableFormat::Text => &text.1,
-        TableFormat::Json => &js.1,
-        TableFormat::Markdown => &md.1,
-        TableFormat::Csv => &csv.1,
-    })?;
+    print_stdout(args.format.pick(&files))?;
     let exit = u8::from(result.summary.flagged_rows > 0);
     Ok(Finished { exit, result })
 }

@@ -5,16 +5,57 @@
 //! the column says `% of full` (of the largest scale payload).
 
 use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
 use super::evaluate::{EstimatorResult, RowResult, ScaleResult, Summary};
-use super::{Conventions, LogEstimate, Shown};
+use super::{Conventions, LogEstimate, Row, Shown};
 use crate::model::ModelKind;
+
+/// What `scale-test` prints on stdout (`--format`): one of its four files.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum TableFormat {
+    /// A readable table with units.
+    #[default]
+    Text,
+    /// JSON (masses in kg): `rows` (`test`, `scale_payload_kg`, `<name>_payload_kg`, `<name>_error_pct`, ..., `flags`), `summary`, `logs`.
+    Json,
+    /// A Markdown table.
+    Markdown,
+    /// CSV, units in the headers.
+    Csv,
+}
+
+impl TableFormat {
+    /// This format's text among the four outputs of [`files`].
+    pub fn pick<'a>(self, files: &'a [(&str, String); 4]) -> &'a str {
+        let [text, md, csv, js] = files;
+        match self {
+            TableFormat::Text => &text.1,
+            TableFormat::Json => &js.1,
+            TableFormat::Markdown => &md.1,
+            TableFormat::Csv => &csv.1,
+        }
+    }
+}
+
+/// reports/scale-test/<table file stem>/
+pub fn default_out(table: &Path) -> PathBuf {
+    PathBuf::from("reports/scale-test").join(stem(table))
+}
+
+/// The table's file stem ("" for none).
+fn stem(table: &Path) -> String {
+    table
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
 
 /// What the outputs say besides the result.
 pub struct Page<'a> {
-    pub title: &'a str,
+    pub title: String,
     pub source: &'a str,
     /// The model that weighed the logs, if any ("model: analytical (with minor masses) on M").
     pub model: Option<&'a str>,
@@ -22,11 +63,35 @@ pub struct Page<'a> {
     pub unit: Shown,
 }
 
+impl<'a> Page<'a> {
+    /// The page of the table file `table` as read from `source` (synthetic when its
+    /// name says so): its [`title`] (of the file stem), the `model` note, the `unit`.
+    pub fn new(table: &Path, source: &'a str, model: Option<&'a str>, unit: Shown) -> Page<'a> {
+        let synthetic = crate::log::synthetic::of_name(source).is_synthetic();
+        Page {
+            title: title(&stem(table), synthetic),
+            source,
+            model,
+            synthetic,
+            unit,
+        }
+    }
+}
+
 /// The model used for the logs.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct LogModel {
     pub model: ModelKind,
     pub minor_masses: bool,
+}
+
+impl LogModel {
+    /// The model's options (the link and cylinder masses in or not).
+    pub fn options(self) -> crate::model::Options {
+        crate::model::Options {
+            minor_masses: self.minor_masses,
+        }
+    }
 }
 
 /// One log's estimate, by test.
@@ -457,7 +522,7 @@ pub fn document<'a>(
     c: &'a Page,
     log_model: LogModel,
     logs: &BTreeMap<usize, LogEstimate>,
-    tests: &[(String, Option<String>)],
+    rows: &[Row],
 ) -> Document<'a> {
     Document {
         table: c.source,
@@ -471,8 +536,8 @@ pub fn document<'a>(
         logs: logs
             .iter()
             .map(|(i, e)| LogRow {
-                test: tests[*i].0.clone(),
-                log: tests[*i].1.clone().unwrap_or_default(),
+                test: rows[*i].test.clone(),
+                log: rows[*i].log.clone().unwrap_or_default(),
                 estimate: *e,
             })
             .collect(),
@@ -504,13 +569,14 @@ pub fn flag_warnings(r: &ScaleResult, source: &str) -> Vec<String> {
     out
 }
 
-/// The four outputs as (extension, text): txt, md, csv and the JSON document.
+/// The four outputs as (extension, text): txt, md, csv and the JSON document;
+/// `rows` are the table's (the tests and logs of `logs`, by row index).
 pub fn files(
     r: &ScaleResult,
     c: &Page,
     log_model: LogModel,
     logs: &BTreeMap<usize, LogEstimate>,
-    tests: &[(String, Option<String>)],
+    rows: &[Row],
 ) -> [(&'static str, String); 4] {
     [
         ("txt", text_table(r, c)),
@@ -518,7 +584,7 @@ pub fn files(
         ("csv", csv_table(r, c)),
         (
             "json",
-            crate::output::to_json(&document(r, c, log_model, logs, tests)),
+            crate::output::to_json(&document(r, c, log_model, logs, rows)),
         ),
     ]
 }

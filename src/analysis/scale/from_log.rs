@@ -98,29 +98,32 @@ pub fn estimate(
     Ok((est, notes))
 }
 
-/// The payload of every row of `t` that names a log (relative to `dir`), by row
-/// index, and the notes for stderr; `on_log` sees each log's samples and analysis.
+/// The payload of every row of `t` that names a log (relative to the folder of the
+/// table file `table`), by row index, and the notes for stderr; the logs weighed
+/// with `model` and the bundled payload settings; `on_log` sees each log's samples
+/// and analysis.
 pub fn estimate_rows(
     t: &super::Table,
-    dir: &Path,
+    table: &Path,
     m: &Machine,
-    kind: ModelKind,
-    opts: Options,
+    model: super::export::LogModel,
     calibration: Option<&Path>,
-    st: &Settings,
     on_log: &mut OnLog<'_>,
 ) -> anyhow::Result<(BTreeMap<usize, LogEstimate>, Vec<Note>)> {
+    let dir = table.parent().unwrap_or(Path::new(""));
+    let st = crate::analysis::payload::Defaults::bundled().payload;
     let mut logs = BTreeMap::new();
     let mut notes = Vec::new();
     for (i, r) in t.rows.iter().enumerate() {
         let Some(log) = &r.log else { continue };
+        let (kind, opts) = (model.model, model.options());
         let (est, n) = estimate(
             &dir.join(log),
             m,
             kind,
             opts,
             calibration,
-            st,
+            &st,
             (i, log, on_log),
         )
         .with_context(|| format!("{}: {} (test \"{}\"): log {log}", t.source, r.at, r.test))?;

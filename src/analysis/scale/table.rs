@@ -356,6 +356,17 @@ fn row_of(src: &str, cols: &[Column], cells: &[Cell]) -> anyhow::Result<Row> {
 }
 
 impl Table {
+    /// The note on the columns ignored (not a scale-table column), if any.
+    pub fn ignored_note(&self) -> Option<crate::console::Note> {
+        (!self.ignored.is_empty()).then(|| {
+            crate::console::Note::info(format!(
+                "{}: columns ignored (not a scale-table column): {}",
+                self.source,
+                self.ignored.join(", ")
+            ))
+        })
+    }
+
     /// The accuracy `--scale-accuracy` gives ([`parse_limit`]) for every row without
     /// its own `scale_accuracy`; a bad value is an error naming the flag.
     pub fn default_accuracy(&mut self, text: &str) -> anyhow::Result<()> {

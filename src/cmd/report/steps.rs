@@ -115,7 +115,7 @@ fn args_scale_test(st: &steps::ScaleTestInput) -> anyhow::Result<cmd::scale_test
     a.masses.no_minor_masses = st.minor_masses == Some(false);
     a.scale_accuracy = st.scale_accuracy.clone();
     a.out = Some(st.out.clone().into());
-    a.format = cmd::scale_test::TableFormat::Json;
+    a.format = crate::analysis::scale::export::TableFormat::Json;
     Ok(a)
 }
 
