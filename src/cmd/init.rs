@@ -2,7 +2,7 @@
 //! machine file from a drawing (a pin table of one pose plus a spec) or writes the
 //! pin table of a machine's pose; `init spec` and `init campaign` write commented
 //! templates. Lengths in m, angles in deg; the work is in `machine::drawing`,
-//! `init machine`'s flags and run in [`machine`].
+//! `init machine`'s flags and run in `init/machine.rs`.
 
 mod machine;
 

@@ -40,7 +40,7 @@ impl TableFormat {
     }
 }
 
-/// reports/scale-test/<table file stem>/
+/// `reports/scale-test/<table file stem>/`
 pub fn default_out(table: &Path) -> PathBuf {
     PathBuf::from("reports/scale-test").join(stem(table))
 }
