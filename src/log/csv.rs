@@ -730,6 +730,79 @@ mod tests {
         );
     }
 
+    #[test]
+    fn the_eight_byte_reader_gives_what_the_byte_reader_gives() {
+        // In a file a field has the rest of the file after it, so the eight-byte
+        // reader runs: for every field (edge cases, then 100k generated ones with
+        // 0..=9 digits each side of the dot) and every follower (delimiter, line
+        // end, exponent, second dot, text), it must give the same value bits and
+        // length as the byte-by-byte reader, which the test above holds to
+        // str::parse. The padding keeps 8 bytes readable after every position.
+        let mut fields: Vec<String> = [
+            "0",
+            "-0",
+            "5.",
+            ".5",
+            "-.5",
+            ".",
+            "-",
+            "",
+            "--1",
+            "1234567",
+            "12345678",
+            "1234567.1234567",
+            "1234567.12345678",
+            "0000000.0000001",
+            "999999.99999999",
+            "9999999.9999999",
+            "00000001",
+            "2.50100",
+            "180.000",
+            "-0.05",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        let mut x: u64 = 0x2545_F491_4F6C_DD1D;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        for _ in 0..100_000 {
+            let mut t = String::new();
+            if next() % 4 == 0 {
+                t.push('-');
+            }
+            for _ in 0..next() % 10 {
+                t.push(char::from(b'0' + (next() % 10) as u8));
+            }
+            if next() % 3 != 0 {
+                t.push('.');
+                for _ in 0..next() % 10 {
+                    t.push(char::from(b'0' + (next() % 10) as u8));
+                }
+            }
+            fields.push(t);
+        }
+        let followers = [",", "\n", "\r\n", "e5,", ".5,", "x", ";", " "];
+        let (mut cases, mut some) = (0, 0);
+        for f in &fields {
+            for end in followers {
+                let text = format!("{f}{end}0123456789abcdef");
+                let b = text.as_bytes();
+                let got = decimal_prefix(b).map(|(v, n)| (v.to_bits(), n));
+                let want = decimal_prefix_bytes(b).map(|(v, n)| (v.to_bits(), n));
+                assert_eq!(got, want, "{text:?}");
+                cases += 1;
+                some += usize::from(got.is_some());
+            }
+        }
+        assert_eq!(cases, (20 + 100_000) * 8);
+        assert!(some > 400_000, "most fields are numbers: {some}");
+    }
+
     fn rd(text: &str) -> Log {
         read(text.as_bytes(), "t.csv", &ReadOptions::default()).unwrap()
     }

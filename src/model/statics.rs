@@ -67,8 +67,9 @@ struct Weights {
     link: Vec2,
 }
 
-fn weights(m: &Machine, minor: bool) -> Weights {
-    let g = m.gravity_vector();
+/// The weights under gravity `g` (`m.gravity_vector()`, passed in: it is a sine and
+/// a cosine of the pitch).
+fn weights(m: &Machine, g: Vec2, minor: bool) -> Weights {
     Weights {
         boom: g * m.boom.mass,
         bellcrank: g * m.bellcrank.mass,
@@ -91,62 +92,143 @@ pub fn forces(m: &Machine, pose: &Pose, ext: Vec2, opts: Options) -> Forces {
 /// force `ext` (N) acting on the bucket at the chassis-frame point `at` (m), in
 /// addition to the bucket's weight (which stays at P).
 pub fn forces_load_at(m: &Machine, pose: &Pose, ext: Vec2, at: Vec2, opts: Options) -> Forces {
-    let minor = opts.minor_masses;
-    let gv = m.gravity_vector();
-    let w = weights(m, minor);
-
-    // Bucket about H: cross(G - H, r_G) + cross(P - H, W + F_ext) = 0, r_G = f u_GF + off.
-    let (u_gf, off_g) = link_offset(m, pose.f, pose.g, gv, minor);
-    let load = w.bucket + ext;
-    let gh = pose.g - pose.h;
-    let moment = cross(pose.p - pose.h, w.bucket) + cross(at - pose.h, ext);
-    let link_tension = -(cross(gh, off_g) + moment) / cross(gh, u_gf);
-    let r_g = u_gf * link_tension + off_g;
-    let r_h = -(r_g + load);
-    // Link: r_F - r_G + W_link = 0.
-    let r_f = r_g - w.link;
-
-    // Bellcrank about E: cross(D - E, r_D) - cross(F - E, r_F) + cross(K - E, W) = 0.
-    let (u_cd, off_d) = cylinder_offset(&m.tilt, pose.c, pose.d, gv, minor);
-    let de = pose.d - pose.e;
-    let tilt = -(cross(de, off_d) - cross(pose.f - pose.e, r_f)
-        + cross(pose.k - pose.e, w.bellcrank))
-        / cross(de, u_cd);
-    let r_d = u_cd * tilt + off_d;
-    let r_e = -(r_d - r_f + w.bellcrank);
-
-    // Boom about O: cross(B, r_B) - cross(E, r_E) - cross(H, r_H) + cross(T, W) = 0.
-    let (u_ab, off_b) = cylinder_offset(&m.lift, pose.a, pose.b, gv, minor);
-    let (bo, eo, ho, to) = (
-        pose.b - pose.o,
-        pose.e - pose.o,
-        pose.h - pose.o,
-        pose.t - pose.o,
-    );
-    let lift_total =
-        -(cross(bo, off_b) - cross(eo, r_e) - cross(ho, r_h) + cross(to, w.boom)) / cross(bo, u_ab);
-    let r_b = u_ab * lift_total + off_b;
-    let r_o = -(r_b - r_e - r_h + w.boom);
-
+    let mem = Members::at(m, pose, opts);
+    let s = mem.solve(pose, ext, at);
+    let (gv, minor) = (mem.gv, opts.minor_masses);
+    let r_o = -(s.r_b - s.r_e - s.r_h + mem.w.boom);
     let (r_a, r_c) = (
-        cylinder_base(&m.lift, r_b, gv, minor),
-        cylinder_base(&m.tilt, r_d, gv, minor),
+        cylinder_base(&m.lift, s.r_b, gv, minor),
+        cylinder_base(&m.tilt, s.r_d, gv, minor),
     );
     Forces {
-        lift_total,
-        tilt,
-        link_tension,
+        lift_total: s.lift_total,
+        tilt: s.tilt,
+        link_tension: s.link_tension,
         reactions: Reactions(Pins {
             o: r_o,
             a: r_a,
-            b: r_b,
+            b: s.r_b,
             c: r_c,
-            d: r_d,
-            e: r_e,
-            f: r_f,
-            g: r_g,
-            h: r_h,
+            d: s.r_d,
+            e: s.r_e,
+            f: s.r_f,
+            g: s.r_g,
+            h: s.r_h,
         }),
+    }
+}
+
+/// The total lift force and the tilt force (N) at `pose` for each (force, point)
+/// load of `loads` (as [`forces_load_at`] gives them, the same numbers), the pose's
+/// members taken once for all.
+pub fn cylinder_forces_load_at<const N: usize>(
+    m: &Machine,
+    pose: &Pose,
+    loads: [(Vec2, Vec2); N],
+    opts: Options,
+) -> [(Real, Real); N] {
+    let mem = Members::at(m, pose, opts);
+    loads.map(|(ext, at)| {
+        let s = mem.solve(pose, ext, at);
+        (s.lift_total, s.tilt)
+    })
+}
+
+/// What the statics at a pose need that does not depend on the load: gravity, the
+/// weights, and each two-pin member's unit vector with its weight offset.
+struct Members {
+    gv: Vec2,
+    w: Weights,
+    /// Link: G -> F.
+    u_gf: Vec2,
+    off_g: Vec2,
+    /// Tilt cylinder: C -> D.
+    u_cd: Vec2,
+    off_d: Vec2,
+    /// Lift cylinders: A -> B.
+    u_ab: Vec2,
+    off_b: Vec2,
+}
+
+/// The member forces and pin reactions of one load (the chassis pins' left out).
+struct Solved {
+    lift_total: Real,
+    tilt: Real,
+    link_tension: Real,
+    r_b: Vec2,
+    r_d: Vec2,
+    r_e: Vec2,
+    r_f: Vec2,
+    r_g: Vec2,
+    r_h: Vec2,
+}
+
+impl Members {
+    fn at(m: &Machine, pose: &Pose, opts: Options) -> Members {
+        let minor = opts.minor_masses;
+        let gv = m.gravity_vector();
+        let (u_gf, off_g) = link_offset(m, pose.f, pose.g, gv, minor);
+        let (u_cd, off_d) = cylinder_offset(&m.tilt, pose.c, pose.d, gv, minor);
+        let (u_ab, off_b) = cylinder_offset(&m.lift, pose.a, pose.b, gv, minor);
+        Members {
+            gv,
+            w: weights(m, gv, minor),
+            u_gf,
+            off_g,
+            u_cd,
+            off_d,
+            u_ab,
+            off_b,
+        }
+    }
+
+    /// Body by body with external force `ext` at the point `at` and the bucket's
+    /// weight at P.
+    #[inline]
+    fn solve(&self, pose: &Pose, ext: Vec2, at: Vec2) -> Solved {
+        let w = &self.w;
+        // Bucket about H: cross(G - H, r_G) + cross(P - H, W + F_ext) = 0, r_G = f u_GF + off.
+        let (u_gf, off_g) = (self.u_gf, self.off_g);
+        let load = w.bucket + ext;
+        let gh = pose.g - pose.h;
+        let moment = cross(pose.p - pose.h, w.bucket) + cross(at - pose.h, ext);
+        let link_tension = -(cross(gh, off_g) + moment) / cross(gh, u_gf);
+        let r_g = u_gf * link_tension + off_g;
+        let r_h = -(r_g + load);
+        // Link: r_F - r_G + W_link = 0.
+        let r_f = r_g - w.link;
+
+        // Bellcrank about E: cross(D - E, r_D) - cross(F - E, r_F) + cross(K - E, W) = 0.
+        let (u_cd, off_d) = (self.u_cd, self.off_d);
+        let de = pose.d - pose.e;
+        let tilt = -(cross(de, off_d) - cross(pose.f - pose.e, r_f)
+            + cross(pose.k - pose.e, w.bellcrank))
+            / cross(de, u_cd);
+        let r_d = u_cd * tilt + off_d;
+        let r_e = -(r_d - r_f + w.bellcrank);
+
+        // Boom about O: cross(B, r_B) - cross(E, r_E) - cross(H, r_H) + cross(T, W) = 0.
+        let (u_ab, off_b) = (self.u_ab, self.off_b);
+        let (bo, eo, ho, to) = (
+            pose.b - pose.o,
+            pose.e - pose.o,
+            pose.h - pose.o,
+            pose.t - pose.o,
+        );
+        let lift_total = -(cross(bo, off_b) - cross(eo, r_e) - cross(ho, r_h) + cross(to, w.boom))
+            / cross(bo, u_ab);
+        let r_b = u_ab * lift_total + off_b;
+        Solved {
+            lift_total,
+            tilt,
+            link_tension,
+            r_b,
+            r_d,
+            r_e,
+            r_f,
+            r_g,
+            r_h,
+        }
     }
 }
 
@@ -171,7 +253,7 @@ pub fn observability(pose: &Pose) -> Real {
 pub fn estimate(m: &Machine, pose: &Pose, lift_total: Real, tilt: Real, opts: Options) -> Estimate {
     let minor = opts.minor_masses;
     let gv = m.gravity_vector();
-    let w = weights(m, minor);
+    let w = weights(m, gv, minor);
 
     // Bellcrank about E with f_CD known: unknown link tension f (r_F = f u_GF + off_g - W_link).
     let (u_cd, off_d) = cylinder_offset(&m.tilt, pose.c, pose.d, gv, minor);

@@ -93,10 +93,13 @@ fn analytical_sensitivity(
 ) -> (Matrix2<Real>, Vector2<Real>, Real) {
     let gv = m.gravity_vector();
     let (_, h) = up_and_horizontal(m);
-    let col = |f: &Forces| Vector2::new(f.lift_total, f.tilt);
-    let f0 = col(&statics::forces(m, pose, Vec2::zeros(), opts));
-    let at_p = col(&statics::forces_load_at(m, pose, gv, pose.p, opts));
-    let at_ph = col(&statics::forces_load_at(m, pose, gv, pose.p + h, opts));
+    let [f0, at_p, at_ph] = statics::cylinder_forces_load_at(
+        m,
+        pose,
+        [(Vec2::zeros(), pose.p), (gv, pose.p), (gv, pose.p + h)],
+        opts,
+    )
+    .map(|(lift, tilt)| Vector2::new(lift, tilt));
     let a = at_p - f0;
     let b = at_ph - at_p;
     let s = Matrix2::new(a[0], b[0], a[1], b[1]);

@@ -143,8 +143,93 @@ pub(super) fn decimal(f: &[u8]) -> Option<f64> {
 /// the caller checks that a field ends there (one pass over a field, not a scan for
 /// its end and then a parse). `None` without a digit, or with more digits or
 /// decimals than the fast path takes.
+///
+/// The usual field (under 8 digits before and after the point, 8 bytes readable
+/// at each) is read eight bytes at a time ([`digit_run`], [`digits_value`]); any
+/// other goes byte by byte ([`decimal_prefix_bytes`]). Both give the same result.
 #[inline]
 pub(super) fn decimal_prefix(b: &[u8]) -> Option<(f64, usize)> {
+    let (neg, start) = match b.first() {
+        Some(b'-') => (true, 1),
+        _ => (false, 0),
+    };
+    let word = |at: usize| {
+        b.get(at..at + 8)
+            .map(|w| u64::from_le_bytes(w.try_into().unwrap_or([0; 8])))
+    };
+    let Some(w) = word(start) else {
+        return decimal_prefix_bytes(b);
+    };
+    let (d, ni) = digit_run(w);
+    if ni == 8 {
+        return decimal_prefix_bytes(b);
+    }
+    let mut m = digits_value(d, ni);
+    let (mut i, mut nf) = (start + ni, 0);
+    if b[i] == b'.' {
+        let Some(w) = word(i + 1) else {
+            return decimal_prefix_bytes(b);
+        };
+        let (d, n) = digit_run(w);
+        if n == 8 {
+            return decimal_prefix_bytes(b);
+        }
+        m = m * POW10_INT[n] + digits_value(d, n);
+        nf = n;
+        i += 1 + n;
+    }
+    // At most 15 significant digits: m < 10^15 (leading zeros add nothing to m).
+    if ni + nf == 0 || m >= POW10_INT[15] {
+        return None;
+    }
+    // m < 10^15 < 2^63: the signed conversion is exact and one instruction.
+    let v = (m as i64) as f64 / POW10[nf];
+    Some((if neg { -v } else { v }, i))
+}
+
+/// Powers of ten as integers, 10^0 ..= 10^15.
+const POW10_INT: [u64; 16] = {
+    let mut p = [1u64; 16];
+    let mut k = 1;
+    while k < 16 {
+        p[k] = p[k - 1] * 10;
+        k += 1;
+    }
+    p
+};
+
+/// Eight text bytes `w` (the first in the low byte) as digit values (`w` ^ '0' per
+/// byte), and how many of them from the first are ASCII digits (8: all).
+#[inline]
+fn digit_run(w: u64) -> (u64, usize) {
+    let d = w ^ 0x3030_3030_3030_3030;
+    // A digit byte is 0..=9 after the xor: no high nibble, and none after adding 6.
+    // Adding 6 may carry out of a byte that is not a digit, but only into later
+    // bytes, which the count does not look at.
+    let bad = (d | d.wrapping_add(0x0606_0606_0606_0606)) & 0xF0F0_F0F0_F0F0_F0F0;
+    (d, (bad.trailing_zeros() / 8) as usize)
+}
+
+/// The number written by the first `n` (< 8) digit values of `d` ([`digit_run`]):
+/// they are shifted to the top bytes (the bytes under them read as leading zeros)
+/// and combined in pairs, quads, then the eight (three multiplications).
+#[inline]
+fn digits_value(d: u64, n: usize) -> u64 {
+    if n == 0 {
+        return 0;
+    }
+    let d = d << (8 * (8 - n));
+    let v = d * 10 + (d >> 8);
+    // The products' parts above 2^64 are not needed (wrapping, as in fast_float).
+    let v = ((v & 0x0000_00FF_0000_00FF).wrapping_mul(100 + (1_000_000 << 32)))
+        .wrapping_add(((v >> 16) & 0x0000_00FF_0000_00FF).wrapping_mul(1 + (10_000 << 32)))
+        >> 32;
+    u64::from(v as u32)
+}
+
+/// [`decimal_prefix`] byte by byte: for fields near the end of the text, with 8 or
+/// more digits before or after the point, or without a digit.
+pub(super) fn decimal_prefix_bytes(b: &[u8]) -> Option<(f64, usize)> {
     let (neg, mut i) = match b.first() {
         Some(b'-') => (true, 1),
         _ => (false, 0),
