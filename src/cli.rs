@@ -118,8 +118,9 @@ where
 
 /// A command's arguments at their clap defaults (one source of the defaults), given
 /// placeholders for the required arguments (`required`, e.g. `["-"]` for one
-/// positional), which the caller then sets: how the report's steps and `synth
-/// --fit-sensors` run a command in this process with typed arguments.
+/// positional; the caller then sets them) and any fixed ones (the report's steps:
+/// `--format json`): how the report's steps and `synth --fit-sensors` run a command
+/// in this process with typed arguments.
 pub fn args_at_defaults<A: clap::Args + clap::FromArgMatches>(
     required: &[&str],
 ) -> anyhow::Result<A> {

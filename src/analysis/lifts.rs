@@ -583,6 +583,32 @@ pub struct Weighed {
     pub synthetic_truth: Option<crate::analysis::lift_truth::LiftTruthCheck>,
 }
 
+impl Weighed {
+    /// What `payload --dynamics` prints as text: [`text`], where the motion came
+    /// from, how the trucks were grouped, and the check against a SYNTHETIC truth.
+    pub fn text(&self) -> String {
+        let mut t = text(&self.lifts, &self.trucks);
+        t.push_str(&format!(
+            "motion: {}\ntrucks grouped by {}\n",
+            self.motion_source.text(),
+            self.trucks_by
+        ));
+        if let Some(c) = &self.synthetic_truth {
+            t.push_str(&format!(
+                "SYNTHETIC truth ({}): {} of {} lifts within max(1 % of reading, 20 kg), {} within max(0.5 %, 10 kg), {} within 2 u; largest |error| {} kg (quasi-static {} kg)\n",
+                c.file,
+                c.within_1pct_20kg,
+                c.lifts,
+                c.within_half_pct_10kg,
+                c.within_2u,
+                c.max_abs_error_kg.map_or("-".into(), |e| format!("{e:.1}")),
+                c.max_abs_quasi_static_error_kg.map_or("-".into(), |e| format!("{e:.1}")),
+            ));
+        }
+        t
+    }
+}
+
 mod trucks;
 pub use trucks::{Truck, TruckEvents, grouped_by, trucks, trucks_by};
 

@@ -88,19 +88,8 @@ pub struct Args {
     /// What stdout carries: a readable summary, or the JSON summary.
     #[arg(long, value_enum, default_value_t = Format::Text)]
     pub format: Format,
-    /// Weigh every lift in motion with this dynamics file (from `fit-dynamics`):
-    /// forces corrected for friction and inertia, the payload's own inertia in the
-    /// estimate; writes lifts.json (each lift's payload_kg, payload_u_kg with its
-    /// budget, quasi_static_kg, window, quality; trucks) instead of the static outputs.
-    #[arg(long, value_name = "FILE")]
-    pub dynamics: Option<PathBuf>,
-    /// With --dynamics: lifts with no gap longer than this (s) load one truck.
-    #[arg(long, value_name = "S", default_value_t = 120.0)]
-    pub truck_gap_s: f64,
-    /// With --dynamics: a load's radius of gyration about its CoG (m), for its own
-    /// inertia J_H = m (|q|^2 + k^2); +-50 % of its effect is in the budget.
-    #[arg(long, value_name = "M", default_value_t = 0.3)]
-    pub payload_gyration_m: f64,
+    #[command(flatten)]
+    pub motion: crate::cmd::payload_dynamics::DynamicsArgs,
 }
 
 /// The figure's file stem: forces at P, payload and extensions over time.
@@ -116,18 +105,8 @@ pub fn default_out(log: &Path) -> PathBuf {
 /// `payload_dynamics`, one log at a time).
 pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Vec<Analysis>>> {
     let logs = logs::expand(&args.logs)?;
-    if args.dynamics.is_some() {
-        let [log] = logs.as_slice() else {
-            anyhow::bail!(
-                "--dynamics weighs one log at a time ({} logs given)",
-                logs.len()
-            );
-        };
-        let one = Args {
-            log: log.clone(),
-            ..args.clone()
-        };
-        crate::cmd::payload_dynamics::run(&one, g)?;
+    if args.motion.dynamics.is_some() {
+        crate::cmd::payload_dynamics::run_logs(args, &logs, g)?;
         return Ok(Finished::ok(Vec::new()));
     }
     let m = load_machine(g)?;

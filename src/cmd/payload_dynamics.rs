@@ -20,19 +20,64 @@ use crate::console::Finished;
 use crate::output::{Format, print_stdout, to_json, write_atomic};
 use crate::plot::logcheck;
 
+/// `payload`'s flags of the weighing in motion.
+#[derive(Debug, Clone, clap::Args)]
+pub struct DynamicsArgs {
+    /// Weigh every lift in motion with this dynamics file (from `fit-dynamics`):
+    /// forces corrected for friction and inertia, the payload's own inertia in the
+    /// estimate; writes lifts.json (each lift's payload_kg, payload_u_kg with its
+    /// budget, quasi_static_kg, window, quality; trucks) instead of the static outputs.
+    #[arg(long, value_name = "FILE")]
+    pub dynamics: Option<PathBuf>,
+    /// With --dynamics: lifts with no gap longer than this (s) load one truck.
+    #[arg(long, value_name = "S", default_value_t = 120.0)]
+    pub truck_gap_s: f64,
+    /// With --dynamics: a load's radius of gyration about its CoG (m), for its own
+    /// inertia J_H = m (|q|^2 + k^2); +-50 % of its effect is in the budget.
+    #[arg(long, value_name = "M", default_value_t = 0.3)]
+    pub payload_gyration_m: f64,
+}
+
+impl DynamicsArgs {
+    /// The settings of the weighing in motion; a flag not finite or below 0 is an error.
+    fn settings(&self) -> anyhow::Result<Settings> {
+        for (flag, v) in [
+            ("--truck-gap-s", self.truck_gap_s),
+            ("--payload-gyration-m", self.payload_gyration_m),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                anyhow::bail!("{flag} {v}: expected a number >= 0");
+            }
+        }
+        Ok(Settings {
+            truck_gap_s: self.truck_gap_s,
+            payload_gyration_m: self.payload_gyration_m,
+        })
+    }
+}
+
+/// `payload --dynamics`: weighs the one log of `logs` (an error for several) as
+/// [`run`] does.
+pub fn run_logs(args: &Args, logs: &[PathBuf], g: &Global) -> anyhow::Result<Finished<Weighed>> {
+    let [log] = logs else {
+        anyhow::bail!(
+            "--dynamics weighs one log at a time ({} logs given)",
+            logs.len()
+        );
+    };
+    let one = Args {
+        log: log.clone(),
+        ..args.clone()
+    };
+    run(&one, g)
+}
+
 /// Weighs the lifts of `args.log` with `args.dynamics` and writes/prints the results.
 pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Weighed>> {
-    let Some(dynamics) = &args.dynamics else {
+    let Some(dynamics) = &args.motion.dynamics else {
         anyhow::bail!("payload: weighing in motion needs --dynamics FILE");
     };
-    for (flag, v) in [
-        ("--truck-gap-s", args.truck_gap_s),
-        ("--payload-gyration-m", args.payload_gyration_m),
-    ] {
-        if !(v.is_finite() && v >= 0.0) {
-            anyhow::bail!("{flag} {v}: expected a number >= 0");
-        }
-    }
+    let st = args.motion.settings()?;
     let m = crate::cmd::load_machine(g)?;
     let (s, frame) = args.input.samples(&args.log, &m, g)?;
     let gyro = Gyro::from_frame(&frame)?;
@@ -42,13 +87,8 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Weighed>> {
             crate::log::labels::EVENT_ROLE.into(),
         ))
         .and_then(|c| TruckEvents::from_labels(&c.column, &s.time, &c.labels));
-    let st = Settings {
-        truck_gap_s: args.truck_gap_s,
-        payload_gyration_m: args.payload_gyration_m,
-    };
-    let out_dir = args.out.clone().unwrap_or_else(|| {
-        PathBuf::from("reports/payload").join(args.log.file_stem().unwrap_or_default())
-    });
+    let default = || crate::cmd::payload::default_out(&args.log);
+    let out_dir = args.out.clone().unwrap_or_else(default);
     let d = DynamicsFile::load(dynamics)?;
     let p = prepare_with(&m, &s, &gyro, d.half_window_s);
     let lifts = lifts::weigh(&m, args.model.model, &d, &p, &st);
@@ -78,11 +118,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Weighed>> {
     if let Some(t) = &w.synthetic_truth {
         crate::plot::render(&crate::plot::lifts::error(t), &out_dir.join("lifts-error"))?;
     }
-    let name = args
-        .log
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    let name = crate::cmd::logs::file_name(&args.log);
     let check = logcheck::lifts_figure(
         &s,
         &p,
@@ -93,27 +129,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Weighed>> {
     crate::plot::render(&check, &out_dir.join(logcheck::CHECK_STEM))?;
     let text = match args.format {
         Format::Json => json,
-        Format::Text => {
-            let mut t = lifts::text(&w.lifts, &w.trucks);
-            t.push_str(&format!(
-                "motion: {}\ntrucks grouped by {}\n",
-                w.motion_source.text(),
-                w.trucks_by
-            ));
-            if let Some(c) = &w.synthetic_truth {
-                t.push_str(&format!(
-                    "SYNTHETIC truth ({}): {} of {} lifts within max(1 % of reading, 20 kg), {} within max(0.5 %, 10 kg), {} within 2 u; largest |error| {} kg (quasi-static {} kg)\n",
-                    c.file,
-                    c.within_1pct_20kg,
-                    c.lifts,
-                    c.within_half_pct_10kg,
-                    c.within_2u,
-                    c.max_abs_error_kg.map_or("-".into(), |e| format!("{e:.1}")),
-                    c.max_abs_quasi_static_error_kg.map_or("-".into(), |e| format!("{e:.1}")),
-                ));
-            }
-            t
-        }
+        Format::Text => w.text(),
     };
     print_stdout(&text)?;
     Ok(Finished::ok(w))
