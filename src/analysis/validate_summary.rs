@@ -32,6 +32,14 @@ pub struct Summary {
     pub calibration: Option<FileRef>,
 }
 
+/// A log's default output folder: `reports/validate/<log stem>/` ("log" for none).
+pub fn default_out(log: &std::path::Path) -> PathBuf {
+    let stem = log.file_stem().map(|s| s.to_string_lossy().into_owned());
+    PathBuf::from("reports")
+        .join("validate")
+        .join(stem.unwrap_or_else(|| "log".into()))
+}
+
 impl Summary {
     pub fn new(m: &Machine, synthetic: Synthetic, source: &str, cfg: &Config) -> Summary {
         Summary {

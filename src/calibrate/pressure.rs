@@ -101,6 +101,11 @@ impl PressureSpec {
             .expect("the bundled pressure spec is valid")
     }
 
+    /// The spec file `path` names, else the bundled default.
+    pub fn load_or_bundled(path: Option<&Path>) -> anyhow::Result<PressureSpec> {
+        path.map_or_else(|| Ok(PressureSpec::bundled()), PressureSpec::load)
+    }
+
     pub fn load(path: &Path) -> anyhow::Result<PressureSpec> {
         let text = crate::input::read_text(path, "the pressure spec")?;
         PressureSpec::from_toml(&text, &path.display().to_string())

@@ -107,6 +107,28 @@ pub fn map_name(map_used: &str) -> String {
     }
 }
 
+/// Refuses a `--tape-error-mm` that is not a standard error (finite, >= 0 mm).
+pub fn check_tape_error_mm(mm: f64) -> anyhow::Result<()> {
+    if !(mm.is_finite() && mm >= 0.0) {
+        anyhow::bail!("--tape-error-mm {mm}: expected a standard error >= 0 mm");
+    }
+    Ok(())
+}
+
+/// Where the calibration's pressure maps came from: the spec file `given`
+/// (--pressure-spec) by its file name only, so the calibration's bytes do not
+/// depend on where the spec lay; else the bundled spec, with a note saying so.
+pub fn name_spec(
+    cal: &mut Calibration,
+    given: Option<&Path>,
+    notes: &mut Vec<crate::console::Note>,
+) {
+    match given {
+        Some(p) => cal.pressure_spec = file_name(p),
+        None => notes.push(bundled_spec_note()),
+    }
+}
+
 /// The note when the pressure maps come from the bundled spec.
 pub fn bundled_spec_note() -> crate::console::Note {
     crate::console::Note::info(format!(

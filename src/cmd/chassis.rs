@@ -5,7 +5,7 @@
 
 use std::path::PathBuf;
 
-use crate::analysis::chassis::outputs::{Out, RunInfo, files};
+use crate::analysis::chassis::outputs::{Out, RunInfo, default_out, files};
 use crate::analysis::chassis::{self as ch, ContactPoint, Summary};
 use crate::analysis::defaults::Overrides;
 use crate::analysis::payload::Settings;
@@ -125,10 +125,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Summary>> {
     };
     let synthetic = run.synthetic;
     let out = Out::new(&m, run, &s, &st, &loads.summary);
-    let dir = match &args.out {
-        Some(d) => d.clone(),
-        None => PathBuf::from("reports/chassis").join(args.log.file_stem().unwrap_or_default()),
-    };
+    let dir = args.out.clone().unwrap_or_else(|| default_out(&args.log));
     let files = files(&out, &loads.pins, &loads.summary);
     for (name, body) in &files {
         write_atomic(&dir.join(name), body.as_bytes())?;

@@ -97,11 +97,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<masses::ResidualS
     let load = |log: &Path| args.log.load(log, &nominal, g);
     let windows = masses::windows_of_logs(&nominal, &args.logs, &rules, load)?;
     let opts = FitOptions {
-        nominal_name: g
-            .machine
-            .as_ref()
-            .map(|p| p.display().to_string())
-            .unwrap_or_else(|| crate::machine::REFERENCE_PATH.to_string()),
+        nominal_name: outputs::nominal_name(g.machine.as_deref()),
         out_name: args.out.display().to_string(),
         logs: args.logs.iter().map(|p| p.display().to_string()).collect(),
         params,
@@ -126,9 +122,8 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<masses::ResidualS
 
     // Write: the machine, then the report.
     write_toml(&args.out, &machine_toml, args.force)?;
-    let dir = args.report_dir.clone().unwrap_or_else(|| {
-        PathBuf::from("reports/fit-masses").join(args.out.file_stem().unwrap_or_default())
-    });
+    let default = || outputs::default_report_dir(&args.out);
+    let dir = args.report_dir.clone().unwrap_or_else(default);
     write_report(&dir, &summary)?;
     if !g.quiet {
         crate::message!(

@@ -4,13 +4,11 @@
 
 use std::path::PathBuf;
 
-use anyhow::bail;
-
 use crate::calibrate::file::Calibration;
 use crate::calibrate::pressure::PressureSpec;
 use crate::calibrate::sensors::MAX_DEGREE;
 use crate::calibrate::sensors_summary::{
-    Summary, bundled_spec_note, default_out, default_report_dir, file_name, map_name,
+    Summary, check_tape_error_mm, default_out, default_report_dir, file_name, map_name, name_spec,
     next_commands, text,
 };
 use crate::calibrate::session::{SessionOptions, fit_session};
@@ -76,12 +74,7 @@ pub struct Args {
 }
 
 pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Calibration>> {
-    if !(args.tape_error_mm.is_finite() && args.tape_error_mm >= 0.0) {
-        bail!(
-            "--tape-error-mm {}: expected a standard error >= 0 mm",
-            args.tape_error_mm
-        );
-    }
+    check_tape_error_mm(args.tape_error_mm)?;
     let m = load_machine(g)?;
     let out = args
         .out
@@ -93,10 +86,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Calibration>> {
         .report_dir
         .clone()
         .unwrap_or_else(|| default_report_dir(&args.session));
-    let spec = match &args.pressure_spec {
-        Some(p) => PressureSpec::load(p)?,
-        None => PressureSpec::bundled(),
-    };
+    let spec = PressureSpec::load_or_bundled(args.pressure_spec.as_deref())?;
     let read = ReadOptions {
         sheet: args.sheet.clone(),
         ..Default::default()
@@ -112,13 +102,7 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Calibration>> {
     };
     let (mut cal, more) = fit_session(&frame, &m, &opts)?;
     notes.extend(more);
-    if let Some(p) = &args.pressure_spec {
-        // The file name only, so the calibration's bytes do not depend on where the spec lay.
-        cal.pressure_spec = file_name(p);
-    }
-    if args.pressure_spec.is_none() {
-        notes.push(bundled_spec_note());
-    }
+    name_spec(&mut cal, args.pressure_spec.as_deref(), &mut notes);
     crate::console::print_notes(&notes, g.quiet);
     write_toml(&out, &cal.to_toml(), args.force)?;
     let mut files = vec![out.display().to_string()];

@@ -14,7 +14,7 @@ use anyhow::Context;
 
 use crate::analysis::validate::{Config, Test, Validation, validate};
 use crate::analysis::validate_input::{both_curves, from_calibrated};
-use crate::analysis::validate_summary::{Summary, csv_files};
+use crate::analysis::validate_summary::{Summary, csv_files, default_out};
 use crate::cli::Global;
 use crate::cmd::{LogArgs, SteadyArgs, load_machine, logs};
 use crate::console::Finished;
@@ -146,11 +146,4 @@ fn one(args: &Args, g: &Global, m: &Machine, log: &Path, out_dir: &Path) -> anyh
         files: files.len(),
         out: out_dir.to_path_buf(),
     })
-}
-
-/// reports/validate/<log stem>/
-pub fn default_out(log: &Path) -> PathBuf {
-    PathBuf::from("reports")
-        .join("validate")
-        .join(logs::stem(log))
 }

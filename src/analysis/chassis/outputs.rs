@@ -85,6 +85,11 @@ fn f(v: f64, decimals: usize) -> String {
     }
 }
 
+/// The default output folder: `reports/chassis/<log file stem>/`.
+pub fn default_out(log: &std::path::Path) -> std::path::PathBuf {
+    std::path::PathBuf::from("reports/chassis").join(log.file_stem().unwrap_or_default())
+}
+
 /// The four files of a run, (name, text): chassis.csv (per sample), spectra.csv,
 /// chassis.json and chassis.txt.
 pub fn files(o: &Out, pins: &PinSeries, summary: &Summary) -> [(&'static str, String); 4] {

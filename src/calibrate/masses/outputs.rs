@@ -6,6 +6,19 @@ use std::fmt::Write as _;
 
 use super::Summary;
 
+/// The report's default folder: `reports/fit-masses/<stem of the corrected machine>/`.
+pub fn default_report_dir(out: &std::path::Path) -> std::path::PathBuf {
+    std::path::PathBuf::from("reports/fit-masses").join(out.file_stem().unwrap_or_default())
+}
+
+/// The nominal machine as the summary names it: the file `--machine` names, else
+/// the bundled reference.
+pub fn nominal_name(machine: Option<&std::path::Path>) -> String {
+    machine
+        .map(|p| p.display().to_string())
+        .unwrap_or_else(|| crate::machine::REFERENCE_PATH.to_string())
+}
+
 /// The summary for a person: the windows, the fit's rank and conditioning, every
 /// parameter (nominal, fitted ± std error, correction), each body's CoG, what was
 /// held at nominal, and the residuals before and after.
