@@ -141,15 +141,8 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<ScaleResult>> {
         &crate::plot::scale::figure(&result, &page.title, args.unit),
         &out.join("scale-test"),
     )?;
-    if !g.quiet {
-        crate::message!(
-            "loadercal: wrote {}/scale-test.{{txt,md,csv,json,png,svg}}",
-            out.display()
-        );
-    }
-    export::flag_warnings(&result, &raw.source)
-        .into_iter()
-        .for_each(crate::console::warn);
+    let notes = export::written_notes(&result, &raw.source, &out);
+    crate::console::print_notes(&notes, g.quiet);
     print_stdout(args.format.pick(&files))?;
     let exit = u8::from(result.summary.flagged_rows > 0);
     Ok(Finished { exit, result })

@@ -11,6 +11,7 @@ use serde::Serialize;
 
 use super::evaluate::{EstimatorResult, RowResult, ScaleResult, Summary};
 use super::{Conventions, LogEstimate, Row, Shown};
+use crate::console::Note;
 use crate::model::ModelKind;
 
 /// What `scale-test` prints on stdout (`--format`): one of its four files.
@@ -567,6 +568,17 @@ pub fn flag_warnings(r: &ScaleResult, source: &str) -> Vec<String> {
         }
     }
     out
+}
+
+/// What `scale-test` says on stderr once its files are in `out`: that it wrote them
+/// (the four of [`files`] and the figure), then the [`flag_warnings`].
+pub fn written_notes(r: &ScaleResult, source: &str, out: &Path) -> Vec<Note> {
+    let wrote = format!(
+        "wrote {}/scale-test.{{txt,md,csv,json,png,svg}}",
+        out.display()
+    );
+    let flags = flag_warnings(r, source).into_iter().map(Note::warning);
+    std::iter::once(Note::info(wrote)).chain(flags).collect()
 }
 
 /// The four outputs as (extension, text): txt, md, csv and the JSON document;
