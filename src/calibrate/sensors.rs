@@ -24,6 +24,9 @@ pub const STUDENTIZED_LIMIT: Real = 3.0;
 /// A degree whose leave-one-out RMS is within this factor of the best is preferred
 /// when it is lower (parsimony: a higher degree must earn its coefficient).
 pub const LOO_PARSIMONY: Real = 1.05;
+/// Leave-one-out RMS differences below this fraction of the largest |angle| are
+/// round-off (exact data: every degree fits to ~1e-15), so they are ties too.
+pub const LOO_ROUNDOFF: Real = 1e-10;
 /// Hand-measured extensions that agree to this resolution (m) are the same pose.
 pub const SAME_POSE_M: Real = 1e-9;
 /// Step of the numerical derivative of an angle w.r.t. an extension (m).
@@ -447,9 +450,11 @@ pub fn fit_chosen(x: &[Real], y: &[Real], degree: Option<usize>) -> anyhow::Resu
         .iter()
         .map(|f| f.loo_rms)
         .fold(Real::INFINITY, Real::min);
+    // Errors this small are the arithmetic's, not the data's (exact data): a tie.
+    let roundoff = LOO_ROUNDOFF * y.iter().fold(0.0, |a: Real, v| a.max(v.abs()));
     let fit = fits
         .iter()
-        .find(|f| f.loo_rms <= best * LOO_PARSIMONY || f.loo_rms == best)
+        .find(|f| f.loo_rms <= best * LOO_PARSIMONY + roundoff || f.loo_rms == best)
         .unwrap_or(&fits[0])
         .clone();
     Ok(ChosenFit {
