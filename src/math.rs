@@ -65,20 +65,52 @@ pub fn deg(rad: Real) -> Real {
 /// cross(c2 - c1, X - c1) > 0 when `ccw` is true, < 0 otherwise.
 ///
 /// Returns `None` when the triangle cannot close (the cosine of the angle at `c1`
-/// lies outside [-1, 1]).
+/// lies outside [-1, 1], i.e. the half chord's square is negative). Algebraic: the
+/// chord's foot at `a` along c1 -> c2 (cosine law), the half chord normal to it.
 pub fn circle_intersection(c1: Vec2, r1: Real, c2: Vec2, r2: Real, ccw: bool) -> Option<Vec2> {
     let base = c2 - c1;
-    let d = base.norm();
-    if d == 0.0 {
+    let d2 = base.norm_squared();
+    if d2 == 0.0 {
         return None;
     }
-    let cos_a = (r1 * r1 + d * d - r2 * r2) / (2.0 * r1 * d);
-    if !(-1.0..=1.0).contains(&cos_a) {
+    let d = d2.sqrt();
+    let a = (r1 * r1 - r2 * r2 + d2) / (2.0 * d);
+    let h2 = r1 * r1 - a * a;
+    if h2.is_nan() || h2 < 0.0 {
         return None;
     }
-    let a = cos_a.acos();
-    let dir = angle_of(base) + if ccw { a } else { -a };
-    Some(c1 + r1 * v2(dir.cos(), dir.sin()))
+    let u = base / d;
+    let h = if ccw { h2.sqrt() } else { -h2.sqrt() };
+    Some(c1 + u * a + v2(-u.y, u.x) * h)
+}
+
+/// A rotation as its (cos, sin): what turns one vector onto another without an
+/// angle (the body frames of the forward kinematics).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rot(pub Real, pub Real);
+
+impl Rot {
+    /// The rotation that turns `from` onto `to` (|from| = |to|).
+    #[inline]
+    pub fn between(from: Vec2, to: Vec2) -> Rot {
+        let k = 1.0 / from.norm_squared();
+        Rot(
+            (from.x * to.x + from.y * to.y) * k,
+            (from.x * to.y - from.y * to.x) * k,
+        )
+    }
+
+    /// `v` turned by this rotation.
+    #[inline]
+    pub fn apply(self, v: Vec2) -> Vec2 {
+        v2(self.0 * v.x - self.1 * v.y, self.1 * v.x + self.0 * v.y)
+    }
+
+    /// The angle (rad) in [-pi, pi].
+    #[inline]
+    pub fn angle(self) -> Real {
+        self.1.atan2(self.0)
+    }
 }
 
 /// Grid point `i` of `n` (n >= 2) on [0, `span`]: `span * i/(n-1)`, the fraction

@@ -3,8 +3,8 @@
 //! Grid point (i, j) is L1ex = i/(N-1) of the lift stroke, L2ex = j/(N-1) of the tilt
 //! stroke. Rows (one L1ex each) run in parallel (rayon); the boom is solved once per
 //! row ([`kinematics::solve_boom`]); the analytical linkage of each row runs through
-//! a trigonometry-free form of the same triangles ([`linkage_row`], tested against
-//! [`kinematics::solve_linkage`]) and the forces through [`statics::forces`]. Each
+//! one [`linkage_row::Row`] (the triangles of [`kinematics::solve_linkage`], their
+//! constants once per row) and the forces through [`statics::forces`]. Each
 //! row's statistics are kept in grid order and the rows are combined in index
 //! order, so the output is the same bytes on every run and any thread count.
 //! Units: angles in deg, forces in N (no external load).

@@ -11,7 +11,7 @@ use std::fmt;
 
 use super::Pins;
 use crate::machine::Machine;
-use crate::math::{Real, Vec2, angle_of, circle_intersection, deg, rotate, wrap};
+use crate::math::{Real, Rot, Vec2, circle_intersection, deg, rotate, wrap};
 
 /// A solved pose of the implement, every point in the chassis frame (m), angles in rad.
 /// The pins' positions read as fields of the pose too (`pose.h` is `pose.pins.h`).
@@ -154,51 +154,23 @@ pub fn solve_boom(m: &Machine, l1ex: Real) -> Option<BoomPose> {
     let l1 = m.lift.length(l1ex);
     // B counter-clockwise of the ray O->A: cross(A - O, B - O) > 0.
     let b = circle_intersection(m.o, m.boom_b.norm(), m.a, l1, true)?;
-    let theta_boom = angle_of(b - m.o) - angle_of(m.boom_b);
+    // The boom's rotation: its body-frame B onto the solved B.
+    let r = Rot::between(m.boom_b, b - m.o);
     Some(BoomPose {
         l1ex,
-        theta_boom: wrap(theta_boom),
+        theta_boom: r.angle(),
         b,
-        e: m.o + rotate(m.boom_e, theta_boom),
-        h: m.o + rotate(m.boom_h, theta_boom),
-        t: m.o + rotate(m.boom.cog, theta_boom),
+        e: m.o + r.apply(m.boom_e),
+        h: m.o + r.apply(m.boom_h),
+        t: m.o + r.apply(m.boom.cog),
     })
 }
 
 /// Completes a pose from a solved boom and the tilt extension (no stroke or stop check).
-/// `Err` names the triangle that cannot close.
+/// `Err` names the triangle that cannot close. The triangles of
+/// [`linkage_row::Row`](super::linkage_row::Row), for one extension.
 pub fn solve_linkage(m: &Machine, boom: &BoomPose, l2ex: Real) -> Result<Pose, &'static str> {
-    let l2 = m.tilt.length(l2ex);
-    // D clockwise of the ray E->C: cross(C - E, D - E) < 0.
-    let d = circle_intersection(boom.e, m.bc_d.norm(), m.c, l2, false).ok_or("C-E-D")?;
-    let phi = angle_of(d - boom.e) - angle_of(m.bc_d);
-    let f = boom.e + rotate(m.bc_f, phi);
-    let k = boom.e + rotate(m.bellcrank.cog, phi);
-    // G clockwise of the ray H->F: cross(F - H, G - H) < 0.
-    let g = circle_intersection(boom.h, m.bkt_g.norm(), f, m.link_length, false).ok_or("H-F-G")?;
-    let theta_bkt = angle_of(g - boom.h) - angle_of(m.bkt_g);
-    Ok(Pose {
-        l1ex: boom.l1ex,
-        l2ex,
-        pins: Pins {
-            o: m.o,
-            a: m.a,
-            b: boom.b,
-            c: m.c,
-            d,
-            e: boom.e,
-            f,
-            g,
-            h: boom.h,
-        },
-        t: boom.t,
-        p: boom.h + rotate(m.bucket.cog, theta_bkt),
-        edge: boom.h + rotate(m.bkt_edge, theta_bkt),
-        k,
-        theta_boom: boom.theta_boom,
-        phi: wrap(phi),
-        theta_bkt: wrap(theta_bkt),
-    })
+    super::linkage_row::Row::new(m, *boom).solve(l2ex)
 }
 
 /// Forward kinematics with every reachability check (docs/model.md §4).
@@ -342,6 +314,91 @@ mod tests {
         let ex = inverse(&m, p.theta_boom, p.bellcrank_rel());
         assert_relative_eq!(ex.l1ex, 0.41, epsilon = 1e-12);
         assert_relative_eq!(ex.l2ex, 0.27, epsilon = 1e-12);
+    }
+
+    /// The same triangles by angles (the cosine law's acos, atan2 of each side,
+    /// rotations by sin/cos): the formulation the algebraic one replaced.
+    fn by_angles(m: &Machine, l1ex: Real, l2ex: Real) -> Option<Pose> {
+        use crate::math::{angle_of, v2};
+        let meet = |c1: Vec2, r1: Real, c2: Vec2, r2: Real, ccw: bool| {
+            let base = c2 - c1;
+            let d = base.norm();
+            let cos_a = (r1 * r1 + d * d - r2 * r2) / (2.0 * r1 * d);
+            if !(-1.0..=1.0).contains(&cos_a) {
+                return None;
+            }
+            let a = cos_a.acos();
+            let dir = angle_of(base) + if ccw { a } else { -a };
+            Some(c1 + r1 * v2(dir.cos(), dir.sin()))
+        };
+        let b = meet(m.o, m.boom_b.norm(), m.a, m.lift.length(l1ex), true)?;
+        let tb = angle_of(b - m.o) - angle_of(m.boom_b);
+        let (e, h) = (m.o + rotate(m.boom_e, tb), m.o + rotate(m.boom_h, tb));
+        let d = meet(e, m.bc_d.norm(), m.c, m.tilt.length(l2ex), false)?;
+        let phi = angle_of(d - e) - angle_of(m.bc_d);
+        let f = e + rotate(m.bc_f, phi);
+        let g = meet(h, m.bkt_g.norm(), f, m.link_length, false)?;
+        let tk = angle_of(g - h) - angle_of(m.bkt_g);
+        Some(Pose {
+            l1ex,
+            l2ex,
+            pins: Pins {
+                o: m.o,
+                a: m.a,
+                b,
+                c: m.c,
+                d,
+                e,
+                f,
+                g,
+                h,
+            },
+            t: m.o + rotate(m.boom.cog, tb),
+            p: h + rotate(m.bucket.cog, tk),
+            edge: h + rotate(m.bkt_edge, tk),
+            k: e + rotate(m.bellcrank.cog, phi),
+            theta_boom: wrap(tb),
+            phi: wrap(phi),
+            theta_bkt: wrap(tk),
+        })
+    }
+
+    #[test]
+    fn the_algebraic_triangles_give_the_poses_of_the_angle_formulation() {
+        // Over the stroke rectangle and past it (tilt to 1.5 strokes, where the
+        // link stops closing): both formulations close the same triangles on the
+        // same branches, every point and angle to round-off.
+        let m = Machine::reference();
+        let (mut both, mut neither) = (0, 0);
+        for i in -2..=22 {
+            for j in -2..=22 {
+                let l1 = m.lift.stroke * i as Real / 20.0 * 1.2;
+                let l2 = m.tilt.stroke * j as Real / 20.0 * 1.5;
+                let fast = solve_boom(&m, l1).and_then(|b| solve_linkage(&m, &b, l2).ok());
+                let slow = by_angles(&m, l1, l2);
+                assert_eq!(fast.is_some(), slow.is_some(), "l1={l1} l2={l2}");
+                let (Some(p), Some(q)) = (fast, slow) else {
+                    neither += 1;
+                    continue;
+                };
+                both += 1;
+                for ((n, x), (_, y)) in p.points().iter().zip(q.points().iter()) {
+                    assert!((x - y).norm() < 1e-12, "{n}: {x} vs {y}");
+                }
+                for (a, b) in [
+                    (p.theta_boom, q.theta_boom),
+                    (p.phi, q.phi),
+                    (p.theta_bkt, q.theta_bkt),
+                ] {
+                    assert!((a - b).abs() < 1e-12, "l1={l1} l2={l2}: {a} vs {b}");
+                }
+            }
+        }
+        assert_eq!(both + neither, 625);
+        assert!(
+            both > 300 && neither > 50,
+            "{both} closed, {neither} did not"
+        );
     }
 
     #[test]
