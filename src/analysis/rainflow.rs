@@ -32,10 +32,23 @@ pub struct Cycle {
     pub start: usize,
 }
 
+/// Steps smaller than this fraction of a signal's range are the round-off of the
+/// arithmetic that made it (a pin load solved twice another way differs by ~1e-12
+/// of its range), not load reversals: [`turning_points`] treats them as repeats.
+pub const ROUNDOFF_GATE: f64 = 1e-9;
+
 /// The turning points of `x` as (index, value): finite values only, repeated values
-/// and points that continue the direction dropped. The first and the last finite
-/// values are kept (the standard counts them as reversals).
+/// (within [`ROUNDOFF_GATE`] of the range) and points that continue the direction
+/// dropped. The first finite value is kept, and the last unless it repeats the last
+/// turning point (the standard counts them as reversals).
 pub fn turning_points(x: &[f64]) -> Vec<(usize, f64)> {
+    let (lo, hi) = x
+        .iter()
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        });
+    let gate = if hi > lo { ROUNDOFF_GATE * (hi - lo) } else { 0.0 };
     let mut out: Vec<(usize, f64)> = Vec::new();
     for (i, &v) in x.iter().enumerate() {
         if !v.is_finite() {
@@ -44,13 +57,13 @@ pub fn turning_points(x: &[f64]) -> Vec<(usize, f64)> {
         match out.len() {
             0 => out.push((i, v)),
             1 => {
-                if v != out[0].1 {
+                if (v - out[0].1).abs() > gate {
                     out.push((i, v));
                 }
             }
             n => {
                 let (a, b) = (out[n - 2].1, out[n - 1].1);
-                if v == b {
+                if (v - b).abs() <= gate {
                     continue;
                 }
                 // Same direction as a -> b: b was no reversal, v replaces it.
@@ -181,6 +194,29 @@ mod tests {
         let x = [0.0, 1.0, 2.0, 2.0, 1.0, f64::NAN, 1.0, 3.0];
         let tp: Vec<f64> = turning_points(&x).iter().map(|p| p.1).collect();
         assert_eq!(tp, vec![0.0, 2.0, 1.0, 3.0]);
+    }
+
+    #[test]
+    fn round_off_on_a_plateau_is_no_cycle() {
+        // A triangle wave of range 2 held for 10 samples at each extreme, the
+        // plateaus jittered by +-1e-12 (the round-off of a force computed another
+        // way): the same 20 reversals, so the same cycles, as without jitter.
+        let clean: Vec<f64> = (0..220)
+            .map(|i| if (i / 11) % 2 == 0 { -1.0 } else { 1.0 })
+            .collect();
+        let jitter: Vec<f64> = clean
+            .iter()
+            .enumerate()
+            .map(|(i, v)| v + if i % 2 == 0 { 1e-12 } else { -1e-12 })
+            .collect();
+        let (a, b) = (count(&clean), count(&jitter));
+        let total = |c: &[Cycle]| c.iter().map(|c| c.count).sum::<f64>();
+        assert_eq!(turning_points(&jitter).len(), 20);
+        assert_eq!(total(&a), total(&b));
+        assert_eq!(a.len(), b.len());
+        for (p, q) in a.iter().zip(&b) {
+            assert!((p.range - q.range).abs() < 1e-11, "{p:?} vs {q:?}");
+        }
     }
 
     #[test]
