@@ -513,8 +513,9 @@ fn held_extension(windows: &[WindowResult], test: Test) -> Stats {
     stats(&held_means)
 }
 
-/// The model with the smaller RMS error (numerical on a tie), when both cover a
-/// window; a warning when they cover different windows.
+/// The model with the smaller RMS error (numerical on a tie: RMS within 1e-9 of
+/// each other, the models' round-off when they carry the same physics), when both
+/// cover a window; a warning when they cover different windows.
 fn closer_model(
     analytical: &ModelSummary,
     numerical: &ModelSummary,
@@ -529,7 +530,8 @@ fn closer_model(
             analytical.windows, numerical.windows
         )));
     }
-    Some(if numerical.rms_n <= analytical.rms_n {
+    let tie = 1e-9 * numerical.rms_n.max(analytical.rms_n);
+    Some(if numerical.rms_n <= analytical.rms_n + tie {
         ModelKind::Numerical
     } else {
         ModelKind::Analytical
