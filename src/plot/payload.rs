@@ -31,19 +31,16 @@ pub fn title(
 /// The figure of a payload analysis.
 pub fn figure(s: &Samples, a: &Analysis, title: &str) -> LineChart {
     let t = &s.time;
-    // A long log is drawn as its envelope (every extreme and first blank of each of
-    // about one span per pixel column), as the check plot is: the figure's size
-    // stays bounded however long the log.
-    let drawn = [
-        a.series.fx_n.as_slice(),
-        &a.series.fz_n,
-        &a.weigh.mass_kg,
-        &s.l1ex,
-        &s.l2ex,
-    ];
-    let keep = super::logcheck::envelope(t, &drawn, super::logcheck::BUCKETS);
-    let pts =
-        |v: &[f64], k: f64| -> Vec<(f64, f64)> { keep.iter().map(|&i| (t[i], v[i] * k)).collect() };
+    // A long log is drawn as its envelope, each series its own (every extreme and
+    // first blank of each of about one span per pixel column), as the check plot
+    // is: the figure's size stays bounded however long the log, and a series'
+    // line turns only where that series does.
+    let pts = |v: &[f64], k: f64| -> Vec<(f64, f64)> {
+        super::logcheck::envelope(t, &[v], super::logcheck::BUCKETS)
+            .into_iter()
+            .map(|i| (t[i], v[i] * k))
+            .collect()
+    };
     let mut force = vec![
         Series::line("Fx (+ = forward)", pts(&a.series.fx_n, 1e-3)).with_color(color(0)),
         Series::line("Fz (+ = up)", pts(&a.series.fz_n, 1e-3)).with_color(color(1)),
