@@ -48,7 +48,11 @@ pub fn turning_points(x: &[f64]) -> Vec<(usize, f64)> {
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
             (lo.min(v), hi.max(v))
         });
-    let gate = if hi > lo { ROUNDOFF_GATE * (hi - lo) } else { 0.0 };
+    let gate = if hi > lo {
+        ROUNDOFF_GATE * (hi - lo)
+    } else {
+        0.0
+    };
     let mut out: Vec<(usize, f64)> = Vec::new();
     for (i, &v) in x.iter().enumerate() {
         if !v.is_finite() {
