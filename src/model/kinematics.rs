@@ -317,7 +317,8 @@ mod tests {
     }
 
     /// The same triangles by angles (the cosine law's acos, atan2 of each side,
-    /// rotations by sin/cos): the formulation the algebraic one replaced.
+    /// the pose assembled from the body angles as the numerical model does): the
+    /// formulation the algebraic one replaced.
     fn by_angles(m: &Machine, l1ex: Real, l2ex: Real) -> Option<Pose> {
         use crate::math::{angle_of, v2};
         let meet = |c1: Vec2, r1: Real, c2: Vec2, r2: Real, ccw: bool| {
@@ -338,29 +339,16 @@ mod tests {
         let phi = angle_of(d - e) - angle_of(m.bc_d);
         let f = e + rotate(m.bc_f, phi);
         let g = meet(h, m.bkt_g.norm(), f, m.link_length, false)?;
-        let tk = angle_of(g - h) - angle_of(m.bkt_g);
-        Some(Pose {
-            l1ex,
-            l2ex,
-            pins: Pins {
-                o: m.o,
-                a: m.a,
-                b,
-                c: m.c,
-                d,
-                e,
-                f,
-                g,
-                h,
-            },
-            t: m.o + rotate(m.boom.cog, tb),
-            p: h + rotate(m.bucket.cog, tk),
-            edge: h + rotate(m.bkt_edge, tk),
-            k: e + rotate(m.bellcrank.cog, phi),
-            theta_boom: wrap(tb),
-            phi: wrap(phi),
-            theta_bkt: wrap(tk),
-        })
+        let q = crate::model::numerical::Angles {
+            boom: tb,
+            bellcrank: phi,
+            bucket: angle_of(g - h) - angle_of(m.bkt_g),
+            link: angle_of(g - f),
+            lift_axis: angle_of(b - m.a),
+            tilt_axis: angle_of(d - m.c),
+        };
+        // The pose of these body angles (the numerical model's assembly).
+        Some(crate::model::numerical::pose_of(m, &q, l1ex, l2ex))
     }
 
     #[test]
