@@ -176,7 +176,14 @@ fn the_windows_found_match_the_holds_of_a_built_staircase() {
     assert_eq!(a["windows"], 7);
     assert!(a["rms_n"].as_f64().unwrap() < 100.0, "{a}");
     assert!(n["rms_n"].as_f64().unwrap() < 100.0, "{n}");
-    assert_eq!(v["closer"], "analytical");
+    // Without the minor masses the two models are the same physics: their RMS
+    // agree to round-off, so `closer` gives the documented answer on a tie.
+    let (ra, rn) = (a["rms_n"].as_f64().unwrap(), n["rms_n"].as_f64().unwrap());
+    assert!(
+        (ra - rn).abs() <= 1e-9 * ra.max(rn),
+        "analytical {ra} N, numerical {rn} N"
+    );
+    assert_eq!(v["closer"], "numerical");
 }
 
 /// Hand calculation for tests/data/validate/two_windows.csv (reference machine,
