@@ -7,6 +7,7 @@ use serde::Serialize;
 
 use crate::analysis::chassis::{self as ch, ContactPoint, PinSeries, Summary};
 use crate::analysis::payload::{Samples, Settings};
+use crate::format::decimals;
 use crate::machine::Machine;
 use crate::model::{ModelKind, PIN_NAMES};
 
@@ -282,16 +283,18 @@ fn balances_text(s: &Summary) -> String {
         );
         for c in list {
             t += &format!(
-                "  {:>5} {:>9.2} {:>8.2} {:>10.1} {:>11.1} {:>13.1} {:>13.1} {:>13}\n",
+                "  {:>5} {:>9.2} {:>8.2} {:>10} {:>11} {:>13} {:>13} {:>13}\n",
                 c.cycle.map(|k| k.to_string()).unwrap_or_default(),
                 c.start_s,
                 c.end_s,
-                c.sum_x_n,
-                c.sum_z_n,
-                c.carried_kg,
-                c.payload_kg,
+                // One decimal, a value that rounds to zero without a sign (a mean
+                // force of round-off size printed -0.0 or 0.0 by its last bit).
+                decimals(c.sum_x_n, 1),
+                decimals(c.sum_z_n, 1),
+                decimals(c.carried_kg, 1),
+                decimals(c.payload_kg, 1),
                 c.weighed_payload_kg
-                    .map(|v| format!("{v:.1}"))
+                    .map(|v| decimals(v, 1))
                     .unwrap_or_default()
             );
         }
