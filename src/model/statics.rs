@@ -252,13 +252,13 @@ pub fn observability(pose: &Pose) -> Real {
 /// (docs/model.md §7): bellcrank first, then boom and bucket together.
 pub fn estimate(m: &Machine, pose: &Pose, lift_total: Real, tilt: Real, opts: Options) -> Estimate {
     let minor = opts.minor_masses;
-    let gv = m.gravity_vector();
-    let w = weights(m, gv, minor);
+    let mem = Members::at(m, pose, opts);
+    let (gv, w) = (mem.gv, &mem.w);
 
     // Bellcrank about E with f_CD known: unknown link tension f (r_F = f u_GF + off_g - W_link).
-    let (u_cd, off_d) = cylinder_offset(&m.tilt, pose.c, pose.d, gv, minor);
+    let (u_cd, off_d) = (mem.u_cd, mem.off_d);
     let r_d = u_cd * tilt + off_d;
-    let (u_gf, off_g) = link_offset(m, pose.f, pose.g, gv, minor);
+    let (u_gf, off_g) = (mem.u_gf, mem.off_g);
     let fe = pose.f - pose.e;
     let known = cross(pose.d - pose.e, r_d) - cross(fe, off_g - w.link)
         + cross(pose.k - pose.e, w.bellcrank);
@@ -271,7 +271,7 @@ pub fn estimate(m: &Machine, pose: &Pose, lift_total: Real, tilt: Real, opts: Op
     // r_H = -(r_G + W_bkt + F) and r_O leaves two moment equations in F:
     //   boom about O:   cross(H, F) = -cross(B, r_B) + cross(E, r_E) - cross(H, r_G + W_bkt) - cross(T, W_boom)
     //   bucket about H: cross(P - H, F) = -cross(G - H, r_G) - cross(P - H, W_bkt)
-    let (u_ab, off_b) = cylinder_offset(&m.lift, pose.a, pose.b, gv, minor);
+    let (u_ab, off_b) = (mem.u_ab, mem.off_b);
     let r_b = u_ab * lift_total + off_b;
     let (ho, hp) = (pose.h - pose.o, pose.p - pose.h);
     let alpha = -cross(pose.b - pose.o, r_b) + cross(pose.e - pose.o, r_e)
