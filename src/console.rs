@@ -112,6 +112,39 @@ pub fn prefixed(notes: &[Note], prefix: &str) -> Vec<Note> {
         .collect()
 }
 
+/// A progress bar over `n` logs on stderr: drawn only on a terminal, never with
+/// `--quiet`, and not for one log (a spinner then: [`spinner`]).
+pub fn progress(n: usize, quiet: bool) -> indicatif::ProgressBar {
+    if quiet || n < 2 {
+        return indicatif::ProgressBar::hidden();
+    }
+    let b = indicatif::ProgressBar::new(n as u64);
+    if let Ok(s) = indicatif::ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} {msg}")
+    {
+        b.set_style(s.progress_chars("=> "));
+    }
+    b
+}
+
+/// A spinner on stderr while one log is analysed (a 500k-sample log takes seconds):
+/// drawn only on a terminal, after 1 s, never with `--quiet`.
+pub fn spinner(what: String, quiet: bool) -> indicatif::ProgressBar {
+    if quiet {
+        return indicatif::ProgressBar::hidden();
+    }
+    let b = indicatif::ProgressBar::new_spinner();
+    // The message and the ticks start after a second: a short run draws nothing.
+    let ticker = b.clone();
+    std::thread::spawn(move || {
+        std::thread::sleep(std::time::Duration::from_secs(1));
+        if !ticker.is_finished() {
+            ticker.set_message(what);
+            ticker.enable_steady_tick(std::time::Duration::from_millis(120));
+        }
+    });
+    b
+}
+
 /// Runs `work` with a progress bar on stderr in indicatif's `template` (bar drawn
 /// `=> `), redrawn every 120 ms from `poll` (length, position, message) by a second
 /// thread; the bar is cleared however `work` ends (a panic too: the scope joins the

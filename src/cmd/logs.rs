@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::bail;
 
+use crate::console::{progress, spinner};
 use crate::fleet::manifest::glob_match;
 
 /// The logs the arguments name: a path as typed (a missing one is kept, for the
@@ -91,37 +92,29 @@ pub fn out_dirs(
         .collect())
 }
 
-/// A progress bar over `n` logs on stderr: drawn only on a terminal, never with
-/// `--quiet`, and not for one log (a spinner then, see [`spinner`]).
-pub fn progress(n: usize, quiet: bool) -> indicatif::ProgressBar {
-    if quiet || n < 2 {
-        return indicatif::ProgressBar::hidden();
+/// Runs `one` on each log with its output folder, in the order of the logs, under a
+/// progress bar named `prefix` (or, for one log, a spinner: [`spinner`]); the
+/// results, or the first error.
+pub fn each<T>(
+    logs: &[PathBuf],
+    outs: &[PathBuf],
+    (prefix, quiet): (&'static str, bool),
+    mut one: impl FnMut(&Path, &Path) -> anyhow::Result<T>,
+) -> anyhow::Result<Vec<T>> {
+    let bar = progress(logs.len(), quiet);
+    bar.set_prefix(prefix);
+    let mut done = Vec::with_capacity(logs.len());
+    for (log, out) in logs.iter().zip(outs) {
+        bar.set_message(log.display().to_string());
+        let what = format!("{prefix}: {}", log.display());
+        let spin = spinner(what, quiet || logs.len() > 1);
+        let d = one(log, out);
+        spin.finish_and_clear();
+        done.push(d?);
+        bar.inc(1);
     }
-    let b = indicatif::ProgressBar::new(n as u64);
-    if let Ok(s) = indicatif::ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} {msg}")
-    {
-        b.set_style(s.progress_chars("=> "));
-    }
-    b
-}
-
-/// A spinner on stderr while one log is analysed (a 500k-sample log takes seconds):
-/// drawn only on a terminal, after 1 s, never with `--quiet`.
-pub fn spinner(what: String, quiet: bool) -> indicatif::ProgressBar {
-    if quiet {
-        return indicatif::ProgressBar::hidden();
-    }
-    let b = indicatif::ProgressBar::new_spinner();
-    // The message and the ticks start after a second: a short run draws nothing.
-    let ticker = b.clone();
-    std::thread::spawn(move || {
-        std::thread::sleep(std::time::Duration::from_secs(1));
-        if !ticker.is_finished() {
-            ticker.set_message(what);
-            ticker.enable_steady_tick(std::time::Duration::from_millis(120));
-        }
-    });
-    b
+    bar.finish_and_clear();
+    Ok(done)
 }
 
 /// What a several-logs command prints: one log's text or JSON as it is; several

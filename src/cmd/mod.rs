@@ -21,6 +21,7 @@ pub mod inspect;
 pub mod logs;
 pub mod payload;
 pub mod payload_dynamics;
+pub mod payload_limits;
 pub mod pile;
 pub mod pose;
 pub mod report;

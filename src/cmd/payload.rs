@@ -5,7 +5,6 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::analysis::defaults::Overrides;
 use crate::analysis::loading::WeighSettings;
 use crate::analysis::payload::Settings;
 use crate::analysis::payload_summary::{cycles_csv, weigh_log, write_per_sample_csv};
@@ -17,6 +16,7 @@ use crate::machine::Machine;
 use crate::output::{Format, print_stdout, write_atomic, write_atomic_with};
 use crate::plot;
 use crate::plot::logcheck::CHECK_STEM;
+use crate::plot::payload::FIGURE_STEM;
 
 /// Per-sample payload of a log, every loading cycle weighed, horizontal-force peaks.
 ///
@@ -62,25 +62,8 @@ pub struct Args {
     pub input: crate::cli::LogArgs,
     #[command(flatten)]
     pub model: crate::cli::ModelChoice,
-    /// How far (N) Fx must fall below its out-of-contact level (the highest Fx of the
-    /// steady windows) for the bucket to be in contact with a pile or a rig.
-    /// Default: 5000 (src/analysis/defaults.toml).
-    #[arg(value_parser = crate::limits::finite, long, value_name = "N")]
-    pub contact_fx: Option<f64>,
-    /// Steady windows with a mean L1ex below this (m) may rest on the ground and are
-    /// not carry windows. Default: 0.05.
-    #[arg(value_parser = crate::limits::finite, long, value_name = "M")]
-    pub min_l1ex: Option<f64>,
-    /// Samples whose conditioning figure |obs| (the sine of the angle between O->H
-    /// and H->P) is below this get no Fx/Fz/payload: near the line O-H the estimate
-    /// is singular. 0 keeps every sample. Default: 0.05.
-    #[arg(value_parser = crate::limits::finite, long, value_name = "OBS")]
-    pub min_obs: Option<f64>,
-    /// Samples whose predicted standard uncertainty of the payload (pressure noise,
-    /// sensor accuracy and the friction band through the estimate) exceeds this (kg)
-    /// are left blank. Default: 500.
-    #[arg(long, value_name = "KG")]
-    pub max_u_kg: Option<f64>,
+    #[command(flatten)]
+    pub limits: crate::cmd::payload_limits::Limits,
     /// Output folder (with several logs: one folder per log inside it, by its stem).
     /// Default: reports/payload/<log file stem>/.
     #[arg(long, value_name = "DIR")]
@@ -91,9 +74,6 @@ pub struct Args {
     #[command(flatten)]
     pub motion: crate::cmd::payload_dynamics::DynamicsArgs,
 }
-
-/// The figure's file stem: forces at P, payload and extensions over time.
-pub const FIGURE_STEM: &str = "payload-over-time";
 
 /// reports/payload/<log stem>/
 pub fn default_out(log: &Path) -> PathBuf {
@@ -110,29 +90,11 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Vec<Analysis>>> {
         return Ok(Finished::ok(Vec::new()));
     }
     let m = load_machine(g)?;
-    let settings = Overrides {
-        contact_fx_n: args.contact_fx,
-        min_l1ex_m: args.min_l1ex,
-        min_obs: args.min_obs,
-        max_u_kg: args.max_u_kg,
-    }
-    .apply()?;
+    let settings = args.limits.settings()?;
     let outs = logs::out_dirs(&logs, args.out.as_deref(), default_out)?;
-    let bar = logs::progress(logs.len(), g.quiet);
-    bar.set_prefix("payload");
-    let mut done = Vec::new();
-    for (log, out) in logs.iter().zip(&outs) {
-        bar.set_message(log.display().to_string());
-        let spin = logs::spinner(
-            format!("payload: {}", log.display()),
-            g.quiet || logs.len() > 1,
-        );
-        let d = one(args, g, &m, (&settings.0, &settings.1), log, out);
-        spin.finish_and_clear();
-        done.push(d?);
-        bar.inc(1);
-    }
-    bar.finish_and_clear();
+    let done = logs::each(&logs, &outs, ("payload", g.quiet), |log, out| {
+        one(args, g, &m, (&settings.0, &settings.1), log, out)
+    })?;
     let pairs: Vec<_> = done.iter().map(|d| (d.1.as_str(), &d.2)).collect();
     print_stdout(&logs::stdout_of(args.format, &pairs))?;
     Ok(Finished::ok(done.into_iter().map(|d| d.0).collect()))
@@ -164,19 +126,15 @@ fn one(
                 write_per_sample_csv(f, &s, &a.series, &a.weigh)
             })
         },
-        || -> anyhow::Result<()> {
+        || {
             let name = logs::file_name(log);
             let state = crate::calibrate::masses::machine_state(&m.name);
-            let title = plot::payload::title(&name, synthetic, kind, masses, state);
-            plot::render(
-                &plot::payload::figure(&s, a, &title),
-                &out.join(FIGURE_STEM),
-            )?;
-            let check_title = plot::logcheck::title(&name, synthetic, "");
+            let titles = [
+                plot::payload::title(&name, synthetic, kind, masses, state),
+                plot::logcheck::title(&name, synthetic, ""),
+            ];
             let counts = (m.lift.count as usize, m.tilt.count as usize);
-            let check = plot::logcheck::figure(&s, a, &check_title, counts);
-            plot::render(&check, &out.join(CHECK_STEM))?;
-            Ok(())
+            plot::payload::render_with_check(&s, a, &titles, counts, out)
         },
     );
     csv?;
@@ -192,19 +150,6 @@ fn one(
 
 #[cfg(test)]
 mod tests {
-    #[test]
-    fn the_help_texts_name_the_bundled_defaults() {
-        // `--contact-fx` and `--min-l1ex` say "Default: 5000" and "Default: 0.05".
-        let d = crate::analysis::payload::Defaults::bundled().payload;
-        assert_eq!(d.contact_fx_n, 5000.0);
-        assert_eq!(d.min_l1ex_m, 0.05);
-        // `--max-u-kg` says "Default: 500".
-        assert_eq!(
-            crate::analysis::payload::Defaults::bundled().weigh.max_u_kg,
-            500.0
-        );
-    }
-
     #[test]
     fn the_help_lists_every_rejection_reason() {
         use clap::CommandFactory;

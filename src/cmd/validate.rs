@@ -83,15 +83,9 @@ pub fn run(args: &Args, g: &Global) -> anyhow::Result<Finished<Vec<Validation>>>
     let m = load_machine(g)?;
     let logs = logs::expand(&args.logs)?;
     let outs = logs::out_dirs(&logs, args.out.as_deref(), default_out)?;
-    let bar = logs::progress(logs.len(), g.quiet);
-    bar.set_prefix("validate");
-    let mut done = Vec::new();
-    for (log, out) in logs.iter().zip(&outs) {
-        bar.set_message(log.display().to_string());
-        done.push(one(args, g, &m, log, out)?);
-        bar.inc(1);
-    }
-    bar.finish_and_clear();
+    let done = logs::each(&logs, &outs, ("validate", g.quiet), |log, out| {
+        one(args, g, &m, log, out)
+    })?;
     let pairs: Vec<_> = done.iter().map(|d| (d.text.as_str(), &d.json)).collect();
     let stdout = logs::stdout_of(args.format, &pairs);
     print_stdout(&stdout)?;

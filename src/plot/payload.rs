@@ -7,6 +7,25 @@ use crate::analysis::payload::Samples;
 use crate::analysis::weighing::Analysis;
 use crate::plot::{Legend, LineChart, Panel, Series, SeriesStyle, color};
 
+/// The figure's file stem: forces at P, payload and extensions over time.
+pub const FIGURE_STEM: &str = "payload-over-time";
+
+/// Renders a log's payload figure ([`FIGURE_STEM`]) and its check plot
+/// ([`super::logcheck::CHECK_STEM`]) into `out`, `titles` theirs in that order;
+/// `counts` the lift and tilt cylinders.
+pub fn render_with_check(
+    s: &Samples,
+    a: &Analysis,
+    titles: &[String; 2],
+    counts: (usize, usize),
+    out: &std::path::Path,
+) -> anyhow::Result<()> {
+    super::render(&figure(s, a, &titles[0]), &out.join(FIGURE_STEM))?;
+    let check = super::logcheck::figure(s, a, &titles[1], counts);
+    super::render(&check, &out.join(super::logcheck::CHECK_STEM))?;
+    Ok(())
+}
+
 /// The figure's title: the log, SYNTHETIC when it is, the model, with or without the
 /// minor masses, the machine's state (nominal, corrected).
 pub fn title(
