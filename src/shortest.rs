@@ -26,7 +26,10 @@ pub fn push(out: &mut String, v: f64) {
     let s = buf.format_finite(v);
     // Without an exponent Żmij's text is std's but for a trailing ".0" on whole
     // numbers (the values of a log almost always: 1e-5 <= |v| < 1e16).
-    if !s.as_bytes().contains(&b'e') {
+    // An exponent is the text's last 5 bytes at most (`e-308`): look there only
+    // (`contains` is a memchr call, a tenth of the CSV's time on short texts).
+    let b = s.as_bytes();
+    if !b[b.len().saturating_sub(5)..].iter().any(|&c| c == b'e') {
         out.push_str(s.strip_suffix(".0").unwrap_or(s));
         return;
     }
