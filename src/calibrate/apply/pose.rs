@@ -89,19 +89,20 @@ pub(super) fn pose_channels(
 /// L1ex, L2ex (m) from the two angles (rad) by inverse kinematics; blank where an
 /// angle is.
 fn extensions_of(machine: &Machine, th: &[Real], ps: &[Real]) -> (Vec<Real>, Vec<Real>) {
-    let mut l1 = Vec::with_capacity(th.len());
-    let mut l2 = Vec::with_capacity(th.len());
-    for (&t, &p) in th.iter().zip(ps) {
-        if t.is_finite() && p.is_finite() {
-            let e = kinematics::inverse(machine, t, p);
-            l1.push(e.l1ex);
-            l2.push(e.l2ex);
-        } else {
-            l1.push(Real::NAN);
-            l2.push(Real::NAN);
-        }
-    }
-    (l1, l2)
+    // The samples are independent: solved in parallel, gathered in order.
+    use rayon::prelude::*;
+    th.par_iter()
+        .zip(ps)
+        .with_min_len(4096)
+        .map(|(&t, &p)| {
+            if t.is_finite() && p.is_finite() {
+                let e = kinematics::inverse(machine, t, p);
+                (e.l1ex, e.l2ex)
+            } else {
+                (Real::NAN, Real::NAN)
+            }
+        })
+        .unzip()
 }
 
 /// The boom and bellcrank angles (rad) from the logged extensions by forward
@@ -113,29 +114,35 @@ fn angles_of(
     src: &str,
     notes: &mut Vec<Note>,
 ) -> (Vec<Real>, Vec<Real>) {
+    // The samples are independent: solved in parallel, gathered in order.
+    use rayon::prelude::*;
+    let poses: Vec<Option<(Real, Real)>> = l1
+        .par_iter()
+        .zip(l2)
+        .with_min_len(4096)
+        .map(|(&a, &b)| {
+            (a.is_finite() && b.is_finite())
+                .then(|| {
+                    kinematics::solve_boom(machine, a)
+                        .and_then(|bp| kinematics::solve_linkage(machine, &bp, b).ok())
+                })
+                .flatten()
+                .map(|p| (p.theta_boom, p.bellcrank_rel()))
+        })
+        .collect();
     let (mut th, mut ps) = (Vec::with_capacity(l1.len()), Vec::with_capacity(l1.len()));
     let mut unsolved = (0usize, None);
-    for (i, (&a, &b)) in l1.iter().zip(l2).enumerate() {
-        let pose = (a.is_finite() && b.is_finite())
-            .then(|| {
-                kinematics::solve_boom(machine, a)
-                    .and_then(|bp| kinematics::solve_linkage(machine, &bp, b).ok())
-            })
-            .flatten();
-        match pose {
-            Some(p) => {
-                th.push(p.theta_boom);
-                ps.push(p.bellcrank_rel());
+    for (i, pose) in poses.into_iter().enumerate() {
+        let (t, p) = pose.unwrap_or_else(|| {
+            // Both logged, yet no pose: the linkage cannot assemble them.
+            if l1[i].is_finite() && l2[i].is_finite() {
+                unsolved.0 += 1;
+                unsolved.1.get_or_insert(i);
             }
-            None => {
-                if a.is_finite() && b.is_finite() {
-                    unsolved.0 += 1;
-                    unsolved.1.get_or_insert(i);
-                }
-                th.push(Real::NAN);
-                ps.push(Real::NAN);
-            }
-        }
+            (Real::NAN, Real::NAN)
+        });
+        th.push(t);
+        ps.push(p);
     }
     notes.push(Note::info(format!(
         "{src}: no angle channels; boom and bellcrank angles from the logged extensions by forward kinematics"
