@@ -284,7 +284,21 @@ impl DrawingBackend for Scaled<'_> {
         let wide = self.wide(style);
         let points = path_pieces(path.into_iter().map(|p| (p.0 * k, p.1 * k)));
         for piece in points {
-            self.inner.draw_path(piece, &wide)?;
+            match piece[..] {
+                // A thick axis-aligned segment is the rectangle plotters' polygon of
+                // it is (butt ends, half the width each side), filled directly: most
+                // of a long log's envelope is such segments (a bucket's extent), and
+                // the polygon rasteriser was a tenth of a long `payload` run.
+                [a, b] if wide.width > 1 && (a.0 == b.0 || a.1 == b.1) => {
+                    let h = (wide.width / 2) as i32;
+                    let (x, y) = (a.0.min(b.0)..=a.0.max(b.0), a.1.min(b.1)..=a.1.max(b.1));
+                    let (dx, dy) = if a.0 == b.0 { (h, 0) } else { (0, h) };
+                    let lo = (x.start() - dx, y.start() - dy);
+                    let hi = (x.end() + dx, y.end() + dy);
+                    self.inner.draw_rect(lo, hi, &wide, true)?;
+                }
+                _ => self.inner.draw_path(piece, &wide)?,
+            }
         }
         Ok(())
     }
