@@ -271,9 +271,15 @@ fn flag_span(
     smooth_s: f64,
     still: &[bool],
 ) {
-    let ms = smooth(&s.time, &out.mass_kg, smooth_s);
-    let ws = smooth(&s.time, &out.moment_kgm, smooth_s);
-    let dt = median_step(&s.time);
+    let ((ms, ws), dt) = rayon::join(
+        || {
+            rayon::join(
+                || smooth(&s.time, &out.mass_kg, smooth_s),
+                || smooth(&s.time, &out.moment_kgm, smooth_s),
+            )
+        },
+        || median_step(&s.time),
+    );
     let n_avg = if dt > 0.0 {
         (smooth_s / dt).max(1.0)
     } else {

@@ -73,11 +73,14 @@ pub fn analyse_with(
     min_payload_kg: f64,
 ) -> anyhow::Result<Analysis> {
     let (estimates, weighed) = per_sample(m, kind, opts, s);
-    let series = pl::series_of(estimates, st.min_obs);
-    // The signals' rates once (the costly part); the three looks below differ only in
-    // rate limits and durations, so each finds what steady_windows would.
-    let rates =
-        pl::steady_rates(s, st).map_err(|e| anyhow::anyhow!("steady-state windows: {e}"))?;
+    // The signals' rates once (the costly part; beside the estimates' gathering); the
+    // three looks below differ only in rate limits and durations, so each finds what
+    // steady_windows would.
+    let (series, rates) = rayon::join(
+        || pl::series_of(estimates, st.min_obs),
+        || pl::steady_rates(s, st),
+    );
+    let rates = rates.map_err(|e| anyhow::anyhow!("steady-state windows: {e}"))?;
     let found = pl::steady_windows_with(s, st, &rates)
         .map_err(|e| anyhow::anyhow!("steady-state windows: {e}"))?;
     // Short still windows too: a carry too short is listed with that reason.
