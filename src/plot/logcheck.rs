@@ -11,10 +11,10 @@
 //! samples in no pose shaded.
 //!
 //! A long log is drawn as its envelope: the time axis cut into [`BUCKETS`] equal
-//! spans and, in each, the samples where any drawn channel has its smallest or
-//! largest value (and its first blank), so every extreme and gap a pixel column
-//! holds is drawn while the figure stays small. The shading comes from every
-//! sample.
+//! spans and, in each, the samples where a channel has its smallest or largest
+//! value (and its first blank), each channel its own, so every extreme and gap a
+//! pixel column holds is drawn while the figure stays small. The shading comes
+//! from every sample.
 
 use crate::analysis::payload::Samples;
 use crate::analysis::weighing::Analysis;
@@ -22,7 +22,9 @@ use crate::calibrate::motion::Prepared;
 use crate::log::Frame;
 
 use super::LineChart;
-use super::timeseries::{Shading, Track, blank_spans, check_chart, spans_of};
+use super::timeseries::{
+    PointTrack, Shading, Track, blank_spans, check_chart, check_chart_points, spans_of,
+};
 
 /// Time spans a long log is reduced to (about one per device pixel of the PNG).
 pub const BUCKETS: usize = 1500;
@@ -184,27 +186,27 @@ pub fn chart(title: &str, tr: &Traces, mut shade: Shading) -> LineChart {
         });
     }
     let t = tr.time;
-    if shade.blanks.is_none() {
-        shade.blanks = Some(blank_spans(t, &tracks));
-    }
-    let drawn: Vec<&[f64]> = tracks
-        .iter()
-        .flat_map(|k| k.series.iter().map(|(_, v)| v.as_slice()))
-        .collect();
-    let keep = envelope(t, &drawn, BUCKETS);
-    let time: Vec<f64> = keep.iter().map(|&i| t[i]).collect();
-    let tracks: Vec<Track> = tracks
+    let blanks = shade
+        .blanks
+        .take()
+        .unwrap_or_else(|| blank_spans(t, &tracks));
+    // Each series its own envelope (its extremes per bucket, not every series'):
+    // a series' line turns only where it does, and far fewer points are drawn.
+    let tracks: Vec<PointTrack> = tracks
         .into_iter()
-        .map(|k| Track {
+        .map(|k| PointTrack {
             y_label: k.y_label,
             series: k
                 .series
                 .into_iter()
-                .map(|(name, v)| (name, keep.iter().map(|&i| v[i]).collect()))
+                .map(|(name, v)| {
+                    let keep = envelope(t, &[&v], BUCKETS);
+                    (name, keep.iter().map(|&i| (t[i], v[i])).collect())
+                })
                 .collect(),
         })
         .collect();
-    check_chart(title, &time, &tracks, &shade)
+    check_chart_points(title, t, &tracks, blanks, &shade)
 }
 
 /// The check figure of a payload analysis of `s`; `counts` the lift and tilt

@@ -139,6 +139,42 @@ pub fn check_chart(title: &str, time: &[f64], tracks: &[Track], shade: &Shading)
         .blanks
         .clone()
         .unwrap_or_else(|| blank_spans(time, tracks));
+    let tracks: Vec<PointTrack> = tracks
+        .iter()
+        .map(|k| PointTrack {
+            y_label: k.y_label.clone(),
+            series: k
+                .series
+                .iter()
+                .map(|(name, v)| {
+                    (
+                        name.clone(),
+                        time.iter().copied().zip(v.iter().copied()).collect(),
+                    )
+                })
+                .collect(),
+        })
+        .collect();
+    check_chart_points(title, time, &tracks, blanks, shade)
+}
+
+/// One panel of a check chart whose series each have their own samples (time s,
+/// value in the label's unit): a long log's series, each its own envelope.
+#[derive(Debug, Clone)]
+pub struct PointTrack {
+    pub y_label: String,
+    pub series: Vec<(String, Vec<(f64, f64)>)>,
+}
+
+/// [`check_chart`] of tracks of points, with the `blanks` to shade; `time` spans the
+/// log (the time axis' range).
+pub fn check_chart_points(
+    title: &str,
+    time: &[f64],
+    tracks: &[PointTrack],
+    blanks: Vec<(f64, f64)>,
+    shade: &Shading,
+) -> LineChart {
     let steady_label = if shade.steady_label.is_empty() {
         "steady-state windows"
     } else {
@@ -163,7 +199,7 @@ pub fn check_chart(title: &str, time: &[f64], tracks: &[Track], shade: &Shading)
     let mut panels = Vec::new();
     for (k, track) in tracks.iter().enumerate() {
         let y = padded_range(
-            track.series.iter().flat_map(|(_, v)| v.iter().copied()),
+            track.series.iter().flat_map(|(_, v)| v.iter().map(|p| p.1)),
             0.05,
         );
         let label = |s: &str| {
@@ -187,10 +223,7 @@ pub fn check_chart(title: &str, time: &[f64], tracks: &[Track], shade: &Shading)
         ];
         series.retain(|s| !s.points.is_empty());
         for (name, v) in &track.series {
-            series.push(Series::line(
-                name.clone(),
-                time.iter().copied().zip(v.iter().copied()).collect(),
-            ));
+            series.push(Series::line(name.clone(), v.clone()));
         }
         // Palette colours for the data, whatever the number of shading series.
         let shaded = series.len() - track.series.len();
