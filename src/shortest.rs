@@ -29,7 +29,7 @@ pub fn push(out: &mut String, v: f64) {
     // An exponent is the text's last 5 bytes at most (`e-308`): look there only
     // (`contains` is a memchr call, a tenth of the CSV's time on short texts).
     let b = s.as_bytes();
-    if !b[b.len().saturating_sub(5)..].iter().any(|&c| c == b'e') {
+    if !b.iter().rev().take(5).any(|&c| c == b'e') {
         out.push_str(s.strip_suffix(".0").unwrap_or(s));
         return;
     }
