@@ -26,10 +26,13 @@ pub fn push(out: &mut String, v: f64) {
     let s = buf.format_finite(v);
     // Without an exponent Żmij's text is std's but for a trailing ".0" on whole
     // numbers (the values of a log almost always: 1e-5 <= |v| < 1e16).
-    // An exponent is the text's last 5 bytes at most (`e-308`): look there only
-    // (`contains` is a memchr call, a tenth of the CSV's time on short texts).
+    // An exponent is the text's last 5 bytes at most (`e-308`): look there only, by
+    // hand (`contains` is a memchr call, and `rev().take(5)` was as slow: measured
+    // on the 830k-sample log's payload.csv).
     let b = s.as_bytes();
-    if !b.iter().rev().take(5).any(|&c| c == b'e') {
+    #[allow(clippy::manual_contains)]
+    let plain = !b[b.len().saturating_sub(5)..].iter().any(|&c| c == b'e');
+    if plain {
         out.push_str(s.strip_suffix(".0").unwrap_or(s));
         return;
     }

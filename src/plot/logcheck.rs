@@ -33,9 +33,15 @@ pub const BUCKETS: usize = 1500;
 /// for a short log, else per bucket of equal time span, the first and last sample,
 /// each series' smallest and largest value and its first blank, in order.
 pub fn envelope(time: &[f64], series: &[&[f64]], buckets: usize) -> Vec<usize> {
+    envelope_in(&bucket_ranges(time, buckets), series)
+}
+
+/// The samples `start..end` of each bucket of [`envelope`] (one range of all of
+/// them for a short log): found once, for each series' own envelope.
+pub fn bucket_ranges(time: &[f64], buckets: usize) -> Vec<(usize, usize)> {
     let n = time.len();
     if n <= 4 * buckets.max(1) {
-        return (0..n).collect();
+        return vec![(0, n)];
     }
     let (t0, t1) = (time[0], time[n - 1]);
     let width = (t1 - t0) / buckets as f64;
@@ -46,7 +52,7 @@ pub fn envelope(time: &[f64], series: &[&[f64]], buckets: usize) -> Vec<usize> {
             0
         }
     };
-    let mut keep = Vec::new();
+    let mut ranges = Vec::with_capacity(buckets);
     let mut start = 0;
     while start < n {
         let b = bucket(time[start]);
@@ -54,11 +60,26 @@ pub fn envelope(time: &[f64], series: &[&[f64]], buckets: usize) -> Vec<usize> {
         while end < n && bucket(time[end]) == b {
             end += 1;
         }
-        let mut idx = vec![start, end - 1];
+        ranges.push((start, end));
+        start = end;
+    }
+    ranges
+}
+
+/// [`envelope`] over the buckets `ranges` ([`bucket_ranges`]); every sample when
+/// there is one range (a short log).
+pub fn envelope_in(ranges: &[(usize, usize)], series: &[&[f64]]) -> Vec<usize> {
+    if let [(0, n)] = ranges {
+        return (0..*n).collect();
+    }
+    let mut keep = Vec::new();
+    let mut idx = Vec::with_capacity(2 + 3 * series.len());
+    for &(start, end) in ranges {
+        idx.clear();
+        idx.extend([start, end - 1]);
         for v in series {
             let (mut lo, mut hi, mut nan) = (None::<usize>, None::<usize>, None::<usize>);
-            for i in start..end {
-                let x = v[i];
+            for (i, &x) in v.iter().enumerate().take(end).skip(start) {
                 if !x.is_finite() {
                     nan.get_or_insert(i);
                     continue;
@@ -74,8 +95,7 @@ pub fn envelope(time: &[f64], series: &[&[f64]], buckets: usize) -> Vec<usize> {
         }
         idx.sort_unstable();
         idx.dedup();
-        keep.extend(idx);
-        start = end;
+        keep.extend_from_slice(&idx);
     }
     keep
 }
@@ -192,6 +212,7 @@ pub fn chart(title: &str, tr: &Traces, mut shade: Shading) -> LineChart {
         .unwrap_or_else(|| blank_spans(t, &tracks));
     // Each series its own envelope (its extremes per bucket, not every series'):
     // a series' line turns only where it does, and far fewer points are drawn.
+    let ranges = bucket_ranges(t, BUCKETS);
     let tracks: Vec<PointTrack> = tracks
         .into_iter()
         .map(|k| PointTrack {
@@ -200,7 +221,7 @@ pub fn chart(title: &str, tr: &Traces, mut shade: Shading) -> LineChart {
                 .series
                 .into_iter()
                 .map(|(name, v)| {
-                    let keep = envelope(t, &[&v], BUCKETS);
+                    let keep = envelope_in(&ranges, &[&v]);
                     (name, keep.iter().map(|&i| (t[i], v[i])).collect())
                 })
                 .collect(),

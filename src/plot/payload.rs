@@ -54,8 +54,9 @@ pub fn figure(s: &Samples, a: &Analysis, title: &str) -> LineChart {
     // first blank of each of about one span per pixel column), as the check plot
     // is: the figure's size stays bounded however long the log, and a series'
     // line turns only where that series does.
+    let ranges = super::logcheck::bucket_ranges(t, super::logcheck::BUCKETS);
     let pts = |v: &[f64], k: f64| -> Vec<(f64, f64)> {
-        super::logcheck::envelope(t, &[v], super::logcheck::BUCKETS)
+        super::logcheck::envelope_in(&ranges, &[v])
             .into_iter()
             .map(|i| (t[i], v[i] * k))
             .collect()
