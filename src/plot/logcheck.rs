@@ -227,7 +227,7 @@ pub fn chart(title: &str, tr: &Traces, mut shade: Shading) -> LineChart {
                 .collect(),
         })
         .collect();
-    check_chart_points(title, t, &tracks, blanks, &shade)
+    check_chart_points(title, t, tracks, blanks, &shade)
 }
 
 /// The check figure of a payload analysis of `s`; `counts` the lift and tilt

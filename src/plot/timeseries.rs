@@ -155,7 +155,7 @@ pub fn check_chart(title: &str, time: &[f64], tracks: &[Track], shade: &Shading)
                 .collect(),
         })
         .collect();
-    check_chart_points(title, time, &tracks, blanks, shade)
+    check_chart_points(title, time, tracks, blanks, shade)
 }
 
 /// One panel of a check chart whose series each have their own samples (time s,
@@ -166,12 +166,12 @@ pub struct PointTrack {
     pub series: Vec<(String, Vec<(f64, f64)>)>,
 }
 
-/// [`check_chart`] of tracks of points, with the `blanks` to shade; `time` spans the
-/// log (the time axis' range).
+/// [`check_chart`] of tracks of points (moved into the panels' series), with the
+/// `blanks` to shade; `time` spans the log (the time axis' range).
 pub fn check_chart_points(
     title: &str,
     time: &[f64],
-    tracks: &[PointTrack],
+    tracks: Vec<PointTrack>,
     blanks: Vec<(f64, f64)>,
     shade: &Shading,
 ) -> LineChart {
@@ -197,7 +197,7 @@ pub fn check_chart_points(
     let t_range = time_range_with_legend_margin(time, &labels);
     let px = (t_range.1 - t_range.0) / PLOT_PX;
     let mut panels = Vec::new();
-    for (k, track) in tracks.iter().enumerate() {
+    for (k, track) in tracks.into_iter().enumerate() {
         let y = padded_range(
             track.series.iter().flat_map(|(_, v)| v.iter().map(|p| p.1)),
             0.05,
@@ -222,15 +222,15 @@ pub fn check_chart_points(
             bands(&label("blank samples"), &blanks, y, BLANK, px),
         ];
         series.retain(|s| !s.points.is_empty());
-        for (name, v) in &track.series {
-            series.push(Series::line(name.clone(), v.clone()));
-        }
         // Palette colours for the data, whatever the number of shading series.
-        let shaded = series.len() - track.series.len();
+        let shaded = series.len();
+        for (name, v) in track.series {
+            series.push(Series::line(name, v));
+        }
         for (i, s) in series.iter_mut().skip(shaded).enumerate() {
             s.color = Some(super::color(i));
         }
-        let mut p = Panel::new("time t [s]", track.y_label.clone(), series);
+        let mut p = Panel::new("time t [s]", track.y_label, series);
         p.x_range = Some(t_range);
         p.y_range = Some(y);
         p.legend = super::Legend::UpperRight;
