@@ -222,12 +222,28 @@ fn kind_of(meta: &std::fs::Metadata) -> &'static str {
 
 /// Reads the whole of `path` (see [`open`]).
 pub fn read(path: &Path, what: &str, limit: u64) -> anyhow::Result<Vec<u8>> {
-    let (file, len) = open(path, what, limit)?;
-    let mut bytes = Vec::with_capacity(len as usize);
+    let (mut file, len) = open(path, what, limit)?;
+    let cannot =
+        |e: std::io::Error| anyhow::anyhow!("cannot read {what} '{}': {e}", path.display());
+    // A large file: its stated length read in parallel pieces (the copy out of the
+    // page cache and the page faults of the buffer are most of a log's read time);
+    // a file that shrank meanwhile is read again from its start, one that grew has
+    // its rest read below.
+    let mut bytes = match usize::try_from(len) {
+        Ok(n) if n >= PARALLEL_READ_BYTES => read_in_pieces(&file, n).unwrap_or_default(),
+        _ => Vec::new(),
+    };
+    let have = bytes.len() as u64;
+    if have == 0 {
+        bytes.reserve_exact(len as usize);
+    } else {
+        use std::io::Seek;
+        file.seek(std::io::SeekFrom::Start(have)).map_err(cannot)?;
+    }
     // The file may grow while it is read: never past the limit.
-    file.take(limit + 1)
+    file.take(limit + 1 - have)
         .read_to_end(&mut bytes)
-        .map_err(|e| anyhow::anyhow!("cannot read {what} '{}': {e}", path.display()))?;
+        .map_err(cannot)?;
     if bytes.len() as u64 > limit {
         bail!(
             "{}: {what} grew past the limit of {limit} bytes while it was read",
@@ -235,6 +251,31 @@ pub fn read(path: &Path, what: &str, limit: u64) -> anyhow::Result<Vec<u8>> {
         );
     }
     Ok(bytes)
+}
+
+/// Files from this size (bytes) are read in parallel pieces ([`read_in_pieces`]).
+const PARALLEL_READ_BYTES: usize = 8 << 20;
+
+/// The first `len` bytes of `file`, read in one piece per thread (positioned reads,
+/// the file's own position untouched); `None` if the file has fewer bytes now or a
+/// read fails (the caller then reads it in one pass, which reports the error).
+#[cfg(unix)]
+fn read_in_pieces(file: &File, len: usize) -> Option<Vec<u8>> {
+    use rayon::prelude::*;
+    use std::os::unix::fs::FileExt;
+    let mut bytes = vec![0u8; len];
+    let step = len.div_ceil(rayon::current_num_threads().max(1)).max(1);
+    let ok = bytes
+        .par_chunks_mut(step)
+        .enumerate()
+        .all(|(k, piece)| file.read_exact_at(piece, (k * step) as u64).is_ok());
+    ok.then_some(bytes)
+}
+
+/// Without positioned reads: the caller reads the file in one pass.
+#[cfg(not(unix))]
+fn read_in_pieces(_: &File, _: usize) -> Option<Vec<u8>> {
+    None
 }
 
 /// Reads a UTF-8 text input of at most [`MAX_TEXT_BYTES`] (a BOM is dropped); a
@@ -330,6 +371,23 @@ pub fn quote(text: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_large_file_read_in_pieces_is_the_file() {
+        // Over PARALLEL_READ_BYTES, and not a multiple of the piece size: every byte
+        // in its place (bytes that differ from their neighbours and their offsets).
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("big.csv");
+        let n = PARALLEL_READ_BYTES + 12_345;
+        let want: Vec<u8> = (0..n).map(|i| (i % 251) as u8).collect();
+        std::fs::write(&path, &want).unwrap();
+        let got = read(&path, "the log", MAX_LOG_BYTES).unwrap();
+        assert_eq!(got.len(), n);
+        assert!(got == want, "the bytes read differ from the file's");
+        // A limit under the size is refused before reading, as for a small file.
+        let err = read(&path, "the log", n as u64 - 1).unwrap_err().to_string();
+        assert!(err.contains("more than the limit"), "{err}");
+    }
 
     #[test]
     fn a_fifo_and_a_device_are_refused_before_reading() {

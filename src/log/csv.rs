@@ -257,7 +257,9 @@ fn parse_parallel(
     ctx: &Ctx,
     ncols: usize,
 ) -> Result<Parsed, (usize, LineErr)> {
-    let parts = rayon::current_num_threads()
+    // Four chunks per thread (at least 1 MiB each): a thread that finishes early
+    // takes another, where one chunk per thread left a core idle at the end.
+    let parts = (4 * rayon::current_num_threads())
         .max(1)
         .min(region.len() / (1 << 20) + 1);
     let mut cuts = vec![0];
@@ -285,7 +287,9 @@ fn parse_parallel(
         ranges.par_iter().map(lines).collect()
     };
     let total: usize = caps.iter().sum();
-    let mut cols: Vec<Vec<f64>> = (0..ncols).map(|_| vec![f64::NAN; total]).collect();
+    // Zeroed (pages the system hands out as they are touched); each chunk fills its
+    // own rows with NaN before parsing them, on its thread.
+    let mut cols: Vec<Vec<f64>> = (0..ncols).map(|_| vec![0.0; total]).collect();
     let mut per_chunk: Vec<Vec<&mut [f64]>> = (0..ranges.len())
         .map(|_| Vec::with_capacity(ncols))
         .collect();
@@ -297,7 +301,8 @@ fn parse_parallel(
             rest = tail;
         }
     }
-    let parse = |(slices, &(a, b)): (Vec<&mut [f64]>, &(usize, usize))| {
+    let parse = |(mut slices, &(a, b)): (Vec<&mut [f64]>, &(usize, usize))| {
+        slices.iter_mut().for_each(|s| s.fill(f64::NAN));
         let mut sink = Sink {
             cols: slices,
             texts: Texts::new(),
@@ -368,7 +373,7 @@ pub fn read(bytes: &[u8], source: &str, opts: &ReadOptions) -> anyhow::Result<Lo
     }
     let lay = sniff(&lines, source, opts)?;
     // Bounded before the columns are allocated: rows estimated by the line count.
-    let rows = memchr::memchr_iter(b'\n', bytes).count() + 1;
+    let rows = count_byte(b'\n', bytes) + 1;
     crate::limits::table(rows, lay.ncols, source)?;
     let names = column_names(&lines, &lay);
     let first = lines[lay.data];
@@ -378,7 +383,7 @@ pub fn read(bytes: &[u8], source: &str, opts: &ReadOptions) -> anyhow::Result<Lo
         comma: lay.comma,
         kinds: &lay.kinds,
     };
-    let quoted = memchr::memchr(b'"', region).is_some();
+    let quoted = has_byte(b'"', region);
     let result = if quoted {
         parse_quoted(region, first.start, &ctx, lay.ncols)
     } else {
@@ -422,6 +427,28 @@ pub fn read(bytes: &[u8], source: &str, opts: &ReadOptions) -> anyhow::Result<Lo
         .unwrap_or_default();
     add_columns(&mut log, names, cols, texts, &units, &lay, first.no);
     Ok(log)
+}
+
+/// Pieces of a large text scanned in parallel by [`count_byte`] and [`has_byte`].
+const SCAN_PIECE: usize = 1 << 20;
+
+/// How many bytes `b` the text holds (memchr; large texts in parallel pieces).
+fn count_byte(b: u8, text: &[u8]) -> usize {
+    if text.len() < 4 * SCAN_PIECE {
+        return memchr::memchr_iter(b, text).count();
+    }
+    text.par_chunks(SCAN_PIECE)
+        .map(|p| memchr::memchr_iter(b, p).count())
+        .sum()
+}
+
+/// Whether the text holds byte `b` (memchr; large texts in parallel pieces).
+fn has_byte(b: u8, text: &[u8]) -> bool {
+    if text.len() < 4 * SCAN_PIECE {
+        return memchr::memchr(b, text).is_some();
+    }
+    text.par_chunks(SCAN_PIECE)
+        .any(|p| memchr::memchr(b, p).is_some())
 }
 
 /// The first content lines (not blank, not comments; at most 100): they decide the layout.
@@ -907,6 +934,24 @@ mod tests {
             err("a,b\n1,2\n3,4x\n"),
             "t.csv: line 3, column 2 (\"b\"): expected a number, found \"4x\""
         );
+    }
+
+    #[test]
+    fn the_parallel_scans_count_and_find_what_one_pass_does() {
+        // Over 4 pieces, so the parallel path runs; the byte sought near the end, at
+        // a piece edge and nowhere.
+        let mut text = vec![b'1'; 5 * SCAN_PIECE + 7];
+        for i in (0..text.len()).step_by(61) {
+            text[i] = b'\n';
+        }
+        text[SCAN_PIECE - 1] = b'\n';
+        let one_pass = memchr::memchr_iter(b'\n', &text).count();
+        assert_eq!(count_byte(b'\n', &text), one_pass);
+        assert!(!has_byte(b'"', &text));
+        let last = text.len() - 1;
+        text[last] = b'"';
+        assert!(has_byte(b'"', &text));
+        assert_eq!(count_byte(b'"', &text), 1);
     }
 
     #[test]

@@ -94,8 +94,11 @@ pub fn inspect(data: &Log, path: &Path, map: Option<&Path>) -> anyhow::Result<Re
     };
     let labels = label_reports(data, role_of);
     let mut flags = Vec::new();
-    let channels = channel_reports(data, &role_of, &mut flags);
-    let time = time_report(data, frame.as_ref());
+    // The time check (a median of the steps) beside the channels' statistics.
+    let (channels, time) = rayon::join(
+        || channel_reports(data, &role_of, &mut flags),
+        || time_report(data, frame.as_ref()),
+    );
     if let Some(t) = &time {
         time_flags(data, t, &mut flags);
     }
