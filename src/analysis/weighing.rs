@@ -81,35 +81,35 @@ pub fn analyse_with(
         || pl::steady_rates(s, st),
     );
     let rates = rates.map_err(|e| anyhow::anyhow!("steady-state windows: {e}"))?;
-    let found = pl::steady_windows_with(s, st, &rates)
-        .map_err(|e| anyhow::anyhow!("steady-state windows: {e}"))?;
+    // The three looks run beside each other (each a pass over the rates).
+    let look = |limits: &Settings, what: &str| {
+        pl::steady_windows_with(s, limits, &rates).map_err(|e| anyhow::anyhow!("{what}: {e}"))
+    };
     // Short still windows too: a carry too short is listed with that reason.
-    let short = pl::steady_windows_with(
-        s,
-        &Settings {
-            min_duration_s: st.fit_window_s,
-            ..*st
-        },
-        &rates,
-    )
-    .map_err(|e| anyhow::anyhow!("steady-state windows: {e}"))?;
+    let short_limits = Settings {
+        min_duration_s: st.fit_window_s,
+        ..*st
+    };
     // A loading cycle's carry may creep (quasi-static); a scale-test hold is still.
     // The holds are exempt from the fixed-load-point fit (they hold one pose).
-    let (holds, still) = if min_payload_kg > 0.0 {
-        let holds = pl::steady_windows_with(
-            s,
-            &Settings {
-                min_duration_s: st.fit_window_s,
-                max_extension_rate_m_per_s: wst.carry_rate_m_per_s,
-                ..*st
-            },
-            &rates,
-        )
-        .map_err(|e| anyhow::anyhow!("carry windows: {e}"))?
-        .windows;
-        (holds, &short.still[..])
-    } else {
-        (short.windows.clone(), &[][..])
+    let hold_limits = Settings {
+        min_duration_s: st.fit_window_s,
+        max_extension_rate_m_per_s: wst.carry_rate_m_per_s,
+        ..*st
+    };
+    let (found, (short, holds)) = rayon::join(
+        || look(st, "steady-state windows"),
+        || {
+            rayon::join(
+                || look(&short_limits, "steady-state windows"),
+                || (min_payload_kg > 0.0).then(|| look(&hold_limits, "carry windows")),
+            )
+        },
+    );
+    let (found, short) = (found?, short?);
+    let (holds, still) = match holds {
+        Some(holds) => (holds?.windows, &short.still[..]),
+        None => (short.windows.clone(), &[][..]),
     };
     let acc = s.pressure_u.unwrap_or_else(bundled_accuracy);
     let weigh = loading::weigh_series_of(
