@@ -71,11 +71,21 @@ pub fn write_atomic_with(
             e.raw_os_error()
                 .map_or(e, std::io::Error::from_raw_os_error)
         })?;
-        {
-            let mut w = std::io::BufWriter::with_capacity(1 << 16, &mut tmp);
-            fill(&mut w)?;
-            w.flush()?;
-        }
+        let for_sync = tmp.as_file().try_clone()?;
+        std::thread::scope(|scope| {
+            let mut ahead = SyncAhead {
+                file: tmp.as_file_mut(),
+                for_sync: &for_sync,
+                scope,
+                unsynced: 0,
+                syncing: None,
+            };
+            let filled = {
+                let mut w = std::io::BufWriter::with_capacity(1 << 16, &mut ahead);
+                fill(&mut w).and_then(|()| w.flush())
+            };
+            filled.and(ahead.finish())
+        })?;
         tmp.as_file().sync_all()?;
         tmp.persist(path).map_err(|e| e.error)?;
         Ok::<(), std::io::Error>(())
@@ -83,6 +93,55 @@ pub fn write_atomic_with(
     result.with_context(|| format!("failed to write '{}'", path.display()))?;
     crate::input::record_written(path);
     Ok(())
+}
+
+/// Written bytes after which [`SyncAhead`] starts a data sync in the background.
+const SYNC_AHEAD_BYTES: u64 = 32 << 20;
+
+/// The temporary file's writer: every [`SYNC_AHEAD_BYTES`] written it has the bytes
+/// so far synced to disk on another thread (unless a sync still runs), so the
+/// closing sync waits only for the last part. A long log's payload.csv (193 MB)
+/// waited about 0.4 s in its closing sync with the cores idle.
+struct SyncAhead<'scope, 'env> {
+    file: &'env mut std::fs::File,
+    /// A second handle of the file, for the syncing thread.
+    for_sync: &'env std::fs::File,
+    scope: &'scope std::thread::Scope<'scope, 'env>,
+    unsynced: u64,
+    syncing: Option<std::thread::ScopedJoinHandle<'scope, std::io::Result<()>>>,
+}
+
+impl SyncAhead<'_, '_> {
+    /// Waits for the background sync; its error (a failed sync is reported once,
+    /// so it must not be lost) is the writer's.
+    fn finish(&mut self) -> std::io::Result<()> {
+        match self.syncing.take() {
+            Some(h) => h
+                .join()
+                .unwrap_or_else(|_| Err(std::io::Error::other("the sync thread panicked"))),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Write for SyncAhead<'_, '_> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.file.write(buf)?;
+        self.unsynced += n as u64;
+        if self.unsynced >= SYNC_AHEAD_BYTES
+            && self.syncing.as_ref().is_none_or(|h| h.is_finished())
+        {
+            self.finish()?;
+            let f = self.for_sync;
+            self.syncing = Some(self.scope.spawn(move || f.sync_data()));
+            self.unsynced = 0;
+        }
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.file.flush()
+    }
 }
 
 /// Like [`write_atomic`], but refuses to replace an existing file (or symlink)
@@ -233,6 +292,34 @@ pub fn print_stdout(text: &str) -> anyhow::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_long_streamed_file_synced_ahead_is_the_bytes_written() {
+        // Over two SYNC_AHEAD_BYTES, written in odd pieces: background syncs start,
+        // and the file is every byte in order, with no temporary file left.
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("long.csv");
+        let piece: Vec<u8> = (0..99_991u32).map(|i| (i % 253) as u8).collect();
+        let pieces = (2 * SYNC_AHEAD_BYTES as usize) / piece.len() + 3;
+        write_atomic_with(&path, |w| (0..pieces).try_for_each(|_| w.write_all(&piece))).unwrap();
+        let got = std::fs::read(&path).unwrap();
+        assert_eq!(got.len(), pieces * piece.len());
+        assert!(got.chunks(piece.len()).all(|c| c == &piece[..]));
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+        // A fill that fails after a sync started leaves no file and no temporary file.
+        let bad = dir.path().join("bad.csv");
+        let err = write_atomic_with(&bad, |w| {
+            w.write_all(&vec![b'x'; SYNC_AHEAD_BYTES as usize + 1])?;
+            Err(std::io::Error::other("the text could not be made"))
+        })
+        .unwrap_err();
+        assert!(
+            format!("{err:#}").contains("the text could not be made"),
+            "{err:#}"
+        );
+        assert!(!bad.exists());
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
 
     #[test]
     fn write_new_refuses_an_existing_file_without_force() {
