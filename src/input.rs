@@ -385,7 +385,9 @@ mod tests {
         assert_eq!(got.len(), n);
         assert!(got == want, "the bytes read differ from the file's");
         // A limit under the size is refused before reading, as for a small file.
-        let err = read(&path, "the log", n as u64 - 1).unwrap_err().to_string();
+        let err = read(&path, "the log", n as u64 - 1)
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("more than the limit"), "{err}");
     }
 
