@@ -59,7 +59,11 @@ struct Registry {
     /// Each input: its identity, the path as given, and that path made absolute
     /// when it was read (the working folder may change between steps).
     inputs: Vec<(FileId, PathBuf, PathBuf)>,
-    written: Vec<FileId>,
+    /// Each file this run wrote: its identity and its change time then. A written
+    /// file replaced or removed later frees its inode for a new file, which must
+    /// not pass for the product (tests, where every temporary folder is removed,
+    /// met that), so a product is matched by both.
+    written: Vec<(FileId, Option<(i64, i64)>)>,
     /// Open handles on the inputs (the first [`HELD`]): while a file is open its
     /// inode cannot be reused by a new file, so an identity stays the input's.
     held: Vec<File>,
@@ -78,9 +82,25 @@ fn registry() -> std::sync::MutexGuard<'static, Registry> {
     REGISTRY.lock().unwrap_or_else(|p| p.into_inner())
 }
 
-fn record_input(id: FileId, path: &Path, file: Option<&File>) {
+/// The change time (seconds, nanoseconds) in `meta`, where the system gives one.
+fn changed(meta: &std::fs::Metadata) -> Option<(i64, i64)> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        Some((meta.ctime(), meta.ctime_nsec()))
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = meta;
+        None
+    }
+}
+
+fn record_input(meta: &std::fs::Metadata, path: &Path, file: Option<&File>) {
+    let id = FileId::from_meta(path, meta);
+    let stamp = (id.clone(), changed(meta));
     let mut r = registry();
-    if !r.written.contains(&id) && !r.inputs.iter().any(|(i, _, _)| *i == id) {
+    if !r.written.contains(&stamp) && !r.inputs.iter().any(|(i, _, _)| *i == id) {
         let abs = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
         r.inputs.push((id, path.to_path_buf(), abs));
         if r.held.len() < HELD
@@ -97,7 +117,7 @@ pub(crate) fn record_written(path: &Path) {
         let id = FileId::from_meta(path, &meta);
         let mut r = registry();
         r.inputs.retain(|(i, _, _)| *i != id);
-        r.written.push(id);
+        r.written.push((id, changed(&meta)));
     }
 }
 
@@ -127,7 +147,7 @@ pub fn register(path: &Path) {
         && meta.is_file()
     {
         let file = File::open(path).ok();
-        record_input(FileId::from_meta(path, &meta), path, file.as_ref());
+        record_input(&meta, path, file.as_ref());
     }
 }
 
@@ -184,7 +204,7 @@ pub fn open(path: &Path, what: &str, limit: u64) -> anyhow::Result<(File, u64)> 
             meta.len()
         );
     }
-    record_input(FileId::from_meta(path, &meta), path, Some(&file));
+    record_input(&meta, path, Some(&file));
     Ok((file, meta.len()))
 }
 

@@ -372,6 +372,22 @@ mod tests {
     }
 
     #[test]
+    fn a_new_file_on_a_removed_products_inode_is_still_an_input() {
+        // A product written, then removed: its inode is free, and a new file often
+        // gets it. Read as an input, that file is protected like any other (the
+        // product is matched by inode and change time, not by inode alone).
+        let dir = tempfile::tempdir().unwrap();
+        let product = dir.path().join("product.csv");
+        write_atomic(&product, b"a").unwrap();
+        std::fs::remove_file(&product).unwrap();
+        let input = dir.path().join("later.toml");
+        std::fs::write(&input, "x = 1").unwrap();
+        crate::input::read_text(&input, "the file").unwrap();
+        let err = write_toml(&input, "y = 2", true).unwrap_err().to_string();
+        assert!(err.contains("refusing to write onto an input"), "{err}");
+    }
+
+    #[test]
     fn stale_temporaries_of_a_dead_writer_are_removed() {
         let dir = tempfile::tempdir().unwrap();
         // pid 0 is never a live process's pid in /proc.
