@@ -36,12 +36,13 @@ pub fn envelope(time: &[f64], series: &[&[f64]], buckets: usize) -> Vec<usize> {
     envelope_in(&bucket_ranges(time, buckets), series)
 }
 
-/// The samples `start..end` of each bucket of [`envelope`] (one range of all of
-/// them for a short log): found once, for each series' own envelope.
+/// The samples `start..end` of each bucket of [`envelope`] (a short log: each
+/// sample its own bucket, so all are kept): found once, for each series' own
+/// envelope.
 pub fn bucket_ranges(time: &[f64], buckets: usize) -> Vec<(usize, usize)> {
     let n = time.len();
     if n <= 4 * buckets.max(1) {
-        return vec![(0, n)];
+        return (0..n).map(|i| (i, i + 1)).collect();
     }
     let (t0, t1) = (time[0], time[n - 1]);
     let width = (t1 - t0) / buckets as f64;
@@ -66,12 +67,8 @@ pub fn bucket_ranges(time: &[f64], buckets: usize) -> Vec<(usize, usize)> {
     ranges
 }
 
-/// [`envelope`] over the buckets `ranges` ([`bucket_ranges`]); every sample when
-/// there is one range (a short log).
+/// [`envelope`] over the buckets `ranges` ([`bucket_ranges`]).
 pub fn envelope_in(ranges: &[(usize, usize)], series: &[&[f64]]) -> Vec<usize> {
-    if let [(0, n)] = ranges {
-        return (0..*n).collect();
-    }
     let mut keep = Vec::new();
     let mut idx = Vec::with_capacity(2 + 3 * series.len());
     for &(start, end) in ranges {
@@ -465,5 +462,12 @@ mod tests {
         }
         // A short log is kept whole.
         assert_eq!(envelope(&time[..300], &[&v[..300]], 100).len(), 300);
+        // A long log whose time never moves is one bucket: its first and last
+        // sample, the extremes and the first blank (5), not every sample.
+        let still = vec![1.0; 10_000];
+        assert_eq!(
+            envelope(&still, &series, 100),
+            vec![0, 4321, 5000, 8765, 9_999]
+        );
     }
 }
